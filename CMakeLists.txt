@@ -1,0 +1,86 @@
+cmake_minimum_required(VERSION 3.25)
+project(tessera VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(TESSERA_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(TESSERA_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(TESSERA_BUILD_CLI "Build the tessera command-line renderer" ON)
+option(TESSERA_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+if(TESSERA_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include(GNUInstallDirs)
+find_package(glm REQUIRED)
+find_package(TinyGLTF REQUIRED)
+include(cmake/tesseraOpenImageIO.cmake)
+find_package(nlohmann_json REQUIRED)
+find_package(Threads REQUIRED)
+
+# The library: public headers in include/tessera/, one source per pipeline stage in src/.
+add_library(tessera
+  src/vertex.cpp
+  src/clip.cpp
+  src/setup.cpp
+  src/bin.cpp
+  src/raster.cpp
+  src/framebuffer.cpp
+  src/scheduler.cpp
+  src/camera.cpp
+  src/render.cpp
+  src/phong.cpp
+  src/scene.cpp
+  src/gltf.cpp
+  src/demo_scene.cpp
+  src/image.cpp
+)
+add_library(tessera::tessera ALIAS tessera)
+target_include_directories(tessera PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(tessera PUBLIC glm::glm Threads::Threads
+                              PRIVATE TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
+target_compile_options(tessera PRIVATE -Wall -Wextra -fno-math-errno)
+set_target_properties(tessera PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_compile_definitions(tessera PUBLIC GLM_FORCE_XYZW_ONLY)
+
+# Installation and the exported CMake package (find_package(tessera)).
+include(CMakePackageConfigHelpers)
+install(TARGETS tessera EXPORT tesseraTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/tessera DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT tesseraTargets NAMESPACE tessera:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tessera)
+configure_package_config_file(cmake/tesseraConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/tesseraConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tessera)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/tesseraConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/tesseraConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/tesseraConfigVersion.cmake
+  cmake/tesseraOpenImageIO.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tessera)
+
+if(TESSERA_BUILD_CLI)
+  add_executable(tessera_cli cli/main.cpp)
+  set_target_properties(tessera_cli PROPERTIES OUTPUT_NAME tessera)
+  target_link_libraries(tessera_cli PRIVATE tessera OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
+  install(TARGETS tessera_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+
+if(TESSERA_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(TESSERA_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

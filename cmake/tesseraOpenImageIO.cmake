@@ -1,0 +1,17 @@
+# find_package(OpenImageIO) with Debian 12's imported target repaired: it lists /usr/include/opencv4
+# as an include directory although libopencv-dev is not a dependency, and CMake rejects missing paths.
+find_package(OpenImageIO REQUIRED)
+foreach(_tessera_oiio_target OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
+  if(TARGET ${_tessera_oiio_target})
+    get_target_property(_tessera_oiio_dirs ${_tessera_oiio_target} INTERFACE_INCLUDE_DIRECTORIES)
+    if(_tessera_oiio_dirs)
+      set(_tessera_existing "")
+      foreach(_dir IN LISTS _tessera_oiio_dirs)
+        if(EXISTS "${_dir}")
+          list(APPEND _tessera_existing "${_dir}")
+        endif()
+      endforeach()
+      set_target_properties(${_tessera_oiio_target} PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_tessera_existing}")
+    endif()
+  endif()
+endforeach()

@@ -1,0 +1,32 @@
+// Framebuffer stage: the render target a frame is resolved into.
+// Row 0 is the top row; pixel (x, y) has its centre at (x + 0.5, y + 0.5).
+// Depth is reversed-Z float32: 1 at the near plane, 0 at the far plane (or at infinity).
+#pragma once
+#include <cstdint>
+#include <vector>
+
+namespace tessera {
+
+enum class ColorFormat : uint8_t {
+    RGBA8,    // clamp(c, 0, 1), round to nearest, linear (no sRGB encoding)
+    RGBA32F,  // unclamped linear colour
+};
+
+struct Framebuffer {
+    int width = 0, height = 0;
+    ColorFormat format = ColorFormat::RGBA8;
+    std::vector<uint8_t> rgba8;   // width*height*4, used when format == RGBA8
+    std::vector<float> rgba32f;   // width*height*4, used when format == RGBA32F
+    std::vector<float> depth;     // width*height, reversed-Z
+};
+
+// Largest width or height accepted: keeps the fixed-point guard band inside int32 (see setup.h).
+inline constexpr int kMaxFramebufferSize = 8192;
+
+// Allocates (or reuses) storage for width x height; returns false for sizes outside [1, kMaxFramebufferSize].
+bool resizeFramebuffer(Framebuffer& fb, int width, int height, ColorFormat format);
+
+// 8-bit encoding of one linear channel: clamp to [0, 1] (NaN -> 0), round to nearest.
+uint8_t encodeUnorm8(float value);
+
+}  // namespace tessera

@@ -1,0 +1,33 @@
+// Raster stage: for one tile, resolves visibility of all its triangles before any shading
+// (a tile-local visibility buffer: depth + triangle slot per pixel), so each visible pixel is
+// shaded once whatever the draw order. Descends 64 -> 16 -> 4: fully covered blocks skip edge tests.
+#pragma once
+#include <cstdint>
+#include <span>
+
+#include "tessera/bin.h"
+
+namespace tessera {
+
+inline constexpr int kBlockSize = 4;                        // fragments are shaded in 4x4 blocks
+inline constexpr int kBatchLanes = kBlockSize * kBlockSize;  // 16 fragments per batch
+inline constexpr int kBlocksPerTileRow = kTileSize / kBlockSize;
+inline constexpr uint32_t kNoTriangle = ~0u;
+
+// Tile-local buffers, block-linear: pixel (i, j) of the tile is at
+// ((j/4)*16 + i/4) * 16 + (j%4)*4 + i%4, so one 4x4 block is 16 consecutive values.
+struct alignas(64) TileVisibility {
+    float depth[kTileSize * kTileSize];        // reversed-Z, 0 = nothing drawn
+    uint32_t triangle[kTileSize * kTileSize];  // slot in the tile's triangle list, or kNoTriangle
+};
+
+inline int tileOffset(int i, int j) {
+    return ((j >> 2) * kBlocksPerTileRow + (i >> 2)) * kBatchLanes + (j & 3) * 4 + (i & 3);
+}
+
+// Rasterizes triangles (in draw order) into vis; tile (tileX, tileY) of the grid.
+// On equal depth the triangle drawn first stays.
+void rasterTile(const TileGrid& grid, int tileX, int tileY, std::span<const SetupTriangle* const> triangles,
+                TileVisibility& vis);
+
+}  // namespace tessera

@@ -1,0 +1,58 @@
+// Scheduler: the one place threads live. Work items (tiles, vertex ranges, triangle chunks) are
+// handed out through an atomic counter; each item writes only its own output, so results do not
+// depend on the thread count or on which thread ran what.
+#pragma once
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace tessera {
+
+class ThreadPool {
+public:
+    explicit ThreadPool(int threads = 0);  // 0 = all hardware threads
+    ~ThreadPool();
+    ThreadPool(const ThreadPool&) = delete;
+    ThreadPool& operator=(const ThreadPool&) = delete;
+
+    int threadCount() const { return int(workers_.size()) + 1; }  // the calling thread works too
+
+    // Calls f(item, worker) for item in [0, count); worker in [0, threadCount()). Blocks until done.
+    template <class F>
+    void parallelFor(int count, F&& f) {
+        auto thunk = [](void* context, int item, int worker) { (*static_cast<F*>(context))(item, worker); };
+        run(count, thunk, &f);
+    }
+
+private:
+    using Job = void (*)(void* context, int item, int worker);
+    void run(int count, Job job, void* context);
+    void workerLoop(int worker);
+    void drain(int worker);
+
+    std::vector<std::thread> workers_;
+    std::mutex mutex_;
+    std::condition_variable wake_, done_;
+    Job job_ = nullptr;
+    void* context_ = nullptr;
+    int count_ = 0;
+    std::atomic<int> next_{0};
+    int busy_ = 0;
+    uint64_t generation_ = 0;
+    bool stop_ = false;
+};
+
+// Flush denormals to zero (FTZ + DAZ) on this thread, for the lifetime of the object: huge
+// shininess exponents would otherwise produce slow denormal arithmetic.
+class DenormalsAreZero {
+public:
+    DenormalsAreZero();
+    ~DenormalsAreZero();
+private:
+    unsigned saved_;
+};
+
+}  // namespace tessera

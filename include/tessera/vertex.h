@@ -1,0 +1,57 @@
+// Vertex stage: model -> world -> clip. Normals go through the normal matrix
+// transpose(inverse(mat3(worldFromModel))) and are re-normalized here.
+#pragma once
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace tessera {
+
+enum class CullMode : uint8_t {
+    Back,  // draw only front faces (counter-clockwise as seen in the image)
+    None,  // draw both; back faces are flagged so the shader can flip the normal
+};
+
+// Vertex data of one draw, owned by the caller.
+struct Mesh {
+    std::span<const glm::vec3> positions;  // model space
+    std::span<const glm::vec3> normals;    // model space; empty = flat face normals
+    std::span<const glm::vec2> uvs;        // TEXCOORD_0; empty = none
+    std::span<const uint32_t> indices;     // triangle list; empty = positions taken in threes
+};
+
+struct Draw {
+    Mesh mesh;
+    glm::mat4 worldFromModel{1.0f};
+    CullMode cull = CullMode::Back;
+    uint32_t material = 0;  // handed to the shader untouched
+};
+
+inline size_t triangleCount(const Mesh& mesh) {
+    return (mesh.indices.empty() ? mesh.positions.size() : mesh.indices.size()) / 3;
+}
+
+// Vertex index of corner k (0..2) of triangle t.
+inline uint32_t cornerIndex(const Mesh& mesh, size_t t, int k) {
+    return mesh.indices.empty() ? uint32_t(3 * t + k) : mesh.indices[3 * t + k];
+}
+
+// Per-vertex results of the vertex stage for one draw.
+struct VertexOutput {
+    std::vector<glm::vec4> clip;    // clip-space position (camera.h conventions)
+    std::vector<glm::vec3> world;   // world-space position
+    std::vector<glm::vec3> normal;  // unit world-space normal, or exactly 0 where the input was (near) zero
+    bool mirrored = false;          // det(worldFromModel) < 0: winding and face normals flip (glTF)
+};
+
+// Transforms vertices [begin, end) of draw into out (already sized by prepareVertexOutput).
+void prepareVertexOutput(const Draw& draw, bool wantNormals, VertexOutput& out);
+void runVertexStage(const Draw& draw, const glm::dmat4& clipFromWorld, size_t begin, size_t end,
+                    VertexOutput& out);
+
+// Scale-invariant normalize: exact for denormal input, returns 0 for a zero or non-finite vector.
+glm::vec3 safeNormalize(glm::dvec3 v);
+
+}  // namespace tessera

@@ -1,0 +1,24 @@
+#include "tessera/framebuffer.h"
+
+#include <cmath>
+
+namespace tessera {
+
+bool resizeFramebuffer(Framebuffer& fb, int width, int height, ColorFormat format) {
+    if (width < 1 || height < 1 || width > kMaxFramebufferSize || height > kMaxFramebufferSize) return false;
+    const size_t pixels = size_t(width) * size_t(height);
+    fb.width = width;
+    fb.height = height;
+    fb.format = format;
+    fb.rgba8.resize(format == ColorFormat::RGBA8 ? pixels * 4 : 0);
+    fb.rgba32f.resize(format == ColorFormat::RGBA32F ? pixels * 4 : 0);
+    fb.depth.resize(pixels);
+    return true;
+}
+
+uint8_t encodeUnorm8(float value) {
+    const float clamped = value > 0.0f ? (value < 1.0f ? value : 1.0f) : 0.0f;  // NaN -> 0
+    return uint8_t(clamped * 255.0f + 0.5f);
+}
+
+}  // namespace tessera

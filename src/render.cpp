@@ -1,0 +1,108 @@
+#include "tessera/render.h"
+
+#include <algorithm>
+
+namespace tessera {
+namespace {
+
+constexpr size_t kVerticesPerJob = 16384;
+constexpr size_t kTrianglesPerChunk = 8192;  // fixed, so bins never depend on the thread count
+
+double since(std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+
+struct Range {
+    uint32_t draw;
+    size_t begin, end;
+};
+
+std::vector<Range> split(std::span<const Draw> draws, size_t per, size_t (*count)(const Draw&)) {
+    std::vector<Range> ranges;
+    for (uint32_t d = 0; d < draws.size(); ++d)
+        for (size_t b = 0, n = count(draws[d]); b < n; b += per) ranges.push_back({d, b, std::min(n, b + per)});
+    return ranges;
+}
+
+}  // namespace
+
+void prepareFrame(Renderer& r, const Camera& camera, std::span<const Draw> draws, uint32_t varyings, Framebuffer& target) {
+    using Clock = std::chrono::steady_clock;
+    r.stats = RenderStats{};
+    r.grid = makeTileGrid(target.width, target.height);
+    while (r.scratch.size() < size_t(r.pool.threadCount())) r.scratch.push_back(std::make_unique<TileScratch>());
+
+    auto start = Clock::now();
+    const glm::dmat4 clipFromWorldMatrix = clipFromWorld(camera, double(target.width) / target.height);
+    r.vertices.resize(draws.size());
+    for (size_t d = 0; d < draws.size(); ++d) prepareVertexOutput(draws[d], (varyings & kVaryNormal) != 0, r.vertices[d]);
+    const std::vector<Range> vertexJobs = split(draws, kVerticesPerJob, [](const Draw& d) { return d.mesh.positions.size(); });
+    r.pool.parallelFor(int(vertexJobs.size()), [&](int job, int) {
+        const Range& v = vertexJobs[size_t(job)];
+        runVertexStage(draws[v.draw], clipFromWorldMatrix, v.begin, v.end, r.vertices[v.draw]);
+    });
+    r.stats.vertexMs = since(start);
+
+    start = Clock::now();
+    const SetupParams params = makeSetupParams(target.width, target.height, !std::isinf(camera.zfar));
+    const std::vector<Range> chunkJobs = split(draws, kTrianglesPerChunk, [](const Draw& d) { return triangleCount(d.mesh); });
+    if (r.chunks.size() < chunkJobs.size()) r.chunks.resize(chunkJobs.size());
+    r.pool.parallelFor(int(chunkJobs.size()), [&](int job, int) {
+        const Range& c = chunkJobs[size_t(job)];
+        Chunk& chunk = r.chunks[size_t(job)];
+        chunk.clear(r.grid.count());
+        setupTriangles(draws[c.draw], c.draw, r.vertices[c.draw], c.begin, c.end, params, chunk.triangles);
+        binTriangles(r.grid, 0, chunk);
+    });
+    for (size_t c = chunkJobs.size(); c < r.chunks.size(); ++c) r.chunks[c].clear(r.grid.count());
+    r.stats.setupBinMs = since(start);
+    for (const Draw& d : draws) r.stats.triangles += triangleCount(d.mesh);
+    for (const Chunk& c : r.chunks) r.stats.setupTriangles += c.triangles.size();
+}
+
+TileInfo rasterizeTile(Renderer& r, int tile, TileScratch& scratch) {
+    const int tileX = tile % r.grid.tilesX, tileY = tile / r.grid.tilesX;
+    scratch.triangles.clear();
+    for (const Chunk& chunk : r.chunks)
+        for (uint32_t index : chunk.bins[size_t(tile)]) scratch.triangles.push_back(&chunk.triangles[index]);
+    TileInfo info{tileX * kTileSize, tileY * kTileSize, std::min((tileX + 1) * kTileSize, r.grid.width),
+                  std::min((tileY + 1) * kTileSize, r.grid.height), 0.0f, 0.0f, true};
+    if (scratch.triangles.empty()) {
+        std::fill(std::begin(scratch.visibility.triangle), std::end(scratch.visibility.triangle), kNoTriangle);
+        return info;
+    }
+    rasterTile(r.grid, tileX, tileY, scratch.triangles, scratch.visibility);
+    float nearest = 0.0f, farthest = 1.0f;
+    for (int p = 0; p < kTileSize * kTileSize; ++p) {
+        if (scratch.visibility.triangle[p] == kNoTriangle) continue;
+        info.empty = false;
+        nearest = std::max(nearest, scratch.visibility.depth[p]);
+        farthest = std::min(farthest, scratch.visibility.depth[p]);
+    }
+    if (!info.empty) {
+        info.nearDepth = nearest;
+        info.farDepth = farthest;
+    }
+    return info;
+}
+
+void resolveTile(const TileGrid& grid, const TileInfo& info, const TileScratch& scratch, Framebuffer& target) {
+    const TileVisibility& vis = scratch.visibility;
+    for (int y = info.y0; y < info.y1; ++y) {
+        for (int x = info.x0; x < info.x1; ++x) {
+            const int local = tileOffset(x - info.x0, y - info.y0);
+            const size_t pixel = size_t(y) * size_t(grid.width) + size_t(x);
+            const bool covered = vis.triangle[local] != kNoTriangle;
+            static constexpr float kBackground[4] = {0, 0, 0, 1};
+            const float* c = covered ? scratch.color[local] : kBackground;
+            target.depth[pixel] = covered ? vis.depth[local] : 0.0f;
+            if (target.format == ColorFormat::RGBA8) {
+                for (int k = 0; k < 4; ++k) target.rgba8[pixel * 4 + size_t(k)] = encodeUnorm8(c[k]);
+            } else {
+                for (int k = 0; k < 4; ++k) target.rgba32f[pixel * 4 + size_t(k)] = c[k];
+            }
+        }
+    }
+}
+
+}  // namespace tessera
