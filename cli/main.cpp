@@ -1,1 +1,206 @@
-int main() { return 0; }
+// tessera: the command-line renderer.
+//   tessera render [SCENE] -o OUT [--width W] [--height H] [--threads N] [--frames N] [--stats json] ...
+// Exit codes: 0 success, 1 input error (scene, image), 2 usage error.
+#include <OpenImageIO/argparse.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "tessera/gltf.h"
+#include "tessera/image.h"
+#include "tessera/phong.h"
+
+namespace {
+
+constexpr const char* kVersion = "0.1.0";
+
+struct UsageError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+std::vector<double> parseNumbers(const std::string& text, const char* what) {
+    std::vector<double> values;
+    std::stringstream in(text);
+    std::string item;
+    while (std::getline(in, item, ',')) {
+        try {
+            size_t used = 0;
+            values.push_back(std::stod(item, &used));
+            if (used != item.size()) throw std::invalid_argument(item);
+        } catch (const std::exception&) {
+            throw UsageError(std::string(what) + ": '" + item + "' is not a number");
+        }
+    }
+    return values;
+}
+
+tessera::PowMode parsePow(const std::string& s) {
+    if (s == "libm") return tessera::PowMode::Libm;
+    if (s == "poly6") return tessera::PowMode::Poly6;
+    if (s == "poly4") return tessera::PowMode::Poly4;
+    if (s == "poly2") return tessera::PowMode::Poly2;
+    throw UsageError("--pow must be libm, poly6, poly4 or poly2, not '" + s + "'");
+}
+
+tessera::RsqrtMode parseRsqrt(const std::string& s) {
+    if (s == "exact") return tessera::RsqrtMode::Exact;
+    if (s == "newton") return tessera::RsqrtMode::Newton;
+    if (s == "fast") return tessera::RsqrtMode::Fast;
+    throw UsageError("--rsqrt must be exact, newton or fast, not '" + s + "'");
+}
+
+bool endsWith(std::string s, const std::string& suffix) {
+    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+int renderCommand(int argc, const char** argv) {
+    std::vector<std::string> positional;
+    std::string output, stats, camera, powName = "poly6", rsqrtName = "exact";
+    int width = 1280, height = 720, threads = 0, frames = 0;
+    float epsilon = 0;
+    bool reference = false, generic = false, noCull = false;
+
+    OIIO::ArgParse ap;
+    ap.intro("tessera render: render a glTF 2.0 scene (or the built-in demo scene) with forward Phong lighting")
+        .usage("tessera render [SCENE.gltf|.glb] -o OUT.(png|jpg|tif|exr) [options]")
+        .exit_on_error(false)
+        .add_help(true);
+    ap.arg("filename").hidden().action([&](OIIO::cspan<const char*> a) { positional.emplace_back(a[0]); });
+    ap.arg("-o %s:OUT", &output).help("output image; the format follows the extension (EXR: unclamped float)");
+    ap.arg("--width %d:W", &width).help("image width in pixels (default 1280)");
+    ap.arg("--height %d:H", &height).help("image height in pixels (default 720)");
+    ap.arg("--threads %d:N", &threads).help("render threads (default: all hardware threads)");
+    ap.arg("--frames %d:N", &frames).help("render 1 warm-up and N timed frames; print median and minimum ms per frame");
+    ap.arg("--stats %s:FORMAT", &stats).help("'json': print one JSON object with the frame statistics on stdout");
+    ap.arg("--camera %s:EYE,TARGET[,UP[,YFOV]]", &camera)
+        .help("override the camera: ex,ey,ez,tx,ty,tz[,ux,uy,uz[,yfov_degrees]]");
+    ap.arg("--reference", &reference).help("evaluate every shading term in double precision");
+    ap.arg("--pow %s:MODE", &powName).help("specular pow: libm, poly6 (default), poly4, poly2");
+    ap.arg("--rsqrt %s:MODE", &rsqrtName).help("normalization: exact (default), newton, fast");
+    ap.arg("--generic", &generic).help("use the generic light loop instead of the specialized one");
+    ap.arg("--no-cull", &noCull).help("evaluate every light at every pixel (no per-tile light lists)");
+    ap.arg("--epsilon %f:E", &epsilon).help("per-tile culling tolerance for lights without range (default 0: exact)");
+    if (ap.parse_args(argc, argv) < 0) throw UsageError(ap.geterror());
+    if (positional.size() > 1) throw UsageError("expected at most one scene file");
+    if (output.empty()) throw UsageError("missing -o OUT (the output image)");
+    if (width < 1 || height < 1 || width > tessera::kMaxFramebufferSize || height > tessera::kMaxFramebufferSize)
+        throw UsageError("--width and --height must be in [1, " + std::to_string(tessera::kMaxFramebufferSize) + "]");
+    if (threads < 0) throw UsageError("--threads must be >= 0");
+    if (frames < 0) throw UsageError("--frames must be >= 0");
+    if (!stats.empty() && stats != "json") throw UsageError("--stats supports only 'json'");
+    if (!(epsilon >= 0 && epsilon < 1)) throw UsageError("--epsilon must be in [0, 1)");
+    tessera::PhongOptions options;
+    options.reference = reference;
+    options.pow = parsePow(powName);
+    options.rsqrt = parseRsqrt(rsqrtName);
+    options.specialized = !generic;
+    options.cullLights = !noCull;
+    options.cullEpsilon = epsilon;
+    std::vector<double> cameraValues;
+    if (!camera.empty()) {
+        cameraValues = parseNumbers(camera, "--camera");
+        if (cameraValues.size() != 6 && cameraValues.size() != 9 && cameraValues.size() != 10)
+            throw UsageError("--camera takes 6, 9 or 10 comma-separated numbers");
+    }
+
+    const tessera::Scene scene = positional.empty() ? tessera::demoScene() : tessera::loadGltf(positional[0]);
+    for (const std::string& w : scene.warnings) std::cerr << "tessera: warning: " << w << "\n";
+    tessera::Camera view = tessera::sceneCamera(scene, double(width) / height);
+    if (!cameraValues.empty()) {
+        const auto& v = cameraValues;
+        const glm::dvec3 up = v.size() >= 9 ? glm::dvec3(v[6], v[7], v[8]) : glm::dvec3(0, 1, 0);
+        const double yfov = v.size() == 10 ? v[9] * 3.14159265358979323846 / 180.0 : view.yfov;
+        view = tessera::lookAt({v[0], v[1], v[2]}, {v[3], v[4], v[5]}, up, yfov, view.znear, view.zfar);
+    }
+
+    const bool exr = endsWith(output, ".exr");
+    tessera::Framebuffer fb;
+    resizeFramebuffer(fb, width, height, exr ? tessera::ColorFormat::RGBA32F : tessera::ColorFormat::RGBA8);
+    tessera::Renderer renderer(threads);
+    const std::vector<tessera::Draw> draws = tessera::sceneDraws(scene);
+    std::vector<double> times;
+    for (int frame = 0; frame < std::max(1, frames + (frames > 0 ? 1 : 0)); ++frame) {
+        const auto start = std::chrono::steady_clock::now();
+        tessera::renderPhong(renderer, scene, draws, view, options, fb);
+        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        if (frames == 0 || frame > 0) times.push_back(ms);  // frame 0 is the warm-up when timing
+    }
+    tessera::writeImage(output, fb);
+
+    std::vector<double> sorted = times;
+    std::sort(sorted.begin(), sorted.end());
+    const double median = sorted.size() % 2 ? sorted[sorted.size() / 2] : 0.5 * (sorted[sorted.size() / 2 - 1] + sorted[sorted.size() / 2]);
+    const tessera::RenderStats& s = renderer.stats;
+    if (stats == "json") {
+        nlohmann::json j;
+        j["scene"] = positional.empty() ? "demo_spot (built-in)" : positional[0];
+        j["width"] = width;
+        j["height"] = height;
+        j["threads"] = renderer.pool.threadCount();
+        j["frames"] = times.size();
+        j["median_ms"] = median;
+        j["min_ms"] = sorted.front();
+        j["triangles"] = s.triangles;
+        j["setup_triangles"] = s.setupTriangles;
+        j["fragments_shaded"] = s.fragmentsShaded;
+        j["lights"] = scene.lights.size();
+        j["isa"] = reference ? "double reference" : tessera::phongIsaName();
+        j["stage_ms"] = {{"vertex", s.vertexMs}, {"clip_setup_bin", s.setupBinMs}, {"tiles_wall", s.tilesMs},
+                         {"raster_thread_sum", s.rasterMs}, {"shade_thread_sum", s.shadeMs}};
+        std::cout << j.dump(2) << "\n";
+    } else if (frames > 0) {
+        std::printf("%d frames at %dx%d on %d threads: median %.3f ms, min %.3f ms per frame\n", int(times.size()), width,
+                    height, renderer.pool.threadCount(), median, sorted.front());
+    }
+    return 0;
+}
+
+void printHelp() {
+    std::cout << "tessera " << kVersion << ": a tile-based CPU rasterizer with forward Phong lighting\n\n"
+              << "usage:\n"
+              << "  tessera render [SCENE.gltf|.glb] -o OUT.png [options]   render (default: built-in demo scene)\n"
+              << "  tessera render --help                                  render options\n"
+              << "  tessera --version\n";
+}
+
+}  // namespace
+
+int main(int argc, const char** argv) {
+    try {
+        if (argc < 2) {
+            printHelp();
+            return 2;
+        }
+        const std::string command = argv[1];
+        if (command == "--help" || command == "-h") {
+            printHelp();
+            return 0;
+        }
+        if (command == "--version") {
+            std::cout << "tessera " << kVersion << "\n";
+            return 0;
+        }
+        if (command == "render") return renderCommand(argc - 1, argv + 1);
+        throw UsageError("unknown command '" + command + "' (try 'tessera --help')");
+    } catch (const UsageError& e) {
+        std::cerr << "tessera: " << e.what() << "\n";
+        return 2;
+    } catch (const tessera::SceneError& e) {
+        std::cerr << "tessera: " << e.what() << "\n";
+        return 1;
+    } catch (const tessera::ImageError& e) {
+        std::cerr << "tessera: " << e.what() << "\n";
+        return 1;
+    } catch (const std::exception& e) {
+        std::cerr << "tessera: " << e.what() << "\n";
+        return 1;
+    }
+}

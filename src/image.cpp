@@ -1,1 +1,84 @@
-// placeholder
+#include "tessera/image.h"
+
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+#include <OpenImageIO/imageio.h>
+
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <unistd.h>
+
+namespace tessera {
+
+namespace {
+
+OIIO::ImageBuf wrap(const Framebuffer& fb) {
+    const bool is8 = fb.format == ColorFormat::RGBA8;
+    OIIO::ImageSpec spec(fb.width, fb.height, 4, is8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
+    OIIO::ImageBuf buf(spec);
+    buf.set_pixels(OIIO::ROI::All(), spec.format, is8 ? static_cast<const void*>(fb.rgba8.data()) : fb.rgba32f.data());
+    return buf;
+}
+
+}  // namespace
+
+void writeImage(const std::string& path, const Framebuffer& fb) {
+    namespace fs = std::filesystem;
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out) throw ImageError(path + ": cannot write this image format (" + OIIO::geterror() + ")");
+    const bool is8 = fb.format == ColorFormat::RGBA8;
+    OIIO::ImageSpec spec(fb.width, fb.height, 4, is8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
+    spec.attribute("oiio:ColorSpace", "linear");  // the contract's default output is linear, not sRGB
+    if (!out->supports("alpha")) spec.nchannels = 3;
+    const fs::path target(path);
+    const fs::path temp = target.parent_path() / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()));
+    const std::string tempName = temp.string();
+    bool ok = out->open(tempName, spec);
+    if (ok) {
+        const void* pixels = is8 ? static_cast<const void*>(fb.rgba8.data()) : fb.rgba32f.data();
+        const size_t pixelBytes = (is8 ? 1 : 4) * 4;
+        ok = out->write_image(is8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT, pixels, OIIO::stride_t(pixelBytes));
+        ok = out->close() && ok;
+    }
+    if (!ok) {
+        const std::string why = out->geterror();
+        std::error_code ignored;
+        fs::remove(temp, ignored);
+        throw ImageError(path + ": " + (why.empty() ? "cannot write" : why));
+    }
+    std::error_code ec;
+    fs::rename(temp, target, ec);
+    if (ec) {
+        fs::remove(temp, ec);
+        throw ImageError(path + ": cannot replace the file: " + ec.message());
+    }
+}
+
+Framebuffer readImage(const std::string& path) {
+    OIIO::ImageBuf in(path);
+    if (!in.read(0, 0, true, OIIO::TypeDesc::UINT8)) throw ImageError(path + ": " + in.geterror());
+    Framebuffer fb;
+    const OIIO::ImageSpec& spec = in.spec();
+    if (!resizeFramebuffer(fb, spec.width, spec.height, ColorFormat::RGBA8)) throw ImageError(path + ": unsupported image size");
+    std::fill(fb.rgba8.begin(), fb.rgba8.end(), uint8_t(255));
+    const int channels = std::min(spec.nchannels, 4);
+    in.get_pixels(OIIO::ROI(0, spec.width, 0, spec.height, 0, 1, 0, channels), OIIO::TypeDesc::UINT8, fb.rgba8.data(), 4);
+    return fb;
+}
+
+ImageDifference compareImages(const Framebuffer& a, const Framebuffer& b) {
+    if (a.width != b.width || a.height != b.height) throw ImageError("compareImages: images differ in size");
+    const OIIO::ImageBuf ia = wrap(a), ib = wrap(b);
+    const OIIO::ROI rgb(0, a.width, 0, a.height, 0, 1, 0, 3);
+    // failthresh 1.5/255: a pixel "fails" when a channel differs by more than one 8-bit unit.
+    const auto r = OIIO::ImageBufAlgo::compare(ia, ib, 1.5f / 255.0f, 1e9f, rgb);
+    ImageDifference d;
+    d.maxAbs = r.maxerror * 255.0;
+    d.rmse = r.rms_error * 255.0;
+    d.psnr = d.rmse > 0 ? 20.0 * std::log10(255.0 / d.rmse) : std::numeric_limits<double>::infinity();
+    d.fractionAbove1 = double(r.nfail) / (double(a.width) * a.height);
+    return d;
+}
+
+}  // namespace tessera

@@ -1,1 +1,223 @@
-// placeholder
+#include "tessera/phong.h"
+
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+
+#include "phong_kernels.h"
+
+namespace tessera {
+
+namespace {
+
+float maxComponent(const glm::vec3& v) { return std::max({v.x, v.y, v.z}); }
+
+// Distance beyond which a light without range contributes less than epsilon per channel
+// (for material coefficients <= 1): the smallest d with c + l*d + q*d^2 >= peak / epsilon.
+float reachFor(const Light& light, float epsilon) {
+    if (light.type == LightType::Directional) return kInfinity;
+    if (light.range > 0) return light.range;
+    if (!(epsilon > 0)) return kInfinity;
+    const double peak = double(maxComponent(light.ambient)) + maxComponent(light.diffuse) + maxComponent(light.specular);
+    const double need = peak / epsilon - light.constant;  // l*d + q*d^2 >= need
+    if (need <= 0) return 0.0f;
+    if (light.quadratic > 0) {
+        const double l = light.linear, q = light.quadratic;
+        return float((-l + std::sqrt(l * l + 4 * q * need)) / (2 * q));
+    }
+    if (light.linear > 0) return float(need / light.linear);
+    return kInfinity;
+}
+
+template <class T>
+T wrapCoordinate(T u, Wrap wrap) {
+    if (!(u == u)) u = T(0);  // NaN
+    switch (wrap) {
+        case Wrap::Repeat: return u - std::floor(u);
+        case Wrap::MirroredRepeat: {
+            const T m = u - T(2) * std::floor(u / T(2));  // [0, 2)
+            return m < T(1) ? m : T(2) - m;
+        }
+        case Wrap::ClampToEdge: break;
+    }
+    return std::clamp(u, T(0), T(1));
+}
+
+int wrapIndex(int i, int size, Wrap wrap) {
+    switch (wrap) {
+        case Wrap::Repeat: return ((i % size) + size) % size;
+        case Wrap::MirroredRepeat: {
+            const int period = 2 * size, k = ((i % period) + period) % period;
+            return k < size ? k : period - 1 - k;
+        }
+        case Wrap::ClampToEdge: break;
+    }
+    return std::clamp(i, 0, size - 1);
+}
+
+template <class T>
+glm::vec<4, T> fetchLevel(const Texture& texture, int level, T u, T v, Filter filter) {
+    const Texture::Level& l = texture.levels[size_t(level)];
+    // u, v are reduced to [0, 1] (or [0, 2) mirrored to [0, 1]) so texel indices stay small.
+    const T x = wrapCoordinate(u, texture.wrapS) * T(l.width), y = wrapCoordinate(v, texture.wrapT) * T(l.height);
+    auto texel = [&](int i, int j) {
+        const glm::vec4& t = l.texels[size_t(wrapIndex(j, l.height, texture.wrapT)) * size_t(l.width) + size_t(wrapIndex(i, l.width, texture.wrapS))];
+        return glm::vec<4, T>(t);
+    };
+    if (filter == Filter::Nearest) return texel(int(std::floor(x)), int(std::floor(y)));
+    const T fx = x - T(0.5), fy = y - T(0.5);
+    const T x0 = std::floor(fx), y0 = std::floor(fy);
+    const T ax = fx - x0, ay = fy - y0;
+    const int i = int(x0), j = int(y0);
+    return (texel(i, j) * (T(1) - ax) + texel(i + 1, j) * ax) * (T(1) - ay) +
+           (texel(i, j + 1) * (T(1) - ax) + texel(i + 1, j + 1) * ax) * ay;
+}
+
+}  // namespace
+
+template <class T>
+glm::vec<4, T> sampleTexture(const Texture& texture, T u, T v, T dudx, T dvdx, T dudy, T dvdy) {
+    if (texture.levels.empty()) return glm::vec<4, T>(T(1));
+    const T w = T(texture.levels[0].width), h = T(texture.levels[0].height);
+    const T rx = std::sqrt(dudx * dudx * w * w + dvdx * dvdx * h * h);
+    const T ry = std::sqrt(dudy * dudy * w * w + dvdy * dvdy * h * h);
+    const T rho = std::max(rx, ry);
+    const T lod = rho > T(0) ? std::log2(rho) : -std::numeric_limits<T>::infinity();  // NaN rho -> magnify
+    if (!(lod > T(0))) return fetchLevel(texture, 0, u, v, texture.magFilter);
+    if (!texture.mipmaps) return fetchLevel(texture, 0, u, v, texture.minFilter);
+    const int last = int(texture.levels.size()) - 1;
+    const T level = std::min(lod, T(last));
+    if (texture.mipFilter == Filter::Nearest) {
+        const int nearest = std::min(int(std::ceil(level + T(0.5))) - 1, last);  // GL's rounding
+        return fetchLevel(texture, std::max(nearest, 0), u, v, texture.minFilter);
+    }
+    const int lower = int(std::floor(level)), upper = std::min(lower + 1, last);
+    const T blend = level - T(lower);
+    return fetchLevel(texture, lower, u, v, texture.minFilter) * (T(1) - blend) +
+           fetchLevel(texture, upper, u, v, texture.minFilter) * blend;
+}
+template glm::vec<4, float> sampleTexture<float>(const Texture&, float, float, float, float, float, float);
+template glm::vec<4, double> sampleTexture<double>(const Texture&, double, double, double, double, double, double);
+
+PhongFrame preparePhongFrame(const Scene& scene, const Camera& camera, int width, int height, float cullEpsilon) {
+    PhongFrame frame;
+    frame.scene = &scene;
+    frame.eye = cameraPosition(camera);
+    frame.worldFromClip = glm::inverse(clipFromWorld(camera, double(width) / height));
+    frame.width = width;
+    frame.height = height;
+    frame.cullEpsilon = cullEpsilon;
+    for (LightType type : {LightType::Directional, LightType::Point, LightType::Spot}) {
+        if (type == LightType::Point) frame.firstPoint = uint32_t(frame.lights.size());
+        if (type == LightType::Spot) frame.firstSpot = uint32_t(frame.lights.size());
+        for (const Light& light : scene.lights) {
+            if (light.type != type) continue;
+            PhongLight p{};
+            p.type = type;
+            const glm::vec3 axis = safeNormalize(glm::dvec3(light.direction));
+            for (int c = 0; c < 3; ++c) {
+                p.position[c] = light.position[c];
+                p.toLight[c] = -axis[c];
+                p.spotAxis[c] = axis[c];
+                p.ambient[c] = light.ambient[c];
+                p.diffuse[c] = light.diffuse[c];
+                p.specular[c] = light.specular[c];
+            }
+            p.constant = light.constant;
+            p.linear = light.linear;
+            p.quadratic = light.quadratic;
+            p.invRange = light.range > 0 ? 1.0f / light.range : 0.0f;
+            const double cosInner = std::cos(double(light.innerConeAngle)), cosOuter = std::cos(double(light.outerConeAngle));
+            p.cosOuter = float(cosOuter);
+            p.spotScale = float(1.0 / std::max(0.001, cosInner - cosOuter));
+            p.reach = reachFor(light, cullEpsilon);
+            frame.lights.push_back(p);
+        }
+    }
+    return frame;
+}
+
+void cullLightsForTile(const PhongFrame& frame, const TileInfo& tile, bool cull, PhongTileLights& out) {
+    out.lights.clear();
+    const uint32_t count = uint32_t(frame.lights.size());
+    glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+    if (cull) {
+        // World-space bounds of the tile's frustum between its nearest and farthest visible depth.
+        for (int corner = 0; corner < 8; ++corner) {
+            const double x = (corner & 1) ? tile.x1 : tile.x0, y = (corner & 2) ? tile.y1 : tile.y0;
+            const double depth = (corner & 4) ? tile.nearDepth : tile.farDepth;
+            const glm::dvec4 clip(2.0 * x / frame.width - 1.0, 1.0 - 2.0 * y / frame.height, depth, 1.0);
+            const glm::dvec4 world = frame.worldFromClip * clip;
+            const glm::dvec3 p = glm::dvec3(world) / world.w;
+            lo = glm::min(lo, p);
+            hi = glm::max(hi, p);
+        }
+        // Slack for the float interpolation of positions and depth.
+        const glm::dvec3 slack = 1e-4 * (hi - lo) + 1e-6 * glm::max(glm::abs(lo), glm::abs(hi));
+        lo -= slack;
+        hi += slack;
+    }
+    for (uint32_t i = 0; i < count; ++i) {
+        if (i == frame.firstPoint) out.pointBegin = uint32_t(out.lights.size());
+        if (i == frame.firstSpot) out.spotBegin = uint32_t(out.lights.size());
+        const PhongLight& light = frame.lights[i];
+        if (cull && light.reach < kInfinity) {
+            const glm::dvec3 p(light.position[0], light.position[1], light.position[2]);
+            const glm::dvec3 nearest = glm::clamp(p, lo, hi);
+            const double reach = light.reach;
+            if (!(glm::dot(p - nearest, p - nearest) <= reach * reach)) continue;
+        }
+        out.lights.push_back(i);
+    }
+    if (frame.firstPoint >= count) out.pointBegin = uint32_t(out.lights.size());
+    if (frame.firstSpot >= count) out.spotBegin = uint32_t(out.lights.size());
+}
+
+namespace {
+
+PhongKernel pickKernel() {
+    const char* forced = std::getenv("TESSERA_ISA");  // avx512, avx2, sse4 or baseline: for benchmarks
+    const auto want = [&](const char* name) { return forced && std::strcmp(forced, name) == 0; };
+    if (forced && !want("avx512") && !want("avx2") && !want("sse4") && !want("baseline"))
+        throw std::invalid_argument(std::string("TESSERA_ISA must be avx512, avx2, sse4 or baseline, not ") + forced);
+    __builtin_cpu_init();
+    const bool avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+                        __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl");
+    const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+    const bool sse4 = __builtin_cpu_supports("sse4.2") && __builtin_cpu_supports("popcnt");
+    if (avx512 && (!forced || want("avx512"))) return isa_avx512::renderPhongKernel;
+    if (avx2 && (!forced || want("avx2") || want("avx512"))) return isa_avx2::renderPhongKernel;
+    if (sse4 && !want("baseline")) return isa_sse4::renderPhongKernel;
+    return isa_baseline::renderPhongKernel;
+}
+
+}  // namespace
+
+const char* phongIsaName() {
+    const PhongKernel k = pickKernel();
+    return k == isa_avx512::renderPhongKernel ? "avx512" : k == isa_avx2::renderPhongKernel ? "avx2"
+         : k == isa_sse4::renderPhongKernel ? "sse4" : "baseline";
+}
+
+void renderPhong(Renderer& renderer, const Scene& scene, std::span<const Draw> draws, const Camera& camera,
+                 const PhongOptions& options, Framebuffer& target) {
+    const PhongFrame frame = preparePhongFrame(scene, camera, target.width, target.height, options.cullEpsilon);
+    bool textured = false;
+    for (const Material& m : scene.materials) textured |= m.baseColorTexture >= 0;
+    if (options.reference) {
+        // Double precision everywhere; culling only where it is exact (range) or what epsilon allows.
+        auto run = [&]<bool kTextured>() {
+            PhongShader<double, kTextured, true, PowMode::Libm, RsqrtMode::Exact> shader;
+            shader.frame = &frame;
+            shader.cullLights = options.cullLights;
+            render(renderer, camera, draws, shader, target);
+        };
+        if (textured) run.template operator()<true>();
+        else run.template operator()<false>();
+        return;
+    }
+    static const PhongKernel kernel = pickKernel();
+    kernel(renderer, frame, draws, camera, options, textured, target);
+}
+
+}  // namespace tessera

@@ -6,6 +6,7 @@
 #include <span>
 
 #include "tessera/bin.h"
+#include "tessera/isa.h"
 
 namespace tessera {
 
@@ -21,9 +22,13 @@ struct alignas(64) TileVisibility {
     uint32_t triangle[kTileSize * kTileSize];  // slot in the tile's triangle list, or kNoTriangle
 };
 
+inline namespace TESSERA_ISA_NAMESPACE {
+
 inline int tileOffset(int i, int j) {
     return ((j >> 2) * kBlocksPerTileRow + (i >> 2)) * kBatchLanes + (j & 3) * 4 + (i & 3);
 }
+
+}  // namespace TESSERA_ISA_NAMESPACE
 
 // Rasterizes triangles (in draw order) into vis; tile (tileX, tileY) of the grid.
 // On equal depth the triangle drawn first stays.

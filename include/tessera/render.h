@@ -11,6 +11,7 @@
 #include "tessera/framebuffer.h"
 #include "tessera/scheduler.h"
 #include "tessera/shade.h"
+#include "tessera/isa.h"
 
 namespace tessera {
 
@@ -56,6 +57,8 @@ TileInfo rasterizeTile(Renderer& renderer, int tile, TileScratch& scratch);
 // Writes a shaded tile into the framebuffer (background (0, 0, 0, 1) where nothing is visible).
 void resolveTile(const TileGrid& grid, const TileInfo& info, const TileScratch& scratch, Framebuffer& target);
 
+inline namespace TESSERA_ISA_NAMESPACE {
+
 // Renders draws seen by camera into target (already sized by resizeFramebuffer), with shader.
 template <class Shader>
 void render(Renderer& renderer, const Camera& camera, std::span<const Draw> draws, const Shader& shader,
@@ -92,5 +95,7 @@ void render(Renderer& renderer, const Camera& camera, std::span<const Draw> draw
         s->rasterMs = s->shadeMs = 0;
     }
 }
+
+}  // namespace TESSERA_ISA_NAMESPACE
 
 }  // namespace tessera

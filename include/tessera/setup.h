@@ -12,6 +12,7 @@
 
 #include "tessera/clip.h"
 #include "tessera/vertex.h"
+#include "tessera/isa.h"
 
 namespace tessera {
 
@@ -54,6 +55,8 @@ struct Edge {
     int64_t c;
 };
 Edge edgeFunction(const SetupTriangle& t, int k);
+
+inline namespace TESSERA_ISA_NAMESPACE {
 
 // A quantity that is affine in screen space: value(x, y) = at0 + dx*(x - x0) + dy*(y - y0),
 // with (x0, y0) the triangle's vertex 0 in pixels.
@@ -98,5 +101,7 @@ TrianglePlanes<T> trianglePlanes(const SetupTriangle& t) {
     const T depth[3] = {T(t.depth[0]), T(t.depth[1]), T(t.depth[2])};
     return {T(t.x[0] * kPixel), T(t.y[0] * kPixel), combine(only1), combine(only2), combine(invW), combine(depth)};
 }
+
+}  // namespace TESSERA_ISA_NAMESPACE
 
 }  // namespace tessera

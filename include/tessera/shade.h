@@ -20,6 +20,7 @@
 
 #include "tessera/raster.h"
 #include "tessera/vertex.h"
+#include "tessera/isa.h"
 
 namespace tessera {
 
@@ -62,6 +63,8 @@ struct FrameView {
     std::span<const Draw> draws;
     std::span<const VertexOutput> vertices;  // one per draw
 };
+
+inline namespace TESSERA_ISA_NAMESPACE {
 
 // Interpolates the varyings in mask `varyings` for the lanes of `lanesMask` of block (bx, by).
 template <class T>
@@ -204,5 +207,7 @@ uint64_t shadeTile(const FrameView& frame, const TileInfo& info, std::span<const
     }
     return shaded;
 }
+
+}  // namespace TESSERA_ISA_NAMESPACE
 
 }  // namespace tessera

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <glm/glm.hpp>
+#include "tessera/isa.h"
 
 namespace tessera {
 
@@ -29,6 +30,8 @@ struct Draw {
     uint32_t material = 0;  // handed to the shader untouched
 };
 
+inline namespace TESSERA_ISA_NAMESPACE {
+
 inline size_t triangleCount(const Mesh& mesh) {
     return (mesh.indices.empty() ? mesh.positions.size() : mesh.indices.size()) / 3;
 }
@@ -37,6 +40,8 @@ inline size_t triangleCount(const Mesh& mesh) {
 inline uint32_t cornerIndex(const Mesh& mesh, size_t t, int k) {
     return mesh.indices.empty() ? uint32_t(3 * t + k) : mesh.indices[3 * t + k];
 }
+
+}  // namespace TESSERA_ISA_NAMESPACE
 
 // Per-vertex results of the vertex stage for one draw.
 struct VertexOutput {

@@ -1,0 +1,31 @@
+// Image files (OpenImageIO) and image comparison.
+#pragma once
+#include <stdexcept>
+#include <string>
+
+#include "tessera/framebuffer.h"
+
+namespace tessera {
+
+struct ImageError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+// Writes fb to path in the format of its extension (PNG, JPEG, TIFF, EXR, ...): 8-bit targets as
+// 8-bit, RGBA32F as float. Written to a temporary file in the same folder and renamed over path,
+// so a failure never leaves a broken file in place of an old one. Throws ImageError.
+void writeImage(const std::string& path, const Framebuffer& fb);
+
+// Reads an image into an RGBA8 framebuffer. Throws ImageError.
+Framebuffer readImage(const std::string& path);
+
+// RGB difference of two 8-bit images of the same size, in 8-bit units.
+struct ImageDifference {
+    double maxAbs = 0;          // largest channel difference
+    double rmse = 0;            // root mean square over all channels
+    double psnr = 0;            // 20 log10(255 / rmse), inf for identical images
+    double fractionAbove1 = 0;  // fraction of pixels with a channel differing by more than 1
+};
+ImageDifference compareImages(const Framebuffer& a, const Framebuffer& b);
+
+}  // namespace tessera

@@ -1,0 +1,278 @@
+// The forward Phong fragment shader of ../shared/spec/scene-and-lighting.md ("One fragment"),
+// written once over the lane type: VFloat (16 float lanes) for the fast path, double for the
+// reference. Lights that cannot reach a tile are culled per tile (beginTile); the specialized loop
+// runs one loop per light type, so a scene without spotlights runs no cone code and directional
+// lights run no attenuation, and specular/texture/emissive work is skipped where the material has none.
+#pragma once
+#include <algorithm>
+#include <cmath>
+#include <span>
+#include <type_traits>
+#include <vector>
+
+#include "tessera/render.h"
+#include "tessera/scene.h"
+#include "tessera/simd.h"
+
+namespace tessera {
+
+// Lights of a frame, sorted by type (directional, point, spot), with per-light constants precomputed.
+struct PhongLight {
+    float position[3];
+    float toLight[3];          // directional: -normalize(direction)
+    float spotAxis[3];         // spot: normalize(direction)
+    float ambient[3], diffuse[3], specular[3];
+    float constant, linear, quadratic;
+    float invRange;            // 1/range, 0 = unbounded
+    float cosOuter, spotScale; // spot: s = clamp((cd - cosOuter) * spotScale, 0, 1)
+    float reach;               // distance beyond which the light adds < epsilon (inf = everywhere)
+    LightType type;
+};
+
+// Everything the Phong shader reads, prepared once per frame (compiled, phong.cpp).
+struct PhongFrame {
+    const Scene* scene = nullptr;
+    std::vector<PhongLight> lights;   // sorted by type
+    uint32_t firstPoint = 0, firstSpot = 0;  // type boundaries in lights
+    glm::dvec3 eye{0.0};
+    glm::dmat4 worldFromClip{1.0};    // for per-tile frusta
+    int width = 0, height = 0;
+    float cullEpsilon = 0;            // contribution bound for culling lights without range
+};
+
+struct PhongOptions {
+    bool reference = false;       // double-precision evaluation of every shading term
+    PowMode pow = PowMode::Poly6;
+    RsqrtMode rsqrt = RsqrtMode::Exact;
+    bool specialized = true;      // false: one generic loop over all lights, no per-material shortcuts
+    bool cullLights = true;       // per-tile light lists
+    float cullEpsilon = 0;        // for lights without range: drop contributions below this (0 = exact)
+};
+
+// Lights whose reach sphere intersects the tile's world-space bounds, per type (compiled, phong.cpp).
+struct PhongTileLights {
+    std::vector<uint32_t> lights;  // indices into PhongFrame::lights, in type order
+    uint32_t pointBegin = 0, spotBegin = 0;
+};
+void cullLightsForTile(const PhongFrame& frame, const TileInfo& tile, bool cull, PhongTileLights& out);
+
+PhongFrame preparePhongFrame(const Scene& scene, const Camera& camera, int width, int height, float cullEpsilon);
+
+// Renders scene with the Phong shader; picks the widest SIMD the CPU has (phong.cpp).
+void renderPhong(Renderer& renderer, const Scene& scene, std::span<const Draw> draws, const Camera& camera,
+                 const PhongOptions& options, Framebuffer& target);
+
+// The instruction set renderPhong uses on this CPU (TESSERA_ISA=avx512|avx2|sse4|baseline forces one).
+const char* phongIsaName();
+
+// Bilinear / trilinear texture lookup with glTF wrap modes; lod from the UV derivatives (texels).
+template <class T>
+glm::vec<4, T> sampleTexture(const Texture& texture, T u, T v, T dudx, T dvdx, T dudy, T dvdy);
+
+inline namespace TESSERA_ISA_NAMESPACE {
+
+template <class V>
+struct Vec3 {
+    V x, y, z;
+};
+template <class V>
+inline V dot(const Vec3<V>& a, const Vec3<V>& b) {
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+
+// Lane-generic per-light terms, accumulated as sum(att*La), sum(att*spot*Ld*NdotL), sum(att*spot*Ls*pow).
+template <class V>
+struct LightSums {
+    Vec3<V> ambient, diffuse, specular;
+};
+
+template <class V>
+inline V broadcast(float f) {
+    if constexpr (std::is_same_v<V, double>) return double(f);
+    else return splat(f);
+}
+// The scalar a lane holds: double for the reference, float for VFloat.
+template <class V>
+using LaneScalar = std::conditional_t<std::is_same_v<V, double>, double, float>;
+
+enum class LoopKind { Directional, Point, Spot, Generic };
+
+// One light's contribution (the contract's loop body). kSpecular false: the material has Ms = 0.
+// Generic decides the light type at run time (a plain GLSL-style loop, the benchmark baseline).
+template <LoopKind kKind, bool kSpecular, PowMode P, RsqrtMode R, class V>
+inline void addLight(const PhongLight& light, const Vec3<V>& pos, const Vec3<V>& n, const Vec3<V>& view, V shininess,
+                     LightSums<V>& sum) {
+    const V zero = broadcast<V>(0.0f), one = broadcast<V>(1.0f);
+    Vec3<V> l;
+    V att = one, spot = one;
+    const bool directional = kKind == LoopKind::Directional || (kKind == LoopKind::Generic && light.type == LightType::Directional);
+    if (directional) {
+        l = {broadcast<V>(light.toLight[0]), broadcast<V>(light.toLight[1]), broadcast<V>(light.toLight[2])};
+    } else {
+        const Vec3<V> d{light.position[0] - pos.x, light.position[1] - pos.y, light.position[2] - pos.z};
+        const V d2 = dot(d, d);
+        const auto atLight = d2 <= 0.0f;                                   // d == 0: L = N
+        const auto huge = d2 >= std::numeric_limits<float>::infinity();  // d^2 overflowed: L -> 0, att -> 0
+        const V inv = select(atLight | huge, zero, vrsqrt<R>(select(atLight | huge, one, d2)));
+        const V dist = select(huge, d2, d2 * inv);
+        l = {select(atLight, n.x, d.x * inv), select(atLight, n.y, d.y * inv), select(atLight, n.z, d.z * inv)};
+        att = one / vmax(light.constant + light.linear * dist + light.quadratic * d2, broadcast<V>(1e-30f));
+        if (light.invRange > 0) {
+            const V r = dist * light.invRange, r2 = r * r;
+            const V window = vmin(vmax(1.0f - r2 * r2, zero), one);
+            att = att * (window * window);
+        }
+        const bool isSpot = kKind == LoopKind::Spot || (kKind == LoopKind::Generic && light.type == LightType::Spot);
+        if (isSpot) {
+            const V cd = -(l.x * light.spotAxis[0] + l.y * light.spotAxis[1] + l.z * light.spotAxis[2]);
+            const V s = vmin(vmax((cd - light.cosOuter) * light.spotScale, zero), one);
+            spot = s * s;
+        }
+    }
+    sum.ambient.x += att * light.ambient[0];
+    sum.ambient.y += att * light.ambient[1];
+    sum.ambient.z += att * light.ambient[2];
+    const V nDotL = dot(n, l);
+    const auto lit = nDotL > 0.0f;
+    if (!anyTrue(lit)) return;
+    // att is finite (<= 1e30) and so is every factor: a product may overflow to inf, never be 0 * inf.
+    const V diffuseWeight = (spot * vmax(nDotL, zero)) * att;
+    sum.diffuse.x += diffuseWeight * light.diffuse[0];
+    sum.diffuse.y += diffuseWeight * light.diffuse[1];
+    sum.diffuse.z += diffuseWeight * light.diffuse[2];
+    if constexpr (kSpecular) {
+        const V twoNdotL = 2.0f * nDotL;
+        const Vec3<V> r{twoNdotL * n.x - l.x, twoNdotL * n.y - l.y, twoNdotL * n.z - l.z};
+        const V rDotV = vmax(dot(r, view), zero);
+        const V specularWeight = select(lit, (spot * vpow<P>(rDotV, shininess)) * att, zero);
+        sum.specular.x += specularWeight * light.specular[0];
+        sum.specular.y += specularWeight * light.specular[1];
+        sum.specular.z += specularWeight * light.specular[2];
+    }
+}
+
+// Unit vector, or `fallback` where v is (near) zero.
+template <RsqrtMode R, class V>
+inline Vec3<V> normalizeOr(const Vec3<V>& v, const Vec3<V>& fallback, float tiny) {
+    const V len2 = dot(v, v);
+    const auto ok = len2 > tiny;
+    const V inv = vrsqrt<R>(select(ok, len2, broadcast<V>(1.0f)));
+    return {select(ok, v.x * inv, fallback.x), select(ok, v.y * inv, fallback.y), select(ok, v.z * inv, fallback.z)};
+}
+
+// Threshold below which an interpolated normal counts as (near) zero: |n| < 1e-6.
+inline constexpr float kTinyNormal2 = 1e-12f;
+
+// Shades lanes of type V (VFloat: all 16 lanes at once; double: one lane). Inputs per lane.
+template <bool kSpecialized, PowMode P, RsqrtMode R, class V>
+inline Vec3<V> shadePhong(const PhongFrame& frame, const Material& material, const PhongTileLights& tile,
+                          const Vec3<V>& pos, Vec3<V> n, Vec3<V> face, bool flipNormal, const Vec3<V>& texture) {
+    using S = LaneScalar<V>;
+    const Vec3<V> toEye{S(frame.eye.x) - pos.x, S(frame.eye.y) - pos.y, S(frame.eye.z) - pos.z};
+    if (flipNormal) {
+        n = {-n.x, -n.y, -n.z};
+        face = {-face.x, -face.y, -face.z};
+    }
+    // The geometric fallback normal is turned toward the viewer.
+    const auto away = dot(face, toEye) < 0.0f;
+    face = {select(away, -face.x, face.x), select(away, -face.y, face.y), select(away, -face.z, face.z)};
+    n = normalizeOr<R>(n, face, kTinyNormal2);
+    const Vec3<V> view = normalizeOr<R>(toEye, n, 0.0f);
+    const V shininess = broadcast<V>(material.shininess);
+
+    LightSums<V> sum{};
+    const auto& lights = frame.lights;
+    const std::span<const uint32_t> list(tile.lights);
+    const bool specular = !kSpecialized || material.specular != glm::vec3(0.0f);
+    auto run = [&]<bool kSpec>() {
+        if constexpr (kSpecialized) {
+            for (uint32_t i = 0; i < tile.pointBegin; ++i)
+                addLight<LoopKind::Directional, kSpec, P, R>(lights[list[i]], pos, n, view, shininess, sum);
+            for (uint32_t i = tile.pointBegin; i < tile.spotBegin; ++i)
+                addLight<LoopKind::Point, kSpec, P, R>(lights[list[i]], pos, n, view, shininess, sum);
+            for (uint32_t i = tile.spotBegin; i < list.size(); ++i)
+                addLight<LoopKind::Spot, kSpec, P, R>(lights[list[i]], pos, n, view, shininess, sum);
+        } else {
+            for (uint32_t i : list) addLight<LoopKind::Generic, kSpec, P, R>(lights[i], pos, n, view, shininess, sum);
+        }
+    };
+    if (specular) run.template operator()<true>();
+    else run.template operator()<false>();
+
+    Vec3<V> c;
+    c.x = material.emissive.x + (material.ambient.x * texture.x) * sum.ambient.x + (material.diffuse.x * texture.x) * sum.diffuse.x +
+          material.specular.x * sum.specular.x;
+    c.y = material.emissive.y + (material.ambient.y * texture.y) * sum.ambient.y + (material.diffuse.y * texture.y) * sum.diffuse.y +
+          material.specular.y * sum.specular.y;
+    c.z = material.emissive.z + (material.ambient.z * texture.z) * sum.ambient.z + (material.diffuse.z * texture.z) * sum.diffuse.z +
+          material.specular.z * sum.specular.z;
+    return c;
+}
+
+// The shader functor. Scalar float: 16-lane SIMD; Scalar double: the reference, lane by lane.
+template <class ScalarT, bool kTextured, bool kSpecialized = true, PowMode P = PowMode::Poly6, RsqrtMode R = RsqrtMode::Exact>
+struct PhongShader {
+    using Scalar = ScalarT;
+    static constexpr uint32_t kVaryings = kVaryPosition | kVaryNormal | (kTextured ? kVaryUV : 0u);
+    using TileState = PhongTileLights;
+
+    const PhongFrame* frame = nullptr;
+    bool cullLights = true;
+
+    void beginTile(const TileInfo& tile, TileState& state) const { cullLightsForTile(*frame, tile, cullLights, state); }
+
+    void shade(const Fragments<Scalar>& f, const TileState& tile, ColorBatch& out) const {
+        const Material& material = frame->scene->materials[f.material];
+        const bool flip = f.backFacing && material.doubleSided;
+        const Texture* texture = kTextured && material.baseColorTexture >= 0 ? &frame->scene->textures[size_t(material.baseColorTexture)] : nullptr;
+        if constexpr (std::is_same_v<Scalar, double>) {
+            for (int lane = 0; lane < kBatchLanes; ++lane) {
+                if (!(f.mask >> lane & 1)) continue;
+                Vec3<double> tex{1.0, 1.0, 1.0};
+                if (texture) {
+                    const auto t = sampleTexture<double>(*texture, f.uv[0][lane], f.uv[1][lane], f.duvdx[0][lane], f.duvdx[1][lane],
+                                                         f.duvdy[0][lane], f.duvdy[1][lane]);
+                    tex = {t.x, t.y, t.z};
+                }
+                const Vec3<double> c = shadePhong<kSpecialized, P, R>(
+                    *frame, material, tile, Vec3<double>{f.position[0][lane], f.position[1][lane], f.position[2][lane]},
+                    Vec3<double>{f.normal[0][lane], f.normal[1][lane], f.normal[2][lane]},
+                    Vec3<double>{f.faceNormal[0], f.faceNormal[1], f.faceNormal[2]}, flip, tex);
+                store(out, lane, float(c.x), float(c.y), float(c.z));
+            }
+        } else {
+            auto load = [](const float* p) {
+                VFloat v;
+                std::memcpy(&v, p, sizeof v);
+                return v;
+            };
+            Vec3<VFloat> tex{splat(1.0f), splat(1.0f), splat(1.0f)};
+            if (texture) {
+                for (int lane = 0; lane < kBatchLanes; ++lane) {
+                    if (!(f.mask >> lane & 1)) continue;
+                    const auto t = sampleTexture<float>(*texture, f.uv[0][lane], f.uv[1][lane], f.duvdx[0][lane], f.duvdx[1][lane],
+                                                        f.duvdy[0][lane], f.duvdy[1][lane]);
+                    tex.x[lane] = t.x;
+                    tex.y[lane] = t.y;
+                    tex.z[lane] = t.z;
+                }
+            }
+            const Vec3<VFloat> c = shadePhong<kSpecialized, P, R>(
+                *frame, material, tile, Vec3<VFloat>{load(f.position[0]), load(f.position[1]), load(f.position[2])},
+                Vec3<VFloat>{load(f.normal[0]), load(f.normal[1]), load(f.normal[2])},
+                Vec3<VFloat>{splat(f.faceNormal[0]), splat(f.faceNormal[1]), splat(f.faceNormal[2])}, flip, tex);
+            for (int lane = 0; lane < kBatchLanes; ++lane) store(out, lane, c.x[lane], c.y[lane], c.z[lane]);
+        }
+    }
+
+    // NaN never reaches a pixel (none is expected; this is the last line of defence).
+    static void store(ColorBatch& out, int lane, float r, float g, float b) {
+        out.rgba[0][lane] = r == r ? r : 0.0f;
+        out.rgba[1][lane] = g == g ? g : 0.0f;
+        out.rgba[2][lane] = b == b ? b : 0.0f;
+        out.rgba[3][lane] = 1.0f;
+    }
+};
+
+}  // namespace TESSERA_ISA_NAMESPACE
+}  // namespace tessera

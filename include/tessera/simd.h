@@ -1,0 +1,148 @@
+// Lane math for shaders written once over the lane type: `double` (the scalar double-precision
+// reference) or VFloat (16 float lanes, one 4x4 block). GCC/Clang vector extensions map VFloat to
+// the widest registers the translation unit is compiled for (AVX-512, AVX2, SSE); no -ffast-math:
+// NaN and Inf keep IEEE semantics, and every guard below is written for them.
+#pragma once
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
+
+#include "tessera/isa.h"
+#include "tessera/raster.h"
+
+
+namespace tessera {
+inline namespace TESSERA_ISA_NAMESPACE {
+
+typedef float VFloat __attribute__((vector_size(4 * kBatchLanes)));
+typedef int32_t VInt __attribute__((vector_size(4 * kBatchLanes)));  // also the mask type of VFloat compares
+
+// pow(x, y) for x in [0, 1], y >= 0 (the specular term).
+enum class PowMode : uint8_t {
+    Libm,    // std::pow per lane
+    Poly6,   // exp2/log2 polynomials, ~2e-7 relative: float rounding level (the default)
+    Poly4,   // ~5e-5 relative
+    Poly2,   // ~1e-3 relative
+};
+// 1/sqrt(x) in normalizations.
+enum class RsqrtMode : uint8_t {
+    Exact,   // 1 / sqrt(x)
+    Newton,  // hardware estimate + one Newton step, ~2e-7 relative
+    Fast,    // hardware estimate alone (rsqrt14 on AVX-512: 6e-5, rsqrtps: 3.7e-4)
+};
+
+// --- scalar (double) overloads ---------------------------------------------------------------
+inline double select(bool m, double a, double b) { return m ? a : b; }
+inline double vmax(double a, double b) { return a > b ? a : b; }
+inline double vmin(double a, double b) { return a < b ? a : b; }
+inline double vsqrt(double a) { return std::sqrt(a); }
+template <RsqrtMode>
+inline double vrsqrt(double a) { return 1.0 / std::sqrt(a); }
+template <PowMode>
+inline double vpow(double x, double y) { return std::pow(x, y); }  // pow(0, 0) = 1, pow(0, y > 0) = 0
+inline bool anyTrue(bool m) { return m; }
+
+// --- VFloat overloads ------------------------------------------------------------------------
+inline VFloat splat(float v) { return VFloat{} + v; }
+inline VFloat select(VInt m, VFloat a, VFloat b) { return m ? a : b; }
+inline VFloat vmax(VFloat a, VFloat b) { return a > b ? a : b; }
+inline VFloat vmin(VFloat a, VFloat b) { return a < b ? a : b; }
+inline bool anyTrue(VInt m) {
+    VInt zero{};
+    return std::memcmp(&m, &zero, sizeof m) != 0;
+}
+
+inline VFloat vsqrt(VFloat a) {
+    VFloat r;
+#if defined(__AVX512F__)
+    _mm512_storeu_ps(&r[0], _mm512_sqrt_ps(_mm512_loadu_ps(&a[0])));
+#elif defined(__AVX__)
+    for (int i = 0; i < kBatchLanes; i += 8) _mm256_storeu_ps(&r[i], _mm256_sqrt_ps(_mm256_loadu_ps(&a[i])));
+#elif defined(__SSE2__)
+    for (int i = 0; i < kBatchLanes; i += 4) _mm_storeu_ps(&r[i], _mm_sqrt_ps(_mm_loadu_ps(&a[i])));
+#else
+    for (int i = 0; i < kBatchLanes; ++i) r[i] = std::sqrt(a[i]);
+#endif
+    return r;
+}
+
+inline VFloat rsqrtEstimate(VFloat a) {
+    VFloat r;
+#if defined(__AVX512F__)
+    _mm512_storeu_ps(&r[0], _mm512_rsqrt14_ps(_mm512_loadu_ps(&a[0])));
+#elif defined(__AVX__)
+    for (int i = 0; i < kBatchLanes; i += 8) _mm256_storeu_ps(&r[i], _mm256_rsqrt_ps(_mm256_loadu_ps(&a[i])));
+#elif defined(__SSE2__)
+    for (int i = 0; i < kBatchLanes; i += 4) _mm_storeu_ps(&r[i], _mm_rsqrt_ps(_mm_loadu_ps(&a[i])));
+#else
+    for (int i = 0; i < kBatchLanes; ++i) r[i] = 1.0f / std::sqrt(a[i]);
+#endif
+    return r;
+}
+
+// Callers guard a == 0 and a == inf themselves (the estimate's Newton step would give NaN there).
+template <RsqrtMode M>
+inline VFloat vrsqrt(VFloat a) {
+    if constexpr (M == RsqrtMode::Exact) {
+        return 1.0f / vsqrt(a);
+    } else if constexpr (M == RsqrtMode::Newton) {
+        const VFloat y = rsqrtEstimate(a);
+        return y * (1.5f - 0.5f * a * y * y);
+    } else {
+        return rsqrtEstimate(a);
+    }
+}
+
+// log2(x) for x > 0 normal: x = 2^e * m with m in [sqrt(1/2), sqrt(2)), ln(m) = 2 atanh(t),
+// t = (m - 1)/(m + 1), |t| < 0.172; the odd series is truncated after `terms` terms.
+template <int kTerms>
+inline VFloat log2Poly(VFloat x) {
+    const VInt bits = (VInt)x;
+    VInt e = ((bits >> 23) & 0xff) - 127;
+    VFloat m = (VFloat)((bits & 0x007fffff) | 0x3f800000);
+    const VInt big = m > 1.41421356f;
+    m = big ? m * 0.5f : m;
+    e -= big;  // big is -1 where true
+    const VFloat t = (m - 1.0f) / (m + 1.0f), t2 = t * t;
+    VFloat series = splat(0.0f);
+    for (int k = kTerms - 1; k >= 1; --k) series = (series + 1.0f / float(2 * k + 1)) * t2;
+    const VFloat lnM = 2.0f * t * (1.0f + series);
+    return __builtin_convertvector(e, VFloat) + lnM * 1.44269504088896341f;
+}
+
+// 2^z: z = n + f with n = round(z), |f| <= 1/2, 2^f = e^(f ln 2) by its Taylor series up to degree
+// kDegree. Results below 2^-126 are flushed to 0 (the render threads run with FTZ anyway).
+template <int kDegree>
+inline VFloat exp2Poly(VFloat z) {
+    const VInt underflow = z < -126.0f;
+    z = vmin(vmax(z, splat(-126.0f)), splat(127.0f));
+    const VFloat n = (z + 12582912.0f) - 12582912.0f;  // round to nearest (1.5 * 2^23 trick)
+    const VFloat u = (z - n) * 0.69314718055994531f;
+    VFloat p = splat(1.0f);
+    for (int k = kDegree; k >= 1; --k) p = 1.0f + p * u * (1.0f / float(k));
+    const VFloat scale = (VFloat)((__builtin_convertvector(n, VInt) + 127) << 23);
+    return underflow ? splat(0.0f) : p * scale;
+}
+
+template <PowMode M>
+inline VFloat vpow(VFloat x, VFloat y) {
+    const VFloat zeroBase = select(y == 0.0f, splat(1.0f), splat(0.0f));  // 0^0 = 1, 0^y = 0
+    if constexpr (M == PowMode::Libm) {
+        VFloat r;
+        for (int i = 0; i < kBatchLanes; ++i) r[i] = std::pow(x[i], y[i]);
+        return r;
+    } else {
+        constexpr int kLogTerms = M == PowMode::Poly6 ? 4 : M == PowMode::Poly4 ? 3 : 2;
+        constexpr int kExpDegree = M == PowMode::Poly6 ? 6 : M == PowMode::Poly4 ? 4 : 2;
+        const VInt positive = x > 0.0f;
+        const VFloat safeX = select(positive, x, splat(1.0f));
+        return select(positive, exp2Poly<kExpDegree>(y * log2Poly<kLogTerms>(safeX)), zeroBase);
+    }
+}
+
+}  // namespace TESSERA_ISA_NAMESPACE
+}  // namespace tessera
