@@ -37,6 +37,10 @@ add_library(tessera
   src/camera.cpp
   src/render.cpp
   src/phong.cpp
+  src/phong_avx512.cpp
+  src/phong_avx2.cpp
+  src/phong_sse4.cpp
+  src/phong_baseline.cpp
   src/scene.cpp
   src/gltf.cpp
   src/demo_scene.cpp
@@ -50,6 +54,13 @@ target_link_libraries(tessera PUBLIC glm::glm Threads::Threads
                               PRIVATE TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
 target_compile_options(tessera PRIVATE -Wall -Wextra -fno-math-errno)
 set_target_properties(tessera PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The shading kernels, once per instruction set; phong.cpp picks one at run time. No -ffast-math:
+# the kernels guard NaN/Inf and need IEEE semantics. -fno-math-errno only lets sqrt vectorize.
+set_source_files_properties(src/phong_avx512.cpp PROPERTIES COMPILE_OPTIONS "-march=x86-64-v4;-mprefer-vector-width=512")
+set_source_files_properties(src/phong_avx2.cpp PROPERTIES COMPILE_OPTIONS "-march=x86-64-v3")
+set_source_files_properties(src/phong_sse4.cpp PROPERTIES COMPILE_OPTIONS "-march=x86-64-v2")
+target_compile_options(tessera PRIVATE -Wno-psabi)
+target_compile_options(tessera PUBLIC $<$<COMPILE_LANGUAGE:CXX>:-Wno-psabi>)
 target_compile_definitions(tessera PUBLIC GLM_FORCE_XYZW_ONLY)
 
 # Installation and the exported CMake package (find_package(tessera)).
@@ -70,7 +81,8 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/tesseraConfig.cmake ${CMAKE_CURRENT_BI
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tessera)
 
 if(TESSERA_BUILD_CLI)
-  add_executable(tessera_cli cli/main.cpp)
+  add_executable(tessera_cli cli/main.cpp cli/report.cpp)
+  target_compile_definitions(tessera_cli PRIVATE TESSERA_SCENES_DIRS="${PROJECT_SOURCE_DIR}/scenes:${PROJECT_BINARY_DIR}/scenes")
   set_target_properties(tessera_cli PROPERTIES OUTPUT_NAME tessera)
   target_link_libraries(tessera_cli PRIVATE tessera OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
   install(TARGETS tessera_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
@@ -83,4 +95,23 @@ endif()
 
 if(TESSERA_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+# The scene generator (tools/make_scenes.cpp, builders in src/demo_scene.cpp): writes the shipped
+# scenes/. It is built on tinygltf alone (without the loader half of demo_scene.cpp), so scenes can
+# be generated before and independently of the renderer.
+if(TESSERA_BUILD_CLI)
+  add_executable(tessera_make_scenes tools/make_scenes.cpp src/demo_scene.cpp)
+  set_target_properties(tessera_make_scenes PROPERTIES OUTPUT_NAME tessera-make-scenes)
+  target_link_libraries(tessera_make_scenes PRIVATE TinyGLTF::TinyGLTF glm::glm)
+  target_include_directories(tessera_make_scenes PRIVATE src include)
+  target_compile_definitions(tessera_make_scenes PRIVATE TESSERA_SCENE_BUILDERS_ONLY GLM_FORCE_XYZW_ONLY)
+  target_compile_options(tessera_make_scenes PRIVATE -Wall -Wextra)
+  # mesh_1m (1M triangles, ~24 MB) is too big to commit: it is generated into the build tree.
+  add_custom_command(OUTPUT ${PROJECT_BINARY_DIR}/scenes/mesh_1m.glb
+    COMMAND tessera_make_scenes --only mesh_1m ${PROJECT_BINARY_DIR}/scenes
+    DEPENDS tessera_make_scenes
+    COMMENT "Generating scenes/mesh_1m.glb"
+    VERBATIM)
+  add_custom_target(tessera_large_scenes ALL DEPENDS ${PROJECT_BINARY_DIR}/scenes/mesh_1m.glb)
 endif()

@@ -1,0 +1,65 @@
+// The scenes the project ships (scenes/, written by tools/make_scenes.cpp) and the built-in default
+// scene, built as glTF models so that they go through the same loader as any scene file.
+// Internal: used by the library (demoScene), the generator, tests and benchmarks.
+//
+// Every scene is plain glTF 2.0: triangle primitives with POSITION, NORMAL and indices, Phong
+// overrides in material.extras.phong / light.extras.phong, KHR_lights_punctual lights and one
+// perspective camera node framed for a 16:9 image (../shared/spec/scene-and-lighting.md).
+// All builders are deterministic: the same program writes bit-identical files.
+#pragma once
+#include <span>
+#include <string>
+#include <string_view>
+
+#include <tiny_gltf.h>
+
+#include "tessera/gltf.h"
+
+namespace tessera::demo {
+
+// The shadow-mapping demo layout: a 40x40-cell floor and six coloured cuboids (~7.8k triangles),
+// lit by one light of the given type (demo_spot, demo_point, demo_directional).
+tinygltf::Model buildLayoutScene(DemoLight light);
+
+// An 8x8 grid of UV spheres (1520 triangles each) on a floor, lit by lightCount point lights with a
+// `range`, so that each reaches only a few spheres (spheres_64, spheres_256).
+tinygltf::Model buildSpheresScene(int lightCount);
+
+// One bumpy (2,3) torus knot with smooth normals, 2 * segments * sides triangles (mesh_1m uses
+// 2000 x 250 = 1,000,000), lit by a directional, two point and one spot light.
+tinygltf::Model buildMeshScene(int segments, int sides);
+
+// quadCount large quads facing the camera, each covering most of the image, in node order farthest
+// first (so that every one passes the depth test), lit by four lights (overdraw_32).
+tinygltf::Model buildOverdrawScene(int quadCount);
+
+// One shipped scene.
+struct SceneInfo {
+    std::string_view name;         // file stem, e.g. "demo_spot"
+    std::string_view description;  // one line, for listings
+    bool binary;                   // written as .glb rather than .gltf
+    bool large;                    // too big to commit: generated into the build tree instead
+    tinygltf::Model (*build)();
+};
+
+// All shipped scenes, the default one (demo_spot) first.
+std::span<const SceneInfo> sceneCatalog();
+
+// The entry named name, or nullptr.
+const SceneInfo* findScene(std::string_view name);
+
+// "name.gltf" or "name.glb".
+std::string sceneFileName(const SceneInfo& info);
+
+// The model as a self-contained document: glTF JSON with base64 data URIs, or GLB.
+std::string serializeModel(const tinygltf::Model& model, bool binary);
+
+// Triangles drawn by the default scene of model (every node instance of every triangle primitive).
+size_t countTriangles(const tinygltf::Model& model);
+
+#ifndef TESSERA_SCENE_BUILDERS_ONLY
+// Builds, serializes and loads the scene with loadGltfFromMemory, exactly as its file would load.
+Scene loadCatalogScene(const SceneInfo& info);
+#endif
+
+}  // namespace tessera::demo
