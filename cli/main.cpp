@@ -16,14 +16,10 @@
 #include "tessera/gltf.h"
 #include "tessera/image.h"
 #include "tessera/phong.h"
+#include "cli.h"
 
-namespace {
+namespace tessera::cli {
 
-constexpr const char* kVersion = "0.1.0";
-
-struct UsageError : std::runtime_error {
-    using std::runtime_error::runtime_error;
-};
 
 std::vector<double> parseNumbers(const std::string& text, const char* what) {
     std::vector<double> values;
@@ -41,7 +37,7 @@ std::vector<double> parseNumbers(const std::string& text, const char* what) {
     return values;
 }
 
-tessera::PowMode parsePow(const std::string& s) {
+PowMode parsePow(const std::string& s) {
     if (s == "libm") return tessera::PowMode::Libm;
     if (s == "poly6") return tessera::PowMode::Poly6;
     if (s == "poly4") return tessera::PowMode::Poly4;
@@ -49,7 +45,7 @@ tessera::PowMode parsePow(const std::string& s) {
     throw UsageError("--pow must be libm, poly6, poly4 or poly2, not '" + s + "'");
 }
 
-tessera::RsqrtMode parseRsqrt(const std::string& s) {
+RsqrtMode parseRsqrt(const std::string& s) {
     if (s == "exact") return tessera::RsqrtMode::Exact;
     if (s == "newton") return tessera::RsqrtMode::Newton;
     if (s == "fast") return tessera::RsqrtMode::Fast;
@@ -62,6 +58,7 @@ bool endsWith(std::string s, const std::string& suffix) {
 }
 
 int renderCommand(int argc, const char** argv) {
+    using namespace tessera;
     std::vector<std::string> positional;
     std::string output, stats, camera, powName = "poly6", rsqrtName = "exact";
     int width = 1280, height = 720, threads = 0, frames = 0;
@@ -163,17 +160,22 @@ int renderCommand(int argc, const char** argv) {
     return 0;
 }
 
+namespace {
+
 void printHelp() {
     std::cout << "tessera " << kVersion << ": a tile-based CPU rasterizer with forward Phong lighting\n\n"
               << "usage:\n"
               << "  tessera render [SCENE.gltf|.glb] -o OUT.png [options]   render (default: built-in demo scene)\n"
               << "  tessera render --help                                  render options\n"
+              << "  tessera report [SCENE...] --out DIR                      error against time of every variant\n"
               << "  tessera --version\n";
 }
 
 }  // namespace
+}  // namespace tessera::cli
 
 int main(int argc, const char** argv) {
+    using namespace tessera::cli;
     try {
         if (argc < 2) {
             printHelp();
@@ -189,6 +191,7 @@ int main(int argc, const char** argv) {
             return 0;
         }
         if (command == "render") return renderCommand(argc - 1, argv + 1);
+        if (command == "report") return reportCommand(argc - 1, argv + 1);
         throw UsageError("unknown command '" + command + "' (try 'tessera --help')");
     } catch (const UsageError& e) {
         std::cerr << "tessera: " << e.what() << "\n";

@@ -99,8 +99,9 @@ glm::vec<4, T> sampleTexture(const Texture& texture, T u, T v, T dudx, T dvdx, T
 template glm::vec<4, float> sampleTexture<float>(const Texture&, float, float, float, float, float, float);
 template glm::vec<4, double> sampleTexture<double>(const Texture&, double, double, double, double, double, double);
 
-PhongFrame preparePhongFrame(const Scene& scene, const Camera& camera, int width, int height, float cullEpsilon) {
-    PhongFrame frame;
+void preparePhongFrame(const Scene& scene, const Camera& camera, int width, int height, float cullEpsilon, PhongFrame& frame) {
+    frame.lights.clear();
+    frame.fragmentLights = 0;
     frame.scene = &scene;
     frame.eye = cameraPosition(camera);
     frame.worldFromClip = glm::inverse(clipFromWorld(camera, double(width) / height));
@@ -134,7 +135,6 @@ PhongFrame preparePhongFrame(const Scene& scene, const Camera& camera, int width
             frame.lights.push_back(p);
         }
     }
-    return frame;
 }
 
 void cullLightsForTile(const PhongFrame& frame, const TileInfo& tile, bool cull, PhongTileLights& out) {
@@ -171,6 +171,7 @@ void cullLightsForTile(const PhongFrame& frame, const TileInfo& tile, bool cull,
     }
     if (frame.firstPoint >= count) out.pointBegin = uint32_t(out.lights.size());
     if (frame.firstSpot >= count) out.spotBegin = uint32_t(out.lights.size());
+    frame.fragmentLights.fetch_add(uint64_t(tile.visiblePixels) * out.lights.size(), std::memory_order_relaxed);
 }
 
 namespace {
@@ -199,9 +200,10 @@ const char* phongIsaName() {
          : k == isa_sse4::renderPhongKernel ? "sse4" : "baseline";
 }
 
-void renderPhong(Renderer& renderer, const Scene& scene, std::span<const Draw> draws, const Camera& camera,
-                 const PhongOptions& options, Framebuffer& target) {
-    const PhongFrame frame = preparePhongFrame(scene, camera, target.width, target.height, options.cullEpsilon);
+PhongStats renderPhong(Renderer& renderer, const Scene& scene, std::span<const Draw> draws, const Camera& camera,
+                       const PhongOptions& options, Framebuffer& target) {
+    PhongFrame frame;
+    preparePhongFrame(scene, camera, target.width, target.height, options.cullEpsilon, frame);
     bool textured = false;
     for (const Material& m : scene.materials) textured |= m.baseColorTexture >= 0;
     if (options.reference) {
@@ -214,10 +216,11 @@ void renderPhong(Renderer& renderer, const Scene& scene, std::span<const Draw> d
         };
         if (textured) run.template operator()<true>();
         else run.template operator()<false>();
-        return;
+    } else {
+        static const PhongKernel kernel = pickKernel();
+        kernel(renderer, frame, draws, camera, options, textured, target);
     }
-    static const PhongKernel kernel = pickKernel();
-    kernel(renderer, frame, draws, camera, options, textured, target);
+    return {frame.fragmentLights.load()};
 }
 
 }  // namespace tessera

@@ -66,7 +66,7 @@ TileInfo rasterizeTile(Renderer& r, int tile, TileScratch& scratch) {
     for (const Chunk& chunk : r.chunks)
         for (uint32_t index : chunk.bins[size_t(tile)]) scratch.triangles.push_back(&chunk.triangles[index]);
     TileInfo info{tileX * kTileSize, tileY * kTileSize, std::min((tileX + 1) * kTileSize, r.grid.width),
-                  std::min((tileY + 1) * kTileSize, r.grid.height), 0.0f, 0.0f, true};
+                  std::min((tileY + 1) * kTileSize, r.grid.height), 0.0f, 0.0f, 0, true};
     if (scratch.triangles.empty()) {
         std::fill(std::begin(scratch.visibility.triangle), std::end(scratch.visibility.triangle), kNoTriangle);
         return info;
@@ -76,6 +76,7 @@ TileInfo rasterizeTile(Renderer& r, int tile, TileScratch& scratch) {
     for (int p = 0; p < kTileSize * kTileSize; ++p) {
         if (scratch.visibility.triangle[p] == kNoTriangle) continue;
         info.empty = false;
+        ++info.visiblePixels;
         nearest = std::max(nearest, scratch.visibility.depth[p]);
         farthest = std::min(farthest, scratch.visibility.depth[p]);
     }

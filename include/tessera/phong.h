@@ -5,6 +5,7 @@
 // lights run no attenuation, and specular/texture/emissive work is skipped where the material has none.
 #pragma once
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <span>
 #include <type_traits>
@@ -38,6 +39,7 @@ struct PhongFrame {
     glm::dmat4 worldFromClip{1.0};    // for per-tile frusta
     int width = 0, height = 0;
     float cullEpsilon = 0;            // contribution bound for culling lights without range
+    mutable std::atomic<uint64_t> fragmentLights{0};  // sum over tiles of visible pixels x tile lights
 };
 
 struct PhongOptions {
@@ -56,10 +58,14 @@ struct PhongTileLights {
 };
 void cullLightsForTile(const PhongFrame& frame, const TileInfo& tile, bool cull, PhongTileLights& out);
 
-PhongFrame preparePhongFrame(const Scene& scene, const Camera& camera, int width, int height, float cullEpsilon);
+void preparePhongFrame(const Scene& scene, const Camera& camera, int width, int height, float cullEpsilon, PhongFrame& out);
+
+struct PhongStats {
+    uint64_t fragmentLights = 0;  // light evaluations: visible pixels x lights in their tile's list
+};
 
 // Renders scene with the Phong shader; picks the widest SIMD the CPU has (phong.cpp).
-void renderPhong(Renderer& renderer, const Scene& scene, std::span<const Draw> draws, const Camera& camera,
+PhongStats renderPhong(Renderer& renderer, const Scene& scene, std::span<const Draw> draws, const Camera& camera,
                  const PhongOptions& options, Framebuffer& target);
 
 // The instruction set renderPhong uses on this CPU (TESSERA_ISA=avx512|avx2|sse4|baseline forces one).

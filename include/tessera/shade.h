@@ -55,6 +55,7 @@ struct alignas(64) ColorBatch {
 struct TileInfo {
     int x0, y0, x1, y1;            // pixels [x0, x1) x [y0, y1)
     float nearDepth, farDepth;     // reversed-Z: nearDepth >= farDepth; both 0 when nothing is visible
+    int visiblePixels;             // pixels with a visible fragment
     bool empty;
 };
 
