@@ -56,6 +56,10 @@ inline bool anyTrue(VInt m) {
     return std::memcmp(&m, &zero, sizeof m) != 0;
 }
 
+// GCC 12 warns that _mm512_undefined_ps() inside the AVX-512 intrinsics is uninitialized (GCC PR 105593).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 inline VFloat vsqrt(VFloat a) {
     VFloat r;
 #if defined(__AVX512F__)
@@ -83,6 +87,8 @@ inline VFloat rsqrtEstimate(VFloat a) {
 #endif
     return r;
 }
+
+#pragma GCC diagnostic pop
 
 // Callers guard a == 0 and a == inf themselves (the estimate's Newton step would give NaN there).
 template <RsqrtMode M>
