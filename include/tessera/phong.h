@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <limits>
 #include <span>
 #include <type_traits>
 #include <vector>
@@ -205,6 +206,14 @@ inline Vec3<V> shadePhong(const PhongFrame& frame, const Material& material, con
     if (specular) run.template operator()<true>();
     else run.template operator()<false>();
 
+    // A sum beyond float range (huge light colours times att up to 1e30) saturates here, so that a zero
+    // material coefficient gives 0 as in double precision, not 0 * inf = NaN.
+    const V big = broadcast<V>(std::numeric_limits<float>::max());
+    for (Vec3<V>* s : {&sum.ambient, &sum.diffuse, &sum.specular}) {
+        s->x = vmin(vmax(s->x, -big), big);
+        s->y = vmin(vmax(s->y, -big), big);
+        s->z = vmin(vmax(s->z, -big), big);
+    }
     Vec3<V> c;
     c.x = material.emissive.x + (material.ambient.x * texture.x) * sum.ambient.x + (material.diffuse.x * texture.x) * sum.diffuse.x +
           material.specular.x * sum.specular.x;
@@ -244,7 +253,7 @@ struct PhongShader {
                     *frame, material, tile, Vec3<double>{f.position[0][lane], f.position[1][lane], f.position[2][lane]},
                     Vec3<double>{f.normal[0][lane], f.normal[1][lane], f.normal[2][lane]},
                     Vec3<double>{f.faceNormal[0], f.faceNormal[1], f.faceNormal[2]}, flip, tex);
-                store(out, lane, float(c.x), float(c.y), float(c.z));
+                store(out, lane, toFloat(c.x), toFloat(c.y), toFloat(c.z));
             }
         } else {
             auto load = [](const float* p) {
@@ -271,11 +280,20 @@ struct PhongShader {
         }
     }
 
-    // NaN never reaches a pixel (none is expected; this is the last line of defence).
+    // Neither NaN nor Inf reaches a pixel: values beyond float range saturate to the largest float (the
+    // contract's "saturate before the clamp"), NaN (none is expected; the last line of defence) is 0.
+    static float saturate(float v) {
+        constexpr float kMax = std::numeric_limits<float>::max();
+        return v == v ? std::clamp(v, -kMax, kMax) : 0.0f;
+    }
+    static float toFloat(double v) {
+        constexpr double kMax = std::numeric_limits<float>::max();
+        return v == v ? float(std::clamp(v, -kMax, kMax)) : 0.0f;
+    }
     static void store(ColorBatch& out, int lane, float r, float g, float b) {
-        out.rgba[0][lane] = r == r ? r : 0.0f;
-        out.rgba[1][lane] = g == g ? g : 0.0f;
-        out.rgba[2][lane] = b == b ? b : 0.0f;
+        out.rgba[0][lane] = saturate(r);
+        out.rgba[1][lane] = saturate(g);
+        out.rgba[2][lane] = saturate(b);
         out.rgba[3][lane] = 1.0f;
     }
 };

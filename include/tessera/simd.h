@@ -97,7 +97,7 @@ inline VFloat vrsqrt(VFloat a) {
         return 1.0f / vsqrt(a);
     } else if constexpr (M == RsqrtMode::Newton) {
         const VFloat y = rsqrtEstimate(a);
-        return y * (1.5f - 0.5f * a * y * y);
+        return y * (1.5f - 0.5f * ((a * y) * y));  // not (0.5 * a): below 2^-125 FTZ would flush it
     } else {
         return rsqrtEstimate(a);
     }

@@ -1,0 +1,692 @@
+// Numerical stability of the Phong shader (the contract's "Numerical rules that every path keeps"):
+// degenerate normals, lights on the surface, extreme attenuation, range, shininess and cone
+// parameters, far and near lights, many lights. Each case renders with the fast path and the
+// reference path into RGBA32F and compares every pixel with the independent double-precision
+// evaluation (support/phong_reference.h) at the ray-cast world point; every pixel must be finite.
+// Then the shader itself (tessera::shadePhong) on exact lane inputs, and the lane math of simd.h.
+#include <catch2/catch.hpp>
+
+#include <cfloat>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <string>
+
+#include "support/phong_reference.h"
+#include "support/scenes.h"
+#include "tessera/phong.h"
+#include "tessera/scheduler.h"
+#include "tessera/simd.h"
+
+using namespace tessera;
+using namespace tessera::test;
+
+namespace {
+
+// --- the per-pixel harness -------------------------------------------------------------------
+
+// A pixel passes when its float value lies within [lo - tol, hi + tol], tol = abs + rel * max|lo|,|hi|,
+// where [lo, hi] is the range of the double-precision evaluation over the ray-cast point and points
+// moved by up to posEps within the surface and normals tilted by up to normalEps (what float
+// interpolation of positions and normals can do: the bound then follows the conditioning of the
+// equations at that pixel), and its 8-bit value within `unorm8` of the 8-bit values of [lo, hi].
+struct Bound {
+    double abs = 1e-6;
+    double rel = 1e-5;
+    int unorm8 = 1;
+    double posEps = 1e-6;
+    double normalEps = 1e-6;
+};
+
+constexpr int kSize = 64;
+Camera flatCamera() { return lookAt({0, 0, 1}, {0, 0, 0}, {0, 1, 0}, std::numbers::pi / 2, 0.01, 10); }
+
+// World point of pixel (x, y) of the flat camera on z = 0 (exact in float for a 64x64 image).
+glm::vec3 flatPoint(int x, int y) {
+    return glm::vec3(float((2.0 * x + 1) / kSize - 1), float(1 - (2.0 * y + 1) / kSize), 0.0f);
+}
+
+// The plane z = 0 covering the flat camera's image exactly, with optional per-corner normals
+// (corners (-1,-1), (1,-1), (1,1), (-1,1); triangles (0,1,2), (0,2,3)).
+Scene flatScene(const Material& m, std::vector<glm::vec3> normals = {}) {
+    Scene s;
+    Geometry g = planeGeometry({0, 0, 0}, {1, 0, 0}, {0, 1, 0});
+    if (!normals.empty()) g.normals = std::move(normals);
+    addGeometry(s, std::move(g), addMaterial(s, m));
+    return s;
+}
+
+glm::dvec3 tangentOf(const glm::dvec3& n) {
+    const glm::dvec3 a = std::abs(n.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+    return glm::normalize(glm::cross(n, a));
+}
+
+struct Interval {
+    glm::dvec3 lo{std::numeric_limits<double>::infinity()}, hi{-std::numeric_limits<double>::infinity()};
+    void add(const glm::dvec3& v) {
+        lo = glm::min(lo, v);
+        hi = glm::max(hi, v);
+    }
+};
+
+Interval expectedInterval(const Scene& scene, const Camera& camera, const Hit& hit, const Bound& b) {
+    const glm::dvec3 eye(camera.worldFromView[3]);
+    const RefMaterial m = refMaterial(scene.materials[hit.material]);
+    const glm::dvec3 N = refFragmentNormal(hit.normal, hit.face, hit.P, eye);
+    Interval iv;
+    iv.add(refShade(hit.P, N, eye, m, scene.lights));
+    // The point rounded to float, as the fast path holds it (the equations are discontinuous at d = 0:
+    // the ray-cast point can miss a light that the float point hits exactly).
+    iv.add(refShade(glm::dvec3(glm::vec3(hit.P)), N, eye, m, scene.lights));
+    const glm::dvec3 t1 = tangentOf(hit.face), t2 = glm::cross(hit.face, t1);
+    if (b.posEps > 0)
+        for (const glm::dvec3& t : {t1, -t1, t2, -t2}) iv.add(refShade(hit.P + b.posEps * t, N, eye, m, scene.lights));
+    if (b.normalEps > 0) {
+        const glm::dvec3 n1 = tangentOf(N), n2 = glm::cross(N, n1);
+        for (const glm::dvec3& t : {n1, -n1, n2, -n2}) iv.add(refShade(hit.P, glm::normalize(N + b.normalEps * t), eye, m, scene.lights));
+    }
+    return iv;
+}
+
+struct CaseStats {
+    int checked = 0, failures = 0, nonFinite = 0;
+    double maxValue = 0;
+    std::string worst;
+    double worstExcess = 0;
+};
+
+// Renders `scene` with `options` into RGBA32F and checks every pixel. skip(hit) leaves pixels out of
+// the value comparison (never out of the finiteness check).
+CaseStats runCase(const Scene& scene, const Camera& camera, const PhongOptions& options, const Bound& b,
+                  const std::function<bool(const Hit&)>& skip = {}) {
+    const Framebuffer fb = renderImage(scene, camera, kSize, kSize, options, ColorFormat::RGBA32F);
+    CaseStats st;
+    for (int y = 0; y < kSize; ++y)
+        for (int x = 0; x < kSize; ++x) {
+            const float* p = &fb.rgba32f[(size_t(y) * kSize + size_t(x)) * 4];
+            for (int c = 0; c < 4; ++c) st.nonFinite += !std::isfinite(p[c]);
+            if (!covered(fb, x, y)) continue;
+            const auto hit = pixelHit(scene, camera, kSize, kSize, x, y);
+            if (!hit || (skip && skip(*hit))) continue;
+            const Interval iv = expectedInterval(scene, camera, *hit, b);
+            for (int c = 0; c < 3; ++c) {
+                const double got = p[c], lo = iv.lo[c], hi = iv.hi[c];
+                st.maxValue = std::max(st.maxValue, got);
+                const double tol = b.abs + b.rel * std::max(std::abs(lo), std::abs(hi));
+                const double outside = got < lo ? lo - got : got > hi ? got - hi : 0.0;
+                const int g8 = refUnorm8(got);
+                const bool bad8 = g8 < refUnorm8(lo) - b.unorm8 || g8 > refUnorm8(hi) + b.unorm8;
+                const double excess = outside / tol;
+                if (excess > 1 || bad8 || !std::isfinite(got)) ++st.failures;
+                if (excess > st.worstExcess || ((bad8 || !std::isfinite(got)) && st.worstExcess < 1e300)) {
+                    st.worstExcess = (bad8 || !std::isfinite(got)) ? 1e300 : excess;
+                    char buf[300];
+                    std::snprintf(buf, sizeof buf, "pixel (%d, %d) channel %d: got %.9g, expected [%.9g, %.9g] +- %.3g%s", x, y, c,
+                                  got, lo, hi, tol, bad8 ? " (8-bit out of bound)" : "");
+                    st.worst = buf;
+                }
+            }
+            ++st.checked;
+        }
+    return st;
+}
+
+// Both paths, each with its bound. minChecked guards against a vacuous comparison.
+void checkCase(const Scene& scene, const Bound& fast, const Bound& reference, int minChecked = kSize * kSize / 2,
+               const std::function<bool(const Hit&)>& skip = {}) {
+    const Camera camera = flatCamera();
+    for (bool ref : {false, true}) {
+        PhongOptions o;
+        o.reference = ref;
+        const CaseStats st = runCase(scene, camera, o, ref ? reference : fast, skip);
+        INFO((ref ? "reference path" : "fast path") << ": " << st.checked << " pixels checked, " << st.failures << " failures, "
+                                                   << st.nonFinite << " non-finite; worst " << st.worst << "; max value " << st.maxValue);
+        if (std::getenv("TESSERA_TEST_VERBOSE"))
+            WARN((ref ? "reference" : "fast") << ": " << st.checked << " checked, worst error / tolerance " << st.worstExcess << ": "
+                                              << st.worst);
+        CHECK(st.nonFinite == 0);
+        CHECK(st.failures == 0);
+        CHECK(st.checked >= minChecked);
+    }
+}
+
+const Bound kFast{};                                            // float shading
+const Bound kRef{1e-7, 2e-6, 1, 2e-7, 2e-7};                    // double shading of float data, float output
+
+Material grey(float shininess = 8, glm::vec3 specular = glm::vec3(0.5f)) {
+    return phongMaterial({0.5f, 0.5f, 0.5f}, {0.6f, 0.5f, 0.4f}, specular, shininess);
+}
+
+}  // namespace
+
+// --- degenerate normals ------------------------------------------------------------------------
+
+TEST_CASE("Stability: zero-length NORMAL entries take their triangle's face normal", "[stability]") {
+    const glm::vec3 tiltA = glm::normalize(glm::vec3(0.4f, 0, 1)), tiltB = glm::normalize(glm::vec3(0, -0.5f, 1));
+    Scene s = flatScene(grey(16), {glm::vec3(0), tiltA, glm::vec3(0), tiltB});
+    s.lights.push_back(pointLight({0.2f, 0.3f, 0.8f}, {1, 1, 1}, {1, 1, 1}, {0.2f, 0.2f, 0.2f}, {1, 0, 0.5f}));
+    checkCase(s, kFast, kRef);
+}
+
+TEST_CASE("Stability: denormal NORMAL entries keep their direction", "[stability]") {
+    // Not zero-length: (1e-39, 0, 2e-39) is the direction (1, 0, 2) / sqrt(5). float cannot square
+    // them (the squares underflow), the vertex stage must normalize them scale-invariantly.
+    Scene s = flatScene(grey(16), {glm::vec3(1e-39f, 0, 2e-39f), glm::vec3(0, 0, 1e-45f), glm::vec3(-3e-40f, 3e-40f, 1e-39f),
+                                   glm::vec3(0, 0, 1)});
+    s.lights.push_back(pointLight({-0.2f, 0.3f, 0.8f}, {1, 1, 1}, {1, 1, 1}, {0.2f, 0.2f, 0.2f}, {1, 0, 0.5f}));
+    checkCase(s, kFast, kRef);
+}
+
+TEST_CASE("Stability: normals that interpolate to zero across a triangle (opposite corner normals)", "[stability]") {
+    // Corners 0 and 2 carry n, corners 1 and 3 carry -n: the interpolated normal is n (1 - 2 b1) in
+    // triangle (0,1,2) and vanishes on the line x - y = 1, where 32 pixel centres of the 64x64 image lie
+    // exactly (there: the geometric normal, turned toward the viewer). Pixels where the double
+    // interpolated length is in (1e-9, 1e-4) are left out: float rounding alone decides their sign.
+    const glm::vec3 n = glm::normalize(glm::vec3(0.6f, 0, 0.8f));
+    Scene s = flatScene(grey(16), {n, -n, n, -n});
+    s.lights.push_back(pointLight({0.3f, -0.4f, 0.7f}, {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, {1, 0, 0.5f}));
+    s.lights.push_back(directionalLight({-0.3f, 0.2f, -1}, {0.5f, 0.5f, 0.5f}, {0.5f, 0.5f, 0.5f}));
+    int onLine = 0;
+    auto skip = [&](const Hit& h) {
+        const double len = glm::length(h.normal);
+        onLine += len <= 1e-9;
+        return len > 1e-9 && len < 1e-4;
+    };
+    checkCase(s, kFast, kRef, kSize * kSize / 2, skip);
+    CHECK(onLine >= 2 * 16);  // both paths, both triangles: the zero line was really exercised
+}
+
+// --- a light on the surface --------------------------------------------------------------------
+
+TEST_CASE("Stability: a light exactly on a surface point, attenuation [0, 0, 1]", "[stability]") {
+    // d = 0 at pixel (40, 27): att = 1 / max(0, 1e-30) = 1e30, L = N; elsewhere N.L = 0 exactly and
+    // the ambient term 1/d^2 saturates near the light.
+    Scene s = flatScene(grey(8));
+    s.lights.push_back(pointLight(flatPoint(40, 27), {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, {0, 0, 1}));
+    checkCase(s, kFast, kRef);
+}
+
+TEST_CASE("Stability: a light exactly on a surface point, attenuation [1, 0, 0]", "[stability]") {
+    Scene s = flatScene(grey(8));
+    s.lights.push_back(pointLight(flatPoint(40, 27), {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, {1, 0, 0}));
+    checkCase(s, kFast, kRef);
+}
+
+TEST_CASE("Stability: N.L exactly 0 adds neither diffuse nor specular, even with shininess 0", "[stability]") {
+    // A directional light and a point light both in the plane of the surface.
+    Scene s = flatScene(grey(0, glm::vec3(1)));
+    s.lights.push_back(directionalLight({1, 0, 0}, {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}));
+    s.lights.push_back(pointLight({3, 0.5f, 0}, {1, 1, 1}, {1, 1, 1}, {0.5f, 0.5f, 0.5f}, {1, 0, 0}));
+    checkCase(s, Bound{1e-7, 1e-6, 1, 0, 0}, Bound{1e-7, 1e-6, 1, 0, 0});
+    // The value is exactly the ambient sum: 0.5 * (0.1 + 0.5).
+    const Framebuffer fb = renderImage(s, flatCamera(), kSize, kSize, PhongOptions{}, ColorFormat::RGBA32F);
+    for (int i = 0; i < kSize * kSize; i += 97) CHECK(fb.rgba32f[size_t(i) * 4] == Approx(0.3).epsilon(1e-6));
+}
+
+// --- attenuation and range -------------------------------------------------------------------
+
+TEST_CASE("Stability: attenuation coefficients 1e-12", "[stability]") {
+    // att up to 1e12 / d: every pixel saturates; the float values stay finite and accurate.
+    for (glm::vec3 att : {glm::vec3(1e-12f, 0, 0), glm::vec3(0, 1e-12f, 0), glm::vec3(0, 0, 1e-12f), glm::vec3(1e-12f)}) {
+        Scene s = flatScene(grey(8));
+        s.lights.push_back(pointLight({0.1f, 0.2f, 0.5f}, {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, att));
+        INFO("attenuation " << att.x << " " << att.y << " " << att.z);
+        checkCase(s, kFast, kRef);
+    }
+}
+
+TEST_CASE("Stability: attenuation coefficients 1e12", "[stability]") {
+    // att down to 1e-12 / d^2: every pixel is 0 in 8 bits, the float values keep their relative accuracy.
+    for (glm::vec3 att : {glm::vec3(1e12f, 0, 0), glm::vec3(0, 1e12f, 0), glm::vec3(0, 0, 1e12f), glm::vec3(1e12f)}) {
+        Scene s = flatScene(grey(8));
+        s.lights.push_back(pointLight({0.1f, 0.2f, 0.5f}, {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, att));
+        INFO("attenuation " << att.x << " " << att.y << " " << att.z);
+        checkCase(s, Bound{1e-30, 2e-5, 1, 1e-6, 1e-6}, Bound{1e-30, 2e-6, 1, 2e-7, 2e-7});
+    }
+}
+
+TEST_CASE("Stability: range 1e-6 (only the point right under the light is lit)", "[stability]") {
+    Scene s = flatScene(grey(8));
+    const glm::vec3 under = flatPoint(20, 30);
+    s.lights.push_back(pointLight(under + glm::vec3(0, 0, 5e-7f), {1, 1, 1}, {1, 1, 1}, {0.3f, 0.3f, 0.3f}, {1, 0, 1}, 1e-6f));
+    checkCase(s, Bound{1e-30, 2e-5, 1, 1e-6, 1e-6}, Bound{1e-30, 2e-6, 1, 2e-7, 2e-7});
+    // Everything else is exactly 0.
+    const Framebuffer fb = renderImage(s, flatCamera(), kSize, kSize, PhongOptions{}, ColorFormat::RGBA32F);
+    int nonzero = 0;
+    for (int i = 0; i < kSize * kSize; ++i) nonzero += fb.rgba32f[size_t(i) * 4] != 0.0f;
+    CHECK(nonzero <= 1);
+}
+
+TEST_CASE("Stability: range 1e12 (the window is 1)", "[stability]") {
+    Scene s = flatScene(grey(8));
+    s.lights.push_back(pointLight({0.1f, 0.2f, 0.5f}, {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, {1, 0, 1}, 1e12f));
+    s.lights.push_back(spotLight({-0.1f, 0.2f, 0.5f}, {0, 0, -1}, 0.2f, 0.5f, {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, {1, 0, 1}, 1e12f));
+    checkCase(s, kFast, kRef);
+}
+
+// --- shininess ---------------------------------------------------------------------------------
+
+namespace {
+// A grazing directional light: R.V < 0 over part of the image (there max(0, R.V) = 0 and 0^0 = 1),
+// and a point light whose highlight is in view.
+Scene shininessScene(float shininess) {
+    Scene s = flatScene(phongMaterial({0.1f, 0.1f, 0.1f}, {0.2f, 0.2f, 0.2f}, {0.7f, 0.7f, 0.7f}, shininess));
+    s.lights.push_back(directionalLight({1, 0, -0.2f}, {0.5f, 0.5f, 0.5f}, {0.5f, 0.5f, 0.5f}));
+    s.lights.push_back(pointLight({0.05f, -0.1f, 1.0f}, {0.5f, 0.5f, 0.5f}, {1, 1, 1}, {0, 0, 0}, {1, 0, 0}));
+    return s;
+}
+}  // namespace
+
+TEST_CASE("Stability: shininess 0 (x^0 = 1, also for x = 0)", "[stability]") {
+    checkCase(shininessScene(0), kFast, kRef);
+    // Where R.V <= 0 the directional light's specular is still Ms * Ls = 0.35.
+    const Framebuffer fb = renderImage(shininessScene(0), flatCamera(), kSize, kSize, PhongOptions{}, ColorFormat::RGBA32F);
+    const Scene s = shininessScene(0);
+    const auto hit = pixelHit(s, flatCamera(), kSize, kSize, kSize - 1, kSize / 2);
+    REQUIRE(hit);
+    const glm::dvec3 L = -glm::normalize(glm::dvec3(s.lights[0].direction)), N(0, 0, 1);
+    REQUIRE(glm::dot(2 * glm::dot(N, L) * N - L, glm::normalize(glm::dvec3(0, 0, 1) - hit->P)) < 0);
+    CHECK(pixelRGB32F(fb, kSize - 1, kSize / 2).x == Approx(expectedAt(s, flatCamera(), *hit).x).epsilon(1e-5));
+}
+
+TEST_CASE("Stability: shininess 1e-3", "[stability]") { checkCase(shininessScene(1e-3f), kFast, kRef); }
+
+TEST_CASE("Stability: shininess 1", "[stability]") { checkCase(shininessScene(1), kFast, kRef); }
+
+TEST_CASE("Stability: shininess 1e4", "[stability]") {
+    // pow(x, 1e4) amplifies the float rounding of R.V (a few 1e-8 near the peak, where a normal tilt
+    // changes R.V only to second order) 1e4 times: relative 1e4 * 2.5e-7 for the fast path. The 8-bit
+    // result stays within one unit.
+    checkCase(shininessScene(1e4f), Bound{1e-6, 1e4 * 2.5e-7, 1, 1e-6, 1e-6}, kRef);
+}
+
+// --- spot cones ----------------------------------------------------------------------------------
+
+TEST_CASE("Stability: spot cone with inner = outer (scale 1/0.001)", "[stability]") {
+    Scene s = flatScene(grey(8));
+    s.lights.push_back(spotLight({0.1f, 0, 0.5f}, {0, 0, -1}, 0.6f, 0.6f, {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, {1, 0, 0}));
+    // inner > outer: cos(inner) - cos(outer) < 0, the same 0.001 floor.
+    s.lights.push_back(spotLight({-0.3f, 0.2f, 0.5f}, {0, 0.2f, -1}, 0.5f, 0.3f, {1, 1, 1}, {1, 1, 1}, {0, 0, 0}, {1, 0, 0}));
+    checkCase(s, kFast, kRef);
+}
+
+TEST_CASE("Stability: spot cone with outer = 0 (only ambient)", "[stability]") {
+    Scene s = flatScene(grey(8));
+    s.lights.push_back(spotLight({0.1f, 0, 0.5f}, {0, 0, -1}, 0, 0, {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, {1, 0, 0}));
+    checkCase(s, kFast, kRef);
+}
+
+TEST_CASE("Stability: spot cone with outer = pi/2 (a hemisphere)", "[stability]") {
+    Scene s = flatScene(grey(8));
+    s.lights.push_back(spotLight({0.1f, 0, 0.3f}, {1, 0, -0.3f}, 0, float(std::numbers::pi / 2), {1, 1, 1}, {1, 1, 1},
+                                 {0.1f, 0.1f, 0.1f}, {1, 0, 0}));
+    checkCase(s, kFast, kRef);
+}
+
+// --- far and near lights -------------------------------------------------------------------------
+
+TEST_CASE("Stability: a light 1e6 away", "[stability]") {
+    Scene s = flatScene(grey(8));
+    // With quadratic 1e-12 the light is of order 1 at the surface; with the default [1, 0, 1] about 1e-12.
+    s.lights.push_back(pointLight({6e5f, 0, 8e5f}, {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, {0, 0, 1e-12f}));
+    checkCase(s, kFast, kRef);
+    Scene dim = flatScene(grey(8));
+    dim.lights.push_back(pointLight({0, 6e5f, 8e5f}, {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, {1, 0, 1}));
+    checkCase(dim, Bound{1e-30, 2e-5, 1, 1e-6, 1e-6}, Bound{1e-30, 2e-6, 1, 2e-7, 2e-7});
+}
+
+TEST_CASE("Stability: a light 1e-6 from the surface", "[stability]") {
+    Scene s = flatScene(grey(8));
+    s.lights.push_back(pointLight(flatPoint(33, 20) + glm::vec3(0, 0, 1e-6f), {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, {1, 0, 1}));
+    checkCase(s, kFast, kRef);
+}
+
+// --- many lights ---------------------------------------------------------------------------------
+
+TEST_CASE("Stability: 1024 lights summing far beyond 1 saturate, never NaN", "[stability]") {
+    Scene s = flatScene(grey(8));
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<float> u(-1, 1);
+    for (int i = 0; i < 1024; ++i) {
+        const glm::vec3 pos(u(rng), u(rng), 0.2f + 0.5f * (u(rng) + 1));
+        if (i % 4 == 0) s.lights.push_back(directionalLight({u(rng), u(rng), -1}, {2, 2, 2}, {2, 2, 2}, {0.5f, 0.5f, 0.5f}));
+        else if (i % 4 == 1) s.lights.push_back(spotLight(pos, {0, 0, -1}, 0.3f, 0.8f, {50, 50, 50}, {50, 50, 50}, {1, 1, 1}, {1, 0, 1}));
+        else s.lights.push_back(pointLight(pos, {1e6f, 1e6f, 1e6f}, {1e6f, 1e6f, 1e6f}, {1e3f, 1e3f, 1e3f}, {1, 0, 1}));
+    }
+    checkCase(s, Bound{1e-6, 1e-4, 1, 0, 0}, Bound{1e-6, 2e-6, 1, 0, 0});
+    const Framebuffer fb = renderImage(s, flatCamera(), kSize, kSize, PhongOptions{}, ColorFormat::RGBA8);
+    for (size_t i = 0; i < fb.rgba8.size(); ++i) REQUIRE(fb.rgba8[i] == 255);
+}
+
+TEST_CASE("Stability: 1024 lights summing far below 1/255 stay accurate", "[stability]") {
+    Scene s = flatScene(grey(8));
+    std::mt19937 rng(10);
+    std::uniform_real_distribution<float> u(-1, 1), c(0.5f, 1.5f);
+    for (int i = 0; i < 1024; ++i) {
+        const glm::vec3 pos(u(rng), u(rng), 0.2f + 0.5f * (u(rng) + 1));
+        const glm::vec3 k = 1e-6f * glm::vec3(c(rng), c(rng), c(rng));
+        if (i % 4 == 0) s.lights.push_back(directionalLight({u(rng), u(rng), -1}, k, k, 0.1f * k));
+        else if (i % 4 == 1) s.lights.push_back(spotLight(pos, {u(rng), u(rng), -1}, 0.3f, 0.8f, k, k, 0.1f * k, {1, 0, 1}));
+        else s.lights.push_back(pointLight(pos, k, k, 0.1f * k, {1, 0.5f, 1}));
+    }
+    // Float accumulation of 1024 terms: relative 1e-4 at most.
+    checkCase(s, Bound{1e-30, 1e-4, 0, 0, 0}, Bound{1e-30, 2e-6, 0, 0, 0});
+}
+
+TEST_CASE("Stability: light colours beyond float range saturate instead of turning into NaN", "[stability]") {
+    // Ld = 1e38 with att = 1e12: the diffuse sum overflows float; with Md = 0 the contract's value is
+    // the (saturated) ambient term, so 0 * inf must not reach the pixel as NaN (or as black).
+    Scene s = flatScene(phongMaterial({1, 1, 1}, {0, 0, 0}, {0, 0, 0}, 8));
+    s.lights.push_back(pointLight({0.1f, 0.2f, 0.5f}, {1e38f, 1e38f, 1e38f}, {0, 0, 0}, {0.5f, 0.5f, 0.5f}, {1e-12f, 0, 0}));
+    for (bool ref : {false, true}) {
+        PhongOptions o;
+        o.reference = ref;
+        const Framebuffer f32 = renderImage(s, flatCamera(), kSize, kSize, o, ColorFormat::RGBA32F);
+        const Framebuffer f8 = renderImage(s, flatCamera(), kSize, kSize, o, ColorFormat::RGBA8);
+        int bad = 0, nonFinite = 0;
+        for (int i = 0; i < kSize * kSize; ++i) {
+            for (int c = 0; c < 4; ++c) nonFinite += !std::isfinite(f32.rgba32f[size_t(i) * 4 + size_t(c)]);
+            for (int c = 0; c < 3; ++c) bad += f8.rgba8[size_t(i) * 4 + size_t(c)] != 255;
+        }
+        INFO((ref ? "reference" : "fast") << " path; first pixel " << f32.rgba32f[0]);
+        CHECK(nonFinite == 0);
+        CHECK(bad == 0);
+        // The float value is the ambient term 0.5e12 (the diffuse term is multiplied by Md = 0).
+        CHECK(f32.rgba32f[0] == Approx(0.5e12).epsilon(1e-5));
+    }
+    // Beyond float range for real (Ma = 1, La = 1e38, att = 1e12): the pixel saturates, and the float
+    // framebuffer holds the largest finite value rather than inf.
+    Scene t = flatScene(phongMaterial({1, 1, 1}, {1, 1, 1}, {1, 1, 1}, 8));
+    t.lights.push_back(pointLight({0.1f, 0.2f, 0.5f}, {1e38f, 1e38f, 1e38f}, {1e38f, 1e38f, 1e38f}, {1e38f, 1e38f, 1e38f}, {1e-12f, 0, 0}));
+    for (bool ref : {false, true}) {
+        PhongOptions o;
+        o.reference = ref;
+        const Framebuffer f32 = renderImage(t, flatCamera(), kSize, kSize, o, ColorFormat::RGBA32F);
+        const Framebuffer f8 = renderImage(t, flatCamera(), kSize, kSize, o, ColorFormat::RGBA8);
+        int bad = 0, nonFinite = 0;
+        for (int i = 0; i < kSize * kSize; ++i) {
+            for (int c = 0; c < 4; ++c) nonFinite += !std::isfinite(f32.rgba32f[size_t(i) * 4 + size_t(c)]);
+            for (int c = 0; c < 3; ++c) bad += f8.rgba8[size_t(i) * 4 + size_t(c)] != 255;
+        }
+        INFO((ref ? "reference" : "fast") << " path");
+        CHECK(nonFinite == 0);
+        CHECK(bad == 0);
+    }
+}
+
+// --- the shader on exact lane inputs -------------------------------------------------------------
+
+namespace {
+
+struct Lane {
+    glm::dvec3 P, N, face;
+};
+
+// tessera::shadePhong on up to 16 lanes, with the fast path's types and math (VFloat, Poly6, exact
+// rsqrt) and with the reference's (double, libm pow), under FTZ/DAZ like the render threads.
+struct LaneResult {
+    std::vector<glm::dvec3> fast, reference;
+};
+LaneResult shadeLanes(const Scene& scene, const std::vector<Lane>& lanes, const Camera& camera = flatCamera()) {
+    REQUIRE(lanes.size() <= size_t(kBatchLanes));
+    PhongFrame frame;
+    preparePhongFrame(scene, camera, kSize, kSize, 0.0f, frame);
+    PhongTileLights tile;
+    TileInfo info{};
+    info.x1 = kSize;
+    info.y1 = kSize;
+    info.nearDepth = 1.0f;
+    cullLightsForTile(frame, info, false, tile);
+    const Material& m = scene.materials[0];
+    DenormalsAreZero ftz;
+    Vec3<VFloat> p{}, n{}, f{};
+    for (size_t i = 0; i < size_t(kBatchLanes); ++i) {
+        const Lane& l = lanes[std::min(i, lanes.size() - 1)];
+        p.x[i] = float(l.P.x), p.y[i] = float(l.P.y), p.z[i] = float(l.P.z);
+        n.x[i] = float(l.N.x), n.y[i] = float(l.N.y), n.z[i] = float(l.N.z);
+        f.x[i] = float(l.face.x), f.y[i] = float(l.face.y), f.z[i] = float(l.face.z);
+    }
+    const Vec3<VFloat> one{splat(1.0f), splat(1.0f), splat(1.0f)};
+    const Vec3<VFloat> c = shadePhong<true, PowMode::Poly6, RsqrtMode::Exact>(frame, m, tile, p, n, f, false, one);
+    LaneResult r;
+    for (size_t i = 0; i < lanes.size(); ++i) {
+        r.fast.push_back({c.x[i], c.y[i], c.z[i]});
+        const Lane& l = lanes[i];
+        const Vec3<double> d = shadePhong<true, PowMode::Libm, RsqrtMode::Exact>(
+            frame, m, tile, Vec3<double>{l.P.x, l.P.y, l.P.z}, Vec3<double>{l.N.x, l.N.y, l.N.z},
+            Vec3<double>{l.face.x, l.face.y, l.face.z}, false, Vec3<double>{1, 1, 1});
+        r.reference.push_back({d.x, d.y, d.z});
+    }
+    return r;
+}
+
+void checkLanes(const LaneResult& r, const std::vector<glm::dvec3>& want, double rel) {
+    for (size_t i = 0; i < want.size(); ++i)
+        for (int c = 0; c < 3; ++c) {
+            INFO("lane " << i << " channel " << c << ": fast " << r.fast[i][c] << ", reference " << r.reference[i][c] << ", expected "
+                         << want[i][c]);
+            CHECK(std::isfinite(r.fast[i][c]));
+            CHECK(std::isfinite(r.reference[i][c]));
+            CHECK(std::abs(r.fast[i][c] - want[i][c]) <= rel * std::abs(want[i][c]) + 1e-30);
+            // The reference path evaluates in double from PhongLight's float constants (cos outer,
+            // 1/(cos inner - cos outer), the normalized axis, 1/range) and floors c + l d + q d^2 at the
+            // float 1e-30f: about 1e-6 relative inside a cone, 3.2e-9 where the floor applies.
+            CHECK(std::abs(r.reference[i][c] - want[i][c]) <= 2e-6 * std::abs(want[i][c]) + 1e-30);
+        }
+}
+
+}  // namespace
+
+TEST_CASE("Stability (lanes): a light exactly at P: L = N, att = 1/max(c, 1e-30)", "[stability]") {
+    const glm::vec3 at(0.25f, -0.125f, 0.0f);
+    for (glm::vec3 att : {glm::vec3(0, 0, 1), glm::vec3(1, 0, 0), glm::vec3(0, 0, 0), glm::vec3(0, 1e12f, 1e12f)}) {
+        Scene s = flatScene(grey(8));
+        s.lights.push_back(pointLight(at, {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, att));
+        s.lights.push_back(spotLight(at, {0, 0, -1}, 0.1f, 0.5f, {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, att));
+        const Camera camera = flatCamera();
+        const glm::dvec3 eye(camera.worldFromView[3]), P(at);
+        const std::vector<Lane> lanes{{P, {0, 0, 1}, {0, 0, 1}}, {P, glm::normalize(glm::dvec3(0.3, 0.1, 1)), {0, 0, 1}}};
+        std::vector<glm::dvec3> want;
+        for (const Lane& l : lanes) want.push_back(refShade(l.P, l.N, eye, refMaterial(s.materials[0]), s.lights));
+        INFO("attenuation " << att.x << " " << att.y << " " << att.z << ", expected " << want[0].x);
+        checkLanes(shadeLanes(s, lanes), want, 1e-5);
+    }
+}
+
+TEST_CASE("Stability (lanes): a light 1e-6 above P and one 1e6 away", "[stability]") {
+    const glm::vec3 at(0.25f, -0.125f, 0.0f);
+    Scene s = flatScene(grey(8));
+    s.lights.push_back(pointLight(at + glm::vec3(0, 0, 1e-6f), {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, {1, 0, 1}));
+    s.lights.push_back(pointLight({6e5f, 0, 8e5f}, {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, {0, 0, 1e-12f}));
+    const glm::dvec3 eye(flatCamera().worldFromView[3]), P(at);
+    // Under the near light, and 1e-6 beside it (N.L = cos 45 degrees), and 2e-6 beside it.
+    const std::vector<Lane> lanes{{P, {0, 0, 1}, {0, 0, 1}},
+                                  {glm::dvec3(glm::vec3(at + glm::vec3(1e-6f, 0, 0))), {0, 0, 1}, {0, 0, 1}},
+                                  {glm::dvec3(glm::vec3(at + glm::vec3(0, 2e-6f, 0))), {0, 0, 1}, {0, 0, 1}}};
+    std::vector<glm::dvec3> want;
+    for (const Lane& l : lanes) want.push_back(refShade(l.P, l.N, eye, refMaterial(s.materials[0]), s.lights));
+    checkLanes(shadeLanes(s, lanes), want, 1e-5);
+}
+
+TEST_CASE("Stability (lanes): zero and denormal interpolated normals take the face normal, turned to the viewer", "[stability]") {
+    Scene s = flatScene(grey(8));
+    s.lights.push_back(pointLight({0.2f, 0.1f, 0.6f}, {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, {1, 0, 1}));
+    const Camera camera = flatCamera();
+    const glm::dvec3 eye(camera.worldFromView[3]), P(0.1, -0.2, 0);
+    const std::vector<Lane> lanes{
+        {P, {0, 0, 0}, {0, 0, 1}},              // zero
+        {P, {1e-40, 0, 1e-40}, {0, 0, 1}},      // denormal: (near) zero
+        {P, {0, 0, 0}, {0, 0, -1}},             // the face normal points away from the eye: flipped
+        {P, {3e-7, 0, 0}, {0, 0, 1}},           // below 1e-6: near zero
+        {P, {0, 0, 2e-6}, {0, 0, 1}},           // above: its own direction
+        {P, {2e-6, 0, 0}, {0, 0, 1}},
+    };
+    std::vector<glm::dvec3> want;
+    for (const Lane& l : lanes)
+        want.push_back(refShade(l.P, refFragmentNormal(l.N, l.face, l.P, eye), eye, refMaterial(s.materials[0]), s.lights));
+    checkLanes(shadeLanes(s, lanes), want, 2e-5);
+}
+
+TEST_CASE("Stability (lanes): N.L exactly 0 and shininess 0 add no specular", "[stability]") {
+    Scene s = flatScene(grey(0, glm::vec3(1)));
+    s.lights.push_back(directionalLight({1, 0, 0}, {1, 1, 1}, {1, 1, 1}, {0.25f, 0.25f, 0.25f}));
+    const std::vector<Lane> lanes{{{0, 0, 0}, {0, 0, 1}, {0, 0, 1}}, {{0.5, 0.5, 0}, {0, 0, 1}, {0, 0, 1}}};
+    checkLanes(shadeLanes(s, lanes), {glm::dvec3(0.125), glm::dvec3(0.125)}, 1e-6);
+}
+
+// --- the lane math of simd.h ---------------------------------------------------------------------
+
+namespace {
+
+template <class F>
+VFloat lanes(F&& f) {
+    VFloat v;
+    for (int i = 0; i < kBatchLanes; ++i) v[i] = f(i);
+    return v;
+}
+
+// Inputs x in [0, 1]: a uniform grid, a logarithmic sweep down to FLT_MIN, values next to 1, and 0.
+std::vector<float> powBases() {
+    std::vector<float> xs{0.0f, 1.0f, FLT_MIN, 1e-30f, 1e-10f};
+    for (int i = 1; i < 4096; ++i) xs.push_back(float(i) / 4096);
+    for (int e = -126; e < 0; ++e) xs.push_back(std::ldexp(1.3f, e));
+    float x = 1.0f;
+    for (int i = 0; i < 64; ++i) xs.push_back(x = std::nextafter(x, 0.0f));
+    for (int i = 1; i < 200; ++i) xs.push_back(1.0f - float(i) * 1e-5f);
+    return xs;
+}
+
+struct PowError {
+    double maxRel = 0;  // over exact results >= 1e-6
+    double maxAbs = 0;  // over all
+};
+
+template <PowMode M>
+PowError powError(float y) {
+    const std::vector<float> xs = powBases();
+    PowError e;
+    for (size_t i = 0; i < xs.size(); i += kBatchLanes) {
+        const VFloat x = lanes([&](int k) { return xs[std::min(i + size_t(k), xs.size() - 1)]; });
+        const VFloat r = vpow<M>(x, splat(y));
+        for (int k = 0; k < kBatchLanes; ++k) {
+            const double want = refPow(double(x[k]), double(y));
+            REQUIRE(std::isfinite(r[k]));
+            e.maxAbs = std::max(e.maxAbs, std::abs(double(r[k]) - want));
+            if (want >= 1e-6) e.maxRel = std::max(e.maxRel, std::abs(double(r[k]) - want) / want);
+        }
+    }
+    return e;
+}
+
+const float kExponents[] = {0.0f, 1e-3f, 1.0f, 8.0f, 32.0f, 128.0f, 2048.0f, 1e4f};
+
+template <PowMode M>
+void checkPow(double relBound, double absBound) {
+    for (float y : kExponents) {
+        const PowError e = powError<M>(y);
+        INFO("y = " << y << ": max relative error " << e.maxRel << ", max absolute error " << e.maxAbs);
+        CHECK(e.maxRel <= relBound);
+        CHECK(e.maxAbs <= absBound);
+        // 0^0 = 1, 0^y = 0, 1^y = 1 exactly.
+        const VFloat r0 = vpow<M>(splat(0.0f), splat(y)), r1 = vpow<M>(splat(1.0f), splat(y));
+        CHECK(r0[0] == (y == 0 ? 1.0f : 0.0f));
+        CHECK(r1[0] == 1.0f);
+    }
+}
+
+}  // namespace
+
+// Documented bounds: relative error over results >= 1e-6, absolute error over all of [0, 1] (the
+// shaded value is pow * Ms * Ls, so the absolute error is what reaches a pixel). Measured maxima on
+// the inputs below, then the bound:
+//   Libm : 5.9e-8 rel / 3.0e-8 abs   -> 1.2e-7 / 6e-8  (float rounding of the result)
+//   Poly6: 2.5e-6 rel / 1.5e-7 abs   -> 5e-6 / 3e-7    (float rounding of y * log2(x), up to |y log2 x| = 126;
+//                                                       simd.h's "~2e-7 relative" holds only for small y log2 x)
+//   Poly4: 8.7e-5 rel / 4.0e-5 abs   -> 2e-4 / 8e-5    (simd.h says ~5e-5)
+//   Poly2: 1.0e-2 rel / 6.4e-3 abs   -> 2e-2 / 1e-2    (1.6 8-bit units; simd.h says ~1e-3)
+TEST_CASE("simd: vpow<Poly6> against std::pow", "[stability]") { checkPow<PowMode::Poly6>(5e-6, 3e-7); }
+TEST_CASE("simd: vpow<Poly4> against std::pow", "[stability]") { checkPow<PowMode::Poly4>(2e-4, 8e-5); }
+TEST_CASE("simd: vpow<Poly2> against std::pow", "[stability]") { checkPow<PowMode::Poly2>(2e-2, 1e-2); }
+TEST_CASE("simd: vpow<Libm> is std::pow with 0^0 = 1", "[stability]") { checkPow<PowMode::Libm>(1.2e-7, 6e-8); }
+
+TEST_CASE("simd: vrsqrt variants against 1/sqrt", "[stability]") {
+    // Exact: 1/sqrt in float, <= 1 ulp of each operation; Newton: estimate + one step; Fast: the
+    // hardware estimate alone (rsqrtps: 1.5 * 2^-12 = 3.7e-4; rsqrt14: 2^-14).
+    double exact = 0, newton = 0, fast = 0;
+    std::vector<float> xs;
+    for (int i = 0; i < 20000; ++i) xs.push_back(std::exp2(-125.0f + 250.0f * float(i) / 20000));
+    for (float x : {FLT_MIN, 1.0f, 2.0f, 4.0f, 0.25f, FLT_MAX / 4}) xs.push_back(x);
+    for (size_t i = 0; i < xs.size(); i += kBatchLanes) {
+        const VFloat x = lanes([&](int k) { return xs[std::min(i + size_t(k), xs.size() - 1)]; });
+        const VFloat a = vrsqrt<RsqrtMode::Exact>(x), b = vrsqrt<RsqrtMode::Newton>(x), c = vrsqrt<RsqrtMode::Fast>(x);
+        for (int k = 0; k < kBatchLanes; ++k) {
+            const double want = 1.0 / std::sqrt(double(x[k]));
+            exact = std::max(exact, std::abs(a[k] - want) / want);
+            newton = std::max(newton, std::abs(b[k] - want) / want);
+            fast = std::max(fast, std::abs(c[k] - want) / want);
+        }
+    }
+    INFO("max relative error: exact " << exact << ", newton " << newton << ", fast " << fast);
+    CHECK(exact <= 1.2e-7);
+    CHECK(newton <= 5e-7);
+    CHECK(fast <= 3.7e-4);
+    // The double overload is 1/sqrt.
+    CHECK(vrsqrt<RsqrtMode::Fast>(2.0) == 1.0 / std::sqrt(2.0));
+}
+
+TEST_CASE("simd: vrsqrt<Newton> under FTZ/DAZ (the render threads' mode)", "[stability]") {
+    // 0.5 * a is below FLT_MIN for a < 2^-125: flushed to zero it would cost the Newton step.
+    DenormalsAreZero ftz;
+    double worst = 0;
+    for (float x : {FLT_MIN, 2 * FLT_MIN, 1.5e-38f, 1e-37f, 1e-30f}) {
+        const VFloat r = vrsqrt<RsqrtMode::Newton>(splat(x));
+        worst = std::max(worst, std::abs(r[0] - 1.0 / std::sqrt(double(x))) * std::sqrt(double(x)));
+    }
+    INFO("max relative error " << worst);
+    CHECK(worst <= 5e-7);
+}
+
+TEST_CASE("simd: log2 and exp2 polynomials", "[stability]") {
+    double log4 = 0, log3 = 0, log2t = 0;
+    std::vector<float> xs;
+    for (int i = 0; i < 20000; ++i) xs.push_back(std::exp2(-126.0f + 252.0f * float(i) / 20000));
+    for (int i = 0; i < 2000; ++i) xs.push_back(0.5f + float(i) / 1000);  // around 1, where log2 -> 0
+    for (size_t i = 0; i < xs.size(); i += kBatchLanes) {
+        const VFloat x = lanes([&](int k) { return xs[std::min(i + size_t(k), xs.size() - 1)]; });
+        const VFloat a = log2Poly<4>(x), b = log2Poly<3>(x), c = log2Poly<2>(x);
+        for (int k = 0; k < kBatchLanes; ++k) {
+            const double want = std::log2(double(x[k]));
+            // Absolute error, scaled by max(1, |log2 x|): relative for large |log2 x|.
+            const double s = std::max(1.0, std::abs(want));
+            log4 = std::max(log4, std::abs(a[k] - want) / s);
+            log3 = std::max(log3, std::abs(b[k] - want) / s);
+            log2t = std::max(log2t, std::abs(c[k] - want) / s);
+        }
+    }
+    double exp6 = 0, exp4 = 0, exp2d = 0;
+    for (int i = 0; i <= 25300; ++i) {
+        const float z = -126.0f + float(i) / 100;
+        if (z > 127.0f) break;
+        const VFloat v = splat(z);
+        const double want = std::exp2(double(z));
+        exp6 = std::max(exp6, std::abs(exp2Poly<6>(v)[0] - want) / want);
+        exp4 = std::max(exp4, std::abs(exp2Poly<4>(v)[0] - want) / want);
+        exp2d = std::max(exp2d, std::abs(exp2Poly<2>(v)[0] - want) / want);
+    }
+    INFO("log2: " << log4 << " " << log3 << " " << log2t << "; exp2: " << exp6 << " " << exp4 << " " << exp2d);
+    // Bounds: the truncated atanh series (2 t^(2k+1) / (2k+1) / ln 2 with |t| < 0.172) plus float
+    // rounding; the Taylor series of e^u, |u| <= ln2 / 2 (u^(n+1) / (n+1)!) plus float rounding.
+    CHECK(log4 <= 2e-7);
+    CHECK(log3 <= 3e-6);
+    CHECK(log2t <= 1.2e-4);
+    CHECK(exp6 <= 4e-7);
+    CHECK(exp4 <= 6e-5);
+    CHECK(exp2d <= 1.2e-2);
+    // Below 2^-126 exp2 flushes to zero; at 0 it is exactly 1.
+    CHECK(exp2Poly<6>(splat(-200.0f))[0] == 0.0f);
+    CHECK(exp2Poly<6>(splat(0.0f))[0] == 1.0f);
+}
