@@ -1,1 +1,66 @@
-// placeholder
+#include "tessera/scene.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace tessera {
+
+Bounds sceneBounds(const Scene& scene) {
+    Bounds b;
+    for (const Instance& inst : scene.instances) {
+        if (inst.geometry >= scene.geometries.size()) continue;
+        const glm::dmat4 m(inst.worldFromModel);
+        for (const glm::vec3& p : scene.geometries[inst.geometry].positions) {
+            const glm::dvec3 w = glm::dvec3(m * glm::dvec4(glm::dvec3(p), 1.0));
+            b.min = glm::min(b.min, w);
+            b.max = glm::max(b.max, w);
+        }
+    }
+    return b;
+}
+
+Camera sceneCamera(const Scene& scene, double aspect) {
+    if (scene.camera) return *scene.camera;
+    if (!(aspect > 0) || !std::isfinite(aspect)) aspect = 1.0;
+    const Bounds b = sceneBounds(scene);
+    glm::dvec3 c(0.0);
+    double r = 0;
+    const bool empty = !(b.min.x <= b.max.x && b.min.y <= b.max.y && b.min.z <= b.max.z);
+    if (!empty) {
+        c = 0.5 * (b.min + b.max);
+        r = 0.5 * glm::length(b.max - b.min);
+    }
+    // Degenerate boxes (empty, a point): a unit sphere; a tiny box far from the origin is widened just
+    // enough that the eye stays distinct from the centre in double precision.
+    const double extent = std::max({std::abs(c.x), std::abs(c.y), std::abs(c.z)});
+    if (!(r > 0) || !std::isfinite(r)) r = 1.0;
+    r = std::max(r, 1e-7 * extent);
+    const double yfov = std::numbers::pi / 4;
+    const double half = std::min(yfov / 2, std::atan(std::tan(yfov / 2) * aspect));
+    const double dist = r / std::sin(half);
+    const glm::dvec3 eye = c + glm::dvec3(0, 0, dist);
+    return lookAt(eye, c, glm::dvec3(0, 1, 0), yfov, (dist - r) / 2, 2 * (dist + r));
+}
+
+std::vector<Draw> sceneDraws(const Scene& scene) {
+    std::vector<Draw> draws;
+    draws.reserve(scene.instances.size());
+    for (const Instance& inst : scene.instances) {
+        if (inst.geometry >= scene.geometries.size()) continue;
+        const Geometry& g = scene.geometries[inst.geometry];
+        Draw d;
+        d.mesh.positions = g.positions;
+        d.mesh.normals = g.normals;
+        d.mesh.uvs = g.uvs;
+        d.mesh.indices = g.indices;
+        d.worldFromModel = inst.worldFromModel;
+        const bool doubleSided = inst.material < scene.materials.size() && scene.materials[inst.material].doubleSided;
+        d.cull = doubleSided ? CullMode::None : CullMode::Back;
+        d.material = inst.material;
+        draws.push_back(d);
+    }
+    return draws;
+}
+
+}  // namespace tessera

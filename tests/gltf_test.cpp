@@ -1,0 +1,1055 @@
+// glTF loader: every expectation is derived by hand from the glTF spec and
+// ../shared/spec/scene-and-lighting.md, never from saved loader output.
+#include <catch2/catch.hpp>
+
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <numbers>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "tessera/gltf.h"
+#include "tessera/scene.h"
+
+using namespace tessera;
+using json = nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int kByte = 5120, kUByte = 5121, kUShort = 5123, kUInt = 5125, kFloat = 5126;
+const double kSqrtHalf = std::sqrt(0.5);
+
+std::string base64(const std::vector<uint8_t>& data) {
+    static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string out;
+    for (size_t i = 0; i < data.size(); i += 3) {
+        const uint32_t b0 = data[i], b1 = i + 1 < data.size() ? data[i + 1] : 0, b2 = i + 2 < data.size() ? data[i + 2] : 0;
+        const uint32_t v = b0 << 16 | b1 << 8 | b2;
+        out += table[v >> 18 & 63];
+        out += table[v >> 12 & 63];
+        out += i + 1 < data.size() ? table[v >> 6 & 63] : '=';
+        out += i + 2 < data.size() ? table[v & 63] : '=';
+    }
+    return out;
+}
+
+template <class T>
+std::vector<uint8_t> bytesOf(const std::vector<T>& v) {
+    std::vector<uint8_t> out(v.size() * sizeof(T));
+    if (!v.empty()) std::memcpy(out.data(), v.data(), out.size());
+    return out;
+}
+
+// A glTF document under construction: JSON plus one binary buffer.
+struct Doc {
+    json j;
+    std::vector<uint8_t> bin;
+
+    Doc() { j["asset"]["version"] = "2.0"; }
+
+    int view(const std::vector<uint8_t>& data, int stride = 0) {
+        while (bin.size() % 4) bin.push_back(0);
+        json v = {{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", data.size()}};
+        if (stride) v["byteStride"] = stride;
+        bin.insert(bin.end(), data.begin(), data.end());
+        j["bufferViews"].push_back(v);
+        return int(j["bufferViews"].size() - 1);
+    }
+    int accessor(int view, int componentType, size_t count, const char* type, size_t byteOffset = 0) {
+        json a = {{"componentType", componentType}, {"count", count}, {"type", type}};
+        if (view >= 0) a["bufferView"] = view;
+        if (byteOffset) a["byteOffset"] = byteOffset;
+        j["accessors"].push_back(a);
+        return int(j["accessors"].size() - 1);
+    }
+    int vec3(const std::vector<glm::vec3>& v) { return accessor(view(bytesOf(v)), kFloat, v.size(), "VEC3"); }
+    int vec2(const std::vector<glm::vec2>& v) { return accessor(view(bytesOf(v)), kFloat, v.size(), "VEC2"); }
+    template <class T>
+    int indices(const std::vector<T>& v, int componentType) {
+        return accessor(view(bytesOf(v)), componentType, v.size(), "SCALAR");
+    }
+    int mesh(json primitives) {
+        if (primitives.is_object()) primitives = json::array({primitives});
+        j["meshes"].push_back({{"primitives", primitives}});
+        return int(j["meshes"].size() - 1);
+    }
+    int node(json n) {
+        j["nodes"].push_back(n);
+        return int(j["nodes"].size() - 1);
+    }
+    void scene(std::vector<int> nodes) {
+        j["scenes"] = json::array({{{"nodes", nodes}}});
+        j["scene"] = 0;
+    }
+    int material(json m) {
+        j["materials"].push_back(m);
+        return int(j["materials"].size() - 1);
+    }
+    int light(json l) {
+        j["extensionsUsed"] = {"KHR_lights_punctual"};
+        j["extensions"]["KHR_lights_punctual"]["lights"].push_back(l);
+        return int(j["extensions"]["KHR_lights_punctual"]["lights"].size() - 1);
+    }
+    int camera(json c) {
+        j["cameras"].push_back(c);
+        return int(j["cameras"].size() - 1);
+    }
+
+    std::string gltf() const {
+        json d = j;
+        if (!bin.empty())
+            d["buffers"] = json::array(
+                {{{"byteLength", bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(bin)}}});
+        return d.dump();
+    }
+    std::vector<uint8_t> glb() const {
+        json d = j;
+        std::vector<uint8_t> body = bin;
+        while (body.size() % 4) body.push_back(0);
+        if (!bin.empty()) d["buffers"] = json::array({{{"byteLength", bin.size()}}});
+        std::string text = d.dump();
+        while (text.size() % 4) text += ' ';
+        std::vector<uint8_t> out;
+        auto u32 = [&](uint32_t v) {
+            for (int k = 0; k < 4; ++k) out.push_back(uint8_t(v >> (8 * k)));
+        };
+        const uint32_t total = uint32_t(12 + 8 + text.size() + (body.empty() ? 0 : 8 + body.size()));
+        for (char c : {'g', 'l', 'T', 'F'}) out.push_back(uint8_t(c));
+        u32(2);
+        u32(total);
+        u32(uint32_t(text.size()));
+        u32(0x4E4F534A);
+        out.insert(out.end(), text.begin(), text.end());
+        if (!body.empty()) {
+            u32(uint32_t(body.size()));
+            u32(0x004E4942);
+            out.insert(out.end(), body.begin(), body.end());
+        }
+        return out;
+    }
+};
+
+Scene loadText(const std::string& text, const std::string& name = "test.gltf") {
+    return loadGltfFromMemory(name, reinterpret_cast<const unsigned char*>(text.data()), text.size(), "");
+}
+Scene loadBytes(const std::vector<uint8_t>& bytes, const std::string& name = "test.glb") {
+    return loadGltfFromMemory(name, bytes.data(), bytes.size(), "");
+}
+
+// The SceneError message of f, or "<no error>".
+std::string errorOf(const std::function<void()>& f) {
+    try {
+        f();
+    } catch (const SceneError& e) {
+        return e.what();
+    }
+    return "<no error>";
+}
+
+// A fresh directory under the system temp dir, removed afterwards.
+struct TempDir {
+    fs::path path;
+    TempDir() {
+        std::random_device rd;
+        path = fs::temp_directory_path() / ("tessera-gltf-test-" + std::to_string(rd()) + std::to_string(rd()));
+        fs::create_directories(path);
+    }
+    ~TempDir() {
+        std::error_code ec;
+        fs::remove_all(path, ec);
+    }
+    fs::path write(const std::string& name, const std::string& text) const {
+        std::ofstream(path / name, std::ios::binary) << text;
+        return path / name;
+    }
+    fs::path write(const std::string& name, const std::vector<uint8_t>& bytes) const {
+        std::ofstream(path / name, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+        return path / name;
+    }
+};
+
+// A 24-bit BMP (bottom-up rows, as usual); pixels given top row first, RGB.
+std::vector<uint8_t> bmp(int w, int h, const std::vector<std::array<uint8_t, 3>>& rgbTopFirst) {
+    const int rowBytes = (w * 3 + 3) / 4 * 4;
+    const uint32_t imageSize = uint32_t(rowBytes * h), fileSize = 54 + imageSize;
+    std::vector<uint8_t> out;
+    auto u16 = [&](uint32_t v) { out.push_back(uint8_t(v)), out.push_back(uint8_t(v >> 8)); };
+    auto u32 = [&](uint32_t v) { u16(v & 0xffff), u16(v >> 16); };
+    out.push_back('B'), out.push_back('M');
+    u32(fileSize), u32(0), u32(54);
+    u32(40), u32(uint32_t(w)), u32(uint32_t(h)), u16(1), u16(24), u32(0), u32(imageSize), u32(2835), u32(2835), u32(0), u32(0);
+    for (int y = h - 1; y >= 0; --y) {
+        for (int x = 0; x < w; ++x) {
+            const auto& p = rgbTopFirst[size_t(y * w + x)];
+            out.push_back(p[2]), out.push_back(p[1]), out.push_back(p[0]);
+        }
+        for (int k = w * 3; k < rowBytes; ++k) out.push_back(0);
+    }
+    return out;
+}
+
+float srgb(int v) {
+    const double c = v / 255.0;
+    return float(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+}
+
+void checkVec(const glm::vec3& got, const glm::dvec3& want, double eps = 1e-5) {
+    INFO("got (" << got.x << ", " << got.y << ", " << got.z << "), want (" << want.x << ", " << want.y << ", " << want.z << ")");
+    CHECK(std::abs(got.x - want.x) <= eps);
+    CHECK(std::abs(got.y - want.y) <= eps);
+    CHECK(std::abs(got.z - want.z) <= eps);
+}
+void checkVec(const glm::dvec3& got, const glm::dvec3& want, double eps = 1e-9) {
+    INFO("got (" << got.x << ", " << got.y << ", " << got.z << "), want (" << want.x << ", " << want.y << ", " << want.z << ")");
+    CHECK(std::abs(got.x - want.x) <= eps);
+    CHECK(std::abs(got.y - want.y) <= eps);
+    CHECK(std::abs(got.z - want.z) <= eps);
+}
+
+glm::dvec3 apply(const glm::mat4& m, glm::vec3 p) { return glm::dvec3(glm::dmat4(m) * glm::dvec4(glm::dvec3(p), 1.0)); }
+
+const std::vector<glm::vec3> kTriangle = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+const std::vector<glm::vec3> kQuad = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+
+// One node with one triangle primitive; returns the document.
+Doc triangleDoc(json primitiveExtras = json::object()) {
+    Doc d;
+    json prim = {{"attributes", {{"POSITION", d.vec3(kTriangle)}}}};
+    prim.update(primitiveExtras);
+    d.mesh(prim);
+    d.scene({d.node({{"mesh", 0}})});
+    return d;
+}
+
+}  // namespace
+
+TEST_CASE("minimal triangle: geometry, identity instance, glTF default material", "[gltf]") {
+    const Scene s = loadText(triangleDoc().gltf(), "tri.gltf");
+    CHECK(s.name == "tri.gltf");
+    REQUIRE(s.geometries.size() == 1);
+    REQUIRE(s.instances.size() == 1);
+    CHECK(s.warnings.empty());
+    const Geometry& g = s.geometries[0];
+    REQUIRE(g.positions.size() == 3);
+    CHECK(g.positions[1] == glm::vec3(1, 0, 0));
+    CHECK(g.normals.empty());  // flat face normals
+    CHECK(g.uvs.empty());
+    CHECK(g.indices.empty());
+    CHECK(s.instances[0].worldFromModel == glm::mat4(1.0f));
+    // No material: glTF's default (baseColor 1, roughness 1) through the Phong table.
+    REQUIRE(s.materials.size() == 1);
+    const Material& m = s.materials[s.instances[0].material];
+    CHECK(m.diffuse == glm::vec3(1.0f));
+    CHECK(m.ambient == glm::vec3(1.0f));
+    CHECK(m.specular == glm::vec3(0.0f));  // (1 - 1) * 0.5
+    CHECK(m.shininess == 1.0f);            // 2/1 - 2 = 0, clamped to 1
+    CHECK(m.emissive == glm::vec3(0.0f));
+    CHECK_FALSE(m.doubleSided);
+    CHECK(m.baseColorTexture == -1);
+    CHECK_FALSE(s.camera.has_value());
+    CHECK(s.lights.empty());
+}
+
+TEST_CASE("normals, TEXCOORD_0 and u8/u16/u32 indices", "[gltf]") {
+    const std::vector<uint32_t> quadIndices = {0, 1, 2, 0, 2, 3};
+    for (int type : {kUByte, kUShort, kUInt}) {
+        DYNAMIC_SECTION("componentType " << type) {
+            Doc d;
+            int idx = -1;
+            if (type == kUByte) idx = d.indices(std::vector<uint8_t>(quadIndices.begin(), quadIndices.end()), type);
+            if (type == kUShort) idx = d.indices(std::vector<uint16_t>(quadIndices.begin(), quadIndices.end()), type);
+            if (type == kUInt) idx = d.indices(quadIndices, type);
+            const std::vector<glm::vec3> normals(4, glm::vec3(0, 0, 1));
+            const std::vector<glm::vec2> uvs = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+            d.mesh({{"attributes", {{"POSITION", d.vec3(kQuad)}, {"NORMAL", d.vec3(normals)}, {"TEXCOORD_0", d.vec2(uvs)}}},
+                    {"indices", idx}});
+            d.scene({d.node({{"mesh", 0}})});
+            const Scene s = loadText(d.gltf());
+            REQUIRE(s.geometries.size() == 1);
+            const Geometry& g = s.geometries[0];
+            CHECK(g.indices == quadIndices);
+            CHECK(g.normals == normals);
+            CHECK(g.uvs == uvs);
+            const auto draws = sceneDraws(s);
+            REQUIRE(draws.size() == 1);
+            CHECK(triangleCount(draws[0].mesh) == 2);
+        }
+    }
+}
+
+TEST_CASE("normalized integer TEXCOORD_0 and interleaved (strided) attributes", "[gltf]") {
+    Doc d;
+    // Interleaved: position (12 bytes) + pad (4) per vertex, stride 16.
+    std::vector<uint8_t> inter;
+    for (const auto& p : kTriangle) {
+        const float f[4] = {p.x, p.y, p.z, 99.0f};
+        inter.insert(inter.end(), reinterpret_cast<const uint8_t*>(f), reinterpret_cast<const uint8_t*>(f) + 16);
+    }
+    const int pos = d.accessor(d.view(inter, 16), kFloat, 3, "VEC3");
+    const std::vector<uint8_t> uv8 = {0, 0, 0, 0, 255, 0, 0, 0, 0, 51, 0, 0};  // u8 normalized VEC2, stride 4 (padded)
+    const int uv = d.accessor(d.view(uv8, 4), kUByte, 3, "VEC2");
+    d.j["accessors"][uv]["normalized"] = true;
+    d.mesh({{"attributes", {{"POSITION", pos}, {"TEXCOORD_0", uv}}}});
+    d.scene({d.node({{"mesh", 0}})});
+    const Scene s = loadText(d.gltf());
+    const Geometry& g = s.geometries.at(0);
+    CHECK(g.positions == kTriangle);
+    REQUIRE(g.uvs.size() == 3);
+    CHECK(g.uvs[0] == glm::vec2(0, 0));
+    CHECK(g.uvs[1] == glm::vec2(1, 0));
+    CHECK(g.uvs[2].y == Approx(0.2f));
+}
+
+TEST_CASE("non-triangle primitives are skipped with a warning", "[gltf]") {
+    Doc d;
+    const int pos = d.vec3(kTriangle);
+    d.mesh(json::array({{{"attributes", {{"POSITION", pos}}}, {"mode", 1}},     // LINES
+                        {{"attributes", {{"POSITION", pos}}}, {"mode", 4}},     // TRIANGLES
+                        {{"attributes", {{"POSITION", pos}}}, {"mode", 0}}}));  // POINTS
+    d.scene({d.node({{"mesh", 0}})});
+    const Scene s = loadText(d.gltf(), "modes.gltf");
+    CHECK(s.geometries.size() == 1);
+    CHECK(s.instances.size() == 1);
+    REQUIRE(s.warnings.size() == 2);
+    CHECK_THAT(s.warnings[0], Catch::Contains("modes.gltf") && Catch::Contains("meshes[0].primitives[0]") &&
+                                  Catch::Contains("LINES"));
+    CHECK_THAT(s.warnings[1], Catch::Contains("meshes[0].primitives[2]") && Catch::Contains("POINTS"));
+
+    // A second node instancing the same mesh: one more instance, no new geometry or warning.
+    d.node({{"mesh", 0}, {"translation", {0, 0, 1}}});
+    d.j["scenes"][0]["nodes"] = {0, 1};
+    const Scene t = loadText(d.gltf(), "modes.gltf");
+    CHECK(t.geometries.size() == 1);
+    REQUIRE(t.instances.size() == 2);
+    CHECK(t.instances[1].geometry == 0);
+    CHECK(t.warnings.size() == 2);
+}
+
+TEST_CASE("one geometry per glTF primitive, one instance per node", "[gltf]") {
+    Doc d;
+    d.mesh({{"attributes", {{"POSITION", d.vec3(kTriangle)}}}});
+    const int a = d.node({{"mesh", 0}, {"translation", {10, 0, 0}}});
+    const int b = d.node({{"mesh", 0}, {"translation", {0, 20, 0}}});
+    d.scene({a, b});
+    const Scene s = loadText(d.gltf());
+    CHECK(s.geometries.size() == 1);
+    REQUIRE(s.instances.size() == 2);
+    CHECK(s.instances[0].geometry == 0);
+    CHECK(s.instances[1].geometry == 0);
+    checkVec(apply(s.instances[0].worldFromModel, {1, 0, 0}), {11, 0, 0});
+    checkVec(apply(s.instances[1].worldFromModel, {1, 0, 0}), {1, 20, 0});
+}
+
+TEST_CASE("nested TRS and matrix transforms place meshes, lights and the camera", "[gltf]") {
+    Doc d;
+    d.mesh({{"attributes", {{"POSITION", d.vec3(kTriangle)}}}});
+    const int spot = d.light({{"type", "spot"}, {"spot", json::object()}});
+    const int cam = d.camera({{"type", "perspective"}, {"perspective", {{"yfov", 0.5}, {"znear", 0.25}}}});
+    d.camera({{"type", "perspective"}, {"perspective", {{"yfov", 1.0}, {"znear", 1.0}, {"zfar", 100.0}}}});
+    // node 0: T (1,2,3), R = 90 deg about Z, S = 2: x -> (1,2,3) + 2 * (-x.y, x.x, x.z)
+    d.node({{"translation", {1, 2, 3}}, {"rotation", {0, 0, kSqrtHalf, kSqrtHalf}}, {"scale", {2, 2, 2}}, {"children", {1, 3}}});
+    // node 1: matrix = translate (0,0,5) * rotate 90 deg about X: x -> (x.x, -x.z, x.y) + (0,0,5)
+    d.node({{"matrix", {1, 0, 0, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 0, 5, 1}}, {"mesh", 0}, {"children", {2}}});
+    // node 2: translation (1,0,0), carries the spot light
+    d.node({{"translation", {1, 0, 0}}, {"extensions", {{"KHR_lights_punctual", {{"light", spot}}}}}});
+    // node 3: the first camera node in depth-first order
+    d.node({{"translation", {0, 0, 10}}, {"camera", cam}});
+    // node 4: a later root with another camera, ignored
+    d.node({{"camera", 1}});
+    d.scene({0, 4});
+    const Scene s = loadText(d.gltf());
+
+    REQUIRE(s.instances.size() == 1);
+    const glm::mat4& m = s.instances[0].worldFromModel;
+    // By hand: p -> node0(node1(p)).
+    checkVec(apply(m, {0, 0, 0}), {1, 2, 13});
+    checkVec(apply(m, {1, 0, 0}), {1, 4, 13});
+    checkVec(apply(m, {0, 1, 0}), {1, 2, 15});
+    checkVec(apply(m, {0, 0, 1}), {3, 2, 13});
+
+    REQUIRE(s.lights.size() == 1);
+    const Light& l = s.lights[0];
+    CHECK(l.type == LightType::Spot);
+    checkVec(l.position, {1, 4, 13});
+    // (0,0,-1) -> node1: (0,1,0) -> node0: 2 * (-1,0,0) -> normalized (-1,0,0)
+    checkVec(l.direction, {-1, 0, 0});
+
+    REQUIRE(s.camera.has_value());
+    const Camera& c = *s.camera;
+    CHECK(c.yfov == 0.5);
+    CHECK(c.znear == 0.25);
+    CHECK(std::isinf(c.zfar));  // zfar absent
+    checkVec(cameraPosition(c), {1, 2, 23});
+    // View space: forward (0,0,-1) is world Rz(0,0,-1) = (0,0,-1); up (0,1,0) is world Rz(0,1,0) = (-1,0,0).
+    const glm::dmat4 v = viewFromWorld(c);  // camera.cpp ignores the node's scale of 2
+    checkVec(glm::dvec3(v * glm::dvec4(1, 2, 22, 1)), {0, 0, -1});
+    checkVec(glm::dvec3(v * glm::dvec4(0, 2, 23, 1)), {0, 1, 0});
+    // Right = forward x up = (0,0,-1) x (-1,0,0) = (0,1,0).
+    checkVec(glm::dvec3(v * glm::dvec4(1, 3, 23, 1)), {1, 0, 0});
+}
+
+TEST_CASE("light direction includes non-uniform scale", "[gltf]") {
+    Doc d;
+    const int sun = d.light({{"type", "directional"}});
+    const double s = std::sin(std::numbers::pi / 8), c = std::cos(std::numbers::pi / 8);  // 45 deg about Y
+    d.node({{"scale", {3, 1, 1}}, {"children", {1}}});
+    d.node({{"rotation", {0, s, 0, c}}, {"translation", {0, 0, 2}}, {"extensions", {{"KHR_lights_punctual", {{"light", sun}}}}}});
+    d.scene({0});
+    const Scene sc = loadText(d.gltf());
+    REQUIRE(sc.lights.size() == 1);
+    // (0,0,-1) rotated 45 deg about Y: (-sin45, 0, -cos45); scaled by (3,1,1): proportional to (-3, 0, -1).
+    checkVec(sc.lights[0].direction, glm::dvec3(-3, 0, -1) / std::sqrt(10.0));
+    checkVec(sc.lights[0].position, {0, 0, 2});
+}
+
+TEST_CASE("material Phong table: defaults from PBR factors and extras.phong overrides", "[gltf]") {
+    Doc d;
+    d.material({{"pbrMetallicRoughness", {{"baseColorFactor", {0.5, 0.25, 0.125, 1}}, {"roughnessFactor", 0.5}}},
+                {"emissiveFactor", {0.1, 0.2, 0.3}},
+                {"doubleSided", true}});                                                           // 0
+    d.material({{"pbrMetallicRoughness", {{"roughnessFactor", 0.0}}}});                           // 1
+    d.material({{"extras", {{"phong", {{"diffuse", {0.1, 0.2, 0.3}}}}}}});                        // 2
+    d.material({{"pbrMetallicRoughness", {{"baseColorFactor", {0.9, 0.9, 0.9, 1}}}},
+                {"extras", {{"phong", {{"ambient", {0.01, 0.02, 0.03}}, {"diffuse", {0.4, 0.5, 0.6}},
+                                       {"specular", {0.7, 0.8, 0.9}}, {"shininess", 64}}}}}});   // 3
+    d.material({{"extras", {{"phong", {{"shininess", -5.0}}}}}});                                 // 4
+    d.material({{"pbrMetallicRoughness", {{"roughnessFactor", 0.9}}}});                           // 5
+    const int pos = d.vec3(kTriangle);
+    json prims = json::array();
+    for (int i = 0; i < 6; ++i) prims.push_back({{"attributes", {{"POSITION", pos}}}, {"material", i}});
+    d.mesh(prims);
+    d.scene({d.node({{"mesh", 0}})});
+    const Scene s = loadText(d.gltf());
+    REQUIRE(s.materials.size() == 6);  // no default material needed
+    REQUIRE(s.instances.size() == 6);
+    for (uint32_t i = 0; i < 6; ++i) CHECK(s.instances[i].material == i);
+
+    const Material& m0 = s.materials[0];
+    checkVec(m0.diffuse, {0.5, 0.25, 0.125});
+    checkVec(m0.ambient, {0.5, 0.25, 0.125});
+    checkVec(m0.specular, {0.25, 0.25, 0.25});       // (1 - 0.5) * 0.5
+    CHECK(m0.shininess == Approx(30.0f));             // a = 0.25: 2/0.0625 - 2
+    checkVec(m0.emissive, {0.1, 0.2, 0.3});
+    CHECK(m0.doubleSided);
+
+    CHECK(s.materials[1].specular == glm::vec3(0.5f));  // (1 - 0) * 0.5
+    CHECK(s.materials[1].shininess == 2048.0f);         // 2/1e-4 - 2, clamped
+
+    checkVec(s.materials[2].diffuse, {0.1, 0.2, 0.3});
+    checkVec(s.materials[2].ambient, {0.1, 0.2, 0.3});  // the resolved (overridden) diffuse
+    CHECK(s.materials[2].specular == glm::vec3(0.0f));  // default roughness 1
+    CHECK(s.materials[2].shininess == 1.0f);
+
+    checkVec(s.materials[3].ambient, {0.01, 0.02, 0.03});
+    checkVec(s.materials[3].diffuse, {0.4, 0.5, 0.6});
+    checkVec(s.materials[3].specular, {0.7, 0.8, 0.9});
+    CHECK(s.materials[3].shininess == 64.0f);
+
+    CHECK(s.materials[4].shininess == 0.0f);  // negative is read as 0
+
+    const double a = 0.81;  // 0.9^2
+    CHECK(s.materials[5].shininess == Approx(2.0 / (a * a) - 2.0));
+    checkVec(s.materials[5].specular, glm::dvec3(0.05));
+
+    const auto draws = sceneDraws(s);
+    REQUIRE(draws.size() == 6);
+    CHECK(draws[0].cull == CullMode::None);  // doubleSided
+    CHECK(draws[1].cull == CullMode::Back);
+    CHECK(draws[3].material == 3);
+}
+
+TEST_CASE("primitives without a material share one appended default material", "[gltf]") {
+    Doc d;
+    d.material({{"pbrMetallicRoughness", {{"baseColorFactor", {0.2, 0.2, 0.2, 1}}}}});
+    const int pos = d.vec3(kTriangle);
+    d.mesh(json::array({{{"attributes", {{"POSITION", pos}}}},
+                        {{"attributes", {{"POSITION", pos}}}, {"material", 0}},
+                        {{"attributes", {{"POSITION", pos}}}}}));
+    d.scene({d.node({{"mesh", 0}})});
+    const Scene s = loadText(d.gltf());
+    REQUIRE(s.materials.size() == 2);
+    CHECK(s.instances.at(0).material == 1);
+    CHECK(s.instances.at(1).material == 0);
+    CHECK(s.instances.at(2).material == 1);
+    CHECK(s.materials[1].diffuse == glm::vec3(1.0f));
+}
+
+TEST_CASE("light defaults and extras.phong overrides (KHR_lights_punctual)", "[gltf]") {
+    Doc d;
+    const int point = d.light({{"type", "point"}, {"color", {1.0, 0.5, 0.25}}, {"intensity", 2.0}});
+    const int spot = d.light({{"type", "spot"}, {"range", 10.0}, {"spot", {{"innerConeAngle", 0.25}, {"outerConeAngle", 0.5}}}});
+    const int spotDefault = d.light({{"type", "spot"}, {"spot", json::object()}});
+    const int sun = d.light({{"type", "directional"}, {"intensity", 3.0}});
+    const int custom = d.light({{"type", "point"},
+                                {"extras", {{"phong", {{"ambient", {0.1, 0.2, 0.3}}, {"diffuse", {0.4, 0.5, 0.6}},
+                                                       {"specular", {0.7, 0.8, 0.9}}, {"attenuation", {0.5, 0.25, 0.125}}}}}}});
+    std::vector<int> nodes;
+    for (int l : {point, spot, spotDefault, sun, custom})
+        nodes.push_back(d.node({{"extensions", {{"KHR_lights_punctual", {{"light", l}}}}}}));
+    d.scene(nodes);
+    const Scene s = loadText(d.gltf());
+    REQUIRE(s.lights.size() == 5);
+
+    const Light& p = s.lights[0];
+    CHECK(p.type == LightType::Point);
+    checkVec(p.ambient, {0.2, 0.1, 0.05});  // 0.1 * color * intensity
+    checkVec(p.diffuse, {2.0, 1.0, 0.5});
+    checkVec(p.specular, {2.0, 1.0, 0.5});
+    CHECK(p.constant == 1.0f);
+    CHECK(p.linear == 0.0f);
+    CHECK(p.quadratic == 1.0f);
+    CHECK(p.range == 0.0f);
+    checkVec(p.direction, {0, 0, -1});
+
+    const Light& sp = s.lights[1];
+    CHECK(sp.type == LightType::Spot);
+    CHECK(sp.range == 10.0f);
+    CHECK(sp.innerConeAngle == 0.25f);
+    CHECK(sp.outerConeAngle == 0.5f);
+    checkVec(sp.diffuse, {1, 1, 1});  // color absent: white, intensity 1
+    checkVec(sp.ambient, {0.1, 0.1, 0.1});
+    CHECK(sp.quadratic == 1.0f);
+
+    CHECK(s.lights[2].innerConeAngle == 0.0f);
+    CHECK(s.lights[2].outerConeAngle == Approx(std::numbers::pi / 4));
+
+    CHECK(s.lights[3].type == LightType::Directional);
+    checkVec(s.lights[3].diffuse, {3, 3, 3});
+    checkVec(s.lights[3].ambient, {0.3, 0.3, 0.3});
+
+    const Light& c = s.lights[4];
+    checkVec(c.ambient, {0.1, 0.2, 0.3});
+    checkVec(c.diffuse, {0.4, 0.5, 0.6});
+    checkVec(c.specular, {0.7, 0.8, 0.9});
+    CHECK(c.constant == 0.5f);
+    CHECK(c.linear == 0.25f);
+    CHECK(c.quadratic == 0.125f);
+}
+
+TEST_CASE("default scene selection", "[gltf]") {
+    Doc d;
+    d.mesh({{"attributes", {{"POSITION", d.vec3(kTriangle)}}}});
+    d.node({{"mesh", 0}, {"translation", {1, 0, 0}}});
+    d.node({{"mesh", 0}, {"translation", {2, 0, 0}}});
+    d.node({{"mesh", 0}, {"translation", {3, 0, 0}}, {"children", {1}}});
+    SECTION("scene property") {
+        d.j["scenes"] = json::array({{{"nodes", {0}}}, {{"nodes", {2}}}});
+        d.j["scene"] = 1;
+        const Scene s = loadText(d.gltf());
+        REQUIRE(s.instances.size() == 2);  // node 2 and its child node 1
+        checkVec(apply(s.instances[0].worldFromModel, {0, 0, 0}), {3, 0, 0});
+        checkVec(apply(s.instances[1].worldFromModel, {0, 0, 0}), {5, 0, 0});
+    }
+    SECTION("no scene property: scene 0") {
+        d.j["scenes"] = json::array({{{"nodes", {0}}}, {{"nodes", {2}}}});
+        const Scene s = loadText(d.gltf());
+        REQUIRE(s.instances.size() == 1);
+        checkVec(apply(s.instances[0].worldFromModel, {0, 0, 0}), {1, 0, 0});
+    }
+    SECTION("no scenes: all root nodes") {
+        const Scene s = loadText(d.gltf());
+        CHECK(s.instances.size() == 3);
+    }
+}
+
+TEST_CASE("sparse accessors override the base data", "[gltf]") {
+    Doc d;
+    const int pos = d.vec3(kTriangle);
+    const int iv = d.view(bytesOf(std::vector<uint16_t>{2, 0}));  // padded to 4 bytes
+    const int vv = d.view(bytesOf(std::vector<glm::vec3>{{5, 5, 5}}));
+    d.j["accessors"][pos]["sparse"] = {{"count", 1},
+                                       {"indices", {{"bufferView", iv}, {"componentType", kUShort}}},
+                                       {"values", {{"bufferView", vv}}}};
+    d.mesh({{"attributes", {{"POSITION", pos}}}});
+    d.scene({d.node({{"mesh", 0}})});
+    const Scene s = loadText(d.gltf());
+    const Geometry& g = s.geometries.at(0);
+    CHECK(g.positions[0] == glm::vec3(0, 0, 0));
+    CHECK(g.positions[1] == glm::vec3(1, 0, 0));
+    CHECK(g.positions[2] == glm::vec3(5, 5, 5));
+}
+
+TEST_CASE("base colour texture: sRGB decode, mip chain, sampler", "[gltf]") {
+    // 3x2 image, top row first: odd width exercises the area-weighted box filter.
+    const std::vector<std::array<uint8_t, 3>> pixels = {{0, 0, 0}, {128, 64, 255}, {255, 255, 255},
+                                                        {10, 20, 30}, {40, 50, 60}, {200, 100, 0}};
+    const std::vector<uint8_t> image = bmp(3, 2, pixels);
+    Doc d;
+    d.j["images"] = json::array({{{"uri", "data:image/bmp;base64," + base64(image)}}});
+    d.j["samplers"] = json::array({{{"wrapS", 33071}, {"wrapT", 33648}, {"magFilter", 9728}, {"minFilter", 9985}}});
+    d.j["textures"] = json::array({{{"source", 0}, {"sampler", 0}}, {{"source", 0}}});
+    d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
+    d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 1}}}}}});
+    d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});  // shares texture 0
+    const int pos = d.vec3(kTriangle);
+    d.mesh(json::array({{{"attributes", {{"POSITION", pos}}}, {"material", 0}},
+                        {{"attributes", {{"POSITION", pos}}}, {"material", 1}}}));
+    d.scene({d.node({{"mesh", 0}})});
+    const Scene s = loadText(d.gltf());
+    REQUIRE(s.textures.size() == 2);
+    CHECK(s.materials[0].baseColorTexture == 0);
+    CHECK(s.materials[1].baseColorTexture == 1);
+    CHECK(s.materials[2].baseColorTexture == 0);
+
+    const Texture& t = s.textures[0];
+    CHECK(t.wrapS == Wrap::ClampToEdge);
+    CHECK(t.wrapT == Wrap::MirroredRepeat);
+    CHECK(t.magFilter == Filter::Nearest);
+    CHECK(t.minFilter == Filter::Linear);  // LINEAR_MIPMAP_NEAREST
+    CHECK(t.mipmaps);
+    CHECK(t.mipFilter == Filter::Nearest);
+    REQUIRE(t.levels.size() == 2);  // 3x2 -> 1x1
+    const auto& l0 = t.levels[0];
+    REQUIRE(l0.width == 3);
+    REQUIRE(l0.height == 2);
+    for (size_t i = 0; i < pixels.size(); ++i) {
+        INFO("texel " << i);
+        CHECK(l0.texels[i].x == Approx(srgb(pixels[i][0])).margin(1e-6));
+        CHECK(l0.texels[i].y == Approx(srgb(pixels[i][1])).margin(1e-6));
+        CHECK(l0.texels[i].z == Approx(srgb(pixels[i][2])).margin(1e-6));
+        CHECK(l0.texels[i].w == 1.0f);
+    }
+    CHECK(l0.texels[1].x == Approx(0.2158605f).margin(1e-6));  // sRGB 128
+    // The 1x1 level is the mean of all six linear texels.
+    const auto& l1 = t.levels[1];
+    REQUIRE(l1.width == 1);
+    REQUIRE(l1.height == 1);
+    for (int c = 0; c < 3; ++c) {
+        double mean = 0;
+        for (const auto& p : pixels) mean += srgb(p[size_t(c)]) / 6.0;
+        CHECK(l1.texels[0][c] == Approx(mean).margin(1e-6));
+    }
+
+    const Texture& u = s.textures[1];  // no sampler: trilinear + repeat
+    CHECK(u.wrapS == Wrap::Repeat);
+    CHECK(u.wrapT == Wrap::Repeat);
+    CHECK(u.magFilter == Filter::Linear);
+    CHECK(u.minFilter == Filter::Linear);
+    CHECK(u.mipmaps);
+    CHECK(u.mipFilter == Filter::Linear);
+}
+
+TEST_CASE("mip chain of a 4x4 texture from a bufferView image, minFilter without mipmaps", "[gltf]") {
+    std::vector<std::array<uint8_t, 3>> pixels;
+    for (int i = 0; i < 16; ++i) pixels.push_back({uint8_t(i * 16), uint8_t(255 - i * 16), uint8_t(i % 2 ? 255 : 0)});
+    Doc d;
+    const int view = d.view(bmp(4, 4, pixels));
+    d.j["images"] = json::array({{{"bufferView", view}, {"mimeType", "image/bmp"}}});
+    d.j["samplers"] = json::array({{{"minFilter", 9728}}});
+    d.j["textures"] = json::array({{{"source", 0}, {"sampler", 0}}});
+    d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
+    d.mesh({{"attributes", {{"POSITION", d.vec3(kTriangle)}}}, {"material", 0}});
+    d.scene({d.node({{"mesh", 0}})});
+    for (bool binary : {false, true}) {
+        DYNAMIC_SECTION((binary ? "GLB" : "glTF")) {
+            const Scene s = binary ? loadBytes(d.glb()) : loadText(d.gltf());
+            REQUIRE(s.textures.size() == 1);
+            const Texture& t = s.textures[0];
+            CHECK(t.minFilter == Filter::Nearest);
+            CHECK_FALSE(t.mipmaps);
+            REQUIRE(t.levels.size() == 3);
+            CHECK(t.levels[1].width == 2);
+            CHECK(t.levels[2].width == 1);
+            // Level 1 texel (1, 0) averages level-0 texels (2,0), (3,0), (2,1), (3,1).
+            for (int c = 0; c < 3; ++c) {
+                const double want = (srgb(pixels[2][size_t(c)]) + srgb(pixels[3][size_t(c)]) + srgb(pixels[6][size_t(c)]) +
+                                     srgb(pixels[7][size_t(c)])) / 4;
+                CHECK(t.levels[1].texels[1][c] == Approx(want).margin(1e-6));
+            }
+        }
+    }
+}
+
+TEST_CASE("GLB and external files load like embedded glTF", "[gltf]") {
+    Doc d;
+    const std::vector<uint16_t> idx = {0, 1, 2};
+    d.mesh({{"attributes", {{"POSITION", d.vec3(kTriangle)}}}, {"indices", d.indices(idx, kUShort)}, {"material", 0}});
+    d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
+    d.j["textures"] = json::array({{{"source", 0}}});
+    d.scene({d.node({{"mesh", 0}, {"translation", {0, 0, -3}}})});
+    const std::vector<uint8_t> image = bmp(1, 1, {{255, 0, 0}});
+
+    auto check = [&](const Scene& s) {
+        REQUIRE(s.geometries.size() == 1);
+        CHECK(s.geometries[0].positions == kTriangle);
+        CHECK(s.geometries[0].indices == std::vector<uint32_t>{0, 1, 2});
+        checkVec(apply(s.instances.at(0).worldFromModel, {0, 0, 0}), {0, 0, -3});
+        REQUIRE(s.textures.size() == 1);
+        CHECK(s.textures[0].levels.size() == 1);
+        CHECK(s.textures[0].levels[0].texels[0] == glm::vec4(1, 0, 0, 1));
+    };
+    TempDir dir;
+    SECTION("external .bin and image files") {
+        Doc e = d;
+        e.j["images"] = json::array({{{"uri", "tex%20ture.bmp"}}});  // percent-encoded space
+        json doc = e.j;
+        doc["buffers"] = json::array({{{"byteLength", e.bin.size()}, {"uri", "sub/data.bin"}}});
+        fs::create_directories(dir.path / "sub");
+        dir.write("sub/data.bin", e.bin);
+        dir.write("tex ture.bmp", image);
+        check(loadGltf(dir.write("scene.gltf", doc.dump()).string()));
+    }
+    SECTION("GLB file with an embedded image") {
+        Doc e = d;
+        e.j["images"] = json::array({{{"uri", "data:image/bmp;base64," + base64(image)}}});
+        check(loadGltf(dir.write("scene.glb", e.glb()).string()));
+    }
+}
+
+TEST_CASE("invalid files throw SceneError naming the file and the object", "[gltf]") {
+    auto expect = [](const std::string& message, std::initializer_list<const char*> parts) {
+        INFO(message);
+        CHECK(message != "<no error>");
+        for (const char* p : parts) CHECK_THAT(message, Catch::Contains(p));
+    };
+
+    SECTION("missing file") {
+        TempDir dir;
+        const std::string path = (dir.path / "nope.gltf").string();
+        expect(errorOf([&] { loadGltf(path); }), {"nope.gltf", "not found"});
+    }
+    SECTION("bad JSON") {
+        expect(errorOf([] { loadText("{\"asset\": {\"version\": \"2.0\"", "bad.gltf"); }), {"bad.gltf", "JSON"});
+        expect(errorOf([] { loadText("", "empty.gltf"); }), {"empty.gltf"});
+        expect(errorOf([] { loadText("[1, 2]", "array.gltf"); }), {"array.gltf"});
+    }
+    SECTION("deeply nested JSON") {
+        std::string deep = "{\"asset\":{\"version\":\"2.0\"},\"extras\":";
+        for (int i = 0; i < 100000; ++i) deep += '[';
+        for (int i = 0; i < 100000; ++i) deep += ']';
+        deep += "}";
+        expect(errorOf([&] { loadText(deep, "deep.gltf"); }), {"deep.gltf", "nesting"});
+    }
+    SECTION("accessor beyond its bufferView") {
+        Doc d = triangleDoc();
+        d.j["accessors"][0]["count"] = 4;  // 48 bytes in a 36-byte view
+        expect(errorOf([&] { loadText(d.gltf(), "acc.gltf"); }), {"acc.gltf", "accessors[0]", "bufferViews[0]", "meshes[0].primitives[0]"});
+        d.j["accessors"][0]["count"] = 3;
+        d.j["accessors"][0]["byteOffset"] = 4;  // 4 + 36 > 36
+        expect(errorOf([&] { loadText(d.gltf(), "acc.gltf"); }), {"acc.gltf", "accessors[0]", "exceeds"});
+        d.j["accessors"][0]["byteOffset"] = 18446744073709551612ull;  // wraps a naive sum
+        expect(errorOf([&] { loadText(d.gltf(), "acc.gltf"); }), {"acc.gltf"});
+        d.j["accessors"][0]["byteOffset"] = 0;
+        d.j["accessors"][0]["count"] = 4611686018427387904ull;  // 2^62: stride * (count - 1) wraps
+        expect(errorOf([&] { loadText(d.gltf(), "acc.gltf"); }), {"acc.gltf", "accessors[0]"});
+    }
+    SECTION("bufferView beyond its buffer") {
+        Doc d = triangleDoc();
+        d.j["bufferViews"][0]["byteLength"] = 40;
+        expect(errorOf([&] { loadText(d.gltf(), "view.gltf"); }), {"view.gltf", "bufferViews[0]", "buffers[0]"});
+        d.j["bufferViews"][0]["byteLength"] = 36;
+        d.j["bufferViews"][0]["byteOffset"] = 18446744073709551600ull;
+        expect(errorOf([&] { loadText(d.gltf(), "view.gltf"); }), {"view.gltf"});
+    }
+    SECTION("bad byteStride") {
+        Doc d = triangleDoc();
+        d.j["bufferViews"][0]["byteStride"] = 2;
+        expect(errorOf([&] { loadText(d.gltf(), "stride.gltf"); }), {"stride.gltf", "bufferViews[0]", "byteStride"});
+        d.j["bufferViews"][0]["byteStride"] = 8;  // smaller than a VEC3 float
+        expect(errorOf([&] { loadText(d.gltf(), "stride.gltf"); }), {"stride.gltf", "accessors[0]", "byteStride"});
+    }
+    SECTION("wrong accessor type or component type") {
+        Doc d = triangleDoc();
+        d.j["accessors"][0]["type"] = "VEC2";
+        expect(errorOf([&] { loadText(d.gltf(), "type.gltf"); }), {"type.gltf", "accessors[0]", "POSITION"});
+        d.j["accessors"][0]["type"] = "VEC3";
+        d.j["accessors"][0]["componentType"] = 5124;  // INT is not a glTF 2.0 component type
+        expect(errorOf([&] { loadText(d.gltf(), "type.gltf"); }), {"type.gltf", "accessors[0]", "componentType"});
+    }
+    SECTION("index out of range") {
+        Doc d;
+        d.mesh({{"attributes", {{"POSITION", d.vec3(kTriangle)}}}, {"indices", d.indices(std::vector<uint16_t>{0, 1, 3}, kUShort)}});
+        d.scene({d.node({{"mesh", 0}})});
+        expect(errorOf([&] { loadText(d.gltf(), "index.gltf"); }), {"index.gltf", "meshes[0].primitives[0]", "accessors[1]", "index 3"});
+    }
+    SECTION("NaN and Inf attributes") {
+        for (float bad : {std::nanf(""), INFINITY}) {
+            for (const char* attribute : {"POSITION", "NORMAL", "TEXCOORD_0"}) {
+                Doc d;
+                std::vector<glm::vec3> v = kTriangle;
+                const int pos = d.vec3(v);
+                json attrs = {{"POSITION", pos}};
+                const std::string name = attribute;
+                if (name == "POSITION") {
+                    v[1].y = bad;
+                    attrs["POSITION"] = d.vec3(v);
+                } else if (name == "NORMAL") {
+                    attrs["NORMAL"] = d.vec3({{0, 0, 1}, {0, bad, 1}, {0, 0, 1}});
+                } else {
+                    attrs["TEXCOORD_0"] = d.vec2({{0, 0}, {bad, 0}, {0, 0}});
+                }
+                d.mesh({{"attributes", attrs}});
+                d.scene({d.node({{"mesh", 0}})});
+                expect(errorOf([&] { loadText(d.gltf(), "nan.gltf"); }), {"nan.gltf", attribute, "accessors[1]", "element 1"});
+            }
+        }
+    }
+    SECTION("missing POSITION and dangling references") {
+        Doc d = triangleDoc();
+        d.j["meshes"][0]["primitives"][0]["attributes"] = {{"NORMAL", 0}};
+        expect(errorOf([&] { loadText(d.gltf(), "ref.gltf"); }), {"ref.gltf", "meshes[0].primitives[0]", "POSITION"});
+        d = triangleDoc();
+        d.j["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = 7;
+        expect(errorOf([&] { loadText(d.gltf(), "ref.gltf"); }), {"ref.gltf", "meshes[0].primitives[0]", "7"});
+        d = triangleDoc();
+        d.j["nodes"][0]["mesh"] = 3;
+        expect(errorOf([&] { loadText(d.gltf(), "ref.gltf"); }), {"ref.gltf", "nodes[0]", "mesh 3"});
+        d = triangleDoc();
+        d.j["nodes"][0]["children"] = {5};
+        expect(errorOf([&] { loadText(d.gltf(), "ref.gltf"); }), {"ref.gltf", "nodes[0]", "children"});
+        d = triangleDoc();
+        d.j["scenes"][0]["nodes"] = {2};
+        expect(errorOf([&] { loadText(d.gltf(), "ref.gltf"); }), {"ref.gltf", "scenes[0]"});
+        d = triangleDoc();
+        d.j["scene"] = 4;
+        expect(errorOf([&] { loadText(d.gltf(), "ref.gltf"); }), {"ref.gltf", "scene 4"});
+        d = triangleDoc();
+        d.j["meshes"][0]["primitives"][0]["material"] = 2;
+        expect(errorOf([&] { loadText(d.gltf(), "ref.gltf"); }), {"ref.gltf", "meshes[0].primitives[0]", "material 2"});
+        d = triangleDoc();
+        d.j["nodes"][0]["extensions"]["KHR_lights_punctual"]["light"] = 0;
+        expect(errorOf([&] { loadText(d.gltf(), "ref.gltf"); }), {"ref.gltf", "nodes[0]", "light 0"});
+        d = triangleDoc();
+        d.j["nodes"][0]["camera"] = 0;
+        expect(errorOf([&] { loadText(d.gltf(), "ref.gltf"); }), {"ref.gltf", "nodes[0]", "camera 0"});
+    }
+    SECTION("node cycles and nodes with two parents") {
+        Doc d = triangleDoc();
+        d.j["nodes"][0]["children"] = {0};
+        expect(errorOf([&] { loadText(d.gltf(), "cycle.gltf"); }), {"cycle.gltf", "nodes[0]", "cycle"});
+        d.j["nodes"][0]["children"] = {1};
+        d.j["nodes"].push_back({{"children", {0}}});
+        expect(errorOf([&] { loadText(d.gltf(), "cycle.gltf"); }), {"cycle.gltf", "nodes[", "cycle"});
+        d = triangleDoc();
+        d.j["nodes"][0]["children"] = {2};
+        d.j["nodes"].push_back({{"children", {2}}});
+        d.j["nodes"].push_back(json::object());
+        expect(errorOf([&] { loadText(d.gltf(), "parents.gltf"); }), {"parents.gltf", "nodes[2]", "two parents"});
+        d = triangleDoc();
+        d.j["scenes"][0]["nodes"] = {0, 0};
+        expect(errorOf([&] { loadText(d.gltf(), "twice.gltf"); }), {"twice.gltf", "nodes[0]"});
+    }
+    SECTION("bad transforms") {
+        Doc d = triangleDoc();
+        d.j["nodes"][0]["matrix"] = {1, 0, 0};
+        expect(errorOf([&] { loadText(d.gltf(), "tf.gltf"); }), {"tf.gltf", "nodes[0]", "matrix"});
+        d = triangleDoc();
+        d.j["nodes"][0]["rotation"] = {0, 0, 0, 0};
+        expect(errorOf([&] { loadText(d.gltf(), "tf.gltf"); }), {"tf.gltf", "nodes[0]", "rotation"});
+    }
+    SECTION("URIs outside the scene's folder are refused") {
+        TempDir dir;
+        fs::create_directories(dir.path / "scene");
+        dir.write("secret.bin", std::vector<uint8_t>(36, 0));
+        Doc d = triangleDoc();
+        for (const char* uri : {"../secret.bin", "sub/../../secret.bin", "%2e%2e/secret.bin", "..\\secret.bin"}) {
+            json doc = d.j;
+            doc["buffers"] = json::array({{{"byteLength", 36}, {"uri", uri}}});
+            const std::string path = dir.write("scene/dots.gltf", doc.dump()).string();
+            expect(errorOf([&] { loadGltf(path); }), {"dots.gltf", "buffers[0]", ".."});
+        }
+        for (const char* uri : {"/etc/passwd", "file:///etc/passwd", "http://example.com/a.bin"}) {
+            json doc = d.j;
+            doc["buffers"] = json::array({{{"byteLength", 36}, {"uri", uri}}});
+            const std::string path = dir.write("scene/abs.gltf", doc.dump()).string();
+            expect(errorOf([&] { loadGltf(path); }), {"abs.gltf", "buffers[0]"});
+        }
+        // In memory without a folder: no file access at all.
+        json doc = d.j;
+        doc["buffers"] = json::array({{{"byteLength", 36}, {"uri", "data.bin"}}});
+        expect(errorOf([&] { loadText(doc.dump(), "mem.gltf"); }), {"mem.gltf", "buffers[0]"});
+    }
+    SECTION("CVE-2022-3008: no shell expansion of image URIs") {
+        TempDir dir;
+        const std::string poc = "{\"images\":[{\"uri\":\"a`echo iamhere > poc`\"}],\"asset\":{\"version\":\"\"}}";
+        const std::string path = dir.write("poc.gltf", poc).string();
+        const auto cwd = fs::current_path();
+        fs::current_path(dir.path);
+        const std::string message = errorOf([&] { loadGltf(path); });
+        fs::current_path(cwd);
+        expect(message, {"poc.gltf", "images[0]"});
+        CHECK_FALSE(fs::exists(dir.path / "poc"));
+    }
+    SECTION("missing external buffer and image files") {
+        TempDir dir;
+        Doc d = triangleDoc();
+        json doc = d.j;
+        doc["buffers"] = json::array({{{"byteLength", 36}, {"uri", "missing.bin"}}});
+        const std::string path = dir.write("miss.gltf", doc.dump()).string();
+        expect(errorOf([&] { loadGltf(path); }), {"miss.gltf", "buffers[0]", "missing.bin"});
+        Doc e = triangleDoc();
+        e.j["images"] = json::array({{{"uri", "missing.png"}}});
+        const std::string path2 = dir.write("miss2.gltf", e.gltf()).string();
+        expect(errorOf([&] { loadGltf(path2); }), {"miss2.gltf", "images[0]", "missing.png"});
+    }
+    SECTION("data URI shorter than byteLength") {
+        Doc d = triangleDoc();
+        json doc = d.j;
+        doc["buffers"] = json::array({{{"byteLength", 1ull << 40}, {"uri", "data:application/octet-stream;base64,AAAA"}}});
+        expect(errorOf([&] { loadText(doc.dump(), "uri.gltf"); }), {"uri.gltf", "buffers[0]", "byteLength"});
+    }
+    SECTION("image bufferView out of range") {
+        Doc d = triangleDoc();
+        d.j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 32}, {"byteLength", 1000}});
+        d.j["images"] = json::array({{{"bufferView", 1}, {"mimeType", "image/png"}}});
+        d.j["textures"] = json::array({{{"source", 0}}});
+        d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
+        d.j["meshes"][0]["primitives"][0]["material"] = 0;
+        expect(errorOf([&] { loadText(d.gltf(), "img.gltf"); }), {"img.gltf", "images[0]", "bufferViews[1]"});
+    }
+    SECTION("undecodable image") {
+        Doc d = triangleDoc();
+        d.j["images"] = json::array({{{"uri", "data:image/png;base64," + base64({1, 2, 3, 4, 5, 6, 7, 8})}}});
+        d.j["textures"] = json::array({{{"source", 0}}});
+        d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
+        expect(errorOf([&] { loadText(d.gltf(), "img.gltf"); }), {"img.gltf", "images[0]", "decode"});
+    }
+    SECTION("bad material and light extras") {
+        Doc d = triangleDoc();
+        d.material({{"extras", {{"phong", {{"diffuse", {1, 2}}}}}}});
+        expect(errorOf([&] { loadText(d.gltf(), "ex.gltf"); }), {"ex.gltf", "materials[0]", "diffuse"});
+        d = triangleDoc();
+        d.light({{"type", "point"}, {"extras", {{"phong", {{"attenuation", "x"}}}}}});
+        d.j["nodes"][0]["extensions"]["KHR_lights_punctual"]["light"] = 0;
+        expect(errorOf([&] { loadText(d.gltf(), "ex.gltf"); }), {"ex.gltf", "lights[0]", "attenuation"});
+    }
+    SECTION("unsupported required extension") {
+        Doc d = triangleDoc();
+        d.j["extensionsRequired"] = {"KHR_draco_mesh_compression"};
+        expect(errorOf([&] { loadText(d.gltf(), "ext.gltf"); }), {"ext.gltf", "KHR_draco_mesh_compression"});
+    }
+    SECTION("malformed GLB containers") {
+        const std::vector<uint8_t> good = triangleDoc().glb();
+        std::vector<uint8_t> bad = good;
+        bad[4] = 1;  // version 1
+        expect(errorOf([&] { loadBytes(bad, "v1.glb"); }), {"v1.glb", "GLB"});
+        bad = good;
+        bad[8] = 0xff, bad[9] = 0xff, bad[10] = 0xff, bad[11] = 0x7f;  // length > file
+        expect(errorOf([&] { loadBytes(bad, "len.glb"); }), {"len.glb", "GLB"});
+        bad = good;
+        bad[12] = 0xf0, bad[13] = 0xff, bad[14] = 0xff, bad[15] = 0xff;  // JSON chunk length wraps 20 + length
+        expect(errorOf([&] { loadBytes(bad, "chunk.glb"); }), {"chunk.glb", "GLB"});
+        bad.assign(good.begin(), good.begin() + 16);
+        expect(errorOf([&] { loadBytes(bad, "short.glb"); }), {"short.glb", "GLB"});
+    }
+}
+
+TEST_CASE("cameras: zfar, orthographic cameras skipped", "[gltf]") {
+    Doc d = triangleDoc();
+    d.camera({{"type", "orthographic"}, {"orthographic", {{"xmag", 1}, {"ymag", 1}, {"znear", 0.1}, {"zfar", 10}}}});
+    d.camera({{"type", "perspective"}, {"perspective", {{"yfov", 0.7}, {"znear", 0.5}, {"zfar", 50}}}});
+    d.j["nodes"][0]["camera"] = 0;
+    d.node({{"camera", 1}, {"translation", {0, 0, 4}}});
+    d.j["scenes"][0]["nodes"] = {0, 1};
+    const Scene s = loadText(d.gltf());
+    REQUIRE(s.camera.has_value());
+    CHECK(s.camera->zfar == 50.0);
+    CHECK(s.camera->znear == 0.5);
+    CHECK(s.camera->yfov == 0.7);
+    checkVec(cameraPosition(*s.camera), {0, 0, 4});
+    CHECK(s.warnings.size() == 1);
+    CHECK(sceneCamera(s, 2.0).yfov == 0.7);  // the scene's camera wins over the default
+}
+
+TEST_CASE("corrupted files never crash: truncations and byte flips", "[gltf]") {
+    Doc d;
+    d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}, {"extras", {{"phong", {{"shininess", 8}}}}}});
+    d.j["images"] = json::array({{{"bufferView", d.view(bmp(2, 2, {{1, 2, 3}, {4, 5, 6}, {7, 8, 9}, {10, 11, 12}}))}, {"mimeType", "image/bmp"}}});
+    d.j["textures"] = json::array({{{"source", 0}}});
+    const int l = d.light({{"type", "spot"}, {"spot", json::object()}});
+    d.mesh({{"attributes", {{"POSITION", d.vec3(kQuad)}, {"NORMAL", d.vec3(std::vector<glm::vec3>(4, {0, 0, 1}))}}},
+            {"indices", d.indices(std::vector<uint8_t>{0, 1, 2, 0, 2, 3}, kUByte)},
+            {"material", 0}});
+    d.node({{"mesh", 0}, {"children", {1}}});
+    d.node({{"extensions", {{"KHR_lights_punctual", {{"light", l}}}}}, {"translation", {1, 2, 3}}});
+    d.scene({0});
+    const std::vector<uint8_t> glb = d.glb();
+    REQUIRE_NOTHROW(loadBytes(glb));
+
+    size_t loaded = 0, rejected = 0;
+    auto attempt = [&](const std::vector<uint8_t>& bytes) {
+        try {
+            loadBytes(bytes, "fuzz.glb");
+            ++loaded;
+        } catch (const SceneError& e) {
+            ++rejected;
+            CHECK_THAT(e.what(), Catch::StartsWith("fuzz.glb: "));
+        }
+        // Any other exception escapes and fails the test.
+    };
+    for (size_t n = 0; n < glb.size(); n += 3) attempt(std::vector<uint8_t>(glb.begin(), glb.begin() + long(n)));
+    std::mt19937 rng(1234);
+    for (int trial = 0; trial < 3000; ++trial) {
+        std::vector<uint8_t> bytes = glb;
+        const int flips = 1 + int(rng() % 3);
+        for (int k = 0; k < flips; ++k) {
+            const size_t at = rng() % bytes.size();
+            static const uint8_t values[] = {'0', '9', '-', '"', '}', ']', ',', 0x00, 0xff, 0x7f};
+            bytes[at] = (rng() % 2) ? values[rng() % sizeof(values)] : uint8_t(rng());
+        }
+        attempt(bytes);
+    }
+    CHECK(rejected > 0);
+    CHECK(loaded > 0);
+}
+
+TEST_CASE("every number of a valid document replaced by extreme values never crashes", "[gltf]") {
+    Doc d;
+    d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}, {"roughnessFactor", 0.5}}},
+                {"extras", {{"phong", {{"shininess", 8}, {"diffuse", {1, 1, 1}}}}}}});
+    d.j["images"] = json::array({{{"bufferView", d.view(bmp(2, 2, {{1, 2, 3}, {4, 5, 6}, {7, 8, 9}, {10, 11, 12}}))}, {"mimeType", "image/bmp"}}});
+    d.j["samplers"] = json::array({{{"wrapS", 33071}, {"minFilter", 9987}}});
+    d.j["textures"] = json::array({{{"source", 0}, {"sampler", 0}}});
+    const int l = d.light({{"type", "spot"}, {"range", 5}, {"spot", {{"outerConeAngle", 0.5}}}});
+    const int cam = d.camera({{"type", "perspective"}, {"perspective", {{"yfov", 0.5}, {"znear", 0.1}, {"zfar", 10}}}});
+    const int pos = d.vec3(kQuad);
+    const int sparseIdx = d.view(bytesOf(std::vector<uint8_t>{1, 0, 0, 0}));
+    const int sparseVal = d.view(bytesOf(std::vector<glm::vec3>{{2, 2, 2}}));
+    d.j["accessors"][pos]["sparse"] = {{"count", 1}, {"indices", {{"bufferView", sparseIdx}, {"componentType", kUByte}}},
+                                       {"values", {{"bufferView", sparseVal}}}};
+    d.mesh({{"attributes", {{"POSITION", pos}, {"TEXCOORD_0", d.vec2({{0, 0}, {1, 0}, {1, 1}, {0, 1}})}}},
+            {"indices", d.indices(std::vector<uint32_t>{0, 1, 2, 0, 2, 3}, kUInt)},
+            {"material", 0}});
+    d.node({{"mesh", 0}, {"children", {1, 2}}, {"rotation", {0, 0, 0, 1}}});
+    d.node({{"extensions", {{"KHR_lights_punctual", {{"light", l}}}}}, {"translation", {1, 2, 3}}});
+    d.node({{"camera", cam}, {"matrix", {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}}});
+    d.scene({0});
+    REQUIRE_NOTHROW(loadText(d.gltf()));
+
+    const json values[] = {-1, 0, 1, 3, 255, 4294967295u, 4294967297ull, 9223372036854775807ll,
+                           18446744073709551615ull, 0.5, -1e300, 1e300};
+    std::vector<json::json_pointer> numbers;
+    std::function<void(const json&, const json::json_pointer&)> walk = [&](const json& v, const json::json_pointer& p) {
+        if (v.is_number()) numbers.push_back(p);
+        if (v.is_object())
+            for (auto it = v.begin(); it != v.end(); ++it) walk(*it, p / it.key());
+        if (v.is_array())
+            for (size_t i = 0; i < v.size(); ++i) walk(v[i], p / i);
+    };
+    Doc withBuffer = d;
+    withBuffer.j["buffers"] = json::array({{{"byteLength", d.bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(d.bin)}}});
+    walk(withBuffer.j, json::json_pointer());
+    REQUIRE(numbers.size() > 50);
+    size_t rejected = 0;
+    for (const auto& p : numbers)
+        for (const json& v : values) {
+            json doc = withBuffer.j;
+            doc[p] = v;
+            const std::string text = doc.dump();
+            try {
+                loadText(text, "num.gltf");
+            } catch (const SceneError& e) {
+                ++rejected;
+                CHECK_THAT(e.what(), Catch::StartsWith("num.gltf: "));
+            }
+        }
+    CHECK(rejected > 0);
+}
