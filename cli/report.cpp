@@ -38,10 +38,10 @@ std::vector<Variant> variants() {
     };
     std::vector<Variant> list = {
         make("float-libm", "float shading with std::pow per lane: the exact float path, pow runs scalar", PowMode::Libm, RsqrtMode::Exact),
-        make("poly6", "the default: exp2/log2 polynomials at float rounding level (~2e-7), vectorized", PowMode::Poly6, RsqrtMode::Exact),
+        make("poly6", "the default: exp2/log2 polynomials (pow within 2.5e-6 relative, 1.5e-7 absolute), vectorized", PowMode::Poly6, RsqrtMode::Exact),
         make("poly6-1thread", "the default on one thread: same image, the 2-thread speed-up is the ratio", PowMode::Poly6, RsqrtMode::Exact, 1),
-        make("poly4", "shorter polynomials (~5e-5 relative pow error)", PowMode::Poly4, RsqrtMode::Exact),
-        make("poly2", "shortest polynomials (~1e-3 relative pow error)", PowMode::Poly2, RsqrtMode::Exact),
+        make("poly4", "shorter polynomials (pow within 9e-5 relative, 4e-5 absolute)", PowMode::Poly4, RsqrtMode::Exact),
+        make("poly2", "shortest polynomials (pow within 1e-2 relative, 6.4e-3 absolute)", PowMode::Poly2, RsqrtMode::Exact),
         make("poly6+newton", "rsqrt estimate + one Newton step instead of sqrt and divide (~2e-7)", PowMode::Poly6, RsqrtMode::Newton),
         make("poly4+newton", "poly4 pow with Newton rsqrt", PowMode::Poly4, RsqrtMode::Newton),
         make("poly4+fast-rsqrt", "poly4 pow with the bare rsqrt estimate (6e-5 on AVX-512, 3.7e-4 elsewhere)", PowMode::Poly4, RsqrtMode::Fast),

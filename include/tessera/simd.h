@@ -24,9 +24,9 @@ typedef int32_t VInt __attribute__((vector_size(4 * kBatchLanes)));  // also the
 // pow(x, y) for x in [0, 1], y >= 0 (the specular term).
 enum class PowMode : uint8_t {
     Libm,    // std::pow per lane
-    Poly6,   // exp2/log2 polynomials, ~2e-7 relative: float rounding level (the default)
-    Poly4,   // ~5e-5 relative
-    Poly2,   // ~1e-3 relative
+    Poly6,   // exp2/log2 polynomials: <= 2.5e-6 relative, 1.5e-7 absolute (the default)
+    Poly4,   // <= 9e-5 relative, 4e-5 absolute
+    Poly2,   // <= 1e-2 relative, 6.4e-3 absolute (measured in tests/stability_test.cpp)
 };
 // 1/sqrt(x) in normalizations.
 enum class RsqrtMode : uint8_t {
