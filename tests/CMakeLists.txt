@@ -12,3 +12,6 @@ target_compile_definitions(tessera_tests PRIVATE
   TESSERA_BINARY_DIR="${PROJECT_BINARY_DIR}"
   TESSERA_CLI="$<TARGET_FILE:tessera_cli>")
 catch_discover_tests(tessera_tests)
+if(TARGET tessera_cli)
+  add_dependencies(tessera_tests tessera_cli)
+endif()

@@ -1,0 +1,206 @@
+// Whole-frame benchmarks: tessera::renderPhong of every scene at 1920x1080, 1 and 2 threads.
+//
+// Scenes are found at start-up (the folders may still be filling up while the generator runs):
+//   TESSERA_SCENES_DIR/*.gltf|*.glb            the shipped scenes
+//   TESSERA_GENERATED_SCENES_DIR/*.glb         large generated meshes in the build tree (mesh_1m)
+//   the built-in tessera::demoScene()          "demo_builtin"
+// plus, for the built-in demo scene, a variant with cullEpsilon = 1/256 and one with the generic
+// light loop. TESSERA_BENCH_SCENES=a.glb:b.gltf (file paths) replaces the globbed list.
+//
+// Names: Frame/<scene>/<variant>/threads:<N>; time is wall-clock per frame (ms); counters:
+//   Mpix_per_s, tris_per_s (source triangles), frag_lights_per_s (light evaluations),
+//   vertex_ms, setup_bin_ms (clip + setup + bin), tiles_ms (raster + shade, wall-clock),
+//   raster_ms, shade_ms (both summed over threads, so up to threads x wall-clock), per frame.
+// TESSERA_ISA=avx2 (or sse4, baseline) forces renderPhong's kernel, as in the CLI.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "tessera/gltf.h"
+#include "tessera/phong.h"
+#include "tessera/render.h"
+#include "tessera/scene.h"
+
+#ifndef TESSERA_SCENES_DIR
+#define TESSERA_SCENES_DIR "scenes"
+#endif
+#ifndef TESSERA_GENERATED_SCENES_DIR
+#define TESSERA_GENERATED_SCENES_DIR "build/scenes"
+#endif
+
+namespace {
+
+constexpr int kWidth = 1920, kHeight = 1080;
+
+struct LoadedScene {
+    std::string name;
+    tessera::Scene scene;
+    std::vector<tessera::Draw> draws;  // point into scene
+    tessera::Camera camera;
+};
+
+// A benchmark's renderer and target, created (and warmed up) on its first run and kept for the
+// next ones: Google Benchmark calls the function several times while it settles the iteration count.
+struct FrameContext {
+    explicit FrameContext(int threads) : renderer(threads) {}
+    tessera::Renderer renderer;
+    tessera::Framebuffer fb;
+};
+
+struct FrameConfig {
+    const LoadedScene* scene;
+    tessera::PhongOptions options;
+    int threads;
+    std::shared_ptr<std::unique_ptr<FrameContext>> context = std::make_shared<std::unique_ptr<FrameContext>>();
+};
+
+void renderFrames(benchmark::State& state, const FrameConfig& config) {
+    const LoadedScene& s = *config.scene;
+    std::unique_ptr<FrameContext>& context = *config.context;
+    if (!context) {
+        auto fresh = std::make_unique<FrameContext>(config.threads);
+        if (!tessera::resizeFramebuffer(fresh->fb, kWidth, kHeight, tessera::ColorFormat::RGBA8)) {
+            state.SkipWithError("resizeFramebuffer failed");
+            return;
+        }
+        try {
+            // Warm-up: grows the renderer's storage to this scene's needs.
+            tessera::renderPhong(fresh->renderer, s.scene, s.draws, s.camera, config.options, fresh->fb);
+        } catch (const std::exception& e) {
+            state.SkipWithError(e.what());
+            return;
+        }
+        context = std::move(fresh);
+    }
+    tessera::Renderer& renderer = context->renderer;
+    tessera::Framebuffer& fb = context->fb;
+    double vertex = 0, setupBin = 0, tiles = 0, raster = 0, shade = 0, fragmentLights = 0;
+    uint64_t triangles = 0, setupTriangles = 0, fragments = 0;
+    for (auto _ : state) {
+        const tessera::PhongStats ps = tessera::renderPhong(renderer, s.scene, s.draws, s.camera, config.options, fb);
+        const tessera::RenderStats& r = renderer.stats;
+        vertex += r.vertexMs;
+        setupBin += r.setupBinMs;
+        tiles += r.tilesMs;
+        raster += r.rasterMs;
+        shade += r.shadeMs;
+        fragmentLights += double(ps.fragmentLights);
+        triangles = r.triangles;
+        setupTriangles = r.setupTriangles;
+        fragments = r.fragmentsShaded;
+    }
+    benchmark::DoNotOptimize(fb.rgba8.data());
+    using C = benchmark::Counter;
+    state.counters["Mpix_per_s"] = C(double(kWidth) * kHeight * 1e-6, C::kIsIterationInvariantRate);
+    state.counters["tris_per_s"] = C(double(triangles), C::kIsIterationInvariantRate);
+    state.counters["frag_lights_per_s"] = C(fragmentLights, C::kIsRate);
+    state.counters["vertex_ms"] = C(vertex, C::kAvgIterations);
+    state.counters["setup_bin_ms"] = C(setupBin, C::kAvgIterations);
+    state.counters["tiles_ms"] = C(tiles, C::kAvgIterations);
+    state.counters["raster_ms"] = C(raster, C::kAvgIterations);
+    state.counters["shade_ms"] = C(shade, C::kAvgIterations);
+    state.counters["triangles"] = C(double(triangles));
+    state.counters["setup_tris"] = C(double(setupTriangles));
+    state.counters["fragments"] = C(double(fragments));
+    state.counters["lights"] = C(double(s.scene.lights.size()));
+}
+
+bool isSceneFile(const std::filesystem::path& p, bool glbOnly) {
+    const std::string ext = p.extension().string();
+    return ext == ".glb" || (!glbOnly && ext == ".gltf");
+}
+
+std::vector<std::filesystem::path> findScenes() {
+    namespace fs = std::filesystem;
+    std::vector<fs::path> files;
+    if (const char* list = std::getenv("TESSERA_BENCH_SCENES"); list && *list) {
+        std::string all(list);
+        for (size_t start = 0; start <= all.size();) {
+            const size_t end = std::min(all.find(':', start), all.size());
+            if (end > start) files.emplace_back(all.substr(start, end - start));
+            start = end + 1;
+        }
+        return files;
+    }
+    for (const auto& [dir, glbOnly] : {std::pair<const char*, bool>{TESSERA_SCENES_DIR, false},
+                                       std::pair<const char*, bool>{TESSERA_GENERATED_SCENES_DIR, true}}) {
+        std::error_code ec;
+        std::vector<fs::path> found;
+        for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+            if (it->is_regular_file(ec) && isSceneFile(it->path(), glbOnly)) found.push_back(it->path());
+        if (ec) std::fprintf(stderr, "frame_bench: cannot list %s: %s\n", dir, ec.message().c_str());
+        std::sort(found.begin(), found.end());
+        files.insert(files.end(), found.begin(), found.end());
+    }
+    return files;
+}
+
+std::unique_ptr<LoadedScene> prepare(std::string name, tessera::Scene scene) {
+    auto s = std::make_unique<LoadedScene>();
+    s->name = std::move(name);
+    s->scene = std::move(scene);
+    s->draws = tessera::sceneDraws(s->scene);
+    s->camera = tessera::sceneCamera(s->scene, double(kWidth) / kHeight);
+    return s;
+}
+
+void registerFrame(const LoadedScene* scene, const char* variant, const tessera::PhongOptions& options) {
+    for (int threads : {1, 2}) {
+        const std::string name = "Frame/" + scene->name + "/" + variant + "/threads:" + std::to_string(threads);
+        const FrameConfig config{scene, options, threads};
+        benchmark::RegisterBenchmark(name.c_str(), [config](benchmark::State& st) { renderFrames(st, config); })
+            ->Unit(benchmark::kMillisecond)
+            ->UseRealTime();
+    }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::vector<std::unique_ptr<LoadedScene>> scenes;
+    const auto files = findScenes();
+    if (files.empty())
+        std::fprintf(stderr, "frame_bench: no scene files in %s or %s (yet): only the built-in demo scene runs\n",
+                     TESSERA_SCENES_DIR, TESSERA_GENERATED_SCENES_DIR);
+    for (const auto& file : files) {
+        try {
+            scenes.push_back(prepare(file.stem().string(), tessera::loadGltf(file.string())));
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "frame_bench: skipping %s: %s\n", file.string().c_str(), e.what());
+        }
+    }
+    const LoadedScene* demo = nullptr;
+    try {
+        scenes.push_back(prepare("demo_builtin", tessera::demoScene()));
+        demo = scenes.back().get();
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "frame_bench: skipping the built-in demo scene: %s\n", e.what());
+    }
+
+    const tessera::PhongOptions defaults;
+    for (const auto& s : scenes) registerFrame(s.get(), "default", defaults);
+    if (demo) {
+        tessera::PhongOptions epsilon = defaults;
+        epsilon.cullEpsilon = 1.0f / 256.0f;
+        registerFrame(demo, "eps_1_256", epsilon);
+        tessera::PhongOptions generic = defaults;
+        generic.specialized = false;
+        registerFrame(demo, "generic", generic);
+    }
+    if (scenes.empty()) std::fprintf(stderr, "frame_bench: no scene could be loaded: nothing to run\n");
+
+    benchmark::AddCustomContext("phong_isa", tessera::phongIsaName());
+    benchmark::AddCustomContext("resolution", std::to_string(kWidth) + "x" + std::to_string(kHeight));
+    benchmark::Initialize(&argc, argv);
+    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+}

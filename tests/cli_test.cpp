@@ -1,0 +1,106 @@
+// The tessera command line: exit codes, messages, and that a failure never touches an existing output.
+#include <catch2/catch.hpp>
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "tessera/image.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+    int exitCode;
+    std::string out, err;
+};
+
+fs::path scratchDir() {
+    const fs::path dir = fs::path(TESSERA_BINARY_DIR) / "cli_test";
+    fs::create_directories(dir);
+    return dir;
+}
+
+std::string slurp(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+Run tessera(const std::string& args) {
+    const fs::path dir = scratchDir();
+    const std::string command = std::string("'") + TESSERA_CLI + "' " + args + " > '" + (dir / "stdout").string() + "' 2> '" +
+                                (dir / "stderr").string() + "'";
+    const int status = std::system(command.c_str());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "stdout"), slurp(dir / "stderr")};
+}
+
+}  // namespace
+
+TEST_CASE("render with only -o draws the built-in demo scene", "[cli]") {
+    const fs::path out = scratchDir() / "default.png";
+    fs::remove(out);
+    const Run r = tessera("render -o '" + out.string() + "' --width 160 --height 90");
+    REQUIRE(r.exitCode == 0);
+    const tessera::Framebuffer image = tessera::readImage(out.string());
+    CHECK(image.width == 160);
+    CHECK(image.height == 90);
+    size_t lit = 0;
+    for (size_t i = 0; i < image.rgba8.size(); i += 4) lit += (image.rgba8[i] | image.rgba8[i + 1] | image.rgba8[i + 2]) != 0;
+    CHECK(lit > image.rgba8.size() / 4 / 4);  // the floor and the cuboids cover much of the frame
+}
+
+TEST_CASE("--stats json reports the frame", "[cli]") {
+    const fs::path out = scratchDir() / "stats.png";
+    const Run r = tessera("render -o '" + out.string() + "' --width 64 --height 48 --frames 2 --threads 1 --stats json");
+    REQUIRE(r.exitCode == 0);
+    for (const char* key : {"\"width\": 64", "\"height\": 48", "\"threads\": 1", "\"frames\": 2", "\"median_ms\"", "\"min_ms\"",
+                            "\"triangles\"", "\"fragments_shaded\"", "\"lights\": 1"})
+        CHECK(r.out.find(key) != std::string::npos);
+}
+
+TEST_CASE("bad arguments exit 2 with a message", "[cli]") {
+    for (const char* args : {"render", "render -o x.png --width 0", "render -o x.png --width abc", "render -o x.png --pow fast",
+                             "render -o x.png --camera 1,2", "render a.gltf b.gltf -o x.png", "frobnicate", ""}) {
+        INFO(args);
+        const Run r = tessera(args);
+        CHECK(r.exitCode == 2);
+        CHECK(!(r.err.empty() && r.out.empty()));
+    }
+}
+
+TEST_CASE("a missing or corrupt scene exits 1 and leaves the old output untouched", "[cli]") {
+    const fs::path dir = scratchDir();
+    const fs::path out = dir / "keep.png";
+    {
+        std::ofstream old(out, std::ios::binary);
+        old << "previous image";
+    }
+    const fs::path corrupt = dir / "corrupt.gltf";
+    {
+        std::ofstream f(corrupt);
+        f << "{ \"asset\": {\"version\": \"2.0\"}, \"meshes\": [ {\"primitives\": [ {\"attributes\": {\"POSITION\": 7}} ]} ]";
+    }
+    for (const fs::path& scene : {dir / "does_not_exist.gltf", corrupt}) {
+        INFO(scene.string());
+        const Run r = tessera("render '" + scene.string() + "' -o '" + out.string() + "'");
+        CHECK(r.exitCode == 1);
+        CHECK(r.err.find(scene.filename().string()) != std::string::npos);
+        CHECK(slurp(out) == "previous image");
+    }
+    // An output that cannot be written is an input error too, and leaves no temporary file behind.
+    const Run r = tessera("render -o '" + (dir / "no_such_dir" / "x.png").string() + "' --width 8 --height 8");
+    CHECK(r.exitCode == 1);
+}
+
+TEST_CASE("--version and --help succeed", "[cli]") {
+    CHECK(tessera("--version").exitCode == 0);
+    CHECK(tessera("--help").exitCode == 0);
+    CHECK(tessera("render --help").exitCode == 0);
+}
