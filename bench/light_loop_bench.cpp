@@ -81,10 +81,15 @@ void run(benchmark::State& state, const lightloop::Fixture& fx) {
     tessera::DenormalsAreZero ftz;  // as on the render threads
     using lightloop::kBatches;
     const lightloop::Fragments& f = *fx.fragments;
-    Vec3<VFloat> pos[kBatches], nrm[kBatches], face[kBatches];
+    // Each 16-fragment batch is kSteps SIMD steps of the ISA's native width, as in PhongShader::shade.
+    constexpr int kSteps = lightloop::kLanes / tessera::kSimdLanes;
+    Vec3<VFloat> pos[kBatches][kSteps], nrm[kBatches][kSteps], face[kBatches];
     for (int b = 0; b < kBatches; ++b) {
-        pos[b] = {load(f.position[b][0]), load(f.position[b][1]), load(f.position[b][2])};
-        nrm[b] = {load(f.normal[b][0]), load(f.normal[b][1]), load(f.normal[b][2])};
+        for (int s = 0; s < kSteps; ++s) {
+            const int o = s * tessera::kSimdLanes;
+            pos[b][s] = {load(f.position[b][0] + o), load(f.position[b][1] + o), load(f.position[b][2] + o)};
+            nrm[b][s] = {load(f.normal[b][0] + o), load(f.normal[b][1] + o), load(f.normal[b][2] + o)};
+        }
         face[b] = {tessera::splat(f.face[b][0]), tessera::splat(f.face[b][1]), tessera::splat(f.face[b][2])};
     }
     const Vec3<VFloat> tex{tessera::splat(1.0f), tessera::splat(1.0f), tessera::splat(1.0f)};
@@ -94,9 +99,11 @@ void run(benchmark::State& state, const lightloop::Fixture& fx) {
     benchmark::DoNotOptimize(face);
     for (auto _ : state) {
         for (int b = 0; b < kBatches; ++b) {
-            Vec3<VFloat> c = tessera::shadePhong<kSpecialized, P, R>(*fx.frame, *fx.material, *fx.tile, pos[b], nrm[b],
-                                                                     face[b], false, tex);
-            benchmark::DoNotOptimize(c);
+            for (int s = 0; s < kSteps; ++s) {
+                Vec3<VFloat> c = tessera::shadePhong<kSpecialized, P, R>(*fx.frame, *fx.material, *fx.tile, pos[b][s],
+                                                                         nrm[b][s], face[b], false, tex);
+                benchmark::DoNotOptimize(c);
+            }
         }
         benchmark::ClobberMemory();
     }

@@ -69,7 +69,7 @@ int renderCommand(int argc, const char** argv) {
     ap.intro("tessera render: render a glTF 2.0 scene (or the built-in demo scene) with forward Phong lighting")
         .usage("tessera render [SCENE.gltf|.glb] -o OUT.(png|jpg|tif|exr) [options]")
         .exit_on_error(false)
-        .add_help(true);
+        .add_help(false);
     ap.arg("filename").hidden().action([&](OIIO::cspan<const char*> a) { positional.emplace_back(a[0]); });
     ap.arg("-o %s:OUT", &output).help("output image; the format follows the extension (EXR: unclamped float)");
     ap.arg("--width %d:W", &width).help("image width in pixels (default 1280)");
@@ -85,7 +85,13 @@ int renderCommand(int argc, const char** argv) {
     ap.arg("--generic", &generic).help("use the generic light loop instead of the specialized one");
     ap.arg("--no-cull", &noCull).help("evaluate every light at every pixel (no per-tile light lists)");
     ap.arg("--epsilon %f:E", &epsilon).help("per-tile culling tolerance for lights without range (default 0: exact)");
+    bool help = false;
+    ap.arg("--help", &help).help("print this help");
     if (ap.parse_args(argc, argv) < 0) throw UsageError(ap.geterror());
+    if (help) {
+        ap.print_help();
+        return 0;
+    }
     if (positional.size() > 1) throw UsageError("expected at most one scene file");
     if (output.empty()) throw UsageError("missing -o OUT (the output image)");
     if (width < 1 || height < 1 || width > tessera::kMaxFramebufferSize || height > tessera::kMaxFramebufferSize)

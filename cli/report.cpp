@@ -201,13 +201,20 @@ int reportCommand(int argc, const char** argv) {
     OIIO::ArgParse ap;
     ap.intro("tessera report: error against run time of every renderer variant, measured against the double-precision reference")
         .usage("tessera report [SCENE...] --out DIR [--width W] [--height H] [--frames N]")
-        .exit_on_error(false);
+        .exit_on_error(false)
+        .add_help(false);
     ap.arg("filename").hidden().action([&](OIIO::cspan<const char*> a) { scenes.emplace_back(a[0]); });
     ap.arg("--out %s:DIR", &out).help("folder for report.csv, report.md and the plots (created if missing)");
     ap.arg("--width %d:W", &width).help("image width (default 960)");
     ap.arg("--height %d:H", &height).help("image height (default 540)");
     ap.arg("--frames %d:N", &frames).help("timed frames per variant after one warm-up (default 5, at least 5)");
+    bool help = false;
+    ap.arg("--help", &help).help("print this help");
     if (ap.parse_args(argc, argv) < 0) throw UsageError(ap.geterror());
+    if (help) {
+        ap.print_help();
+        return 0;
+    }
     if (out.empty()) throw UsageError("missing --out DIR");
     if (frames < 5) throw UsageError("--frames must be at least 5");
     if (width < 1 || height < 1 || width > kMaxFramebufferSize || height > kMaxFramebufferSize)

@@ -33,7 +33,7 @@ std::string slurp(const fs::path& p) {
     return s.str();
 }
 
-Run tessera(const std::string& args) {
+Run runCli(const std::string& args) {
     const fs::path dir = scratchDir();
     const std::string command = std::string("'") + TESSERA_CLI + "' " + args + " > '" + (dir / "stdout").string() + "' 2> '" +
                                 (dir / "stderr").string() + "'";
@@ -46,7 +46,7 @@ Run tessera(const std::string& args) {
 TEST_CASE("render with only -o draws the built-in demo scene", "[cli]") {
     const fs::path out = scratchDir() / "default.png";
     fs::remove(out);
-    const Run r = tessera("render -o '" + out.string() + "' --width 160 --height 90");
+    const Run r = runCli("render -o '" + out.string() + "' --width 160 --height 90");
     REQUIRE(r.exitCode == 0);
     const tessera::Framebuffer image = tessera::readImage(out.string());
     CHECK(image.width == 160);
@@ -58,7 +58,7 @@ TEST_CASE("render with only -o draws the built-in demo scene", "[cli]") {
 
 TEST_CASE("--stats json reports the frame", "[cli]") {
     const fs::path out = scratchDir() / "stats.png";
-    const Run r = tessera("render -o '" + out.string() + "' --width 64 --height 48 --frames 2 --threads 1 --stats json");
+    const Run r = runCli("render -o '" + out.string() + "' --width 64 --height 48 --frames 2 --threads 1 --stats json");
     REQUIRE(r.exitCode == 0);
     for (const char* key : {"\"width\": 64", "\"height\": 48", "\"threads\": 1", "\"frames\": 2", "\"median_ms\"", "\"min_ms\"",
                             "\"triangles\"", "\"fragments_shaded\"", "\"lights\": 1"})
@@ -69,7 +69,7 @@ TEST_CASE("bad arguments exit 2 with a message", "[cli]") {
     for (const char* args : {"render", "render -o x.png --width 0", "render -o x.png --width abc", "render -o x.png --pow fast",
                              "render -o x.png --camera 1,2", "render a.gltf b.gltf -o x.png", "frobnicate", ""}) {
         INFO(args);
-        const Run r = tessera(args);
+        const Run r = runCli(args);
         CHECK(r.exitCode == 2);
         CHECK(!(r.err.empty() && r.out.empty()));
     }
@@ -89,18 +89,18 @@ TEST_CASE("a missing or corrupt scene exits 1 and leaves the old output untouche
     }
     for (const fs::path& scene : {dir / "does_not_exist.gltf", corrupt}) {
         INFO(scene.string());
-        const Run r = tessera("render '" + scene.string() + "' -o '" + out.string() + "'");
+        const Run r = runCli("render '" + scene.string() + "' -o '" + out.string() + "'");
         CHECK(r.exitCode == 1);
         CHECK(r.err.find(scene.filename().string()) != std::string::npos);
         CHECK(slurp(out) == "previous image");
     }
     // An output that cannot be written is an input error too, and leaves no temporary file behind.
-    const Run r = tessera("render -o '" + (dir / "no_such_dir" / "x.png").string() + "' --width 8 --height 8");
+    const Run r = runCli("render -o '" + (dir / "no_such_dir" / "x.png").string() + "' --width 8 --height 8");
     CHECK(r.exitCode == 1);
 }
 
 TEST_CASE("--version and --help succeed", "[cli]") {
-    CHECK(tessera("--version").exitCode == 0);
-    CHECK(tessera("--help").exitCode == 0);
-    CHECK(tessera("render --help").exitCode == 0);
+    CHECK(runCli("--version").exitCode == 0);
+    CHECK(runCli("--help").exitCode == 0);
+    CHECK(runCli("render --help").exitCode == 0);
 }

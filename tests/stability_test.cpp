@@ -443,18 +443,22 @@ LaneResult shadeLanes(const Scene& scene, const std::vector<Lane>& lanes, const 
     cullLightsForTile(frame, info, false, tile);
     const Material& m = scene.materials[0];
     DenormalsAreZero ftz;
-    Vec3<VFloat> p{}, n{}, f{};
-    for (size_t i = 0; i < size_t(kBatchLanes); ++i) {
-        const Lane& l = lanes[std::min(i, lanes.size() - 1)];
-        p.x[i] = float(l.P.x), p.y[i] = float(l.P.y), p.z[i] = float(l.P.z);
-        n.x[i] = float(l.N.x), n.y[i] = float(l.N.y), n.z[i] = float(l.N.z);
-        f.x[i] = float(l.face.x), f.y[i] = float(l.face.y), f.z[i] = float(l.face.z);
-    }
     const Vec3<VFloat> one{splat(1.0f), splat(1.0f), splat(1.0f)};
-    const Vec3<VFloat> c = shadePhong<true, PowMode::Poly6, RsqrtMode::Exact>(frame, m, tile, p, n, f, false, one);
+    std::vector<glm::dvec3> fast(static_cast<size_t>(kBatchLanes));
+    for (size_t base = 0; base < size_t(kBatchLanes); base += size_t(kSimdLanes)) {  // native-width steps
+        Vec3<VFloat> p{}, n{}, f{};
+        for (size_t k = 0; k < size_t(kSimdLanes); ++k) {
+            const Lane& l = lanes[std::min(base + k, lanes.size() - 1)];
+            p.x[k] = float(l.P.x), p.y[k] = float(l.P.y), p.z[k] = float(l.P.z);
+            n.x[k] = float(l.N.x), n.y[k] = float(l.N.y), n.z[k] = float(l.N.z);
+            f.x[k] = float(l.face.x), f.y[k] = float(l.face.y), f.z[k] = float(l.face.z);
+        }
+        const Vec3<VFloat> c = shadePhong<true, PowMode::Poly6, RsqrtMode::Exact>(frame, m, tile, p, n, f, false, one);
+        for (size_t k = 0; k < size_t(kSimdLanes); ++k) fast[base + k] = {c.x[k], c.y[k], c.z[k]};
+    }
     LaneResult r;
     for (size_t i = 0; i < lanes.size(); ++i) {
-        r.fast.push_back({c.x[i], c.y[i], c.z[i]});
+        r.fast.push_back(fast[i]);
         const Lane& l = lanes[i];
         const Vec3<double> d = shadePhong<true, PowMode::Libm, RsqrtMode::Exact>(
             frame, m, tile, Vec3<double>{l.P.x, l.P.y, l.P.z}, Vec3<double>{l.N.x, l.N.y, l.N.z},
@@ -545,7 +549,7 @@ namespace {
 template <class F>
 VFloat lanes(F&& f) {
     VFloat v;
-    for (int i = 0; i < kBatchLanes; ++i) v[i] = f(i);
+    for (int i = 0; i < kSimdLanes; ++i) v[i] = f(i);
     return v;
 }
 
@@ -569,10 +573,10 @@ template <PowMode M>
 PowError powError(float y) {
     const std::vector<float> xs = powBases();
     PowError e;
-    for (size_t i = 0; i < xs.size(); i += kBatchLanes) {
+    for (size_t i = 0; i < xs.size(); i += kSimdLanes) {
         const VFloat x = lanes([&](int k) { return xs[std::min(i + size_t(k), xs.size() - 1)]; });
         const VFloat r = vpow<M>(x, splat(y));
-        for (int k = 0; k < kBatchLanes; ++k) {
+        for (int k = 0; k < kSimdLanes; ++k) {
             const double want = refPow(double(x[k]), double(y));
             REQUIRE(std::isfinite(r[k]));
             e.maxAbs = std::max(e.maxAbs, std::abs(double(r[k]) - want));
@@ -620,10 +624,10 @@ TEST_CASE("simd: vrsqrt variants against 1/sqrt", "[stability]") {
     std::vector<float> xs;
     for (int i = 0; i < 20000; ++i) xs.push_back(std::exp2(-125.0f + 250.0f * float(i) / 20000));
     for (float x : {FLT_MIN, 1.0f, 2.0f, 4.0f, 0.25f, FLT_MAX / 4}) xs.push_back(x);
-    for (size_t i = 0; i < xs.size(); i += kBatchLanes) {
+    for (size_t i = 0; i < xs.size(); i += kSimdLanes) {
         const VFloat x = lanes([&](int k) { return xs[std::min(i + size_t(k), xs.size() - 1)]; });
         const VFloat a = vrsqrt<RsqrtMode::Exact>(x), b = vrsqrt<RsqrtMode::Newton>(x), c = vrsqrt<RsqrtMode::Fast>(x);
-        for (int k = 0; k < kBatchLanes; ++k) {
+        for (int k = 0; k < kSimdLanes; ++k) {
             const double want = 1.0 / std::sqrt(double(x[k]));
             exact = std::max(exact, std::abs(a[k] - want) / want);
             newton = std::max(newton, std::abs(b[k] - want) / want);
@@ -655,10 +659,10 @@ TEST_CASE("simd: log2 and exp2 polynomials", "[stability]") {
     std::vector<float> xs;
     for (int i = 0; i < 20000; ++i) xs.push_back(std::exp2(-126.0f + 252.0f * float(i) / 20000));
     for (int i = 0; i < 2000; ++i) xs.push_back(0.5f + float(i) / 1000);  // around 1, where log2 -> 0
-    for (size_t i = 0; i < xs.size(); i += kBatchLanes) {
+    for (size_t i = 0; i < xs.size(); i += kSimdLanes) {
         const VFloat x = lanes([&](int k) { return xs[std::min(i + size_t(k), xs.size() - 1)]; });
         const VFloat a = log2Poly<4>(x), b = log2Poly<3>(x), c = log2Poly<2>(x);
-        for (int k = 0; k < kBatchLanes; ++k) {
+        for (int k = 0; k < kSimdLanes; ++k) {
             const double want = std::log2(double(x[k]));
             // Absolute error, scaled by max(1, |log2 x|): relative for large |log2 x|.
             const double s = std::max(1.0, std::abs(want));

@@ -1,5 +1,5 @@
 // The forward Phong fragment shader of ../shared/spec/scene-and-lighting.md ("One fragment"),
-// written once over the lane type: VFloat (16 float lanes) for the fast path, double for the
+// written once over the lane type: VFloat (native-width float lanes) for the fast path, double for the
 // reference. Lights that cannot reach a tile are culled per tile (beginTile); the specialized loop
 // runs one loop per light type, so a scene without spotlights runs no cone code and directional
 // lights run no attenuation, and specular/texture/emissive work is skipped where the material has none.
@@ -256,27 +256,40 @@ struct PhongShader {
                 store(out, lane, toFloat(c.x), toFloat(c.y), toFloat(c.z));
             }
         } else {
+            // The batch in steps of kSimdLanes fragments; steps with no covered lane are skipped.
             auto load = [](const float* p) {
                 VFloat v;
                 std::memcpy(&v, p, sizeof v);
                 return v;
             };
-            Vec3<VFloat> tex{splat(1.0f), splat(1.0f), splat(1.0f)};
-            if (texture) {
-                for (int lane = 0; lane < kBatchLanes; ++lane) {
-                    if (!(f.mask >> lane & 1)) continue;
-                    const auto t = sampleTexture<float>(*texture, f.uv[0][lane], f.uv[1][lane], f.duvdx[0][lane], f.duvdx[1][lane],
-                                                        f.duvdy[0][lane], f.duvdy[1][lane]);
-                    tex.x[lane] = t.x;
-                    tex.y[lane] = t.y;
-                    tex.z[lane] = t.z;
+            constexpr uint32_t kStepMask = (1u << kSimdLanes) - 1;
+            for (int base = 0; base < kBatchLanes; base += kSimdLanes) {
+                const uint32_t stepMask = (f.mask >> base) & kStepMask;
+                if (!stepMask) continue;
+                Vec3<VFloat> tex{splat(1.0f), splat(1.0f), splat(1.0f)};
+                if (texture) {
+                    for (int i = 0; i < kSimdLanes; ++i) {
+                        if (!(stepMask >> i & 1)) continue;
+                        const int lane = base + i;
+                        const auto t = sampleTexture<float>(*texture, f.uv[0][lane], f.uv[1][lane], f.duvdx[0][lane],
+                                                            f.duvdx[1][lane], f.duvdy[0][lane], f.duvdy[1][lane]);
+                        tex.x[i] = t.x;
+                        tex.y[i] = t.y;
+                        tex.z[i] = t.z;
+                    }
+                }
+                const Vec3<VFloat> c = shadePhong<kSpecialized, P, R>(
+                    *frame, material, tile,
+                    Vec3<VFloat>{load(f.position[0] + base), load(f.position[1] + base), load(f.position[2] + base)},
+                    Vec3<VFloat>{load(f.normal[0] + base), load(f.normal[1] + base), load(f.normal[2] + base)},
+                    Vec3<VFloat>{splat(f.faceNormal[0]), splat(f.faceNormal[1]), splat(f.faceNormal[2])}, flip, tex);
+                const VFloat big = splat(std::numeric_limits<float>::max()), one = splat(1.0f);
+                const VFloat channels[4] = {c.x, c.y, c.z, one};
+                for (int ch = 0; ch < 4; ++ch) {
+                    const VFloat v = select(channels[ch] == channels[ch], vmin(vmax(channels[ch], -big), big), splat(0.0f));
+                    std::memcpy(out.rgba[ch] + base, &v, sizeof v);  // same rule as store()
                 }
             }
-            const Vec3<VFloat> c = shadePhong<kSpecialized, P, R>(
-                *frame, material, tile, Vec3<VFloat>{load(f.position[0]), load(f.position[1]), load(f.position[2])},
-                Vec3<VFloat>{load(f.normal[0]), load(f.normal[1]), load(f.normal[2])},
-                Vec3<VFloat>{splat(f.faceNormal[0]), splat(f.faceNormal[1]), splat(f.faceNormal[2])}, flip, tex);
-            for (int lane = 0; lane < kBatchLanes; ++lane) store(out, lane, c.x[lane], c.y[lane], c.z[lane]);
         }
     }
 

@@ -1,7 +1,8 @@
 // Lane math for shaders written once over the lane type: `double` (the scalar double-precision
-// reference) or VFloat (16 float lanes, one 4x4 block). GCC/Clang vector extensions map VFloat to
-// the widest registers the translation unit is compiled for (AVX-512, AVX2, SSE); no -ffast-math:
-// NaN and Inf keep IEEE semantics, and every guard below is written for them.
+// reference) or VFloat (float lanes as wide as the translation unit's registers: 16 with AVX-512,
+// 8 with AVX, 4 with SSE; a 16-fragment batch is shaded in 16 / kSimdLanes steps). Native width
+// matters: GCC 12 scalarizes compares and selects of vectors wider than the target's registers.
+// No -ffast-math: NaN and Inf keep IEEE semantics, and every guard below is written for them.
 #pragma once
 #include <cmath>
 #include <cstdint>
@@ -18,8 +19,20 @@
 namespace tessera {
 inline namespace TESSERA_ISA_NAMESPACE {
 
-typedef float VFloat __attribute__((vector_size(4 * kBatchLanes)));
-typedef int32_t VInt __attribute__((vector_size(4 * kBatchLanes)));  // also the mask type of VFloat compares
+#if defined(__AVX512F__)
+#define TESSERA_SIMD_LANES 16
+#elif defined(__AVX__)
+#define TESSERA_SIMD_LANES 8
+#else
+#define TESSERA_SIMD_LANES 4
+#endif
+inline constexpr int kSimdLanes = TESSERA_SIMD_LANES;
+static_assert(kBatchLanes % kSimdLanes == 0, "a batch is a whole number of SIMD steps");
+
+typedef float VFloat __attribute__((vector_size(4 * TESSERA_SIMD_LANES)));
+typedef int32_t VInt __attribute__((vector_size(4 * TESSERA_SIMD_LANES)));  // also the mask type of VFloat compares
+
+#define TESSERA_INLINE inline __attribute__((always_inline))
 
 // pow(x, y) for x in [0, 1], y >= 0 (the specular term).
 enum class PowMode : uint8_t {
@@ -47,11 +60,11 @@ inline double vpow(double x, double y) { return std::pow(x, y); }  // pow(0, 0) 
 inline bool anyTrue(bool m) { return m; }
 
 // --- VFloat overloads ------------------------------------------------------------------------
-inline VFloat splat(float v) { return VFloat{} + v; }
-inline VFloat select(VInt m, VFloat a, VFloat b) { return m ? a : b; }
-inline VFloat vmax(VFloat a, VFloat b) { return a > b ? a : b; }
-inline VFloat vmin(VFloat a, VFloat b) { return a < b ? a : b; }
-inline bool anyTrue(VInt m) {
+TESSERA_INLINE VFloat splat(float v) { return VFloat{} + v; }
+TESSERA_INLINE VFloat select(VInt m, VFloat a, VFloat b) { return m ? a : b; }
+TESSERA_INLINE VFloat vmax(VFloat a, VFloat b) { return a > b ? a : b; }
+TESSERA_INLINE VFloat vmin(VFloat a, VFloat b) { return a < b ? a : b; }
+TESSERA_INLINE bool anyTrue(VInt m) {
     VInt zero{};
     return std::memcmp(&m, &zero, sizeof m) != 0;
 }
@@ -60,30 +73,30 @@ inline bool anyTrue(VInt m) {
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-inline VFloat vsqrt(VFloat a) {
+TESSERA_INLINE VFloat vsqrt(VFloat a) {
     VFloat r;
 #if defined(__AVX512F__)
-    _mm512_storeu_ps(&r[0], _mm512_sqrt_ps(_mm512_loadu_ps(&a[0])));
+    _mm512_storeu_ps(reinterpret_cast<float*>(&r), _mm512_sqrt_ps(_mm512_loadu_ps(reinterpret_cast<const float*>(&a))));
 #elif defined(__AVX__)
-    for (int i = 0; i < kBatchLanes; i += 8) _mm256_storeu_ps(&r[i], _mm256_sqrt_ps(_mm256_loadu_ps(&a[i])));
+    _mm256_storeu_ps(reinterpret_cast<float*>(&r), _mm256_sqrt_ps(_mm256_loadu_ps(reinterpret_cast<const float*>(&a))));
 #elif defined(__SSE2__)
-    for (int i = 0; i < kBatchLanes; i += 4) _mm_storeu_ps(&r[i], _mm_sqrt_ps(_mm_loadu_ps(&a[i])));
+    _mm_storeu_ps(reinterpret_cast<float*>(&r), _mm_sqrt_ps(_mm_loadu_ps(reinterpret_cast<const float*>(&a))));
 #else
-    for (int i = 0; i < kBatchLanes; ++i) r[i] = std::sqrt(a[i]);
+    for (int i = 0; i < kSimdLanes; ++i) r[i] = std::sqrt(a[i]);
 #endif
     return r;
 }
 
-inline VFloat rsqrtEstimate(VFloat a) {
+TESSERA_INLINE VFloat rsqrtEstimate(VFloat a) {
     VFloat r;
 #if defined(__AVX512F__)
-    _mm512_storeu_ps(&r[0], _mm512_rsqrt14_ps(_mm512_loadu_ps(&a[0])));
+    _mm512_storeu_ps(reinterpret_cast<float*>(&r), _mm512_rsqrt14_ps(_mm512_loadu_ps(reinterpret_cast<const float*>(&a))));
 #elif defined(__AVX__)
-    for (int i = 0; i < kBatchLanes; i += 8) _mm256_storeu_ps(&r[i], _mm256_rsqrt_ps(_mm256_loadu_ps(&a[i])));
+    _mm256_storeu_ps(reinterpret_cast<float*>(&r), _mm256_rsqrt_ps(_mm256_loadu_ps(reinterpret_cast<const float*>(&a))));
 #elif defined(__SSE2__)
-    for (int i = 0; i < kBatchLanes; i += 4) _mm_storeu_ps(&r[i], _mm_rsqrt_ps(_mm_loadu_ps(&a[i])));
+    _mm_storeu_ps(reinterpret_cast<float*>(&r), _mm_rsqrt_ps(_mm_loadu_ps(reinterpret_cast<const float*>(&a))));
 #else
-    for (int i = 0; i < kBatchLanes; ++i) r[i] = 1.0f / std::sqrt(a[i]);
+    for (int i = 0; i < kSimdLanes; ++i) r[i] = 1.0f / std::sqrt(a[i]);
 #endif
     return r;
 }
@@ -92,7 +105,7 @@ inline VFloat rsqrtEstimate(VFloat a) {
 
 // Callers guard a == 0 and a == inf themselves (the estimate's Newton step would give NaN there).
 template <RsqrtMode M>
-inline VFloat vrsqrt(VFloat a) {
+TESSERA_INLINE VFloat vrsqrt(VFloat a) {
     if constexpr (M == RsqrtMode::Exact) {
         return 1.0f / vsqrt(a);
     } else if constexpr (M == RsqrtMode::Newton) {
@@ -106,7 +119,7 @@ inline VFloat vrsqrt(VFloat a) {
 // log2(x) for x > 0 normal: x = 2^e * m with m in [sqrt(1/2), sqrt(2)), ln(m) = 2 atanh(t),
 // t = (m - 1)/(m + 1), |t| < 0.172; the odd series is truncated after `terms` terms.
 template <int kTerms>
-inline VFloat log2Poly(VFloat x) {
+TESSERA_INLINE VFloat log2Poly(VFloat x) {
     const VInt bits = (VInt)x;
     VInt e = ((bits >> 23) & 0xff) - 127;
     VFloat m = (VFloat)((bits & 0x007fffff) | 0x3f800000);
@@ -123,7 +136,7 @@ inline VFloat log2Poly(VFloat x) {
 // 2^z: z = n + f with n = round(z), |f| <= 1/2, 2^f = e^(f ln 2) by its Taylor series up to degree
 // kDegree. Results below 2^-126 are flushed to 0 (the render threads run with FTZ anyway).
 template <int kDegree>
-inline VFloat exp2Poly(VFloat z) {
+TESSERA_INLINE VFloat exp2Poly(VFloat z) {
     const VInt underflow = z < -126.0f;
     z = vmin(vmax(z, splat(-126.0f)), splat(127.0f));
     const VFloat n = (z + 12582912.0f) - 12582912.0f;  // round to nearest (1.5 * 2^23 trick)
@@ -135,11 +148,11 @@ inline VFloat exp2Poly(VFloat z) {
 }
 
 template <PowMode M>
-inline VFloat vpow(VFloat x, VFloat y) {
+TESSERA_INLINE VFloat vpow(VFloat x, VFloat y) {
     const VFloat zeroBase = select(y == 0.0f, splat(1.0f), splat(0.0f));  // 0^0 = 1, 0^y = 0
     if constexpr (M == PowMode::Libm) {
         VFloat r;
-        for (int i = 0; i < kBatchLanes; ++i) r[i] = std::pow(x[i], y[i]);
+        for (int i = 0; i < kSimdLanes; ++i) r[i] = std::pow(x[i], y[i]);
         return r;
     } else {
         constexpr int kLogTerms = M == PowMode::Poly6 ? 4 : M == PowMode::Poly4 ? 3 : 2;
