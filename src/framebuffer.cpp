@@ -16,9 +16,4 @@ bool resizeFramebuffer(Framebuffer& fb, int width, int height, ColorFormat forma
     return true;
 }
 
-uint8_t encodeUnorm8(float value) {
-    const float clamped = value > 0.0f ? (value < 1.0f ? value : 1.0f) : 0.0f;  // NaN -> 0
-    return uint8_t(clamped * 255.0f + 0.5f);
-}
-
 }  // namespace tessera

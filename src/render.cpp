@@ -67,10 +67,7 @@ TileInfo rasterizeTile(Renderer& r, int tile, TileScratch& scratch) {
         for (uint32_t index : chunk.bins[size_t(tile)]) scratch.triangles.push_back(&chunk.triangles[index]);
     TileInfo info{tileX * kTileSize, tileY * kTileSize, std::min((tileX + 1) * kTileSize, r.grid.width),
                   std::min((tileY + 1) * kTileSize, r.grid.height), 0.0f, 0.0f, 0, true};
-    if (scratch.triangles.empty()) {
-        std::fill(std::begin(scratch.visibility.triangle), std::end(scratch.visibility.triangle), kNoTriangle);
-        return info;
-    }
+    if (scratch.triangles.empty()) return info;  // resolveTile writes the background
     rasterTile(r.grid, tileX, tileY, scratch.triangles, scratch.visibility);
     float nearest = 0.0f, farthest = 1.0f;
     for (int p = 0; p < kTileSize * kTileSize; ++p) {
@@ -85,25 +82,6 @@ TileInfo rasterizeTile(Renderer& r, int tile, TileScratch& scratch) {
         info.farDepth = farthest;
     }
     return info;
-}
-
-void resolveTile(const TileGrid& grid, const TileInfo& info, const TileScratch& scratch, Framebuffer& target) {
-    const TileVisibility& vis = scratch.visibility;
-    for (int y = info.y0; y < info.y1; ++y) {
-        for (int x = info.x0; x < info.x1; ++x) {
-            const int local = tileOffset(x - info.x0, y - info.y0);
-            const size_t pixel = size_t(y) * size_t(grid.width) + size_t(x);
-            const bool covered = vis.triangle[local] != kNoTriangle;
-            static constexpr float kBackground[4] = {0, 0, 0, 1};
-            const float* c = covered ? scratch.color[local] : kBackground;
-            target.depth[pixel] = covered ? vis.depth[local] : 0.0f;
-            if (target.format == ColorFormat::RGBA8) {
-                for (int k = 0; k < 4; ++k) target.rgba8[pixel * 4 + size_t(k)] = encodeUnorm8(c[k]);
-            } else {
-                for (int k = 0; k < 4; ++k) target.rgba32f[pixel * 4 + size_t(k)] = c[k];
-            }
-        }
-    }
 }
 
 }  // namespace tessera

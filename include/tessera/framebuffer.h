@@ -26,7 +26,12 @@ inline constexpr int kMaxFramebufferSize = 8192;
 // Allocates (or reuses) storage for width x height; returns false for sizes outside [1, kMaxFramebufferSize].
 bool resizeFramebuffer(Framebuffer& fb, int width, int height, ColorFormat format);
 
-// 8-bit encoding of one linear channel: clamp to [0, 1] (NaN -> 0), round to nearest.
-uint8_t encodeUnorm8(float value);
+// 8-bit encoding of one linear channel: clamp to [0, 1] (NaN -> 0), round to nearest. In double,
+// the product with 255 is exact, so adding 1/2 and truncating rounds correctly (in float,
+// values just below k + 1/2 rounded up).
+inline uint8_t encodeUnorm8(float value) {
+    const float clamped = value > 0.0f ? (value < 1.0f ? value : 1.0f) : 0.0f;
+    return uint8_t(double(clamped) * 255.0 + 0.5);
+}
 
 }  // namespace tessera

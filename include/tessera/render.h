@@ -29,7 +29,7 @@ struct RenderStats {
 // Per-thread scratch of the tile stages, allocated once.
 struct TileScratch {
     TileVisibility visibility;
-    alignas(64) float color[kTileSize * kTileSize][4];
+    ColorBatch colors[kTileSize * kTileSize / kBatchLanes];  // one per 4x4 block, block order
     std::vector<const SetupTriangle*> triangles;
     uint64_t fragments = 0;
     double rasterMs = 0, shadeMs = 0;
@@ -54,10 +54,50 @@ void prepareFrame(Renderer& renderer, const Camera& camera, std::span<const Draw
 // Collects the tile's triangles from the bins, resolves visibility, and reports what is visible.
 TileInfo rasterizeTile(Renderer& renderer, int tile, TileScratch& scratch);
 
-// Writes a shaded tile into the framebuffer (background (0, 0, 0, 1) where nothing is visible).
-void resolveTile(const TileGrid& grid, const TileInfo& info, const TileScratch& scratch, Framebuffer& target);
 
 inline namespace TESSERA_ISA_NAMESPACE {
+
+// Writes a shaded tile into the framebuffer (background (0, 0, 0, 1) where nothing is visible).
+// Inline: it runs per pixel, so it is compiled with the shader's instruction set.
+inline void resolveTile(const TileGrid& grid, const TileInfo& info, const TileScratch& scratch, Framebuffer& target) {
+    const TileVisibility& vis = scratch.visibility;
+    static constexpr float kBackground[4] = {0, 0, 0, 1};
+    static constexpr uint8_t kBackground8[4] = {0, 0, 0, 255};
+    if (info.empty) {
+        for (int y = info.y0; y < info.y1; ++y) {
+            const size_t first = size_t(y) * size_t(grid.width) + size_t(info.x0), n = size_t(info.x1 - info.x0);
+            std::fill_n(target.depth.data() + first, n, 0.0f);
+            for (size_t p = first; p < first + n; ++p) {
+                if (target.format == ColorFormat::RGBA8) std::copy_n(kBackground8, 4, target.rgba8.data() + p * 4);
+                else std::copy_n(kBackground, 4, target.rgba32f.data() + p * 4);
+            }
+        }
+        return;
+    }
+    // One row of a 4x4 block at a time: 4 pixels contiguous in the framebuffer.
+    for (int y = info.y0; y < info.y1; ++y) {
+        const int j = y - info.y0;
+        for (int x = info.x0; x < info.x1; x += kBlockSize) {
+            const int i = x - info.x0;
+            const int block = (j >> 2) * kBlocksPerTileRow + (i >> 2), row = (j & 3) * kBlockSize;
+            const int n = std::min(kBlockSize, info.x1 - x);
+            const size_t pixel = size_t(y) * size_t(grid.width) + size_t(x);
+            const ColorBatch& c = scratch.colors[block];
+            const uint32_t* ids = vis.triangle + block * kBatchLanes + row;
+            std::copy_n(vis.depth + block * kBatchLanes + row, n, target.depth.data() + pixel);  // 0 where empty
+            float rgba[kBlockSize][4];
+            for (int p = 0; p < kBlockSize; ++p)
+                for (int k = 0; k < 4; ++k) rgba[p][k] = ids[p] != kNoTriangle ? c.rgba[k][row + p] : kBackground[k];
+            if (target.format == ColorFormat::RGBA8) {
+                uint8_t bytes[kBlockSize * 4];
+                for (int k = 0; k < kBlockSize * 4; ++k) bytes[k] = encodeUnorm8(rgba[k / 4][k % 4]);
+                std::copy_n(bytes, n * 4, target.rgba8.data() + pixel * 4);
+            } else {
+                std::copy_n(&rgba[0][0], n * 4, target.rgba32f.data() + pixel * 4);
+            }
+        }
+    }
+}
 
 // Renders draws seen by camera into target (already sized by resizeFramebuffer), with shader.
 template <class Shader>
@@ -78,7 +118,7 @@ void render(Renderer& renderer, const Camera& camera, std::span<const Draw> draw
         if (!info.empty) {
             if constexpr (TileStateShader<Shader>) shader.beginTile(info, states[size_t(worker)]);
             scratch.fragments += shadeTile(frame, info, scratch.triangles, scratch.visibility, shader,
-                                           &states[size_t(worker)], scratch.color);
+                                           &states[size_t(worker)], scratch.colors);
         }
         resolveTile(renderer.grid, info, scratch, target);
         const auto t2 = Clock::now();

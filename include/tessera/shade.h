@@ -73,7 +73,14 @@ void interpolate(const FrameView& frame, const SetupTriangle& tri, uint32_t vary
                  uint32_t lanesMask, Fragments<T>& f) {
     const Draw& draw = frame.draws[tri.draw];
     const VertexOutput& vo = frame.vertices[tri.draw];
-    const TrianglePlanes<T> planes = trianglePlanes<T>(tri);
+    // The planes in double, evaluated at the block's first pixel centre; lanes add at most 3 pixel
+    // steps in T. (Evaluating in T from vertex 0, possibly thousands of pixels away in the guard
+    // band, cancelled large terms: errors reached 2e-4 of the distance on a grazing floor.)
+    const TrianglePlanes<double> planes = trianglePlanes<double>(tri);
+    const double blockX = bx + 0.5 - planes.x0, blockY = by + 0.5 - planes.y0;
+    const Plane<T> pq{T(planes.q(blockX, blockY)), T(planes.q.dx), T(planes.q.dy)};
+    const Plane<T> pq1{T(planes.q1(blockX, blockY)), T(planes.q1.dx), T(planes.q1.dy)};
+    const Plane<T> pq2{T(planes.q2(blockX, blockY)), T(planes.q2.dx), T(planes.q2.dy)};
     f.mask = lanesMask;
     f.x0 = bx;
     f.y0 = by;
@@ -90,9 +97,8 @@ void interpolate(const FrameView& frame, const SetupTriangle& tri, uint32_t vary
     alignas(64) T db1dx[kBatchLanes], db1dy[kBatchLanes], db2dx[kBatchLanes], db2dy[kBatchLanes];
     const bool wantDerivatives = (varyings & kVaryUV) != 0;
     for (int lane = 0; lane < kBatchLanes; ++lane) {
-        const T ox = T(bx + (lane & 3)) + T(0.5) - planes.x0;
-        const T oy = T(by + (lane >> 2)) + T(0.5) - planes.y0;
-        const T q = planes.q(ox, oy), q1 = planes.q1(ox, oy), q2 = planes.q2(ox, oy);
+        const T ox = T(lane & 3), oy = T(lane >> 2);
+        const T q = pq(ox, oy), q1 = pq1(ox, oy), q2 = pq2(ox, oy);
         const T w = T(1) / q;
         // Sub-triangle barycentrics, clamped so that edges never extrapolate.
         const T l1 = std::clamp(q1 * w, T(0), T(1)), l2 = std::clamp(q2 * w, T(0), T(1));
@@ -101,8 +107,8 @@ void interpolate(const FrameView& frame, const SetupTriangle& tri, uint32_t vary
         b2[lane] = l0 * T(tri.bary[0][1]) + l1 * T(tri.bary[1][1]) + l2 * T(tri.bary[2][1]);
         if (wantDerivatives) {
             // d(lk)/dx = (dqk/dx - lk * dq/dx) / q
-            const T dl1dx = (planes.q1.dx - l1 * planes.q.dx) * w, dl1dy = (planes.q1.dy - l1 * planes.q.dy) * w;
-            const T dl2dx = (planes.q2.dx - l2 * planes.q.dx) * w, dl2dy = (planes.q2.dy - l2 * planes.q.dy) * w;
+            const T dl1dx = (pq1.dx - l1 * pq.dx) * w, dl1dy = (pq1.dy - l1 * pq.dy) * w;
+            const T dl2dx = (pq2.dx - l2 * pq.dx) * w, dl2dy = (pq2.dy - l2 * pq.dy) * w;
             const T dl0dx = -dl1dx - dl2dx, dl0dy = -dl1dy - dl2dy;
             db1dx[lane] = dl0dx * T(tri.bary[0][0]) + dl1dx * T(tri.bary[1][0]) + dl2dx * T(tri.bary[2][0]);
             db1dy[lane] = dl0dy * T(tri.bary[0][0]) + dl1dy * T(tri.bary[1][0]) + dl2dy * T(tri.bary[2][0]);
@@ -168,12 +174,12 @@ struct TileStateOf<S> {
     using type = typename S::TileState;
 };
 
-// Shades the visible pixels of one tile into color (block-linear RGBA, like TileVisibility).
-// Returns the number of fragments shaded.
+// Shades the visible pixels of one tile into colors, one ColorBatch per 4x4 block in
+// TileVisibility's block order. Returns the number of fragments shaded.
 template <class Shader>
 uint64_t shadeTile(const FrameView& frame, const TileInfo& info, std::span<const SetupTriangle* const> triangles,
                    const TileVisibility& vis, const Shader& shader, [[maybe_unused]] void* tileState,
-                   float (*color)[4]) {
+                   ColorBatch* colors) {
     using T = typename Shader::Scalar;
     alignas(64) Fragments<T> fragments;
     alignas(64) ColorBatch out;
@@ -182,8 +188,8 @@ uint64_t shadeTile(const FrameView& frame, const TileInfo& info, std::span<const
     const int blocksY = (info.y1 - info.y0 + kBlockSize - 1) / kBlockSize;
     for (int by = 0; by < blocksY; ++by) {
         for (int bx = 0; bx < blocksX; ++bx) {
-            const int block = (by * kBlocksPerTileRow + bx) * kBatchLanes;
-            const uint32_t* ids = vis.triangle + block;
+            const int blockIndex = by * kBlocksPerTileRow + bx;
+            const uint32_t* ids = vis.triangle + blockIndex * kBatchLanes;
             uint32_t remaining = 0;
             for (int lane = 0; lane < kBatchLanes; ++lane) remaining |= uint32_t(ids[lane] != kNoTriangle) << lane;
             // One batch per triangle visible in the block.
@@ -198,10 +204,10 @@ uint64_t shadeTile(const FrameView& frame, const TileInfo& info, std::span<const
                     shader.shade(fragments, *static_cast<const typename Shader::TileState*>(tileState), out);
                 else
                     shader.shade(fragments, out);
-                for (int lane = 0; lane < kBatchLanes; ++lane) {
-                    if (!(mask >> lane & 1)) continue;
-                    for (int c = 0; c < 4; ++c) color[block + lane][c] = out.rgba[c][lane];
-                }
+                ColorBatch& dst = colors[blockIndex];
+                for (int c = 0; c < 4; ++c)
+                    for (int lane = 0; lane < kBatchLanes; ++lane)
+                        dst.rgba[c][lane] = (mask >> lane & 1) ? out.rgba[c][lane] : dst.rgba[c][lane];
                 shaded += uint32_t(__builtin_popcount(mask));
             }
         }
