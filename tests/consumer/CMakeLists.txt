@@ -1,0 +1,13 @@
+# A project outside the tessera tree: uses only the installed package (find_package + tessera::tessera).
+cmake_minimum_required(VERSION 3.25)
+project(tessera_consumer LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+
+find_package(tessera REQUIRED)
+message(STATUS "tessera ${tessera_VERSION} from ${tessera_DIR}")
+
+add_executable(tessera_consumer main.cpp)
+target_link_libraries(tessera_consumer PRIVATE tessera::tessera)
+target_compile_options(tessera_consumer PRIVATE -Wall -Wextra)

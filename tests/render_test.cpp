@@ -1,0 +1,397 @@
+// The whole pipeline: determinism across thread counts, depth resolution, culling and facing,
+// robustness against non-finite and extreme vertices, renderer reuse.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <iomanip>
+#include <limits>
+#include <random>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "support/reference_raster.h"
+#include "support/test_scene.h"
+
+using namespace tessera;
+using namespace tessera::test;
+
+namespace {
+
+// Everything the fragment stage sees, packed into the colour: (primitive + draw, u, normal.x,
+// position.z + backFacing).
+struct BusyShader {
+    using Scalar = float;
+    static constexpr uint32_t kVaryings = kVaryPosition | kVaryNormal | kVaryUV;
+    void shade(const Fragments<float>& f, ColorBatch& out) const {
+        for (int lane = 0; lane < kBatchLanes; ++lane) {
+            out.rgba[0][lane] = float(f.primitive) + 100000.0f * float(f.draw);
+            out.rgba[1][lane] = f.uv[0][lane] + f.duvdx[1][lane];
+            out.rgba[2][lane] = f.normal[0][lane] + f.faceNormal[1];
+            out.rgba[3][lane] = f.position[2][lane] + (f.backFacing ? 1000.0f : 0.0f);
+        }
+    }
+};
+
+// Face normal and position: the facing test reads them.
+struct FacingShader {
+    using Scalar = float;
+    static constexpr uint32_t kVaryings = kVaryPosition | kVaryNormal;
+    void shade(const Fragments<float>& f, ColorBatch& out) const {
+        for (int lane = 0; lane < kBatchLanes; ++lane) {
+            // Sign of faceNormal . (eye - position), eye at the origin.
+            const float d = -(f.faceNormal[0] * f.position[0][lane] + f.faceNormal[1] * f.position[1][lane] +
+                              f.faceNormal[2] * f.position[2][lane]);
+            out.rgba[0][lane] = float(f.primitive + 1);
+            out.rgba[1][lane] = d > 0 ? 1.0f : -1.0f;
+            out.rgba[2][lane] = f.backFacing ? 1.0f : 0.0f;
+            out.rgba[3][lane] = 0.5f;
+        }
+    }
+};
+
+struct BusyScene {
+    std::vector<glm::vec3> positions, normals;
+    std::vector<glm::vec2> uvs;
+    std::vector<uint32_t> indices;
+    std::vector<Draw> draws;
+
+    explicit BusyScene(uint32_t seed) {
+        std::mt19937 rng(seed);
+        std::uniform_real_distribution<float> u(-1, 1);
+        const int triangles = 20000;  // more than one setup chunk per draw
+        for (int t = 0; t < triangles; ++t) {
+            const glm::vec3 c(u(rng) * 12, u(rng) * 9, -12 + u(rng) * 10);
+            const float size = t % 50 == 0 ? 20.0f : 0.3f + 2.0f * std::abs(u(rng));
+            for (int k = 0; k < 3; ++k) {
+                positions.push_back(c + size * glm::vec3(u(rng), u(rng), u(rng) * 0.5f));
+                normals.push_back(glm::vec3(u(rng), u(rng), 1.0f));
+                uvs.push_back(glm::vec2(u(rng), u(rng)));
+            }
+        }
+        for (uint32_t i = 0; i < positions.size(); ++i) indices.push_back(i);
+        // Three draws over parts of the same buffers, one mirrored, one culling back faces.
+        const size_t split[4] = {0, 9000 * 3, 18000 * 3, indices.size()};
+        for (int d = 0; d < 3; ++d) {
+            Draw draw;
+            draw.mesh = Mesh{positions, normals, uvs, std::span<const uint32_t>(indices).subspan(split[d], split[d + 1] - split[d])};
+            draw.cull = d == 1 ? CullMode::Back : CullMode::None;
+            draw.material = uint32_t(d);
+            if (d == 2) draw.worldFromModel = glm::scale(glm::mat4(1.0f), glm::vec3(-1, 1, 1));
+            draws.push_back(draw);
+        }
+    }
+};
+
+bool sameBits(const std::vector<float>& a, const std::vector<float>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+}
+
+}  // namespace
+
+TEST_CASE("1 and 2 threads give bit-identical images of a busy scene", "[render][threads]") {
+    const BusyScene scene(101);
+    const Camera camera = lookAt({1, 2, 6}, {0, 0, -10}, {0, 1, 0}, 1.1, 0.1, kInfinity);
+    const int width = 333, height = 201;  // partial tiles
+    Framebuffer one = makeTarget(width, height), two = makeTarget(width, height), again = makeTarget(width, height);
+    Renderer r1(1), r2(2);
+    render(r1, camera, scene.draws, BusyShader{}, one);
+    render(r2, camera, scene.draws, BusyShader{}, two);
+    CHECK(r1.stats.triangles == 20000);
+    CHECK(r1.stats.setupTriangles == r2.stats.setupTriangles);
+    CHECK(r1.stats.fragmentsShaded == r2.stats.fragmentsShaded);
+    CHECK(sameBits(one.rgba32f, two.rgba32f));
+    CHECK(sameBits(one.depth, two.depth));
+    // The same renderer again, and a 3-thread one.
+    render(r2, camera, scene.draws, BusyShader{}, again);
+    CHECK(sameBits(one.rgba32f, again.rgba32f));
+    Renderer r3(3);
+    render(r3, camera, scene.draws, BusyShader{}, again);
+    CHECK(sameBits(one.rgba32f, again.rgba32f));
+    CHECK(sameBits(one.depth, again.depth));
+    // The scene really is busy: most pixels covered, much overdraw.
+    int coveredPixels = 0;
+    for (float d : one.depth) coveredPixels += d > 0;
+    CHECK(coveredPixels > width * height * 3 / 4);
+    CHECK(r1.stats.setupTriangles > 10000);
+    // Each visible pixel is shaded exactly once.
+    CHECK(r1.stats.fragmentsShaded == uint64_t(coveredPixels));
+}
+
+TEST_CASE("a renderer reused across target sizes renders like a fresh one", "[render]") {
+    const BusyScene scene(103);
+    const Camera camera = lookAt({0, 0, 8}, {0, 0, -10}, {0, 1, 0}, 1.0, 0.1, 100.0);
+    Renderer reused(2);
+    Framebuffer big = makeTarget(300, 260), small = makeTarget(70, 20), fresh = makeTarget(70, 20);
+    render(reused, camera, scene.draws, BusyShader{}, big);
+    render(reused, camera, std::span<const Draw>(scene.draws).subspan(0, 1), BusyShader{}, small);
+    Renderer other(2);
+    render(other, camera, std::span<const Draw>(scene.draws).subspan(0, 1), BusyShader{}, fresh);
+    CHECK(sameBits(small.rgba32f, fresh.rgba32f));
+    CHECK(sameBits(small.depth, fresh.depth));
+    // No draws at all: the background everywhere.
+    render(reused, camera, std::span<const Draw>(), BusyShader{}, small);
+    for (size_t i = 0; i < small.depth.size(); ++i) {
+        REQUIRE(small.depth[i] == 0.0f);
+        REQUIRE(small.rgba32f[4 * i + 3] == 1.0f);
+    }
+}
+
+TEST_CASE("two parallel planes 1e-3 apart at distance 100 resolve correctly with znear = 1e-4", "[render][depth]") {
+    const int width = 128, height = 96;
+    Renderer renderer(2);
+    Framebuffer fb = makeTarget(width, height);
+    for (double zfar : {1e6, double(kInfinity)}) {
+        for (const auto& [tilt, size] : {std::pair{0.0, 160.0}, {0.5, 160.0}, {1.0, 1000.0}, {0.3, 1000.0}, {0.0, 1000.0}}) {
+            const Camera camera = lookAt({0, 0, 0}, {0, 0, -1}, {0, 1, 0}, 0.8, 1e-4, zfar);
+            // Planes through (0, 0, -100) and (0, 0, -100.001) with normal tilted by `tilt` radians about y;
+            // the big ones reach behind the camera and are clipped by the near plane and the guard band.
+            const glm::dvec3 n(std::sin(tilt), 0, std::cos(tilt));
+            const glm::dvec3 t1(n.z, 0, -n.x), t2(0, 1, 0);
+            std::vector<glm::vec3> positions;
+            for (double offset : {0.0, 1e-3}) {
+                const glm::dvec3 c(0, 0, -100 - offset / n.z);  // 1e-3 apart along the normal
+                for (const auto& [a, b] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}})
+                    positions.push_back(glm::vec3(c + size * (double(a) * t1 + double(b) * t2)));
+            }
+            const std::vector<uint32_t> nearIdx = {0, 1, 2, 0, 2, 3}, farIdx = {4, 5, 6, 4, 6, 7};
+            Draw nearDraw, farDraw;
+            nearDraw.mesh = Mesh{positions, {}, {}, nearIdx};
+            farDraw.mesh = Mesh{positions, {}, {}, farIdx};
+            nearDraw.cull = farDraw.cull = CullMode::None;
+            for (int order = 0; order < 2; ++order) {
+                const std::vector<Draw> draws = order == 0 ? std::vector<Draw>{nearDraw, farDraw} : std::vector<Draw>{farDraw, nearDraw};
+                render(renderer, camera, draws, IdShader{}, fb);
+                const float nearId = float(order == 0 ? 1 : 2);
+                int wrong = 0;
+                double maxDepthError = 0;
+                const glm::dmat4 clip = refClipFromWorld(camera, double(width) / height);
+                for (int y = 0; y < height; ++y) {
+                    for (int x = 0; x < width; ++x) {
+                        REQUIRE(covered(fb, x, y));
+                        wrong += pixel(fb, x, y)[1] != nearId;
+                        // The stored depth is the near plane's, from the ray through the pixel centre.
+                        // The stored depth is the near plane's, from the ray through the pixel centre,
+                        // within 1e-5 plus what snapping allows (vertices move <= sqrt(2)/512 px).
+                        auto depthAt = [&](double sx, double sy) {
+                            const double tn = std::tan(camera.yfov / 2);
+                            const glm::dvec3 dir((sx / width * 2 - 1) * tn * width / height, (1 - sy / height * 2) * tn, -1);
+                            const double s = glm::dot(glm::dvec3(0, 0, -100), n) / glm::dot(dir, n);
+                            const glm::dvec4 c = clip * glm::dvec4(s * dir, 1.0);
+                            return c.z / c.w;
+                        };
+                        const double expected = depthAt(x + 0.5, y + 0.5);
+                        const double gx = (depthAt(x + 0.51, y + 0.5) - depthAt(x + 0.49, y + 0.5)) / 0.02;
+                        const double gy = (depthAt(x + 0.5, y + 0.51) - depthAt(x + 0.5, y + 0.49)) / 0.02;
+                        const double snap = std::sqrt(gx * gx + gy * gy) * std::sqrt(2.0) / 512;
+                        const float got = fb.depth[size_t(y) * width + x];
+                        maxDepthError = std::max(maxDepthError, std::abs(got - expected) / expected);
+                        INFO("tilt " << tilt << " size " << size << " zfar " << zfar << " order " << order << " pixel " << x << ","
+                                     << y << " depth " << std::setprecision(10) << got << " expected " << expected << " snapping allows "
+                                     << snap);
+                        REQUIRE(std::abs(got - expected) <= 1e-5 * expected + snap);
+                    }
+                }
+                INFO("zfar " << zfar << " tilt " << tilt << " size " << size << " order " << order << ": depth error up to "
+                                   << maxDepthError);
+                CHECK(wrong == 0);
+            }
+        }
+    }
+}
+
+TEST_CASE("a layer 1e-3 above a huge ground plane stays in front out to the horizon, znear = 1e-4",
+          "[render][depth]") {
+    // Both planes reach from behind the camera to 2e3 away: their setup triangles have vertices on the
+    // near plane or the guard band (depth up to 1) while distant pixels have depths near 1e-7, and the
+    // two surfaces differ there by about 1e-3 relative.
+    const int width = 160, height = 120;
+    Renderer renderer(2);
+    Framebuffer fb = makeTarget(width, height);
+    for (double zfar : {1e6, double(kInfinity)}) {
+        const Camera camera = lookAt({0, 1, 0}, {0, 1 - 0.01, -1}, {0, 1, 0}, 0.9, 1e-4, zfar);
+        std::vector<glm::vec3> positions;
+        for (float y : {0.0f, 1e-3f})
+            for (const auto& [x, z] : {std::pair{-2000.0f, 50.0f}, {2000.0f, 50.0f}, {2000.0f, -2000.0f}, {-2000.0f, -2000.0f}})
+                positions.push_back(glm::vec3(x, y, z));
+        for (int rotation = 0; rotation < 3; ++rotation)
+        for (int order = 0; order < 2; ++order) {
+            // Every rotation of the corners: which vertex setup anchors its planes at changes.
+            std::vector<uint32_t> groundIdx, layerIdx;
+            const uint32_t quad[2][3] = {{0, 1, 2}, {0, 2, 3}};
+            for (const auto& tri : quad)
+                for (int k = 0; k < 3; ++k) {
+                    groundIdx.push_back(tri[(k + rotation) % 3]);
+                    layerIdx.push_back(tri[(k + rotation) % 3] + 4);
+                }
+            Draw ground, layer;
+            ground.mesh = Mesh{positions, {}, {}, groundIdx};
+            layer.mesh = Mesh{positions, {}, {}, layerIdx};
+            ground.cull = layer.cull = CullMode::None;
+            const std::vector<Draw> draws = order == 0 ? std::vector<Draw>{ground, layer} : std::vector<Draw>{layer, ground};
+            render(renderer, camera, draws, IdShader{}, fb);
+            const float layerId = float(order == 0 ? 2 : 1);
+            int wrong = 0, drawn = 0;
+            for (int y = 0; y < height; ++y)
+                for (int x = 0; x < width; ++x) {
+                    if (!covered(fb, x, y)) continue;
+                    ++drawn;
+                    wrong += pixel(fb, x, y)[1] != layerId;
+                }
+            INFO("zfar " << zfar << " order " << order << " rotation " << rotation);
+            CHECK(wrong == 0);
+            CHECK(drawn > width * height / 3);
+        }
+    }
+}
+
+TEST_CASE("on equal depth the triangle drawn first stays, within a draw and across draws", "[render][depth]") {
+    const int width = 100, height = 70;  // two tiles wide
+    Renderer renderer(2);
+    Framebuffer fb = makeTarget(width, height);
+    // The same big triangle twice, then a smaller one inside it at the same depth (same plane).
+    const glm::vec3 a = pixelPoint(1, 1, width, height), b = pixelPoint(1, 69, width, height), c = pixelPoint(99, 69, width, height);
+    const glm::vec3 inner[3] = {pixelPoint(10, 30, width, height), pixelPoint(10, 60, width, height), pixelPoint(60, 60, width, height)};
+    const std::vector<glm::vec3> positions = {a, b, c, a, b, c, inner[0], inner[1], inner[2]};
+    for (int split = 0; split < 2; ++split) {
+        std::vector<Draw> draws;
+        if (split == 0) {
+            Draw d;
+            d.mesh.positions = positions;
+            draws.push_back(d);
+        } else {
+            for (int t = 0; t < 3; ++t) {
+                Draw d;
+                d.mesh.positions = std::span<const glm::vec3>(positions).subspan(size_t(3 * t), 3);
+                draws.push_back(d);
+            }
+        }
+        render(renderer, pixelCamera(), draws, IdShader{}, fb);
+        int drawn = 0;
+        for (int y = 0; y < height; ++y)
+            for (int x = 0; x < width; ++x) {
+                if (!covered(fb, x, y)) continue;
+                ++drawn;
+                // Draw 0 / primitive 0 everywhere: neither the duplicate nor the coplanar inner one wins.
+                REQUIRE(pixel(fb, x, y)[0] == 1.0f);
+                REQUIRE(pixel(fb, x, y)[1] == 1.0f);
+            }
+        CHECK(drawn > 3000);
+    }
+}
+
+TEST_CASE("back-face culling follows CullMode, and backFacing and the face normal follow the winding",
+          "[render][cull]") {
+    const int width = 64, height = 64;
+    Renderer renderer(1);
+    Framebuffer fb = makeTarget(width, height);
+    // Left: counter-clockwise in the image (front). Right: clockwise (back).
+    const glm::vec3 front[3] = {pixelPoint(4, 4, width, height), pixelPoint(4, 28, width, height), pixelPoint(28, 28, width, height)};
+    const glm::vec3 back[3] = {pixelPoint(36, 4, width, height), pixelPoint(60, 28, width, height), pixelPoint(36, 28, width, height)};
+    std::vector<glm::vec3> positions(front, front + 3);
+    positions.insert(positions.end(), back, back + 3);
+    for (bool mirrored : {false, true}) {
+        for (CullMode cull : {CullMode::Back, CullMode::None}) {
+            Draw draw;
+            draw.mesh.positions = positions;
+            draw.cull = cull;
+            // Mirroring in z keeps the image the same but flips the winding in model space.
+            if (mirrored) draw.worldFromModel = glm::translate(glm::scale(glm::mat4(1.0f), glm::vec3(1, 1, -1)), glm::vec3(0, 0, float(height)));
+            renderOne(renderer, pixelCamera(), draw, FacingShader{}, fb);
+            INFO("mirrored " << mirrored << " cull " << int(cull));
+            const int frontX = 10, frontY = 22, backX = 40, backY = 24;  // centres well inside
+            // The front triangle of the image is the front face unless the model is mirrored.
+            const bool leftFront = !mirrored;
+            for (auto [x, y, isLeft] : {std::tuple{frontX, frontY, true}, std::tuple{backX, backY, false}}) {
+                const bool isFront = isLeft == leftFront;
+                if (cull == CullMode::Back && !isFront) {
+                    CHECK_FALSE(covered(fb, x, y));
+                    continue;
+                }
+                REQUIRE(covered(fb, x, y));
+                CHECK(pixel(fb, x, y)[0] == (isLeft ? 1.0f : 2.0f));
+                CHECK(pixel(fb, x, y)[2] == (isFront ? 0.0f : 1.0f));
+                // The face normal's front side faces the viewer exactly for front faces.
+                CHECK(pixel(fb, x, y)[1] == (isFront ? 1.0f : -1.0f));
+            }
+        }
+    }
+}
+
+TEST_CASE("NaN and Inf vertex positions skip their triangles without touching the others", "[render][robust]") {
+    const int width = 64, height = 48;
+    Renderer renderer(2);
+    const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+    std::vector<glm::vec3> positions = {pixelPoint(2, 2, width, height), pixelPoint(2, 40, width, height), pixelPoint(40, 40, width, height),
+                                        glm::vec3(nan, 0, -10), glm::vec3(0, inf, -10), glm::vec3(-inf, inf, nan),
+                                        glm::vec3(nan, nan, nan), glm::vec3(0, 0, -inf)};
+    const std::vector<uint32_t> indices = {3, 1, 2, 0, 4, 2, 0, 1, 5, 6, 1, 2, 0, 7, 2, 0, 1, 2, 3, 4, 5};
+    Draw draw;
+    draw.mesh = Mesh{positions, {}, {}, indices};
+    draw.cull = CullMode::None;
+    Framebuffer fb = makeTarget(width, height);
+    renderOne(renderer, pixelCamera(), draw, UVShader{}, fb);
+    int drawn = 0;
+    for (int y = 0; y < height; ++y) {
+        for (int x = 0; x < width; ++x) {
+            // Only the finite triangle (2, 2) (2, 40) (40, 40) (corners on pixel corners).
+            const bool expected = x + 0.5 >= 2 && y + 0.5 < 40 && (x + 0.5) - 2 < (y + 0.5) - 2;
+            REQUIRE(covered(fb, x, y) == expected);
+            for (int c = 0; c < 4; ++c) REQUIRE(std::isfinite(pixel(fb, x, y)[c]));
+            drawn += expected;
+        }
+    }
+    CHECK(drawn > 500);
+}
+
+TEST_CASE("vertices at 1e7 and w near 1e-7 neither crash nor overflow", "[render][robust][clip]") {
+    const int width = 100, height = 75;
+    Renderer renderer(2);
+    Framebuffer fb = makeTarget(width, height);
+    std::mt19937 rng(107);
+    std::uniform_real_distribution<float> u(-1, 1);
+    std::vector<glm::vec3> positions;
+    for (int i = 0; i < 3000; ++i) {
+        const float scale = i % 3 == 0 ? 1e7f : (i % 3 == 1 ? 1e5f : 1e-7f);
+        glm::vec3 p(u(rng) * scale, u(rng) * scale, u(rng) * scale);
+        if (i % 7 == 0) p.z = -1e-7f * std::abs(u(rng));  // w ~ 1e-7
+        if (i % 11 == 0) p = glm::vec3(u(rng) * 1e30f, u(rng) * 1e30f, -std::abs(u(rng)) * 1e30f);
+        positions.push_back(p);
+    }
+    for (double znear : {1e-9, 1e-4}) {
+        for (double zfar : {double(kInfinity), 1e8}) {
+            Draw draw;
+            draw.mesh.positions = positions;
+            draw.cull = CullMode::None;
+            const Camera camera = pixelCamera(znear, zfar);
+            render(renderer, camera, std::span<const Draw>(&draw, 1), PositionShader{}, fb);
+            int drawn = 0;
+            for (size_t i = 0; i < fb.depth.size(); ++i) {
+                REQUIRE(std::isfinite(fb.depth[i]));
+                REQUIRE(fb.depth[i] >= 0.0f);
+                REQUIRE(fb.depth[i] <= 1.0f);
+                drawn += fb.depth[i] > 0;
+                for (int c = 0; c < 4; ++c) REQUIRE(std::isfinite(fb.rgba32f[4 * i + size_t(c)]));
+            }
+            CHECK(drawn > 0);
+            CHECK(renderer.stats.triangles == 1000);
+        }
+    }
+}
+
+TEST_CASE("a framebuffer of one pixel and one of the largest width render", "[render][framebuffer]") {
+    Renderer renderer(2);
+    for (auto [w, h] : {std::pair{1, 1}, {kMaxFramebufferSize, 2}, {3, kMaxFramebufferSize}}) {
+        Framebuffer fb = makeTarget(w, h);
+        // A triangle over the whole target (and far beyond).
+        const glm::vec3 p[3] = {pixelPoint(-10, -10, w, h), pixelPoint(-10, 3 * h + 10, w, h), pixelPoint(3 * w + 10, -10, w, h)};
+        Draw draw;
+        draw.mesh.positions = p;
+        draw.cull = CullMode::None;
+        renderOne(renderer, pixelCamera(0.5), draw, IdShader{}, fb);
+        int n = 0;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) n += covered(fb, x, y);
+        CHECK(n == w * h);
+    }
+}

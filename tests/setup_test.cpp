@@ -1,0 +1,345 @@
+// Setup stage: projection to 24.8 fixed point, canonical winding, culling, pixel bounds, the
+// top-left edge functions and the interpolation planes.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "support/reference_raster.h"
+#include "support/test_scene.h"
+#include "tessera/setup.h"
+
+using namespace tessera;
+
+namespace {
+
+// Clip-space vertices (w = 1) for screen points in pixels of a width x height target.
+glm::vec4 clipAt(double px, double py, int width, int height, double w = 1.0, double depth = 0.5) {
+    return glm::vec4(float((px / width * 2 - 1) * w), float((1 - py / height * 2) * w), float(depth * w), float(w));
+}
+
+struct SetupFixture {
+    std::vector<glm::vec3> positions;  // unused by setup except for the count
+    std::vector<uint32_t> indices;
+    VertexOutput vertices;
+    Draw draw;
+
+    explicit SetupFixture(std::vector<glm::vec4> clip, CullMode cull = CullMode::None) {
+        positions.assign(clip.size(), glm::vec3(0));
+        vertices.clip = std::move(clip);
+        vertices.world.assign(positions.size(), glm::vec3(0));
+        draw.mesh.positions = positions;
+        draw.cull = cull;
+    }
+    std::vector<SetupTriangle> run(int width, int height, bool farPlane = false) const {
+        std::vector<SetupTriangle> out;
+        setupTriangles(draw, 0, vertices, 0, triangleCount(draw.mesh), makeSetupParams(width, height, farPlane), out);
+        return out;
+    }
+};
+
+int64_t area2(const SetupTriangle& t) {
+    return int64_t(t.x[1] - t.x[0]) * (t.y[2] - t.y[0]) - int64_t(t.x[2] - t.x[0]) * (t.y[1] - t.y[0]);
+}
+
+bool edgeCovers(const SetupTriangle& t, int px, int py) {
+    const int64_t cx = int64_t(px) * kSubpixelScale + kSubpixelScale / 2, cy = int64_t(py) * kSubpixelScale + kSubpixelScale / 2;
+    for (int k = 0; k < 3; ++k) {
+        const Edge e = edgeFunction(t, k);
+        if (e.a * cx + e.b * cy + e.c < 0) return false;
+    }
+    return true;
+}
+
+}  // namespace
+
+TEST_CASE("setup snaps vertices to the nearest 24.8 position and stores 1/w and z/w", "[setup]") {
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> u(0, 1), wd(0.5, 20);
+    const int width = 200, height = 120;
+    for (int i = 0; i < 500; ++i) {
+        std::vector<glm::vec4> clip;
+        double sx[3], sy[3];
+        for (int k = 0; k < 3; ++k) {
+            sx[k] = u(rng) * width;
+            sy[k] = u(rng) * height;
+            clip.push_back(clipAt(sx[k], sy[k], width, height, wd(rng), u(rng)));
+        }
+        SetupFixture fx(clip);
+        const auto out = fx.run(width, height);
+        if (out.empty()) continue;  // degenerate after snapping or between pixel centres
+        REQUIRE(out.size() == 1);
+        const SetupTriangle& t = out[0];
+        CHECK(area2(t) > 0);  // canonical winding
+        CHECK(t.primitive == 0);
+        CHECK(t.draw == 0);
+        // Each output vertex is the snap of one input vertex, with its 1/w, depth and corner barycentrics.
+        for (int k = 0; k < 3; ++k) {
+            bool found = false;
+            for (int s = 0; s < 3; ++s) {
+                const glm::dvec4 c(clip[size_t(s)]);
+                const double ex = (c.x / c.w * 0.5 + 0.5) * width * 256, ey = (0.5 - c.y / c.w * 0.5) * height * 256;
+                if (std::abs(t.x[k] - ex) <= 0.5 + 1e-6 && std::abs(t.y[k] - ey) <= 0.5 + 1e-6 &&
+                    t.invW[k] == Approx(1.0 / c.w).epsilon(1e-6) && t.depth[k] == Approx(c.z / c.w).epsilon(1e-6)) {
+                    const float b1 = s == 1 ? 1.0f : 0.0f, b2 = s == 2 ? 1.0f : 0.0f;
+                    found |= t.bary[k][0] == b1 && t.bary[k][1] == b2;
+                }
+            }
+            CHECK(found);
+        }
+    }
+}
+
+TEST_CASE("edgeFunction implements the top-left rule exactly", "[setup][fill]") {
+    std::mt19937 rng(5);
+    const int width = 64, height = 64;
+    int onEdge = 0;
+    for (int i = 0; i < 3000; ++i) {
+        // Vertices on a coarse grid (multiples of 1/2 or 1 pixel) so that many pixel centres lie
+        // exactly on edges and vertices; plus fully random subpixel vertices.
+        const int grid = i % 3 == 0 ? 128 : (i % 3 == 1 ? 256 : 1);
+        std::uniform_int_distribution<int> d(-4, (width + 4) * 256 / grid);
+        std::vector<glm::vec4> clip;
+        int64_t xs[3], ys[3];
+        for (int k = 0; k < 3; ++k) {
+            xs[k] = int64_t(d(rng)) * grid;
+            ys[k] = int64_t(d(rng)) * grid;
+            clip.push_back(clipAt(xs[k] / 256.0, ys[k] / 256.0, width, height));
+        }
+        SetupFixture fx(clip);
+        const auto out = fx.run(width, height);
+        const bool degenerate = (xs[1] - xs[0]) * (ys[2] - ys[0]) - (xs[2] - xs[0]) * (ys[1] - ys[0]) == 0;
+        if (degenerate) {
+            CHECK(out.empty());
+            continue;
+        }
+        bool any = false;
+        for (int py = 0; py < height; ++py)
+            for (int px = 0; px < width; ++px) any |= test::topLeftCovers(xs, ys, px, py);
+        // Setup rejects by pixel bounds only: a triangle covering no centre may still come out.
+        REQUIRE(out.size() <= 1u);
+        if (any) REQUIRE(out.size() == 1u);
+        if (out.empty()) continue;
+        const SetupTriangle& t = out[0];
+        for (int k = 0; k < 3; ++k) {
+            // Snapping is exact for vertices already on the grid.
+            bool found = false;
+            for (int s = 0; s < 3; ++s) found |= t.x[k] == xs[s] && t.y[k] == ys[s];
+            REQUIRE(found);
+        }
+        int wrong = 0, outOfBounds = 0;
+        for (int py = 0; py < height; ++py) {
+            for (int px = 0; px < width; ++px) {
+                const bool expected = test::topLeftCovers(xs, ys, px, py);
+                wrong += edgeCovers(t, px, py) != expected;
+                // A covered pixel lies inside the pixel bounds.
+                outOfBounds += expected && (px < t.minX || px > t.maxX || py < t.minY || py > t.maxY);
+                const int64_t cx = px * 256 + 128, cy = py * 256 + 128;
+                for (int k = 0; k < 3; ++k) {
+                    const Edge e = edgeFunction(t, k);
+                    const int64_t value = e.a * cx + e.b * cy + e.c;
+                    onEdge += value == 0 || value == -1;
+                }
+            }
+        }
+        INFO("triangle " << i << ": (" << xs[0] << "," << ys[0] << ") (" << xs[1] << "," << ys[1] << ") (" << xs[2] << "," << ys[2] << ")");
+        REQUIRE(wrong == 0);
+        REQUIRE(outOfBounds == 0);
+    }
+    CHECK(onEdge > 1000);  // the grid cases really exercised pixel centres on edges
+}
+
+TEST_CASE("pixel bounds are the pixel centres within the snapped vertex box, clamped to the target", "[setup]") {
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<double> u(-40, 140);
+    const int width = 100, height = 90;
+    int checked = 0;
+    for (int i = 0; i < 2000; ++i) {
+        std::vector<glm::vec4> clip;
+        for (int k = 0; k < 3; ++k) clip.push_back(clipAt(u(rng), u(rng), width, height));
+        SetupFixture fx(clip);
+        for (const SetupTriangle& t : fx.run(width, height)) {
+            const int32_t lox = std::min({t.x[0], t.x[1], t.x[2]}), hix = std::max({t.x[0], t.x[1], t.x[2]});
+            const int32_t loy = std::min({t.y[0], t.y[1], t.y[2]}), hiy = std::max({t.y[0], t.y[1], t.y[2]});
+            // Smallest pixel whose centre is >= lo, largest whose centre is <= hi.
+            const int ex0 = std::max(0, int(std::ceil((lox - 128) / 256.0))), ex1 = std::min(width - 1, int(std::floor((hix - 128) / 256.0)));
+            const int ey0 = std::max(0, int(std::ceil((loy - 128) / 256.0))), ey1 = std::min(height - 1, int(std::floor((hiy - 128) / 256.0)));
+            REQUIRE(t.minX == ex0);
+            REQUIRE(t.maxX == ex1);
+            REQUIRE(t.minY == ey0);
+            REQUIRE(t.maxY == ey1);
+            REQUIRE(t.minX <= t.maxX);
+            REQUIRE(t.minY <= t.maxY);
+            ++checked;
+        }
+    }
+    CHECK(checked > 1000);
+}
+
+TEST_CASE("back faces are culled with CullMode::Back and flagged with CullMode::None; mirroring flips",
+          "[setup][cull]") {
+    const int width = 32, height = 32;
+    // Counter-clockwise in the image (front) and the same triangle reversed (back).
+    const glm::vec4 a = clipAt(4, 4, width, height), b = clipAt(4, 20, width, height), c = clipAt(20, 20, width, height);
+    for (bool mirrored : {false, true}) {
+        for (CullMode cull : {CullMode::Back, CullMode::None}) {
+            SetupFixture fx({a, b, c, a, c, b}, cull);
+            fx.vertices.mirrored = mirrored;
+            const auto out = fx.run(width, height);
+            INFO("mirrored " << mirrored << " cull " << int(cull));
+            if (cull == CullMode::Back) {
+                REQUIRE(out.size() == 1);
+                CHECK(out[0].primitive == (mirrored ? 1u : 0u));
+                CHECK(out[0].flags == 0);
+            } else {
+                REQUIRE(out.size() == 2);
+                for (const SetupTriangle& t : out) {
+                    const bool back = (t.primitive == 1) != mirrored;
+                    CHECK(((t.flags & kBackFacing) != 0) == back);
+                    CHECK(area2(t) > 0);
+                }
+                // Both windings cover the same pixels.
+                for (int py = 0; py < height; ++py)
+                    for (int px = 0; px < width; ++px) CHECK(edgeCovers(out[0], px, py) == edgeCovers(out[1], px, py));
+            }
+        }
+    }
+}
+
+TEST_CASE("zero-area, pixel-free, non-finite and out-of-range triangles produce nothing", "[setup][robust]") {
+    const int width = 32, height = 32;
+    const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+    const glm::vec4 a = clipAt(4, 4, width, height), b = clipAt(4, 20, width, height), c = clipAt(20, 20, width, height);
+    const glm::vec4 mid = clipAt(12, 12, width, height);
+    SECTION("collinear and repeated vertices") {
+        SetupFixture fx({a, mid, c, a, a, b, b, b, b});
+        CHECK(fx.run(width, height).empty());
+    }
+    SECTION("collinear after snapping") {
+        SetupFixture fx({a, clipAt(12, 12 + 1.0 / 1024, width, height), c});
+        CHECK(fx.run(width, height).empty());
+    }
+    SECTION("a triangle between pixel centres") {
+        SetupFixture fx({clipAt(4.6, 4.6, width, height), clipAt(4.6, 5.4, width, height), clipAt(5.4, 5.4, width, height)});
+        CHECK(fx.run(width, height).empty());
+    }
+    SECTION("non-finite positions") {
+        for (const glm::vec4 bad : {glm::vec4(nan, 0, 0.5f, 1), glm::vec4(0, inf, 0.5f, 1), glm::vec4(0, 0, nan, 1),
+                                    glm::vec4(0, 0, 0.5f, nan), glm::vec4(0, 0, 0.5f, inf), glm::vec4(-inf, inf, inf, inf)}) {
+            SetupFixture fx({a, b, bad, bad, a, c, a, b, c});
+            const auto out = fx.run(width, height);
+            REQUIRE(out.size() == 1);  // only the last, finite triangle
+            CHECK(out[0].primitive == 2);
+        }
+    }
+    SECTION("out-of-range indices") {
+        SetupFixture fx({a, b, c});
+        const std::vector<uint32_t> indices = {0, 1, 7, 0, 1, 2, 0xFFFFFFFFu, 0, 1};
+        fx.draw.mesh.indices = indices;
+        const auto out = fx.run(width, height);
+        REQUIRE(out.size() == 1);
+        CHECK(out[0].primitive == 1);
+    }
+    SECTION("entirely behind the camera, beyond the far plane, or outside the guard band") {
+        SetupFixture fx({glm::vec4(0, 0, 0.5f, -1), glm::vec4(1, 0, 0.5f, -1), glm::vec4(0, 1, 0.5f, -1),  // w < 0
+                         glm::vec4(0, 0, -0.5f, 1), glm::vec4(1, 0, -0.5f, 1), glm::vec4(0, 1, -0.5f, 1),  // z < 0
+                         glm::vec4(1e6f, 0, 0.5f, 1), glm::vec4(2e6f, 0, 0.5f, 1), glm::vec4(1e6f, 1e6f, 0.5f, 1)});
+        CHECK(fx.run(width, height, true).empty());
+    }
+}
+
+TEST_CASE("screen coordinates stay inside the guard band for huge and tiny-w triangles", "[setup][clip][robust]") {
+    std::mt19937 rng(13);
+    std::uniform_real_distribution<double> u(-1, 1), e(-8, 8);
+    const int width = 640, height = 480;
+    size_t produced = 0;
+    for (int i = 0; i < 3000; ++i) {
+        std::vector<glm::vec4> clip;
+        for (int k = 0; k < 3; ++k) {
+            const double w = std::pow(10.0, e(rng));  // 1e-8 .. 1e8
+            const double s = std::pow(10.0, e(rng));
+            clip.push_back(glm::vec4(float(u(rng) * s * w), float(u(rng) * s * w), float(0.1), float(u(rng) < -0.8 ? -w : w)));
+        }
+        SetupFixture fx(clip);
+        for (const SetupTriangle& t : fx.run(width, height, false)) {
+            ++produced;
+            for (int k = 0; k < 3; ++k) {
+                REQUIRE(t.x[k] >= -kGuardBand * kSubpixelScale - 1);
+                REQUIRE(t.x[k] <= (width + kGuardBand) * kSubpixelScale + 1);
+                REQUIRE(t.y[k] >= -kGuardBand * kSubpixelScale - 1);
+                REQUIRE(t.y[k] <= (height + kGuardBand) * kSubpixelScale + 1);
+                REQUIRE(std::isfinite(t.invW[k]));
+                REQUIRE(t.invW[k] > 0);
+                REQUIRE(std::isfinite(t.depth[k]));
+                REQUIRE(t.depth[k] <= 1.0f + 1e-6f);
+                REQUIRE(t.bary[k][0] >= -1e-6f);
+                REQUIRE(t.bary[k][1] >= -1e-6f);
+                REQUIRE(t.bary[k][0] + t.bary[k][1] <= 1.0f + 1e-6f);
+            }
+            REQUIRE(area2(t) > 0);
+            REQUIRE(t.minX >= 0);
+            REQUIRE(t.maxX < width);
+            REQUIRE(t.minY >= 0);
+            REQUIRE(t.maxY < height);
+        }
+    }
+    CHECK(produced > 100);
+}
+
+TEST_CASE("trianglePlanes interpolate 1/w, the barycentric numerators and depth affinely in screen space",
+          "[setup][interpolation]") {
+    std::mt19937 rng(17);
+    std::uniform_real_distribution<double> u(0, 1), wd(0.2, 50);
+    const int width = 128, height = 128;
+    int tested = 0;
+    for (int i = 0; i < 300; ++i) {
+        std::vector<glm::vec4> clip;
+        for (int k = 0; k < 3; ++k) clip.push_back(clipAt(u(rng) * width, u(rng) * height, width, height, wd(rng), u(rng)));
+        SetupFixture fx(clip);
+        const auto out = fx.run(width, height);
+        if (out.empty() || area2(out[0]) < 256 * 256 * 4) continue;
+        const SetupTriangle& t = out[0];
+        const TrianglePlanes<double> p = trianglePlanes<double>(t);
+        const TrianglePlanes<float> pf = trianglePlanes<float>(t);
+        CHECK(p.x0 == t.x[0] / 256.0);
+        CHECK(p.y0 == t.y[0] / 256.0);
+        for (int k = 0; k < 3; ++k) {
+            const double ox = t.x[k] / 256.0 - p.x0, oy = t.y[k] / 256.0 - p.y0;
+            const double scale = std::max({double(t.invW[0]), double(t.invW[1]), double(t.invW[2])});
+            CHECK(p.q(ox, oy) == Approx(t.invW[k]).margin(1e-9 * scale));
+            CHECK(p.q1(ox, oy) == Approx(k == 1 ? t.invW[1] : 0.0).margin(1e-9 * scale));
+            CHECK(p.q2(ox, oy) == Approx(k == 2 ? t.invW[2] : 0.0).margin(1e-9 * scale));
+            CHECK(p.depth(ox, oy) == Approx(t.depth[k]).margin(1e-9));
+            // Float: within a few roundings of the magnitudes that enter the sums, with the
+            // screen barycentric planes s_k = E_k / (2 area) written out again here.
+            double boundQ = 0, boundDepth = 0;
+            const double inverseArea = 65536.0 / double(area2(t));
+            for (int m = 0; m < 3; ++m) {
+                const int m1 = (m + 1) % 3, m2 = (m + 2) % 3;
+                const double sdx = (t.y[m1] - t.y[m2]) / 256.0 * inverseArea, sdy = (t.x[m2] - t.x[m1]) / 256.0 * inverseArea;
+                const double mag = (m == 0 ? 1.0 : 0.0) + std::abs(sdx * ox) + std::abs(sdy * oy);
+                boundQ += std::abs(t.invW[m]) * mag;
+                boundDepth += std::abs(t.depth[m]) * mag;
+            }
+            CHECK(pf.q(float(ox), float(oy)) == Approx(t.invW[k]).margin(8 * 0x1p-24 * boundQ));
+            CHECK(pf.depth(float(ox), float(oy)) == Approx(t.depth[k]).margin(8 * 0x1p-24 * boundDepth));
+        }
+        // Affine: the value at the centroid is the mean.
+        const double cx = (t.x[0] + t.x[1] + t.x[2]) / 768.0 - p.x0, cy = (t.y[0] + t.y[1] + t.y[2]) / 768.0 - p.y0;
+        CHECK(p.q(cx, cy) == Approx((double(t.invW[0]) + t.invW[1] + t.invW[2]) / 3));
+        ++tested;
+    }
+    CHECK(tested > 100);
+}
+
+TEST_CASE("makeSetupParams derives the guard band from the target size", "[setup][clip]") {
+    const SetupParams p = makeSetupParams(800, 600, true);
+    CHECK(p.width == 800);
+    CHECK(p.height == 600);
+    CHECK(p.volume.farPlane);
+    // x/w = guardX maps to pixel width + kGuardBand.
+    CHECK((p.volume.guardX * 0.5 + 0.5) * 800 == Approx(800 + kGuardBand));
+    CHECK((0.5 + p.volume.guardY * 0.5) * 600 == Approx(600 + kGuardBand));
+    CHECK_FALSE(makeSetupParams(8, 8, false).volume.farPlane);
+}
