@@ -56,7 +56,7 @@ TEST_CASE("render with only -o draws the built-in demo scene", "[cli]") {
     CHECK(lit > image.rgba8.size() / 4 / 4);  // the floor and the cuboids cover much of the frame
 }
 
-TEST_CASE("--stats json reports the frame", "[cli]") {
+TEST_CASE("render --stats json reports the frame", "[cli]") {
     const fs::path out = scratchDir() / "stats.png";
     const Run r = runCli("render -o '" + out.string() + "' --width 64 --height 48 --frames 2 --threads 1 --stats json");
     REQUIRE(r.exitCode == 0);
@@ -99,7 +99,7 @@ TEST_CASE("a missing or corrupt scene exits 1 and leaves the old output untouche
     CHECK(r.exitCode == 1);
 }
 
-TEST_CASE("--version and --help succeed", "[cli]") {
+TEST_CASE("version and help succeed", "[cli]") {
     CHECK(runCli("--version").exitCode == 0);
     CHECK(runCli("--help").exitCode == 0);
     CHECK(runCli("render --help").exitCode == 0);
