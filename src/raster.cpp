@@ -22,8 +22,7 @@ constexpr int kLaneY[kBatchLanes] = {0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3
 
 struct BlockContext {
     TileEdge edges[3];
-    Plane<float> depth;  // offsets relative to vertex 0
-    float originX, originY;  // tile pixel (0, 0) centre minus vertex 0, pixels
+    Plane<float> depth;  // anchored at the tile's first pixel centre
     uint32_t slot;
 };
 
@@ -32,7 +31,7 @@ inline void depthTestBlock(const BlockContext& ctx, int i, int j, uint32_t cover
     const int base = tileOffset(i, j);
     float* depth = vis.depth + base;
     uint32_t* slot = vis.triangle + base;
-    const float z0 = ctx.depth(ctx.originX + float(i), ctx.originY + float(j));
+    const float z0 = ctx.depth(float(i), float(j));
     for (int lane = 0; lane < kBatchLanes; ++lane) {
         const float z = z0 + ctx.depth.dx * float(kLaneX[lane]) + ctx.depth.dy * float(kLaneY[lane]);
         // Reversed-Z: nearer is larger; on equal depth the earlier triangle stays.
@@ -65,7 +64,7 @@ inline uint32_t rectMask(int i, int j, int loX, int loY, int hiX, int hiY) {
 }  // namespace
 
 void rasterTile(const TileGrid& grid, int tileX, int tileY, std::span<const SetupTriangle* const> triangles,
-                TileVisibility& vis) {
+                TileVisibility& vis, SlotPlanes* slotPlanes) {
     std::fill(std::begin(vis.depth), std::end(vis.depth), 0.0f);
     std::fill(std::begin(vis.triangle), std::end(vis.triangle), kNoTriangle);
     const int ox = tileX * kTileSize, oy = tileY * kTileSize;
@@ -88,10 +87,19 @@ void rasterTile(const TileGrid& grid, int tileX, int tileY, std::span<const Setu
             ctx.edges[k] = lo >= 0 ? TileEdge{0, 0, 0} : TileEdge{e.a, e.b, int32_t(value >> kSubpixelBits)};
         }
         if (rejected) continue;
-        const TrianglePlanes<float> planes = trianglePlanes<float>(t);
-        ctx.depth = planes.depth;
-        ctx.originX = float(ox) + 0.5f - planes.x0;
-        ctx.originY = float(oy) + 0.5f - planes.y0;
+        // All planes in double, anchored at this tile's first pixel centre (vertex 0 may be 2^14 px away).
+        const TrianglePlanes<double> planes = trianglePlanes<double>(t);
+        const double ax = ox + 0.5 - planes.x0, ay = oy + 0.5 - planes.y0;
+        auto anchor = [&](const Plane<double>& p, double (&out)[3]) {
+            out[0] = p(ax, ay);
+            out[1] = p.dx;
+            out[2] = p.dy;
+        };
+        ctx.depth = {float(planes.depth(ax, ay)), float(planes.depth.dx), float(planes.depth.dy)};
+        SlotPlanes& slot = slotPlanes[s];
+        anchor(planes.q, slot.q);
+        anchor(planes.q1, slot.q1);
+        anchor(planes.q2, slot.q2);
 
         // The triangle's pixel bounds within the tile.
         const int loX = std::max(int(t.minX) - ox, 0), hiX = std::min(int(t.maxX) - ox, tileW - 1);

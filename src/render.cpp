@@ -68,7 +68,8 @@ TileInfo rasterizeTile(Renderer& r, int tile, TileScratch& scratch) {
     TileInfo info{tileX * kTileSize, tileY * kTileSize, std::min((tileX + 1) * kTileSize, r.grid.width),
                   std::min((tileY + 1) * kTileSize, r.grid.height), 0.0f, 0.0f, 0, true};
     if (scratch.triangles.empty()) return info;  // resolveTile writes the background
-    rasterTile(r.grid, tileX, tileY, scratch.triangles, scratch.visibility);
+    scratch.planes.resize(scratch.triangles.size());
+    rasterTile(r.grid, tileX, tileY, scratch.triangles, scratch.visibility, scratch.planes.data());
     float nearest = 0.0f, farthest = 1.0f;
     for (int p = 0; p < kTileSize * kTileSize; ++p) {
         if (scratch.visibility.triangle[p] == kNoTriangle) continue;

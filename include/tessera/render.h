@@ -31,6 +31,7 @@ struct TileScratch {
     TileVisibility visibility;
     ColorBatch colors[kTileSize * kTileSize / kBatchLanes];  // one per 4x4 block, block order
     std::vector<const SetupTriangle*> triangles;
+    std::vector<SlotPlanes> planes;  // per slot of triangles
     uint64_t fragments = 0;
     double rasterMs = 0, shadeMs = 0;
 };
@@ -117,7 +118,7 @@ void render(Renderer& renderer, const Camera& camera, std::span<const Draw> draw
         const auto t1 = Clock::now();
         if (!info.empty) {
             if constexpr (TileStateShader<Shader>) shader.beginTile(info, states[size_t(worker)]);
-            scratch.fragments += shadeTile(frame, info, scratch.triangles, scratch.visibility, shader,
+            scratch.fragments += shadeTile(frame, info, scratch.triangles, scratch.planes.data(), scratch.visibility, shader,
                                            &states[size_t(worker)], scratch.colors);
         }
         resolveTile(renderer.grid, info, scratch, target);

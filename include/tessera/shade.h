@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstdint>
 #include <span>
+#include <type_traits>
 
 #include "tessera/raster.h"
 #include "tessera/vertex.h"
@@ -68,19 +69,30 @@ struct FrameView {
 inline namespace TESSERA_ISA_NAMESPACE {
 
 // Interpolates the varyings in mask `varyings` for the lanes of `lanesMask` of block (bx, by).
+// slot: the triangle's planes anchored at the tile's first pixel (tileX0, tileY0), for float; the
+// double path recomputes them in double.
 template <class T>
-void interpolate(const FrameView& frame, const SetupTriangle& tri, uint32_t varyings, int bx, int by,
-                 uint32_t lanesMask, Fragments<T>& f) {
+void interpolate(const FrameView& frame, const SetupTriangle& tri, const SlotPlanes& slot, int tileX0, int tileY0,
+                 uint32_t varyings, int bx, int by, uint32_t lanesMask, Fragments<T>& f) {
     const Draw& draw = frame.draws[tri.draw];
     const VertexOutput& vo = frame.vertices[tri.draw];
-    // The planes in double, evaluated at the block's first pixel centre; lanes add at most 3 pixel
-    // steps in T. (Evaluating in T from vertex 0, possibly thousands of pixels away in the guard
-    // band, cancelled large terms: errors reached 2e-4 of the distance on a grazing floor.)
-    const TrianglePlanes<double> planes = trianglePlanes<double>(tri);
-    const double blockX = bx + 0.5 - planes.x0, blockY = by + 0.5 - planes.y0;
-    const Plane<T> pq{T(planes.q(blockX, blockY)), T(planes.q.dx), T(planes.q.dy)};
-    const Plane<T> pq1{T(planes.q1(blockX, blockY)), T(planes.q1.dx), T(planes.q1.dy)};
-    const Plane<T> pq2{T(planes.q2(blockX, blockY)), T(planes.q2.dx), T(planes.q2.dy)};
+    // The planes at the block's first pixel centre; lanes add at most 3 pixel steps in T. (Evaluating
+    // in float from vertex 0, possibly thousands of pixels away in the guard band, cancelled large
+    // terms: errors reached 2e-4 of the distance on a grazing floor.)
+    Plane<T> pq, pq1, pq2;
+    if constexpr (std::is_same_v<T, float>) {
+        const double ox = bx - tileX0, oy = by - tileY0;
+        auto at = [&](const double (&p)[3]) { return Plane<float>{float(p[0] + p[1] * ox + p[2] * oy), float(p[1]), float(p[2])}; };
+        pq = at(slot.q);
+        pq1 = at(slot.q1);
+        pq2 = at(slot.q2);
+    } else {
+        const TrianglePlanes<double> planes = trianglePlanes<double>(tri);
+        const double blockX = bx + 0.5 - planes.x0, blockY = by + 0.5 - planes.y0;
+        pq = {T(planes.q(blockX, blockY)), T(planes.q.dx), T(planes.q.dy)};
+        pq1 = {T(planes.q1(blockX, blockY)), T(planes.q1.dx), T(planes.q1.dy)};
+        pq2 = {T(planes.q2(blockX, blockY)), T(planes.q2.dx), T(planes.q2.dy)};
+    }
     f.mask = lanesMask;
     f.x0 = bx;
     f.y0 = by;
@@ -178,7 +190,7 @@ struct TileStateOf<S> {
 // TileVisibility's block order. Returns the number of fragments shaded.
 template <class Shader>
 uint64_t shadeTile(const FrameView& frame, const TileInfo& info, std::span<const SetupTriangle* const> triangles,
-                   const TileVisibility& vis, const Shader& shader, [[maybe_unused]] void* tileState,
+                   const SlotPlanes* planes, const TileVisibility& vis, const Shader& shader, [[maybe_unused]] void* tileState,
                    ColorBatch* colors) {
     using T = typename Shader::Scalar;
     alignas(64) Fragments<T> fragments;
@@ -198,8 +210,8 @@ uint64_t shadeTile(const FrameView& frame, const TileInfo& info, std::span<const
                 uint32_t mask = 0;
                 for (int lane = 0; lane < kBatchLanes; ++lane) mask |= uint32_t(ids[lane] == id) << lane;
                 remaining &= ~mask;
-                interpolate(frame, *triangles[id], Shader::kVaryings, info.x0 + bx * kBlockSize,
-                            info.y0 + by * kBlockSize, mask, fragments);
+                interpolate(frame, *triangles[id], planes[id], info.x0, info.y0, Shader::kVaryings,
+                            info.x0 + bx * kBlockSize, info.y0 + by * kBlockSize, mask, fragments);
                 if constexpr (TileStateShader<Shader>)
                     shader.shade(fragments, *static_cast<const typename Shader::TileState*>(tileState), out);
                 else
