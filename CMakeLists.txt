@@ -11,6 +11,7 @@ endif()
 option(TESSERA_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(TESSERA_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(TESSERA_BUILD_CLI "Build the tessera command-line renderer" ON)
+option(TESSERA_FUZZ "Build libFuzzer targets (clang)" OFF)
 set(TESSERA_SANITIZE "" CACHE STRING "Sanitizers: empty, 'address' (ASan + UBSan) or 'thread' (TSan)")
 
 if(TESSERA_SANITIZE STREQUAL "address")
@@ -100,6 +101,10 @@ endif()
 
 if(TESSERA_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+if(TESSERA_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 # The scene generator (tools/make_scenes.cpp, builders in src/demo_scene.cpp): writes the shipped

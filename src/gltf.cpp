@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -286,6 +287,54 @@ float srgbToLinear(float c) {
     return c <= 0.04045f ? c / 12.92f : float(std::pow((double(c) + 0.055) / 1.055, 2.4));
 }
 
+// JPEG checks before stb_image decodes (both found by fuzz/fuzz_load). Walks the markers as
+// stb_image does (padding skipped between segments, stuffed bytes and restart markers inside
+// scans) and refuses, returning the message ("" when there is nothing to refuse):
+//  - a DHT table whose 16 code counts add up to more than 256: stb_image 2.27 (Debian 12's libstb)
+//    does not check it and writes past its 257-entry size and 256-entry value tables (2.28 does);
+//  - a frame with more texels than its bytes can encode: stb_image decodes missing entropy-coded
+//    data as zeros, so a few hundred bytes could ask for an 8192x8192 texture (1.3 GB of mip chain).
+//    Even a progressive greyscale scan spends at least 1 bit per 8x8 block (512 texels per byte).
+constexpr uint64_t kMaxJpegTexelsPerByte = 1024;
+std::string checkJpeg(const unsigned char* bytes, size_t size) {
+    size_t pos = 0;
+    while (pos < size && bytes[pos] == 0xFF) ++pos;
+    if (pos == 0 || pos >= size || bytes[pos] != 0xD8) return "";  // not a JPEG (stb_image checks SOI first)
+    ++pos;
+    auto at = [&](size_t i) -> unsigned { return i < size ? bytes[i] : 0u; };  // stb_image reads 0 past the end
+    while (pos < size) {
+        if (bytes[pos] != 0xFF) {
+            ++pos;  // padding between segments, or entropy-coded data (FF 00 is a stuffed byte)
+            continue;
+        }
+        while (pos < size && bytes[pos] == 0xFF) ++pos;
+        if (pos >= size) break;
+        const unsigned marker = bytes[pos++];
+        if (marker == 0xD9) break;                                   // EOI
+        if (marker == 0x00 || marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) continue;  // stuffing, TEM, RSTn
+        const size_t length = size_t(at(pos)) << 8 | at(pos + 1);
+        if (marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC) {  // SOFn
+            const uint64_t h = uint64_t(at(pos + 3)) << 8 | at(pos + 4), w = uint64_t(at(pos + 5)) << 8 | at(pos + 6);
+            if (w * h > kMaxJpegTexelsPerByte * uint64_t(size))
+                return "JPEG frame " + std::to_string(w) + "x" + std::to_string(h) + " has more texels than its " +
+                       std::to_string(size) + " bytes can encode";
+        }
+        if (marker == 0xC4) {
+            long remaining = long(length) - 2;
+            size_t table = pos + 2;
+            while (remaining > 0) {
+                unsigned n = 0;
+                for (size_t i = 0; i < 16; ++i) n += at(table + 1 + i);
+                if (n > 256) return "JPEG Huffman table with " + std::to_string(n) + " codes (at most 256)";
+                table += 17 + n;
+                remaining -= long(17 + n);
+            }
+        }
+        pos += std::max<size_t>(length, 2);  // after SOS, its entropy-coded data is walked byte by byte
+    }
+    return "";
+}
+
 // Area-weighted box filter taps of one axis: destination texel i covers source [i*s, (i+1)*s).
 struct Tap {
     int index;
@@ -523,6 +572,30 @@ private:
             const uint64_t w = be32(16), h = be32(20);
             if (w > uint64_t(kMaxTextureSide) || h > uint64_t(kMaxTextureSide) || w * h > kMaxTextureTexels)
                 fail(object, "image " + std::to_string(w) + "x" + std::to_string(h) + " is too large");
+        }
+        if (const std::string bad = checkJpeg(bytes, size); !bad.empty()) fail(object, bad);
+        // Only PNG, JPEG (glTF's image formats) and BMP reach stb_image: its other decoders (TGA, PSD,
+        // GIF, HDR, PIC, PNM) are not glTF formats, and its TGA decoder turned a 1 KB file into a
+        // texture big enough to time out (found by fuzz/fuzz_render). An uncompressed BMP (stb_image
+        // reads no RLE BMP) needs at least 1 bit per texel; stb_image would read zeros for the rest.
+        const bool isPng = size >= 8 && std::memcmp(bytes, kPng, 8) == 0;
+        const bool isBmp = size >= 2 && bytes[0] == 'B' && bytes[1] == 'M';
+        size_t ff = 0;
+        while (ff < size && bytes[ff] == 0xFF) ++ff;
+        const bool isJpeg = ff > 0 && ff < size && bytes[ff] == 0xD8;
+        if (!isPng && !isJpeg && !isBmp) fail(object, "the image is not a PNG, JPEG or BMP file");
+        if (isBmp && size >= 26) {
+            auto le = [&](size_t o, int n) {
+                uint32_t v = 0;
+                for (int k = n - 1; k >= 0; --k) v = v << 8 | bytes[o + size_t(k)];
+                return v;
+            };
+            const bool core = le(14, 4) == 12;  // BITMAPCOREHEADER: 16-bit width and height
+            const uint64_t w = core ? le(18, 2) : uint64_t(std::abs(int64_t(int32_t(le(18, 4)))));
+            const uint64_t h = core ? le(20, 2) : uint64_t(std::abs(int64_t(int32_t(le(22, 4)))));
+            if (w * h > 8 * uint64_t(size))
+                fail(object, "BMP image " + std::to_string(w) + "x" + std::to_string(h) + " has more texels than its " +
+                                 std::to_string(size) + " bytes can hold");
         }
         tinygltf::Image decoded;
         decoded.name = img.name;
