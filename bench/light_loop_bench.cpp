@@ -43,6 +43,7 @@ struct Fixture {
     const tessera::PhongTileLights* tile = nullptr;
     const Fragments* fragments = nullptr;
     int lights = 0;
+    bool flushDenormals = true;  // FTZ/DAZ as on the render threads; false measures what it saves
 };
 
 using RunFn = void (*)(benchmark::State&, const Fixture&);
@@ -60,6 +61,7 @@ void setCounters(benchmark::State& state, const Fixture& fixture);
 #if defined(TESSERA_LIGHT_LOOP_KERNELS)
 
 #include <cstring>
+#include <optional>
 
 namespace TESSERA_ISA_NAMESPACE {
 
@@ -78,7 +80,8 @@ VFloat load(const float* p) {
 
 template <bool kSpecialized, PowMode P, RsqrtMode R>
 void run(benchmark::State& state, const lightloop::Fixture& fx) {
-    tessera::DenormalsAreZero ftz;  // as on the render threads
+    std::optional<tessera::DenormalsAreZero> ftz;
+    if (fx.flushDenormals) ftz.emplace();  // as on the render threads
     using lightloop::kBatches;
     const lightloop::Fragments& f = *fx.fragments;
     // Each 16-fragment batch is kSteps SIMD steps of the ISA's native width, as in PhongShader::shade.
@@ -230,7 +233,7 @@ struct Setup {
     Fixture fixture;
 };
 
-std::unique_ptr<Setup> makeSetup(Kind kind, int count, const Fragments& fragments) {
+std::unique_ptr<Setup> makeSetup(Kind kind, int count, const Fragments& fragments, float shininess = 32.0f) {
     auto s = std::make_unique<Setup>();
     Random rnd;
     rnd.state += uint64_t(count) * 7919u + uint64_t(kind);
@@ -238,7 +241,7 @@ std::unique_ptr<Setup> makeSetup(Kind kind, int count, const Fragments& fragment
     m.ambient = {0.8f, 0.7f, 0.6f};
     m.diffuse = {0.8f, 0.7f, 0.6f};
     m.specular = {0.5f, 0.5f, 0.5f};
-    m.shininess = 32.0f;
+    m.shininess = shininess;
     s->scene.name = "light-loop";
     s->scene.materials.push_back(m);
     for (int i = 0; i < count; ++i) {
@@ -278,6 +281,22 @@ void registerIsa(const char* isa, const Variant* variants, const Fragments& frag
             for (const Variant* v = variants; v->name; ++v) {
                 const std::string name = std::string("LightLoop/") + isa + "/" + kindName(kind) + "/" + v->name +
                                          "/lights:" + std::to_string(count);
+                const RunFn run = v->run;
+                benchmark::RegisterBenchmark(name.c_str(), [run, fx](benchmark::State& st) { run(st, *fx); });
+            }
+        }
+    }
+    // Denormals: shininess 1e4 drives pow's results through the denormal range; with flush-to-zero
+    // off, any denormal arithmetic shows up as a slowdown against shininess 32.
+    for (float shininess : {32.0f, 1e4f}) {
+        for (bool ftz : {true, false}) {
+            setups.push_back(makeSetup(Kind::Point, 64, fragments, shininess));
+            setups.back()->fixture.flushDenormals = ftz;
+            const Fixture* fx = &setups.back()->fixture;
+            for (const Variant* v = variants; v->name; ++v) {
+                if (std::string(v->name) != "spec_poly6_exact" && std::string(v->name) != "spec_libm_exact") continue;
+                const std::string name = std::string("Denormals/") + isa + "/point/" + v->name + "/shininess:" +
+                                         (shininess > 100 ? "1e4" : "32") + "/ftz:" + (ftz ? "on" : "off") + "/lights:64";
                 const RunFn run = v->run;
                 benchmark::RegisterBenchmark(name.c_str(), [run, fx](benchmark::State& st) { run(st, *fx); });
             }
