@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include <OpenImageIO/argparse.h>
+
 #include "tessera/phong.h"
 
 namespace tessera::cli {
@@ -16,6 +18,12 @@ struct UsageError : std::runtime_error {
 };
 
 std::vector<double> parseNumbers(const std::string& text, const char* what);
+
+// Adds --help, parses; throws UsageError on a bad command line. True: help was printed, exit 0.
+bool parseArguments(OIIO::ArgParse& ap, int argc, const char** argv);
+
+// Throws UsageError unless width and height are within the framebuffer's limits.
+void checkImageSize(int width, int height);
 PowMode parsePow(const std::string& name);
 RsqrtMode parseRsqrt(const std::string& name);
 

@@ -37,6 +37,19 @@ std::vector<double> parseNumbers(const std::string& text, const char* what) {
     return values;
 }
 
+bool parseArguments(OIIO::ArgParse& ap, int argc, const char** argv) {
+    bool help = false;
+    ap.arg("--help", &help).help("print this help");
+    if (ap.parse_args(argc, argv) < 0) throw UsageError(ap.geterror());
+    if (help) ap.print_help();
+    return help;
+}
+
+void checkImageSize(int width, int height) {
+    if (width < 1 || height < 1 || width > kMaxFramebufferSize || height > kMaxFramebufferSize)
+        throw UsageError("--width and --height must be in [1, " + std::to_string(kMaxFramebufferSize) + "]");
+}
+
 PowMode parsePow(const std::string& s) {
     if (s == "libm") return tessera::PowMode::Libm;
     if (s == "poly6") return tessera::PowMode::Poly6;
@@ -85,17 +98,10 @@ int renderCommand(int argc, const char** argv) {
     ap.arg("--generic", &generic).help("use the generic light loop instead of the specialized one");
     ap.arg("--no-cull", &noCull).help("evaluate every light at every pixel (no per-tile light lists)");
     ap.arg("--epsilon %f:E", &epsilon).help("per-tile culling tolerance for lights without range (default 0: exact)");
-    bool help = false;
-    ap.arg("--help", &help).help("print this help");
-    if (ap.parse_args(argc, argv) < 0) throw UsageError(ap.geterror());
-    if (help) {
-        ap.print_help();
-        return 0;
-    }
+    if (parseArguments(ap, argc, argv)) return 0;
     if (positional.size() > 1) throw UsageError("expected at most one scene file");
     if (output.empty()) throw UsageError("missing -o OUT (the output image)");
-    if (width < 1 || height < 1 || width > tessera::kMaxFramebufferSize || height > tessera::kMaxFramebufferSize)
-        throw UsageError("--width and --height must be in [1, " + std::to_string(tessera::kMaxFramebufferSize) + "]");
+    checkImageSize(width, height);
     if (threads < 0) throw UsageError("--threads must be >= 0");
     if (frames < 0) throw UsageError("--frames must be >= 0");
     if (!stats.empty() && stats != "json") throw UsageError("--stats supports only 'json'");

@@ -208,17 +208,10 @@ int reportCommand(int argc, const char** argv) {
     ap.arg("--width %d:W", &width).help("image width (default 960)");
     ap.arg("--height %d:H", &height).help("image height (default 540)");
     ap.arg("--frames %d:N", &frames).help("timed frames per variant after one warm-up (default 5, at least 5)");
-    bool help = false;
-    ap.arg("--help", &help).help("print this help");
-    if (ap.parse_args(argc, argv) < 0) throw UsageError(ap.geterror());
-    if (help) {
-        ap.print_help();
-        return 0;
-    }
+    if (parseArguments(ap, argc, argv)) return 0;
     if (out.empty()) throw UsageError("missing --out DIR");
     if (frames < 5) throw UsageError("--frames must be at least 5");
-    if (width < 1 || height < 1 || width > kMaxFramebufferSize || height > kMaxFramebufferSize)
-        throw UsageError("--width and --height must be in [1, " + std::to_string(kMaxFramebufferSize) + "]");
+    checkImageSize(width, height);
     if (scenes.empty()) scenes = defaultScenes();
     if (scenes.empty()) scenes.push_back("");  // the built-in demo scene
     std::error_code ec;
