@@ -33,7 +33,9 @@ inline void depthTestBlock(const BlockContext& ctx, int i, int j, uint32_t cover
     uint32_t* slot = vis.triangle + base;
     const float z0 = ctx.depth(float(i), float(j));
     for (int lane = 0; lane < kBatchLanes; ++lane) {
-        const float z = z0 + ctx.depth.dx * float(kLaneX[lane]) + ctx.depth.dy * float(kLaneY[lane]);
+        // Clamped to the depth range like GL's window depth: a vertex clamped into the guard band
+        // (setup.cpp) can make the plane extrapolate slightly beyond [0, 1].
+        const float z = std::clamp(z0 + ctx.depth.dx * float(kLaneX[lane]) + ctx.depth.dy * float(kLaneY[lane]), 0.0f, 1.0f);
         // Reversed-Z: nearer is larger; on equal depth the earlier triangle stays.
         const bool pass = ((coverage >> lane) & 1) && z > depth[lane];
         depth[lane] = pass ? z : depth[lane];

@@ -42,8 +42,11 @@ int lastPixel(int32_t hi) { return int((int64_t(hi) - kSubpixelScale / 2) >> kSu
 
 ScreenVertex project(const ClipVertex& v, const SetupParams& p) {
     const double invW = 1.0 / v.position.w;
-    const double sx = (v.position.x * invW * 0.5 + 0.5) * p.width;
-    const double sy = (0.5 - v.position.y * invW * 0.5) * p.height;
+    // Clipping puts every vertex inside the guard band up to rounding; a vertex cut from an edge
+    // spanning 1e7 to 1e-7 in w can still land a little outside, so the fixed-point bound of
+    // setup.h is enforced here (fmax/fmin also map NaN into the band).
+    const double sx = std::fmin(std::fmax((v.position.x * invW * 0.5 + 0.5) * p.width, -kGuardBand), p.width + kGuardBand);
+    const double sy = std::fmin(std::fmax((0.5 - v.position.y * invW * 0.5) * p.height, -kGuardBand), p.height + kGuardBand);
     ScreenVertex s;
     s.x = int32_t(std::llround(sx * kSubpixelScale));
     s.y = int32_t(std::llround(sy * kSubpixelScale));

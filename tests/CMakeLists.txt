@@ -19,6 +19,7 @@ endif()
 
 # Packaging test (tests/consumer/): install this build into a fresh prefix under the build tree,
 # build a tiny outside project with find_package(tessera) against it, and run it.
+if(NOT TESSERA_SANITIZE OR TESSERA_SANITIZE STREQUAL "OFF")  # the consumer is built without sanitizers
 add_test(NAME tessera_package_consumer
   COMMAND ${CMAKE_COMMAND}
     -DTESSERA_BINARY_DIR=${PROJECT_BINARY_DIR}
@@ -29,3 +30,4 @@ add_test(NAME tessera_package_consumer
     -DBUILD_CONFIG=$<CONFIG>
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(tessera_package_consumer PROPERTIES LABELS "package" TIMEOUT 900)
+endif()
