@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -21,7 +22,8 @@ struct Run {
 };
 
 fs::path scratchDir() {
-    const fs::path dir = fs::path(TESSERA_BINARY_DIR) / "cli_test";
+    // One folder per process: ctest -j runs the test cases of this file in parallel.
+    const fs::path dir = fs::path(TESSERA_BINARY_DIR) / "cli_test" / std::to_string(::getpid());
     fs::create_directories(dir);
     return dir;
 }
