@@ -143,6 +143,9 @@ void checkDocument(const std::string& file, const Json& root, const std::string&
         for (size_t i = 0; i < it->size(); ++i) {
             const Json& object = (*it)[i];
             if (!object.is_object()) continue;  // tinygltf reports it
+            if (const auto lengthIt = object.find("byteLength");
+                isBuffer && lengthIt != object.end() && lengthIt->is_number() && !(lengthIt->get<double>() >= 1))
+                fail(file, at(array, i), "byteLength " + clip(lengthIt->dump()) + " is not at least 1");
             const auto uriIt = object.find("uri");
             if (uriIt == object.end()) continue;
             const std::string name = at(array, i);
@@ -583,7 +586,7 @@ private:
         size_t ff = 0;
         while (ff < size && bytes[ff] == 0xFF) ++ff;
         const bool isJpeg = ff > 0 && ff < size && bytes[ff] == 0xD8;
-        if (!isPng && !isJpeg && !isBmp) fail(object, "the image is not a PNG, JPEG or BMP file");
+        if (!isPng && !isJpeg && !isBmp) fail(object, "cannot decode the image (not a PNG, JPEG or BMP file)");
         if (isBmp && size >= 26) {
             auto le = [&](size_t o, int n) {
                 uint32_t v = 0;
@@ -1141,9 +1144,13 @@ Scene load(const std::string& name, const unsigned char* data, size_t size, cons
     gltf.SetImageLoader(&deferImage, nullptr);
     tinygltf::Model model;
     std::string err, warn;
-    const bool ok = binary ? gltf.LoadBinaryFromMemory(&model, &err, &warn, data, unsigned(size), base)
-                           : gltf.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(data),
-                                                      unsigned(size), base);
+    bool ok = false;
+    try {  // tinygltf 2.7.0 can throw, e.g. std::out_of_range for a GLB buffer of byteLength 0 (fuzz_render)
+        ok = binary ? gltf.LoadBinaryFromMemory(&model, &err, &warn, data, unsigned(size), base)
+                    : gltf.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(data), unsigned(size), base);
+    } catch (const std::exception& e) {
+        fail(name, "", std::string("glTF parse error: ") + clip(e.what(), 200));
+    }
     Scene scene;
     scene.name = name;
     auto lines = [](const std::string& s) {
