@@ -60,7 +60,7 @@ target_link_libraries(tessera PUBLIC glm::glm Threads::Threads
                               PRIVATE TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
 target_compile_options(tessera PRIVATE -Wall -Wextra -fno-math-errno)
 set_target_properties(tessera PROPERTIES POSITION_INDEPENDENT_CODE ON)
-# The shading kernels, once per instruction set; phong.cpp picks one at run time. No -ffast-math:
+# The shading kernels, once per instruction set; phong.cpp picks one at run time. No fast-math flags:
 # the kernels guard NaN/Inf and need IEEE semantics. -fno-math-errno only lets sqrt vectorize.
 set_source_files_properties(src/phong_avx512.cpp PROPERTIES COMPILE_OPTIONS "-march=x86-64-v4;-mprefer-vector-width=512")
 set_source_files_properties(src/phong_avx2.cpp PROPERTIES COMPILE_OPTIONS "-march=x86-64-v3")

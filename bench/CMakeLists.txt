@@ -7,7 +7,7 @@ set(TESSERA_BENCH_WARNINGS -Wall -Wextra -Wno-psabi)
 # instantiates them. light_loop_bench.cpp is therefore compiled once per instruction set, like
 # src/phong_<isa>.cpp, each copy in its own TESSERA_ISA_NAMESPACE; a third copy (default flags)
 # holds main, which registers an ISA's benchmarks only when the CPU supports it.
-# No -ffast-math (the kernels rely on IEEE semantics); -fno-math-errno as in the library.
+# No fast-math flags (the kernels rely on IEEE semantics); -fno-math-errno as in the library.
 set(TESSERA_BENCH_ISAS avx512 avx2)
 set(TESSERA_BENCH_FLAGS_avx512 -march=x86-64-v4 -mprefer-vector-width=512)
 set(TESSERA_BENCH_FLAGS_avx2 -march=x86-64-v3)
