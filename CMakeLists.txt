@@ -43,10 +43,11 @@ add_library(tessera
   src/camera.cpp
   src/render.cpp
   src/phong.cpp
-  src/phong_avx512.cpp
-  src/phong_avx2.cpp
-  src/phong_sse4.cpp
-  src/phong_baseline.cpp
+  src/dispatch.cpp
+  src/kernels_avx512.cpp
+  src/kernels_avx2.cpp
+  src/kernels_sse4.cpp
+  src/kernels_baseline.cpp
   src/scene.cpp
   src/gltf.cpp
   src/demo_scene.cpp
@@ -60,11 +61,11 @@ target_link_libraries(tessera PUBLIC glm::glm Threads::Threads
                               PRIVATE TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
 target_compile_options(tessera PRIVATE -Wall -Wextra -fno-math-errno)
 set_target_properties(tessera PROPERTIES POSITION_INDEPENDENT_CODE ON)
-# The shading kernels, once per instruction set; phong.cpp picks one at run time. No fast-math flags:
+# The raster and shading kernels, once per instruction set; dispatch.cpp picks one at run time. No fast-math flags:
 # the kernels guard NaN/Inf and need IEEE semantics. -fno-math-errno only lets sqrt vectorize.
-set_source_files_properties(src/phong_avx512.cpp PROPERTIES COMPILE_OPTIONS "-march=x86-64-v4;-mprefer-vector-width=512")
-set_source_files_properties(src/phong_avx2.cpp PROPERTIES COMPILE_OPTIONS "-march=x86-64-v3")
-set_source_files_properties(src/phong_sse4.cpp PROPERTIES COMPILE_OPTIONS "-march=x86-64-v2")
+set_source_files_properties(src/kernels_avx512.cpp PROPERTIES COMPILE_OPTIONS "-march=x86-64-v4;-mprefer-vector-width=512")
+set_source_files_properties(src/kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-march=x86-64-v3")
+set_source_files_properties(src/kernels_sse4.cpp PROPERTIES COMPILE_OPTIONS "-march=x86-64-v2")
 target_compile_options(tessera PRIVATE -Wno-psabi)
 target_compile_options(tessera PUBLIC $<$<COMPILE_LANGUAGE:CXX>:-Wno-psabi>)
 target_compile_definitions(tessera PUBLIC GLM_FORCE_XYZW_ONLY)

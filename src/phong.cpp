@@ -1,10 +1,9 @@
 #include "tessera/phong.h"
 
-#include <cstdlib>
-#include <cstring>
 #include <stdexcept>
 
-#include "phong_kernels.h"
+#include "dispatch.h"
+#include "kernels.h"
 
 namespace tessera {
 
@@ -177,28 +176,18 @@ void cullLightsForTile(const PhongFrame& frame, const TileInfo& tile, bool cull,
 namespace {
 
 PhongKernel pickKernel() {
-    const char* forced = std::getenv("TESSERA_ISA");  // avx512, avx2, sse4 or baseline: for benchmarks
-    const auto want = [&](const char* name) { return forced && std::strcmp(forced, name) == 0; };
-    if (forced && !want("avx512") && !want("avx2") && !want("sse4") && !want("baseline"))
-        throw std::invalid_argument(std::string("TESSERA_ISA must be avx512, avx2, sse4 or baseline, not ") + forced);
-    __builtin_cpu_init();
-    const bool avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-                        __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl");
-    const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-    const bool sse4 = __builtin_cpu_supports("sse4.2") && __builtin_cpu_supports("popcnt");
-    if (avx512 && (!forced || want("avx512"))) return isa_avx512::renderPhongKernel;
-    if (avx2 && (!forced || want("avx2") || want("avx512"))) return isa_avx2::renderPhongKernel;
-    if (sse4 && !want("baseline")) return isa_sse4::renderPhongKernel;
+    switch (selectedIsa()) {
+        case Isa::Avx512: return isa_avx512::renderPhongKernel;
+        case Isa::Avx2: return isa_avx2::renderPhongKernel;
+        case Isa::Sse4: return isa_sse4::renderPhongKernel;
+        case Isa::Baseline: break;
+    }
     return isa_baseline::renderPhongKernel;
 }
 
 }  // namespace
 
-const char* phongIsaName() {
-    const PhongKernel k = pickKernel();
-    return k == isa_avx512::renderPhongKernel ? "avx512" : k == isa_avx2::renderPhongKernel ? "avx2"
-         : k == isa_sse4::renderPhongKernel ? "sse4" : "baseline";
-}
+const char* phongIsaName() { return isaName(selectedIsa()); }
 
 PhongStats renderPhong(Renderer& renderer, const Scene& scene, std::span<const Draw> draws, const Camera& camera,
                        const PhongOptions& options, Framebuffer& target) {

@@ -1,5 +1,5 @@
 // Included by phong_<isa>.cpp after defining TESSERA_ISA_NAMESPACE; compiled with that ISA's flags.
-#include "phong_kernels.h"
+#include "kernels.h"
 
 #include <stdexcept>
 

@@ -68,20 +68,11 @@ TileInfo rasterizeTile(Renderer& r, int tile, TileScratch& scratch) {
     TileInfo info{tileX * kTileSize, tileY * kTileSize, std::min((tileX + 1) * kTileSize, r.grid.width),
                   std::min((tileY + 1) * kTileSize, r.grid.height), 0.0f, 0.0f, 0, true};
     if (scratch.triangles.empty()) return info;  // resolveTile writes the background
-    scratch.planes.resize(scratch.triangles.size());
-    rasterTile(r.grid, tileX, tileY, scratch.triangles, scratch.visibility, scratch.planes.data());
-    float nearest = 0.0f, farthest = 1.0f;
-    for (int p = 0; p < kTileSize * kTileSize; ++p) {
-        if (scratch.visibility.triangle[p] == kNoTriangle) continue;
-        info.empty = false;
-        ++info.visiblePixels;
-        nearest = std::max(nearest, scratch.visibility.depth[p]);
-        farthest = std::min(farthest, scratch.visibility.depth[p]);
-    }
-    if (!info.empty) {
-        info.nearDepth = nearest;
-        info.farDepth = farthest;
-    }
+    const TileCoverage coverage = rasterTile(r.grid, tileX, tileY, scratch.triangles, scratch.visibility);
+    info.visiblePixels = coverage.visiblePixels;
+    info.nearDepth = coverage.nearDepth;
+    info.farDepth = coverage.farDepth;
+    info.empty = coverage.visiblePixels == 0;
     return info;
 }
 

@@ -13,6 +13,11 @@ target_compile_definitions(tessera_tests PRIVATE
   TESSERA_BINARY_DIR="${PROJECT_BINARY_DIR}"
   TESSERA_CLI="$<TARGET_FILE:tessera_cli>")
 catch_discover_tests(tessera_tests)
+# The kernels of the narrower instruction sets (the default run uses the widest this CPU has).
+foreach(isa avx2 sse4 baseline)
+  add_test(NAME "kernels on ${isa}" COMMAND tessera_tests "[isa],[phong],[raster],[render],[stability]")
+  set_tests_properties("kernels on ${isa}" PROPERTIES ENVIRONMENT TESSERA_ISA=${isa})
+endforeach()
 if(TARGET tessera_cli)
   add_dependencies(tessera_tests tessera_cli)
 endif()

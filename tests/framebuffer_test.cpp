@@ -4,7 +4,9 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <vector>
 
+#include "support/scenes.h"
 #include "support/test_scene.h"
 #include "tessera/framebuffer.h"
 
@@ -155,4 +157,38 @@ TEST_CASE("an RGBA8 target receives the clamped, rounded shader colour and the b
         }
     }
     CHECK(inside == 40 * 40);
+}
+
+TEST_CASE("the RGBA8 resolve of the Phong kernels rounds like encodeUnorm8, decision points included",
+          "[framebuffer][isa]") {
+    // One pixel-sized emissive quad per pixel and no lights: the shaded colour is exactly the emissive
+    // value, so the bytes show the lane encoder of the instruction set in use (TESSERA_ISA).
+    std::vector<float> values;
+    for (int k = 0; k < 255; ++k) {
+        const float centre = float((k + 0.5) / 255.0);
+        uint32_t bits;
+        std::memcpy(&bits, &centre, sizeof bits);
+        for (uint32_t b = bits - 2; b <= bits + 2; ++b) values.push_back(floatFromBits(b));
+    }
+    for (float v : {0.0f, 1.0f, -0.5f, 2.0f, 1e30f, -1e-30f}) values.push_back(v);
+    for (uint32_t b = 0; values.size() < 64 * 32 * 3; b += 0x3f800000u / 4000) values.push_back(floatFromBits(b));
+    const int w = 64, h = 32;
+    Scene scene;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const size_t i = (size_t(y) * w + size_t(x)) * 3;
+            const uint32_t m = test::addMaterial(scene, test::phongMaterial(glm::vec3(0.0f), glm::vec3(0.0f), glm::vec3(0.0f), 1.0f,
+                                                                            {values[i], values[i + 1], values[i + 2]}));
+            test::addGeometry(scene, test::planeGeometry(glm::dvec3(test::pixelPoint(x + 0.5, y + 0.5, w, h)), {0.5, 0, 0}, {0, 0.5, 0}), m);
+        }
+    const Framebuffer fb = test::renderImage(scene, test::pixelCamera(), w, h, PhongOptions{}, ColorFormat::RGBA8);
+    INFO("instruction set " << phongIsaName());
+    int wrong = 0;
+    for (int p = 0; p < w * h; ++p)
+        for (int c = 0; c < 3; ++c) {
+            const float v = values[size_t(p) * 3 + size_t(c)];
+            if (fb.rgba8[size_t(p) * 4 + size_t(c)] != encodeUnorm8(v) && ++wrong < 5)
+                FAIL_CHECK("value " << v << " -> " << int(fb.rgba8[size_t(p) * 4 + size_t(c)]));
+        }
+    CHECK(wrong == 0);
 }

@@ -108,7 +108,7 @@ int checkReferencePixels(const Scene& scene, const Camera& camera, const Framebu
     std::string worstInfo;
     for (int y = step / 2; y < ref.height; y += step)
         for (int x = step / 2; x < ref.width; x += step) {
-            if (!covered(ref, x, y)) continue;
+            if (!depthWritten(ref, x, y)) continue;
             const auto hit = pixelHit(scene, camera, ref.width, ref.height, x, y);
             if (!hit) continue;
             const glm::dvec3 want = expectedAt(scene, camera, *hit);
@@ -169,7 +169,7 @@ TEST_CASE("Phong reference path on a tessellated sphere is close to the analytic
     int checked = 0, worst = 0;
     for (int y = 4; y < kSize; y += 8)
         for (int x = 4; x < kSize; x += 8) {
-            if (!covered(ref, x, y)) continue;
+            if (!depthWritten(ref, x, y)) continue;
             const Ray ray = pixelRay(camera, kSize, kSize, x, y);
             // |o + t d|^2 = 1
             const double b = glm::dot(ray.origin, ray.direction), c = glm::dot(ray.origin, ray.origin) - 1;
@@ -215,7 +215,7 @@ void checkFlatImage(const Scene& scene, const Framebuffer& fb, Tolerance tol, F&
     int checked = 0;
     for (int y = 0; y < fb.height; ++y)
         for (int x = 0; x < fb.width; ++x) {
-            REQUIRE(covered(fb, x, y));
+            REQUIRE(depthWritten(fb, x, y));
             const auto hit = pixelHit(scene, camera, fb.width, fb.height, x, y);
             REQUIRE(hit);
             const glm::dvec3 want = expected(hit->P);

@@ -25,10 +25,10 @@ struct BusyShader {
     static constexpr uint32_t kVaryings = kVaryPosition | kVaryNormal | kVaryUV;
     void shade(const Fragments<float>& f, ColorBatch& out) const {
         for (int lane = 0; lane < kBatchLanes; ++lane) {
-            out.rgba[0][lane] = float(f.primitive) + 100000.0f * float(f.draw);
+            out.rgba[0][lane] = float(f.primitive[lane]) + 100000.0f * float(f.draw[lane]);
             out.rgba[1][lane] = f.uv[0][lane] + f.duvdx[1][lane];
-            out.rgba[2][lane] = f.normal[0][lane] + f.faceNormal[1];
-            out.rgba[3][lane] = f.position[2][lane] + (f.backFacing ? 1000.0f : 0.0f);
+            out.rgba[2][lane] = f.normal[0][lane] + f.faceNormal[1][lane];
+            out.rgba[3][lane] = f.position[2][lane] + ((f.backFacing >> lane & 1) ? 1000.0f : 0.0f);
         }
     }
 };
@@ -40,11 +40,11 @@ struct FacingShader {
     void shade(const Fragments<float>& f, ColorBatch& out) const {
         for (int lane = 0; lane < kBatchLanes; ++lane) {
             // Sign of faceNormal . (eye - position), eye at the origin.
-            const float d = -(f.faceNormal[0] * f.position[0][lane] + f.faceNormal[1] * f.position[1][lane] +
-                              f.faceNormal[2] * f.position[2][lane]);
-            out.rgba[0][lane] = float(f.primitive + 1);
+            const float d = -(f.faceNormal[0][lane] * f.position[0][lane] + f.faceNormal[1][lane] * f.position[1][lane] +
+                              f.faceNormal[2][lane] * f.position[2][lane]);
+            out.rgba[0][lane] = float(f.primitive[lane] + 1);
             out.rgba[1][lane] = d > 0 ? 1.0f : -1.0f;
-            out.rgba[2][lane] = f.backFacing ? 1.0f : 0.0f;
+            out.rgba[2][lane] = (f.backFacing >> lane & 1) ? 1.0f : 0.0f;
             out.rgba[3][lane] = 0.5f;
         }
     }

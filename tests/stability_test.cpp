@@ -109,7 +109,7 @@ CaseStats runCase(const Scene& scene, const Camera& camera, const PhongOptions& 
         for (int x = 0; x < kSize; ++x) {
             const float* p = &fb.rgba32f[(size_t(y) * kSize + size_t(x)) * 4];
             for (int c = 0; c < 4; ++c) st.nonFinite += !std::isfinite(p[c]);
-            if (!covered(fb, x, y)) continue;
+            if (!depthWritten(fb, x, y)) continue;
             const auto hit = pixelHit(scene, camera, kSize, kSize, x, y);
             if (!hit || (skip && skip(*hit))) continue;
             const Interval iv = expectedInterval(scene, camera, *hit, b);
@@ -453,7 +453,7 @@ LaneResult shadeLanes(const Scene& scene, const std::vector<Lane>& lanes, const 
             n.x[k] = float(l.N.x), n.y[k] = float(l.N.y), n.z[k] = float(l.N.z);
             f.x[k] = float(l.face.x), f.y[k] = float(l.face.y), f.z[k] = float(l.face.z);
         }
-        const Vec3<VFloat> c = shadePhong<true, PowMode::Poly6, RsqrtMode::Exact>(frame, m, tile, p, n, f, false, one);
+        const Vec3<VFloat> c = shadePhong<true, PowMode::Poly6, RsqrtMode::Exact>(frame, m, tile, p, n, f, VInt{}, one);
         for (size_t k = 0; k < size_t(kSimdLanes); ++k) fast[base + k] = {c.x[k], c.y[k], c.z[k]};
     }
     LaneResult r;

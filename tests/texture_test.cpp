@@ -229,7 +229,7 @@ TEST_CASE("A receding textured plane: mip levels average the far checkerboard to
     // Find the horizon row: the first covered row from the top.
     int horizon = -1;
     for (int y = 0; y < kFloorH && horizon < 0; ++y)
-        if (covered(ref, kFloorW / 2, y)) horizon = y;
+        if (depthWritten(ref, kFloorW / 2, y)) horizon = y;
     REQUIRE(horizon > 10);
     REQUIRE(horizon < kFloorH / 2);
 
@@ -245,7 +245,7 @@ TEST_CASE("A receding textured plane: mip levels average the far checkerboard to
         CHECK(bright > 1000);
         for (int y = horizon; y < horizon + 8; ++y)
             for (int x = 0; x < kFloorW; ++x) {
-                if (!covered(ref, x, y)) continue;
+                if (!depthWritten(ref, x, y)) continue;
                 INFO("pixel (" << x << ", " << y << ")");
                 CHECK(std::abs(pixelRGB32F(ref, x, y).x - 0.5) <= 0.05);
             }

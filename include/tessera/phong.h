@@ -93,11 +93,6 @@ struct LightSums {
     Vec3<V> ambient, diffuse, specular;
 };
 
-template <class V>
-inline V broadcast(float f) {
-    if constexpr (std::is_same_v<V, double>) return double(f);
-    else return splat(f);
-}
 // The scalar a lane holds: double for the reference, float for VFloat.
 template <class V>
 using LaneScalar = std::conditional_t<std::is_same_v<V, double>, double, float>;
@@ -173,13 +168,12 @@ inline constexpr float kTinyNormal2 = 1e-12f;
 // Shades lanes of type V (VFloat: all 16 lanes at once; double: one lane). Inputs per lane.
 template <bool kSpecialized, PowMode P, RsqrtMode R, class V>
 inline Vec3<V> shadePhong(const PhongFrame& frame, const Material& material, const PhongTileLights& tile,
-                          const Vec3<V>& pos, Vec3<V> n, Vec3<V> face, bool flipNormal, const Vec3<V>& texture) {
+                          const Vec3<V>& pos, Vec3<V> n, Vec3<V> face, LaneMask<V> flipNormal, const Vec3<V>& texture) {
     using S = LaneScalar<V>;
     const Vec3<V> toEye{S(frame.eye.x) - pos.x, S(frame.eye.y) - pos.y, S(frame.eye.z) - pos.z};
-    if (flipNormal) {
-        n = {-n.x, -n.y, -n.z};
-        face = {-face.x, -face.y, -face.z};
-    }
+    // A drawn back face of a double-sided material shades with the normal reversed.
+    n = {select(flipNormal, -n.x, n.x), select(flipNormal, -n.y, n.y), select(flipNormal, -n.z, n.z)};
+    face = {select(flipNormal, -face.x, face.x), select(flipNormal, -face.y, face.y), select(flipNormal, -face.z, face.z)};
     // The geometric fallback normal is turned toward the viewer.
     const auto away = dot(face, toEye) < 0.0f;
     face = {select(away, -face.x, face.x), select(away, -face.y, face.y), select(away, -face.z, face.z)};
@@ -238,7 +232,7 @@ struct PhongShader {
 
     void shade(const Fragments<Scalar>& f, const TileState& tile, ColorBatch& out) const {
         const Material& material = frame->scene->materials[f.material];
-        const bool flip = f.backFacing && material.doubleSided;
+        const uint32_t flip = material.doubleSided ? f.backFacing : 0u;
         const Texture* texture = kTextured && material.baseColorTexture >= 0 ? &frame->scene->textures[size_t(material.baseColorTexture)] : nullptr;
         if constexpr (std::is_same_v<Scalar, double>) {
             for (int lane = 0; lane < kBatchLanes; ++lane) {
@@ -252,16 +246,11 @@ struct PhongShader {
                 const Vec3<double> c = shadePhong<kSpecialized, P, R>(
                     *frame, material, tile, Vec3<double>{f.position[0][lane], f.position[1][lane], f.position[2][lane]},
                     Vec3<double>{f.normal[0][lane], f.normal[1][lane], f.normal[2][lane]},
-                    Vec3<double>{f.faceNormal[0], f.faceNormal[1], f.faceNormal[2]}, flip, tex);
+                    Vec3<double>{f.faceNormal[0][lane], f.faceNormal[1][lane], f.faceNormal[2][lane]}, (flip >> lane & 1) != 0, tex);
                 store(out, lane, toFloat(c.x), toFloat(c.y), toFloat(c.z));
             }
         } else {
             // The batch in steps of kSimdLanes fragments; steps with no covered lane are skipped.
-            auto load = [](const float* p) {
-                VFloat v;
-                std::memcpy(&v, p, sizeof v);
-                return v;
-            };
             constexpr uint32_t kStepMask = (1u << kSimdLanes) - 1;
             for (int base = 0; base < kBatchLanes; base += kSimdLanes) {
                 const uint32_t stepMask = (f.mask >> base) & kStepMask;
@@ -278,17 +267,15 @@ struct PhongShader {
                         tex.z[i] = t.z;
                     }
                 }
-                const Vec3<VFloat> c = shadePhong<kSpecialized, P, R>(
-                    *frame, material, tile,
-                    Vec3<VFloat>{load(f.position[0] + base), load(f.position[1] + base), load(f.position[2] + base)},
-                    Vec3<VFloat>{load(f.normal[0] + base), load(f.normal[1] + base), load(f.normal[2] + base)},
-                    Vec3<VFloat>{splat(f.faceNormal[0]), splat(f.faceNormal[1]), splat(f.faceNormal[2])}, flip, tex);
+                auto lanes = [&](const float (&v)[3][kBatchLanes]) {
+                    return Vec3<VFloat>{loadFloats(v[0] + base), loadFloats(v[1] + base), loadFloats(v[2] + base)};
+                };
+                const Vec3<VFloat> c = shadePhong<kSpecialized, P, R>(*frame, material, tile, lanes(f.position), lanes(f.normal),
+                                                                      lanes(f.faceNormal), lanesOf(flip, base), tex);
                 const VFloat big = splat(std::numeric_limits<float>::max()), one = splat(1.0f);
                 const VFloat channels[4] = {c.x, c.y, c.z, one};
-                for (int ch = 0; ch < 4; ++ch) {
-                    const VFloat v = select(channels[ch] == channels[ch], vmin(vmax(channels[ch], -big), big), splat(0.0f));
-                    std::memcpy(out.rgba[ch] + base, &v, sizeof v);  // same rule as store()
-                }
+                for (int ch = 0; ch < 4; ++ch)  // same rule as store()
+                    storeFloats(out.rgba[ch] + base, select(channels[ch] == channels[ch], vmin(vmax(channels[ch], -big), big), splat(0.0f)));
             }
         }
     }

@@ -30,16 +30,15 @@ inline int tileOffset(int i, int j) {
 
 }  // namespace TESSERA_ISA_NAMESPACE
 
-// The perspective-interpolation planes of one triangle in one tile (trianglePlanes' q, q1, q2 as
-// {value, d/dx, d/dy}), anchored at the tile's first pixel centre, in double: the shade stage
-// evaluates them per 4x4 block and steps the lanes in float.
-struct SlotPlanes {
-    double q[3], q1[3], q2[3];
+// What a rasterized tile holds.
+struct TileCoverage {
+    int visiblePixels = 0;
+    float nearDepth = 0, farDepth = 0;  // reversed-Z: nearDepth >= farDepth; both 0 when nothing is visible
 };
 
-// Rasterizes triangles (in draw order) into vis; tile (tileX, tileY) of the grid. Fills planes[s]
-// for every slot s that may be visible. On equal depth the triangle drawn first stays.
-void rasterTile(const TileGrid& grid, int tileX, int tileY, std::span<const SetupTriangle* const> triangles,
-                TileVisibility& vis, SlotPlanes* planes);
+// Rasterizes triangles (in draw order) into vis; tile (tileX, tileY) of the grid. On equal depth the
+// triangle drawn first stays. Compiled once per instruction set; the widest the CPU has runs.
+TileCoverage rasterTile(const TileGrid& grid, int tileX, int tileY, std::span<const SetupTriangle* const> triangles,
+                        TileVisibility& vis);
 
 }  // namespace tessera

@@ -2,7 +2,9 @@
 //   vertex (vertex.h) -> clip (clip.h) -> setup (setup.h) -> bin (bin.h)     compiled, parallel front end
 //   -> per tile: raster (raster.h) -> shade (shade.h) -> framebuffer        template on the shader
 #pragma once
+#include <bit>
 #include <chrono>
+#include <cstring>
 #include <memory>
 #include <span>
 #include <vector>
@@ -11,6 +13,7 @@
 #include "tessera/framebuffer.h"
 #include "tessera/scheduler.h"
 #include "tessera/shade.h"
+#include "tessera/simd.h"
 #include "tessera/isa.h"
 
 namespace tessera {
@@ -31,7 +34,8 @@ struct TileScratch {
     TileVisibility visibility;
     ColorBatch colors[kTileSize * kTileSize / kBatchLanes];  // one per 4x4 block, block order
     std::vector<const SetupTriangle*> triangles;
-    std::vector<SlotPlanes> planes;  // per slot of triangles
+    ShadeScratch<float> shade;
+    ShadeScratch<double> referenceShade;  // for shaders with Scalar = double
     uint64_t fragments = 0;
     double rasterMs = 0, shadeMs = 0;
 };
@@ -75,26 +79,37 @@ inline void resolveTile(const TileGrid& grid, const TileInfo& info, const TileSc
         }
         return;
     }
-    // One row of a 4x4 block at a time: 4 pixels contiguous in the framebuffer.
-    for (int y = info.y0; y < info.y1; ++y) {
-        const int j = y - info.y0;
-        for (int x = info.x0; x < info.x1; x += kBlockSize) {
-            const int i = x - info.x0;
-            const int block = (j >> 2) * kBlocksPerTileRow + (i >> 2), row = (j & 3) * kBlockSize;
-            const int n = std::min(kBlockSize, info.x1 - x);
-            const size_t pixel = size_t(y) * size_t(grid.width) + size_t(x);
+    // One 4x4 block at a time; a block row is 4 pixels contiguous in the framebuffer.
+    static_assert(std::endian::native == std::endian::little, "RGBA8 pixels are packed as little-endian uint32");
+    for (int y0 = info.y0; y0 < info.y1; y0 += kBlockSize) {
+        for (int x0 = info.x0; x0 < info.x1; x0 += kBlockSize) {
+            const int block = ((y0 - info.y0) >> 2) * kBlocksPerTileRow + ((x0 - info.x0) >> 2);
+            const int columns = std::min(kBlockSize, info.x1 - x0), rows = std::min(kBlockSize, info.y1 - y0);
             const ColorBatch& c = scratch.colors[block];
-            const uint32_t* ids = vis.triangle + block * kBatchLanes + row;
-            std::copy_n(vis.depth + block * kBatchLanes + row, n, target.depth.data() + pixel);  // 0 where empty
-            float rgba[kBlockSize][4];
-            for (int p = 0; p < kBlockSize; ++p)
-                for (int k = 0; k < 4; ++k) rgba[p][k] = ids[p] != kNoTriangle ? c.rgba[k][row + p] : kBackground[k];
+            const uint32_t* ids = vis.triangle + block * kBatchLanes;
+            for (int r = 0; r < rows; ++r)  // 0 where nothing is visible
+                std::copy_n(vis.depth + block * kBatchLanes + r * kBlockSize, columns,
+                            target.depth.data() + size_t(y0 + r) * size_t(grid.width) + size_t(x0));
             if (target.format == ColorFormat::RGBA8) {
-                uint8_t bytes[kBlockSize * 4];
-                for (int k = 0; k < kBlockSize * 4; ++k) bytes[k] = encodeUnorm8(rgba[k / 4][k % 4]);
-                std::copy_n(bytes, n * 4, target.rgba8.data() + pixel * 4);
+                alignas(64) uint32_t packed[kBatchLanes];
+                for (int base = 0; base < kBatchLanes; base += kSimdLanes) {
+                    const VInt visible = loadInts(ids + base) != int32_t(kNoTriangle);
+                    VInt rgba{};
+                    for (int k = 0; k < 4; ++k)
+                        rgba |= encodeUnorm8(select(visible, loadFloats(c.rgba[k] + base), splat(kBackground[k]))) << (8 * k);
+                    storeInts(packed + base, rgba);
+                }
+                for (int r = 0; r < rows; ++r)
+                    std::memcpy(target.rgba8.data() + (size_t(y0 + r) * size_t(grid.width) + size_t(x0)) * 4,
+                                packed + r * kBlockSize, size_t(columns) * 4);
             } else {
-                std::copy_n(&rgba[0][0], n * 4, target.rgba32f.data() + pixel * 4);
+                for (int r = 0; r < rows; ++r) {
+                    float* dst = target.rgba32f.data() + (size_t(y0 + r) * size_t(grid.width) + size_t(x0)) * 4;
+                    for (int p = 0; p < columns; ++p) {
+                        const int lane = r * kBlockSize + p;
+                        for (int k = 0; k < 4; ++k) dst[p * 4 + k] = ids[lane] != kNoTriangle ? c.rgba[k][lane] : kBackground[k];
+                    }
+                }
             }
         }
     }
@@ -118,8 +133,12 @@ void render(Renderer& renderer, const Camera& camera, std::span<const Draw> draw
         const auto t1 = Clock::now();
         if (!info.empty) {
             if constexpr (TileStateShader<Shader>) shader.beginTile(info, states[size_t(worker)]);
-            scratch.fragments += shadeTile(frame, info, scratch.triangles, scratch.planes.data(), scratch.visibility, shader,
-                                           &states[size_t(worker)], scratch.colors);
+            auto& shadeScratch = [&]() -> ShadeScratch<typename Shader::Scalar>& {
+                if constexpr (std::is_same_v<typename Shader::Scalar, double>) return scratch.referenceShade;
+                else return scratch.shade;
+            }();
+            scratch.fragments += shadeTile(frame, info, scratch.triangles, scratch.visibility, shader, &states[size_t(worker)],
+                                           shadeScratch, scratch.colors);
         }
         resolveTile(renderer.grid, info, scratch, target);
         const auto t2 = Clock::now();

@@ -66,6 +66,42 @@ struct Plane {
     T operator()(T ox, T oy) const { return at0 + dx * ox + dy * oy; }  // ox = x - x0, oy = y - y0
 };
 
+// The screen-space barycentrics s_k of a triangle as planes from vertex 0 (s_0 = 1 there).
+template <class T>
+struct ScreenBarycentrics {
+    T x0, y0;  // vertex 0, pixels
+    Plane<T> s[3];
+};
+
+template <class T>
+ScreenBarycentrics<T> screenBarycentrics(const SetupTriangle& t) {
+    constexpr double kPixel = 1.0 / kSubpixelScale;
+    const int64_t area2 = int64_t(t.x[1] - t.x[0]) * (t.y[2] - t.y[0]) - int64_t(t.x[2] - t.x[0]) * (t.y[1] - t.y[0]);
+    const double inverseArea = double(kSubpixelScale) * kSubpixelScale / double(area2);  // 1 / (2*area) in px^-2
+    ScreenBarycentrics<T> b;
+    b.x0 = T(t.x[0] * kPixel);
+    b.y0 = T(t.y[0] * kPixel);
+    for (int k = 0; k < 3; ++k) {
+        const int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
+        b.s[k].at0 = T(k == 0 ? 1 : 0);
+        b.s[k].dx = T(double(t.y[k1] - t.y[k2]) * kPixel * inverseArea);
+        b.s[k].dy = T(double(t.x[k2] - t.x[k1]) * kPixel * inverseArea);
+    }
+    return b;
+}
+
+// The affine plane taking value[k] at vertex k.
+template <class T>
+Plane<T> planeThrough(const ScreenBarycentrics<T>& b, const T (&value)[3]) {
+    Plane<T> p{};
+    for (int k = 0; k < 3; ++k) {
+        p.at0 += value[k] * b.s[k].at0;
+        p.dx += value[k] * b.s[k].dx;
+        p.dy += value[k] * b.s[k].dy;
+    }
+    return p;
+}
+
 // The planes that perspective-correct interpolation needs, in float (fast path) or double (reference):
 // q1 = s1/w1, q2 = s2/w2 and q = sum(s_k/w_k) = 1/w for the screen-space barycentrics s_k,
 // and the reversed-Z depth.
@@ -77,29 +113,11 @@ struct TrianglePlanes {
 
 template <class T>
 TrianglePlanes<T> trianglePlanes(const SetupTriangle& t) {
-    constexpr double kPixel = 1.0 / kSubpixelScale;
-    const int64_t area2 = int64_t(t.x[1] - t.x[0]) * (t.y[2] - t.y[0]) - int64_t(t.x[2] - t.x[0]) * (t.y[1] - t.y[0]);
-    const double inverseArea = double(kSubpixelScale) * kSubpixelScale / double(area2);  // 1 / (2*area) in px^-2
-    Plane<T> s[3];
-    for (int k = 0; k < 3; ++k) {
-        const int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
-        s[k].at0 = T(k == 0 ? 1 : 0);
-        s[k].dx = T(double(t.y[k1] - t.y[k2]) * kPixel * inverseArea);
-        s[k].dy = T(double(t.x[k2] - t.x[k1]) * kPixel * inverseArea);
-    }
-    auto combine = [&](const T (&weight)[3]) {
-        Plane<T> p{};
-        for (int k = 0; k < 3; ++k) {
-            p.at0 += weight[k] * s[k].at0;
-            p.dx += weight[k] * s[k].dx;
-            p.dy += weight[k] * s[k].dy;
-        }
-        return p;
-    };
+    const ScreenBarycentrics<T> b = screenBarycentrics<T>(t);
     const T invW[3] = {T(t.invW[0]), T(t.invW[1]), T(t.invW[2])};
     const T only1[3] = {T(0), invW[1], T(0)}, only2[3] = {T(0), T(0), invW[2]};
     const T depth[3] = {T(t.depth[0]), T(t.depth[1]), T(t.depth[2])};
-    return {T(t.x[0] * kPixel), T(t.y[0] * kPixel), combine(only1), combine(only2), combine(invW), combine(depth)};
+    return {b.x0, b.y0, planeThrough(b, only1), planeThrough(b, only2), planeThrough(b, invW), planeThrough(b, depth)};
 }
 
 }  // namespace TESSERA_ISA_NAMESPACE

@@ -18,8 +18,10 @@
 #include <cstdint>
 #include <span>
 #include <type_traits>
+#include <vector>
 
 #include "tessera/raster.h"
+#include "tessera/simd.h"
 #include "tessera/vertex.h"
 #include "tessera/isa.h"
 
@@ -31,21 +33,22 @@ enum Varying : uint32_t {
     kVaryUV = 4,        // TEXCOORD_0 and its screen-space derivatives
 };
 
-// A batch of up to 16 fragments of one triangle: the pixels of one 4x4 block, structure of arrays.
+// A batch of up to 16 fragments of one material: the pixels of one 4x4 block, structure of arrays.
+// The lanes may come from different triangles (everything but the material is per lane).
 template <class T>
 struct Fragments {
     uint32_t mask = 0;          // bit i set: lane i is covered and visible
     int x0 = 0, y0 = 0;         // pixel of lane 0; lane i is pixel (x0 + i % 4, y0 + i / 4)
-    uint32_t draw = 0;          // index of the Draw
-    uint32_t material = 0;      // Draw::material
-    uint32_t primitive = 0;     // triangle index within the draw
-    bool backFacing = false;
-    alignas(64) T position[3][kBatchLanes];  // kVaryPosition
-    alignas(64) T normal[3][kBatchLanes];    // kVaryNormal: interpolated, not normalized
-    alignas(64) T uv[2][kBatchLanes];        // kVaryUV
-    alignas(64) T duvdx[2][kBatchLanes];     // kVaryUV: d(uv)/dx per pixel
+    uint32_t material = 0;      // Draw::material of every lane
+    uint32_t backFacing = 0;    // bit i set: lane i's triangle is back-facing
+    alignas(64) uint32_t draw[kBatchLanes];       // index of the Draw
+    alignas(64) uint32_t primitive[kBatchLanes];  // triangle index within the draw
+    alignas(64) T position[3][kBatchLanes];       // kVaryPosition: world-space position
+    alignas(64) T normal[3][kBatchLanes];         // kVaryNormal: interpolated, not normalized
+    alignas(64) T faceNormal[3][kBatchLanes];     // kVaryNormal: unit geometric normal, front side
+    alignas(64) T uv[2][kBatchLanes];             // kVaryUV
+    alignas(64) T duvdx[2][kBatchLanes];          // kVaryUV: d(uv)/dx per pixel
     alignas(64) T duvdy[2][kBatchLanes];
-    T faceNormal[3] = {};                    // kVaryNormal: unit geometric normal, front side
 };
 
 struct alignas(64) ColorBatch {
@@ -66,113 +69,152 @@ struct FrameView {
     std::span<const VertexOutput> vertices;  // one per draw
 };
 
+// What interpolation needs of one triangle in one tile, prepared at its first visible block.
+template <class T>
+struct SlotVaryings {
+    // q = 1/w, q1, q2 (trianglePlanes) as {value at the tile's first pixel centre, d/dx, d/dy}.
+    double q[3], q1[3], q2[3];
+    // Each varying component as {value at vertex 0 of the screen triangle, change to vertex 1, to vertex 2}
+    // (the screen triangle is the source triangle, or a piece of it cut by clipping).
+    T position[3][3], normal[3][3], uv[2][3];
+    T faceNormal[3];
+    uint32_t draw, primitive, material;
+    bool backFacing;
+};
+
+// The shade stage's per-tile storage, reused from tile to tile.
+template <class T>
+struct ShadeScratch {
+    std::vector<SlotVaryings<T>> slots;  // per slot of the tile's triangle list
+    std::vector<uint8_t> ready;          // slots[s] is prepared for this tile
+};
+
 inline namespace TESSERA_ISA_NAMESPACE {
 
-// Interpolates the varyings in mask `varyings` for the lanes of `lanesMask` of block (bx, by).
-// slot: the triangle's planes anchored at the tile's first pixel (tileX0, tileY0), for float; the
-// double path recomputes them in double.
 template <class T>
-void interpolate(const FrameView& frame, const SetupTriangle& tri, const SlotPlanes& slot, int tileX0, int tileY0,
-                 uint32_t varyings, int bx, int by, uint32_t lanesMask, Fragments<T>& f) {
+void prepareSlot(const FrameView& frame, const SetupTriangle& tri, int tileX0, int tileY0, uint32_t varyings,
+                 SlotVaryings<T>& s) {
     const Draw& draw = frame.draws[tri.draw];
     const VertexOutput& vo = frame.vertices[tri.draw];
-    // The planes at the block's first pixel centre; lanes add at most 3 pixel steps in T. (Evaluating
-    // in float from vertex 0, possibly thousands of pixels away in the guard band, cancelled large
-    // terms: errors reached 2e-4 of the distance on a grazing floor.)
-    Plane<T> pq, pq1, pq2;
-    if constexpr (std::is_same_v<T, float>) {
-        const double ox = bx - tileX0, oy = by - tileY0;
-        auto at = [&](const double (&p)[3]) { return Plane<float>{float(p[0] + p[1] * ox + p[2] * oy), float(p[1]), float(p[2])}; };
-        pq = at(slot.q);
-        pq1 = at(slot.q1);
-        pq2 = at(slot.q2);
-    } else {
-        const TrianglePlanes<double> planes = trianglePlanes<double>(tri);
-        const double blockX = bx + 0.5 - planes.x0, blockY = by + 0.5 - planes.y0;
-        pq = {T(planes.q(blockX, blockY)), T(planes.q.dx), T(planes.q.dy)};
-        pq1 = {T(planes.q1(blockX, blockY)), T(planes.q1.dx), T(planes.q1.dy)};
-        pq2 = {T(planes.q2(blockX, blockY)), T(planes.q2.dx), T(planes.q2.dy)};
-    }
-    f.mask = lanesMask;
-    f.x0 = bx;
-    f.y0 = by;
-    f.draw = tri.draw;
-    f.material = draw.material;
-    f.primitive = tri.primitive;
-    f.backFacing = (tri.flags & kBackFacing) != 0;
+    const TrianglePlanes<double> planes = trianglePlanes<double>(tri);
+    const double ax = tileX0 + 0.5 - planes.x0, ay = tileY0 + 0.5 - planes.y0;
+    auto anchor = [&](const Plane<double>& p, double (&out)[3]) {
+        out[0] = p(ax, ay);
+        out[1] = p.dx;
+        out[2] = p.dy;
+    };
+    anchor(planes.q, s.q);
+    anchor(planes.q1, s.q1);
+    anchor(planes.q2, s.q2);
+    s.draw = tri.draw;
+    s.primitive = tri.primitive;
+    s.material = draw.material;
+    s.backFacing = (tri.flags & kBackFacing) != 0;
 
     uint32_t corner[3];
     for (int k = 0; k < 3; ++k) corner[k] = cornerIndex(draw.mesh, tri.primitive, k);
-
-    // Perspective-correct barycentrics (b1, b2) of the source triangle, per lane.
-    alignas(64) T b1[kBatchLanes], b2[kBatchLanes];
-    alignas(64) T db1dx[kBatchLanes], db1dy[kBatchLanes], db2dx[kBatchLanes], db2dy[kBatchLanes];
-    const bool wantDerivatives = (varyings & kVaryUV) != 0;
-    for (int lane = 0; lane < kBatchLanes; ++lane) {
-        const T ox = T(lane & 3), oy = T(lane >> 2);
-        const T q = pq(ox, oy), q1 = pq1(ox, oy), q2 = pq2(ox, oy);
-        const T w = T(1) / q;
-        // Sub-triangle barycentrics, clamped so that edges never extrapolate.
-        const T l1 = std::clamp(q1 * w, T(0), T(1)), l2 = std::clamp(q2 * w, T(0), T(1));
-        const T l0 = std::max(T(1) - l1 - l2, T(0));
-        b1[lane] = l0 * T(tri.bary[0][0]) + l1 * T(tri.bary[1][0]) + l2 * T(tri.bary[2][0]);
-        b2[lane] = l0 * T(tri.bary[0][1]) + l1 * T(tri.bary[1][1]) + l2 * T(tri.bary[2][1]);
-        if (wantDerivatives) {
-            // d(lk)/dx = (dqk/dx - lk * dq/dx) / q
-            const T dl1dx = (pq1.dx - l1 * pq.dx) * w, dl1dy = (pq1.dy - l1 * pq.dy) * w;
-            const T dl2dx = (pq2.dx - l2 * pq.dx) * w, dl2dy = (pq2.dy - l2 * pq.dy) * w;
-            const T dl0dx = -dl1dx - dl2dx, dl0dy = -dl1dy - dl2dy;
-            db1dx[lane] = dl0dx * T(tri.bary[0][0]) + dl1dx * T(tri.bary[1][0]) + dl2dx * T(tri.bary[2][0]);
-            db1dy[lane] = dl0dy * T(tri.bary[0][0]) + dl1dy * T(tri.bary[1][0]) + dl2dy * T(tri.bary[2][0]);
-            db2dx[lane] = dl0dx * T(tri.bary[0][1]) + dl1dx * T(tri.bary[1][1]) + dl2dx * T(tri.bary[2][1]);
-            db2dy[lane] = dl0dy * T(tri.bary[0][1]) + dl1dy * T(tri.bary[1][1]) + dl2dy * T(tri.bary[2][1]);
-        }
-    }
-    auto lerp3 = [&](const T a[3], T (&dst)[kBatchLanes]) {
-        const T d1 = a[1] - a[0], d2 = a[2] - a[0];
-        for (int lane = 0; lane < kBatchLanes; ++lane) dst[lane] = a[0] + b1[lane] * d1 + b2[lane] * d2;
+    // Source corner values a[k] to the screen triangle's {vertex 0, change to 1, change to 2}, in double.
+    auto setup = [&](const double (&a)[3], T (&out)[3]) {
+        double v[3];
+        for (int j = 0; j < 3; ++j) v[j] = a[0] + double(tri.bary[j][0]) * (a[1] - a[0]) + double(tri.bary[j][1]) * (a[2] - a[0]);
+        out[0] = T(v[0]);
+        out[1] = T(v[1] - v[0]);
+        out[2] = T(v[2] - v[0]);
     };
     if (varyings & (kVaryPosition | kVaryNormal)) {
-        T p[3][3];
-        for (int k = 0; k < 3; ++k)
-            for (int c = 0; c < 3; ++c) p[c][k] = T(vo.world[corner[k]][c]);
+        double p[3][3];
+        for (int c = 0; c < 3; ++c)
+            for (int k = 0; k < 3; ++k) p[c][k] = vo.world[corner[k]][c];
         if (varyings & kVaryPosition)
-            for (int c = 0; c < 3; ++c) lerp3(p[c], f.position[c]);
+            for (int c = 0; c < 3; ++c) setup(p[c], s.position[c]);
         if (varyings & kVaryNormal) {
-            // Geometric normal of the source triangle; its front side follows the winding rule.
-            const T e1[3] = {p[0][1] - p[0][0], p[1][1] - p[1][0], p[2][1] - p[2][0]};
-            const T e2[3] = {p[0][2] - p[0][0], p[1][2] - p[1][0], p[2][2] - p[2][0]};
-            T n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
-            const T scale = std::max({std::abs(n[0]), std::abs(n[1]), std::abs(n[2])});
-            T len = T(0);
-            if (scale > T(0) && std::isfinite(scale)) {
-                for (T& c : n) c /= scale;
-                len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-            }
-            const T sign = vo.mirrored ? T(-1) : T(1);
-            for (int c = 0; c < 3; ++c) f.faceNormal[c] = len > T(0) ? sign * n[c] / len : T(c == 2 ? 1 : 0);
+            // Geometric normal of the source triangle; its front side follows the winding rule. In double
+            // the cross product of float edges neither overflows nor underflows.
+            const glm::dvec3 e1(p[0][1] - p[0][0], p[1][1] - p[1][0], p[2][1] - p[2][0]);
+            const glm::dvec3 e2(p[0][2] - p[0][0], p[1][2] - p[1][0], p[2][2] - p[2][0]);
+            const glm::dvec3 n = glm::cross(e1, e2);
+            const double len = glm::length(n);
+            const double sign = vo.mirrored ? -1.0 : 1.0;
+            const bool ok = len > 0 && std::isfinite(len);
+            double face[3];
+            for (int c = 0; c < 3; ++c) face[c] = ok ? sign * n[c] / len : double(c == 2);
+            for (int c = 0; c < 3; ++c) s.faceNormal[c] = T(face[c]);
             // Corner normals; a zero one (or a mesh without normals) takes the face normal.
-            T nc[3][3];
+            double nc[3][3];
             for (int k = 0; k < 3; ++k) {
                 const bool has = !vo.normal.empty() && vo.normal[corner[k]] != glm::vec3(0.0f);
-                for (int c = 0; c < 3; ++c) nc[c][k] = has ? T(vo.normal[corner[k]][c]) : f.faceNormal[c];
+                for (int c = 0; c < 3; ++c) nc[c][k] = has ? double(vo.normal[corner[k]][c]) : face[c];
             }
-            for (int c = 0; c < 3; ++c) lerp3(nc[c], f.normal[c]);
+            for (int c = 0; c < 3; ++c) setup(nc[c], s.normal[c]);
         }
     }
     if (varyings & kVaryUV) {
         const auto& uvs = draw.mesh.uvs;
         for (int c = 0; c < 2; ++c) {
-            T a[3];
-            for (int k = 0; k < 3; ++k) a[k] = uvs.empty() ? T(0) : T(uvs[corner[k]][c]);
-            lerp3(a, f.uv[c]);
-            const T d1 = a[1] - a[0], d2 = a[2] - a[0];
-            for (int lane = 0; lane < kBatchLanes; ++lane) {
-                f.duvdx[c][lane] = db1dx[lane] * d1 + db2dx[lane] * d2;
-                f.duvdy[c][lane] = db1dy[lane] * d1 + db2dy[lane] * d2;
-            }
+            double a[3];
+            for (int k = 0; k < 3; ++k) a[k] = uvs.empty() ? 0.0 : double(uvs[corner[k]][c]);
+            setup(a, s.uv[c]);
         }
     }
+}
+
+// Interpolates the varyings of slot s into the lanes `take` of step [base, base + lanes of V) of
+// block (bx, by) (pixels from the tile's first pixel). V is VFloat (T = float) or double.
+template <class V, class T>
+TESSERA_INLINE void interpolateStep(const SlotVaryings<T>& s, const Plane<T>& pq, const Plane<T>& pq1, const Plane<T>& pq2,
+                                    uint32_t varyings, int base, LaneMask<V> take, Fragments<T>& f) {
+    const V ox = blockLaneX<V>(base), oy = blockLaneY<V>(base);
+    const V q = pq.at0 + pq.dx * ox + pq.dy * oy;
+    const V w = T(1) / q;
+    // Screen-triangle barycentrics, clamped so that edges never extrapolate.
+    const V l1 = vmin(vmax((pq1.at0 + pq1.dx * ox + pq1.dy * oy) * w, broadcast<V>(0.0f)), broadcast<V>(1.0f));
+    const V l2 = vmin(vmax((pq2.at0 + pq2.dx * ox + pq2.dy * oy) * w, broadcast<V>(0.0f)), T(1) - l1);
+    auto lerp = [&](const T (&a)[3]) { return a[0] + l1 * a[1] + l2 * a[2]; };
+    if (varyings & kVaryPosition)
+        for (int c = 0; c < 3; ++c) storeLanes(f.position[c] + base, take, lerp(s.position[c]));
+    if (varyings & kVaryNormal) {
+        for (int c = 0; c < 3; ++c) storeLanes(f.normal[c] + base, take, lerp(s.normal[c]));
+        for (int c = 0; c < 3; ++c) storeLanes(f.faceNormal[c] + base, take, broadcast<V>(s.faceNormal[c]));
+    }
+    if (varyings & kVaryUV) {
+        // d(lk)/dx = (dqk/dx - lk * dq/dx) / q
+        const V dl1dx = (pq1.dx - l1 * pq.dx) * w, dl1dy = (pq1.dy - l1 * pq.dy) * w;
+        const V dl2dx = (pq2.dx - l2 * pq.dx) * w, dl2dy = (pq2.dy - l2 * pq.dy) * w;
+        for (int c = 0; c < 2; ++c) {
+            const T(&a)[3] = s.uv[c];
+            storeLanes(f.uv[c] + base, take, lerp(a));
+            storeLanes(f.duvdx[c] + base, take, dl1dx * a[1] + dl2dx * a[2]);
+            storeLanes(f.duvdy[c] + base, take, dl1dy * a[1] + dl2dy * a[2]);
+        }
+    }
+    storeLanes(f.draw + base, take, s.draw);
+    storeLanes(f.primitive + base, take, s.primitive);
+}
+
+// Adds the lanes `lanes` of block (bx, by) (pixels from the tile's first pixel), all of slot s, to f.
+template <class T>
+void interpolate(const SlotVaryings<T>& s, int bx, int by, uint32_t varyings, uint32_t lanes, Fragments<T>& f) {
+    using V = Lanes<T>;
+    // The planes at the block's first pixel centre, from the tile's in double; lanes add at most 3
+    // pixel steps in T. (Evaluating in float from vertex 0, possibly thousands of pixels away in the
+    // guard band, cancelled large terms: errors reached 2e-4 of the distance on a grazing floor.)
+    auto at = [&](const double (&p)[3]) { return Plane<T>{T(p[0] + p[1] * bx + p[2] * by), T(p[1]), T(p[2])}; };
+    const Plane<T> pq = at(s.q), pq1 = at(s.q1), pq2 = at(s.q2);
+    constexpr int kStep = kLanesPerStep<T>;
+    for (int base = 0; base < kBatchLanes; base += kStep) {
+        if (!((lanes >> base) & ((1u << kStep) - 1))) continue;
+        interpolateStep<V>(s, pq, pq1, pq2, varyings, base, laneMaskOf<V>(lanes, base), f);
+    }
+    f.mask |= lanes;
+    f.material = s.material;
+    f.backFacing = (f.backFacing & ~lanes) | (s.backFacing ? lanes : 0u);
+}
+
+// Bit i set where ids[i] == id.
+inline uint32_t lanesEqual(const uint32_t* ids, uint32_t id) {
+    uint32_t bits = 0;
+    for (int base = 0; base < kBatchLanes; base += kSimdLanes) bits |= bitmask(loadInts(ids + base) == int32_t(id)) << base;
+    return bits;
 }
 
 template <class S>
@@ -187,41 +229,54 @@ struct TileStateOf<S> {
 };
 
 // Shades the visible pixels of one tile into colors, one ColorBatch per 4x4 block in
-// TileVisibility's block order. Returns the number of fragments shaded.
+// TileVisibility's block order. The fragments of a block go to the shader together, whatever
+// triangles they come from: one batch per material in the block. Returns the number of fragments shaded.
 template <class Shader>
 uint64_t shadeTile(const FrameView& frame, const TileInfo& info, std::span<const SetupTriangle* const> triangles,
-                   const SlotPlanes* planes, const TileVisibility& vis, const Shader& shader, [[maybe_unused]] void* tileState,
-                   ColorBatch* colors) {
+                   const TileVisibility& vis, const Shader& shader, [[maybe_unused]] void* tileState,
+                   ShadeScratch<typename Shader::Scalar>& scratch, ColorBatch* colors) {
     using T = typename Shader::Scalar;
-    alignas(64) Fragments<T> fragments;
-    alignas(64) ColorBatch out;
+    scratch.slots.resize(triangles.size());
+    scratch.ready.assign(triangles.size(), 0);
+    alignas(64) Fragments<T> fragments{};  // lanes outside the mask keep finite values of earlier batches
+    alignas(64) ColorBatch out{};
     uint64_t shaded = 0;
+    auto flush = [&](ColorBatch& dst) {
+        if constexpr (TileStateShader<Shader>)
+            shader.shade(fragments, *static_cast<const typename Shader::TileState*>(tileState), out);
+        else
+            shader.shade(fragments, out);
+        for (int base = 0; base < kBatchLanes; base += kSimdLanes) {
+            const VInt take = lanesOf(fragments.mask, base);
+            for (int c = 0; c < 4; ++c) storeFloats(dst.rgba[c] + base, select(take, loadFloats(out.rgba[c] + base), loadFloats(dst.rgba[c] + base)));
+        }
+        shaded += uint32_t(__builtin_popcount(fragments.mask));
+        fragments.mask = 0;
+        fragments.backFacing = 0;
+    };
     const int blocksX = (info.x1 - info.x0 + kBlockSize - 1) / kBlockSize;
     const int blocksY = (info.y1 - info.y0 + kBlockSize - 1) / kBlockSize;
     for (int by = 0; by < blocksY; ++by) {
         for (int bx = 0; bx < blocksX; ++bx) {
             const int blockIndex = by * kBlocksPerTileRow + bx;
             const uint32_t* ids = vis.triangle + blockIndex * kBatchLanes;
-            uint32_t remaining = 0;
-            for (int lane = 0; lane < kBatchLanes; ++lane) remaining |= uint32_t(ids[lane] != kNoTriangle) << lane;
-            // One batch per triangle visible in the block.
+            uint32_t remaining = ~lanesEqual(ids, kNoTriangle) & ((1u << kBatchLanes) - 1);
+            if (!remaining) continue;
+            fragments.x0 = info.x0 + bx * kBlockSize;
+            fragments.y0 = info.y0 + by * kBlockSize;
             while (remaining) {
                 const uint32_t id = ids[__builtin_ctz(remaining)];
-                uint32_t mask = 0;
-                for (int lane = 0; lane < kBatchLanes; ++lane) mask |= uint32_t(ids[lane] == id) << lane;
-                remaining &= ~mask;
-                interpolate(frame, *triangles[id], planes[id], info.x0, info.y0, Shader::kVaryings,
-                            info.x0 + bx * kBlockSize, info.y0 + by * kBlockSize, mask, fragments);
-                if constexpr (TileStateShader<Shader>)
-                    shader.shade(fragments, *static_cast<const typename Shader::TileState*>(tileState), out);
-                else
-                    shader.shade(fragments, out);
-                ColorBatch& dst = colors[blockIndex];
-                for (int c = 0; c < 4; ++c)
-                    for (int lane = 0; lane < kBatchLanes; ++lane)
-                        dst.rgba[c][lane] = (mask >> lane & 1) ? out.rgba[c][lane] : dst.rgba[c][lane];
-                shaded += uint32_t(__builtin_popcount(mask));
+                const uint32_t lanes = lanesEqual(ids, id);
+                remaining &= ~lanes;
+                SlotVaryings<T>& slot = scratch.slots[id];
+                if (!scratch.ready[id]) {
+                    prepareSlot(frame, *triangles[id], info.x0, info.y0, Shader::kVaryings, slot);
+                    scratch.ready[id] = 1;
+                }
+                if (fragments.mask && slot.material != fragments.material) flush(colors[blockIndex]);
+                interpolate(slot, bx * kBlockSize, by * kBlockSize, Shader::kVaryings, lanes, fragments);
             }
+            flush(colors[blockIndex]);
         }
     }
     return shaded;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <type_traits>
 
 #if defined(__SSE2__)
 #include <immintrin.h>
@@ -67,6 +68,95 @@ TESSERA_INLINE VFloat vmin(VFloat a, VFloat b) { return a < b ? a : b; }
 TESSERA_INLINE bool anyTrue(VInt m) {
     VInt zero{};
     return std::memcmp(&m, &zero, sizeof m) != 0;
+}
+
+// The mask type of lane type V: one bool for the scalar reference, a VInt compare result for VFloat.
+template <class V>
+using LaneMask = decltype(V{} > V{});
+
+TESSERA_INLINE VFloat loadFloats(const float* p) {
+    VFloat v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+}
+TESSERA_INLINE VInt loadInts(const uint32_t* p) {
+    VInt v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+}
+TESSERA_INLINE void storeFloats(float* p, VFloat v) { std::memcpy(p, &v, sizeof v); }
+TESSERA_INLINE void storeInts(uint32_t* p, VInt v) { std::memcpy(p, &v, sizeof v); }
+
+// {0, 1, ..., kSimdLanes - 1}
+TESSERA_INLINE VInt laneIndex() {
+    VInt v;
+    for (int i = 0; i < kSimdLanes; ++i) v[i] = i;
+    return v;
+}
+
+// Bit i of the result is lane i of m (all-ones lanes are true).
+TESSERA_INLINE uint32_t bitmask(VInt m) {
+#if defined(__AVX512F__) && defined(__AVX512DQ__)
+    return uint32_t(_mm512_movepi32_mask((__m512i)m));
+#elif defined(__AVX__)
+    return uint32_t(_mm256_movemask_ps((__m256)m));
+#elif defined(__SSE2__)
+    return uint32_t(_mm_movemask_ps((__m128)m));
+#else
+    uint32_t bits = 0;
+    for (int i = 0; i < kSimdLanes; ++i) bits |= uint32_t(m[i] != 0) << i;
+    return bits;
+#endif
+}
+
+// Lane i is true where bit (first + i) of bits is set.
+TESSERA_INLINE VInt lanesOf(uint32_t bits, int first) {
+    const VInt bit = VInt{} + 1;
+    return ((VInt{} + int32_t(bits >> first)) & (bit << laneIndex())) != 0;
+}
+
+// --- written once over the lane type V (double or VFloat) --------------------------------------
+// The lanes a batch of scalar type S runs in: VFloat steps for float, one double at a time for double.
+template <class S>
+using Lanes = std::conditional_t<std::is_same_v<S, float>, VFloat, S>;
+template <class S>
+inline constexpr int kLanesPerStep = std::is_same_v<S, float> ? kSimdLanes : 1;
+
+template <class V>
+TESSERA_INLINE V broadcast(float f) {
+    if constexpr (std::is_same_v<V, double>) return double(f);
+    else return splat(f);
+}
+
+// Pixel offsets within the 4x4 block of the step starting at batch lane `base`.
+template <class V>
+TESSERA_INLINE V blockLaneX(int base) {
+    if constexpr (std::is_same_v<V, double>) return double(base & 3);
+    else return __builtin_convertvector((laneIndex() + base) & 3, VFloat);
+}
+template <class V>
+TESSERA_INLINE V blockLaneY(int base) {
+    if constexpr (std::is_same_v<V, double>) return double(base >> 2);
+    else return __builtin_convertvector((laneIndex() + base) >> 2, VFloat);
+}
+
+// Lanes of the step starting at batch lane `base` whose bit is set in bits.
+template <class V>
+TESSERA_INLINE LaneMask<V> laneMaskOf(uint32_t bits, int base) {
+    if constexpr (std::is_same_v<V, double>) return ((bits >> base) & 1) != 0;
+    else return lanesOf(bits, base);
+}
+
+// Writes v to the lanes of dst selected by take.
+inline void storeLanes(double* dst, bool take, double v) {
+    if (take) *dst = v;
+}
+inline void storeLanes(uint32_t* dst, bool take, uint32_t v) {
+    if (take) *dst = v;
+}
+TESSERA_INLINE void storeLanes(float* dst, VInt take, VFloat v) { storeFloats(dst, select(take, v, loadFloats(dst))); }
+TESSERA_INLINE void storeLanes(uint32_t* dst, VInt take, uint32_t v) {
+    storeInts(dst, take ? VInt{} + int32_t(v) : loadInts(dst));
 }
 
 // GCC 12 warns that _mm512_undefined_ps() inside the AVX-512 intrinsics is uninitialized (GCC PR 105593).
@@ -145,6 +235,29 @@ TESSERA_INLINE VFloat exp2Poly(VFloat z) {
     for (int k = kDegree; k >= 1; --k) p = 1.0f + p * u * (1.0f / float(k));
     const VFloat scale = (VFloat)((__builtin_convertvector(n, VInt) + 127) << 23);
     return underflow ? splat(0.0f) : p * scale;
+}
+
+// encodeUnorm8 (framebuffer.h) on lanes: clamp to [0, 1] (NaN -> 0), then round the exact product
+// c * 255 to nearest, ties up. With FMA the float product's rounding error e is exact, and it decides
+// the cases where the rounded product p sits on k + 1/2; without FMA, lane by lane in double.
+TESSERA_INLINE VInt encodeUnorm8(VFloat value) {
+    const VFloat c = vmin(vmax(value, splat(0.0f)), splat(1.0f));
+#if defined(__FMA__) && (defined(__AVX512F__) || defined(__AVX__))
+    const VFloat p = c * 255.0f;
+#if defined(__AVX512F__)
+    const VFloat e = (VFloat)_mm512_fmsub_ps((__m512)c, (__m512)splat(255.0f), (__m512)p);
+#else
+    const VFloat e = (VFloat)_mm256_fmsub_ps((__m256)c, (__m256)splat(255.0f), (__m256)p);
+#endif
+    const VInt k = __builtin_convertvector(p, VInt);  // p >= 0: truncation is floor
+    const VFloat frac = p - __builtin_convertvector(k, VFloat);
+    const VInt up = (frac > 0.5f) | ((frac == 0.5f) & (e >= 0.0f));
+    return k - up;  // up is -1 where true
+#else
+    VInt r;
+    for (int i = 0; i < kSimdLanes; ++i) r[i] = int32_t(double(c[i]) * 255.0 + 0.5);
+    return r;
+#endif
 }
 
 template <PowMode M>

@@ -186,7 +186,7 @@ inline PhongOptions referenceOptions() {
     return o;
 }
 
-inline bool covered(const Framebuffer& fb, int x, int y) { return fb.depth[size_t(y) * size_t(fb.width) + size_t(x)] > 0.0f; }
+inline bool depthWritten(const Framebuffer& fb, int x, int y) { return fb.depth[size_t(y) * size_t(fb.width) + size_t(x)] > 0.0f; }
 
 inline glm::dvec3 pixelRGB32F(const Framebuffer& fb, int x, int y) {
     const float* p = &fb.rgba32f[(size_t(y) * size_t(fb.width) + size_t(x)) * 4];

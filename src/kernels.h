@@ -1,0 +1,25 @@
+// The kernels compiled once per instruction set (kernels_<isa>.cpp), each inside its own inline
+// namespace so that no template instantiation is shared between them.
+#pragma once
+#include "tessera/phong.h"
+#include "tessera/raster.h"
+
+namespace tessera {
+
+using PhongKernel = void (*)(Renderer&, const PhongFrame&, std::span<const Draw>, const Camera&, const PhongOptions&,
+                             bool textured, Framebuffer&);
+using RasterKernel = TileCoverage (*)(const TileGrid&, int, int, std::span<const SetupTriangle* const>, TileVisibility&);
+
+#define TESSERA_DECLARE_KERNELS(ns)                                                                                   \
+    namespace ns {                                                                                                    \
+    void renderPhongKernel(Renderer&, const PhongFrame&, std::span<const Draw>, const Camera&, const PhongOptions&,   \
+                           bool, Framebuffer&);                                                                       \
+    TileCoverage rasterTileKernel(const TileGrid&, int, int, std::span<const SetupTriangle* const>, TileVisibility&); \
+    }
+TESSERA_DECLARE_KERNELS(isa_avx512)
+TESSERA_DECLARE_KERNELS(isa_avx2)
+TESSERA_DECLARE_KERNELS(isa_sse4)
+TESSERA_DECLARE_KERNELS(isa_baseline)
+#undef TESSERA_DECLARE_KERNELS
+
+}  // namespace tessera
