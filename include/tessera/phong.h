@@ -102,8 +102,8 @@ enum class LoopKind { Directional, Point, Spot, Generic };
 // One light's contribution (the contract's loop body). kSpecular false: the material has Ms = 0.
 // Generic decides the light type at run time (a plain GLSL-style loop, the benchmark baseline).
 template <LoopKind kKind, bool kSpecular, PowMode P, RsqrtMode R, class V>
-inline void addLight(const PhongLight& light, const Vec3<V>& pos, const Vec3<V>& n, const Vec3<V>& view, V shininess,
-                     LightSums<V>& sum) {
+TESSERA_INLINE void addLight(const PhongLight& light, const Vec3<V>& pos, const Vec3<V>& n, const Vec3<V>& view, V twoNdotV,
+                             V shininess, LightSums<V>& sum) {
     const V zero = broadcast<V>(0.0f), one = broadcast<V>(1.0f);
     Vec3<V> l;
     V att = one, spot = one;
@@ -113,11 +113,16 @@ inline void addLight(const PhongLight& light, const Vec3<V>& pos, const Vec3<V>&
     } else {
         const Vec3<V> d{light.position[0] - pos.x, light.position[1] - pos.y, light.position[2] - pos.z};
         const V d2 = dot(d, d);
+        const V inv = vrsqrt<R>(d2);
+        V dist = d2 * inv;
+        l = {d.x * inv, d.y * inv, d.z * inv};
         const auto atLight = d2 <= 0.0f;                                   // d == 0: L = N
         const auto huge = d2 >= std::numeric_limits<float>::infinity();  // d^2 overflowed: L -> 0, att -> 0
-        const V inv = select(atLight | huge, zero, vrsqrt<R>(select(atLight | huge, one, d2)));
-        const V dist = select(huge, d2, d2 * inv);
-        l = {select(atLight, n.x, d.x * inv), select(atLight, n.y, d.y * inv), select(atLight, n.z, d.z * inv)};
+        if (anyTrue(atLight | huge)) [[unlikely]] {
+            dist = select(huge, d2, select(atLight, zero, dist));
+            l = {select(atLight, n.x, select(huge, zero, l.x)), select(atLight, n.y, select(huge, zero, l.y)),
+                 select(atLight, n.z, select(huge, zero, l.z))};
+        }
         att = one / vmax(light.constant + light.linear * dist + light.quadratic * d2, broadcast<V>(1e-30f));
         if (light.invRange > 0) {
             const V r = dist * light.invRange, r2 = r * r;
@@ -143,9 +148,8 @@ inline void addLight(const PhongLight& light, const Vec3<V>& pos, const Vec3<V>&
     sum.diffuse.y += diffuseWeight * light.diffuse[1];
     sum.diffuse.z += diffuseWeight * light.diffuse[2];
     if constexpr (kSpecular) {
-        const V twoNdotL = 2.0f * nDotL;
-        const Vec3<V> r{twoNdotL * n.x - l.x, twoNdotL * n.y - l.y, twoNdotL * n.z - l.z};
-        const V rDotV = vmax(dot(r, view), zero);
+        // R.V with R = 2 (N.L) N - L, as 2 (N.L)(N.V) - L.V: N.V is the fragment's.
+        const V rDotV = vmax(nDotL * twoNdotV - dot(l, view), zero);
         const V specularWeight = select(lit, (spot * vpow<P>(rDotV, shininess)) * att, zero);
         sum.specular.x += specularWeight * light.specular[0];
         sum.specular.y += specularWeight * light.specular[1];
@@ -155,7 +159,7 @@ inline void addLight(const PhongLight& light, const Vec3<V>& pos, const Vec3<V>&
 
 // Unit vector, or `fallback` where v is (near) zero.
 template <RsqrtMode R, class V>
-inline Vec3<V> normalizeOr(const Vec3<V>& v, const Vec3<V>& fallback, float tiny) {
+TESSERA_INLINE Vec3<V> normalizeOr(const Vec3<V>& v, const Vec3<V>& fallback, float tiny) {
     const V len2 = dot(v, v);
     const auto ok = len2 > tiny;
     const V inv = vrsqrt<R>(select(ok, len2, broadcast<V>(1.0f)));
@@ -167,7 +171,7 @@ inline constexpr float kTinyNormal2 = 1e-12f;
 
 // Shades lanes of type V (VFloat: all 16 lanes at once; double: one lane). Inputs per lane.
 template <bool kSpecialized, PowMode P, RsqrtMode R, class V>
-inline Vec3<V> shadePhong(const PhongFrame& frame, const Material& material, const PhongTileLights& tile,
+TESSERA_INLINE Vec3<V> shadePhong(const PhongFrame& frame, const Material& material, const PhongTileLights& tile,
                           const Vec3<V>& pos, Vec3<V> n, Vec3<V> face, LaneMask<V> flipNormal, const Vec3<V>& texture) {
     using S = LaneScalar<V>;
     const Vec3<V> toEye{S(frame.eye.x) - pos.x, S(frame.eye.y) - pos.y, S(frame.eye.z) - pos.z};
@@ -180,21 +184,23 @@ inline Vec3<V> shadePhong(const PhongFrame& frame, const Material& material, con
     n = normalizeOr<R>(n, face, kTinyNormal2);
     const Vec3<V> view = normalizeOr<R>(toEye, n, 0.0f);
     const V shininess = broadcast<V>(material.shininess);
+    const V twoNdotV = 2.0f * dot(n, view);
 
-    LightSums<V> sum{};
+    const V zero = broadcast<V>(0.0f);  // (not sum{}: GCC zeroes that with a slow rep stos)
+    LightSums<V> sum{{zero, zero, zero}, {zero, zero, zero}, {zero, zero, zero}};
     const auto& lights = frame.lights;
     const std::span<const uint32_t> list(tile.lights);
     const bool specular = !kSpecialized || material.specular != glm::vec3(0.0f);
     auto run = [&]<bool kSpec>() {
         if constexpr (kSpecialized) {
             for (uint32_t i = 0; i < tile.pointBegin; ++i)
-                addLight<LoopKind::Directional, kSpec, P, R>(lights[list[i]], pos, n, view, shininess, sum);
+                addLight<LoopKind::Directional, kSpec, P, R>(lights[list[i]], pos, n, view, twoNdotV, shininess, sum);
             for (uint32_t i = tile.pointBegin; i < tile.spotBegin; ++i)
-                addLight<LoopKind::Point, kSpec, P, R>(lights[list[i]], pos, n, view, shininess, sum);
+                addLight<LoopKind::Point, kSpec, P, R>(lights[list[i]], pos, n, view, twoNdotV, shininess, sum);
             for (uint32_t i = tile.spotBegin; i < list.size(); ++i)
-                addLight<LoopKind::Spot, kSpec, P, R>(lights[list[i]], pos, n, view, shininess, sum);
+                addLight<LoopKind::Spot, kSpec, P, R>(lights[list[i]], pos, n, view, twoNdotV, shininess, sum);
         } else {
-            for (uint32_t i : list) addLight<LoopKind::Generic, kSpec, P, R>(lights[i], pos, n, view, shininess, sum);
+            for (uint32_t i : list) addLight<LoopKind::Generic, kSpec, P, R>(lights[i], pos, n, view, twoNdotV, shininess, sum);
         }
     };
     if (specular) run.template operator()<true>();

@@ -207,7 +207,8 @@ TESSERA_INLINE VFloat vrsqrt(VFloat a) {
 }
 
 // log2(x) for x > 0 normal: x = 2^e * m with m in [sqrt(1/2), sqrt(2)), ln(m) = 2 atanh(t),
-// t = (m - 1)/(m + 1), |t| < 0.172; the odd series is truncated after `terms` terms.
+// t = (m - 1)/(m + 1), |t| < 0.172; the odd series is truncated after `terms` terms and evaluated
+// by Horner in t^2, with 2 / ln(2) folded into its coefficients.
 template <int kTerms>
 TESSERA_INLINE VFloat log2Poly(VFloat x) {
     const VInt bits = (VInt)x;
@@ -217,22 +218,28 @@ TESSERA_INLINE VFloat log2Poly(VFloat x) {
     m = big ? m * 0.5f : m;
     e -= big;  // big is -1 where true
     const VFloat t = (m - 1.0f) / (m + 1.0f), t2 = t * t;
-    VFloat series = splat(0.0f);
-    for (int k = kTerms - 1; k >= 1; --k) series = (series + 1.0f / float(2 * k + 1)) * t2;
-    const VFloat lnM = 2.0f * t * (1.0f + series);
-    return __builtin_convertvector(e, VFloat) + lnM * 1.44269504088896341f;
+    constexpr double kTwoOverLn2 = 2.88539008177792681;
+    VFloat series = splat(float(kTwoOverLn2 / (2 * kTerms - 1)));
+    for (int k = kTerms - 2; k >= 0; --k) series = series * t2 + float(kTwoOverLn2 / (2 * k + 1));
+    return __builtin_convertvector(e, VFloat) + t * series;
 }
 
 // 2^z: z = n + f with n = round(z), |f| <= 1/2, 2^f = e^(f ln 2) by its Taylor series up to degree
-// kDegree. Results below 2^-126 are flushed to 0 (the render threads run with FTZ anyway).
+// kDegree, by Horner in f with ln(2)^k / k! as coefficients. Results below 2^-126 are flushed to 0
+// (the render threads run with FTZ anyway).
 template <int kDegree>
 TESSERA_INLINE VFloat exp2Poly(VFloat z) {
     const VInt underflow = z < -126.0f;
     z = vmin(vmax(z, splat(-126.0f)), splat(127.0f));
     const VFloat n = (z + 12582912.0f) - 12582912.0f;  // round to nearest (1.5 * 2^23 trick)
-    const VFloat u = (z - n) * 0.69314718055994531f;
-    VFloat p = splat(1.0f);
-    for (int k = kDegree; k >= 1; --k) p = 1.0f + p * u * (1.0f / float(k));
+    const VFloat f = z - n;
+    constexpr auto coefficient = [](int k) {
+        double c = 1;
+        for (int i = 1; i <= k; ++i) c *= 0.69314718055994531 / i;
+        return float(c);
+    };
+    VFloat p = splat(coefficient(kDegree));
+    for (int k = kDegree - 1; k >= 0; --k) p = p * f + coefficient(k);
     const VFloat scale = (VFloat)((__builtin_convertvector(n, VInt) + 127) << 23);
     return underflow ? splat(0.0f) : p * scale;
 }
