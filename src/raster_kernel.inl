@@ -87,7 +87,12 @@ TileCoverage rasterTileKernel(const TileGrid& grid, int tileX, int tileY, std::s
     const int64_t cy = int64_t(oy) * kSubpixelScale + kSubpixelScale / 2;
     constexpr int64_t kSpan = int64_t(kTileSize - 1) * kSubpixelScale;
 
+    constexpr size_t kPrefetchAhead = 8;  // setup triangles come from all over the frame's chunks: hide the misses
     for (size_t s = 0; s < triangles.size(); ++s) {
+        if (s + kPrefetchAhead < triangles.size()) {
+            __builtin_prefetch(triangles[s + kPrefetchAhead]);
+            __builtin_prefetch(reinterpret_cast<const char*>(triangles[s + kPrefetchAhead]) + sizeof(SetupTriangle) - 1);
+        }
         const SetupTriangle& st = *triangles[s];
         TriangleInTile t;
         t.slot = uint32_t(s);

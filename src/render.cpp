@@ -34,24 +34,29 @@ void prepareFrame(Renderer& r, const Camera& camera, std::span<const Draw> draws
 
     auto start = Clock::now();
     const glm::dmat4 clipFromWorldMatrix = clipFromWorld(camera, double(target.width) / target.height);
+    const SetupParams params = makeSetupParams(target.width, target.height, !std::isinf(camera.zfar));
     r.vertices.resize(draws.size());
-    for (size_t d = 0; d < draws.size(); ++d) prepareVertexOutput(draws[d], (varyings & kVaryNormal) != 0, r.vertices[d]);
+    r.projected.resize(draws.size());
+    for (size_t d = 0; d < draws.size(); ++d) {
+        prepareVertexOutput(draws[d], (varyings & kVaryNormal) != 0, r.vertices[d]);
+        r.projected[d].resize(draws[d].mesh.positions.size());
+    }
     const std::vector<Range> vertexJobs = split(draws, kVerticesPerJob, [](const Draw& d) { return d.mesh.positions.size(); });
     r.pool.parallelFor(int(vertexJobs.size()), [&](int job, int) {
         const Range& v = vertexJobs[size_t(job)];
         runVertexStage(draws[v.draw], clipFromWorldMatrix, v.begin, v.end, r.vertices[v.draw]);
+        projectVertices(r.vertices[v.draw], v.begin, v.end, params, r.projected[v.draw].data());
     });
     r.stats.vertexMs = since(start);
 
     start = Clock::now();
-    const SetupParams params = makeSetupParams(target.width, target.height, !std::isinf(camera.zfar));
     const std::vector<Range> chunkJobs = split(draws, kTrianglesPerChunk, [](const Draw& d) { return triangleCount(d.mesh); });
     if (r.chunks.size() < chunkJobs.size()) r.chunks.resize(chunkJobs.size());
     r.pool.parallelFor(int(chunkJobs.size()), [&](int job, int) {
         const Range& c = chunkJobs[size_t(job)];
         Chunk& chunk = r.chunks[size_t(job)];
         chunk.clear(r.grid.count());
-        setupTriangles(draws[c.draw], c.draw, r.vertices[c.draw], c.begin, c.end, params, chunk.triangles);
+        setupTriangles(draws[c.draw], c.draw, r.vertices[c.draw], r.projected[c.draw], c.begin, c.end, params, chunk.triangles);
         binTriangles(r.grid, 0, chunk);
     });
     for (size_t c = chunkJobs.size(); c < r.chunks.size(); ++c) r.chunks[c].clear(r.grid.count());

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <immintrin.h>
+
 namespace tessera {
 
 SetupParams makeSetupParams(int width, int height, bool farPlane) {
@@ -13,19 +15,6 @@ SetupParams makeSetupParams(int width, int height, bool farPlane) {
     p.volume.guardY = 1.0 + 2.0 * kGuardBand / height;
     p.volume.farPlane = farPlane;
     return p;
-}
-
-Edge edgeFunction(const SetupTriangle& t, int k) {
-    const int a = (k + 1) % 3, b = (k + 2) % 3;  // edge a -> b, opposite vertex k
-    Edge e;
-    e.a = t.y[a] - t.y[b];
-    e.b = t.x[b] - t.x[a];
-    e.c = -(int64_t(e.a) * t.x[a] + int64_t(e.b) * t.y[a]);
-    // Top-left rule (y down, canonical winding): a left edge has a > 0, a top edge a == 0 and b > 0.
-    // Other edges exclude pixel centres exactly on them.
-    const bool topLeft = e.a > 0 || (e.a == 0 && e.b > 0);
-    if (!topLeft) e.c -= 1;
-    return e;
 }
 
 namespace {
@@ -40,20 +29,27 @@ struct ScreenVertex {
 int firstPixel(int32_t lo) { return int((int64_t(lo) - kSubpixelScale / 2 + kSubpixelScale - 1) >> kSubpixelBits); }
 int lastPixel(int32_t hi) { return int((int64_t(hi) - kSubpixelScale / 2) >> kSubpixelBits); }
 
-ScreenVertex project(const ClipVertex& v, const SetupParams& p) {
-    const double invW = 1.0 / v.position.w;
+// Round to nearest (ties to even) with SSE2's conversion: std::llround is a libm call on baseline x86-64.
+int32_t roundToInt(double v) { return int32_t(_mm_cvtsd_si64(_mm_set_sd(v))); }
+
+ScreenVertex project(const glm::dvec4& position, double b1, double b2, const SetupParams& p) {
+    const double invW = 1.0 / position.w;
     // Clipping puts every vertex inside the guard band up to rounding; a vertex cut from an edge
     // spanning 1e7 to 1e-7 in w can still land a little outside, so the fixed-point bound of
-    // setup.h is enforced here (fmax/fmin also map NaN into the band).
-    const double sx = std::fmin(std::fmax((v.position.x * invW * 0.5 + 0.5) * p.width, -kGuardBand), p.width + kGuardBand);
-    const double sy = std::fmin(std::fmax((0.5 - v.position.y * invW * 0.5) * p.height, -kGuardBand), p.height + kGuardBand);
+    // setup.h is enforced here (written so that NaN also lands in the band).
+    auto band = [](double v, double lo, double hi) {
+        v = v > lo ? v : lo;
+        return v < hi ? v : hi;
+    };
+    const double sx = band((position.x * invW * 0.5 + 0.5) * p.width, -kGuardBand, p.width + kGuardBand);
+    const double sy = band((0.5 - position.y * invW * 0.5) * p.height, -kGuardBand, p.height + kGuardBand);
     ScreenVertex s;
-    s.x = int32_t(std::llround(sx * kSubpixelScale));
-    s.y = int32_t(std::llround(sy * kSubpixelScale));
+    s.x = roundToInt(sx * kSubpixelScale);
+    s.y = roundToInt(sy * kSubpixelScale);
     s.invW = float(invW);
-    s.depth = float(v.position.z * invW);
-    s.b1 = float(v.b1);
-    s.b2 = float(v.b2);
+    s.depth = float(position.z * invW);
+    s.b1 = float(b1);
+    s.b2 = float(b2);
     return s;
 }
 
@@ -96,33 +92,49 @@ bool finite(const glm::vec4& v) {
 
 }  // namespace
 
-void setupTriangles(const Draw& draw, uint32_t drawIndex, const VertexOutput& vertices, size_t first, size_t last,
-                    const SetupParams& params, std::vector<SetupTriangle>& out) {
+void projectVertices(const VertexOutput& vertices, size_t begin, size_t end, const SetupParams& params, ProjectedVertex* out) {
+    for (size_t i = begin; i < end; ++i) {
+        const glm::vec4& clip = vertices.clip[i];
+        ProjectedVertex& v = out[i];
+        if (!finite(clip)) {
+            v = {0, 0, 0.0f, 0.0f, kNotFinite};
+            continue;
+        }
+        v.outcode = outcode(glm::dvec4(clip), params.volume);
+        if (v.outcode != 0) continue;  // such triangles are clipped, and project their own vertices
+        const ScreenVertex s = project(glm::dvec4(clip), 0, 0, params);
+        v.x = s.x;
+        v.y = s.y;
+        v.invW = s.invW;
+        v.depth = s.depth;
+    }
+}
+
+void setupTriangles(const Draw& draw, uint32_t drawIndex, const VertexOutput& vertices, std::span<const ProjectedVertex> projected,
+                    size_t first, size_t last, const SetupParams& params, std::vector<SetupTriangle>& out) {
     static constexpr double kCornerBary[3][2] = {{0, 0}, {1, 0}, {0, 1}};
     for (size_t t = first; t < last; ++t) {
-        ClipVertex corner[3];
-        uint32_t codes[3];
+        uint32_t index[3], codes[3];
         bool usable = true;
         for (int k = 0; k < 3; ++k) {
-            const uint32_t index = cornerIndex(draw.mesh, t, k);
-            if (index >= vertices.clip.size() || !finite(vertices.clip[index])) {
-                usable = false;  // out-of-range index or non-finite vertex: the triangle is skipped
-                break;
-            }
-            corner[k].position = glm::dvec4(vertices.clip[index]);
-            corner[k].b1 = kCornerBary[k][0];
-            corner[k].b2 = kCornerBary[k][1];
-            codes[k] = outcode(corner[k].position, params.volume);
+            index[k] = cornerIndex(draw.mesh, t, k);
+            usable = usable && index[k] < projected.size() && !(projected[index[k]].outcode & kNotFinite);
+            if (!usable) break;  // out-of-range index or non-finite vertex: the triangle is skipped
+            codes[k] = projected[index[k]].outcode;
         }
         if (!usable || (codes[0] & codes[1] & codes[2])) continue;
         ScreenVertex s[kMaxClipVertices];
         int count = 3;
         if ((codes[0] | codes[1] | codes[2]) == 0) {
-            for (int k = 0; k < 3; ++k) s[k] = project(corner[k], params);
+            for (int k = 0; k < 3; ++k) {
+                const ProjectedVertex& v = projected[index[k]];
+                s[k] = {v.x, v.y, v.invW, v.depth, float(kCornerBary[k][0]), float(kCornerBary[k][1])};
+            }
         } else {
-            ClipVertex polygon[kMaxClipVertices];
+            ClipVertex corner[3], polygon[kMaxClipVertices];
+            for (int k = 0; k < 3; ++k) corner[k] = {glm::dvec4(vertices.clip[index[k]]), kCornerBary[k][0], kCornerBary[k][1]};
             count = clipTriangle(corner, params.volume, polygon);
-            for (int k = 0; k < count; ++k) s[k] = project(polygon[k], params);
+            for (int k = 0; k < count; ++k) s[k] = project(polygon[k].position, polygon[k].b1, polygon[k].b2, params);
         }
         for (int k = 1; k + 1 < count; ++k) emit(s[0], s[k], s[k + 1], draw, drawIndex, vertices.mirrored, t, params, out);
     }

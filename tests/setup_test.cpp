@@ -34,7 +34,10 @@ struct SetupFixture {
     }
     std::vector<SetupTriangle> run(int width, int height, bool farPlane = false) const {
         std::vector<SetupTriangle> out;
-        setupTriangles(draw, 0, vertices, 0, triangleCount(draw.mesh), makeSetupParams(width, height, farPlane), out);
+        const SetupParams params = makeSetupParams(width, height, farPlane);
+        std::vector<ProjectedVertex> projected(vertices.clip.size());
+        projectVertices(vertices, 0, projected.size(), params, projected.data());
+        setupTriangles(draw, 0, vertices, projected, 0, triangleCount(draw.mesh), params, out);
         return out;
     }
 };

@@ -46,6 +46,7 @@ struct Renderer {
     explicit Renderer(int threads = 0) : pool(threads) {}
     ThreadPool pool;
     std::vector<VertexOutput> vertices;
+    std::vector<std::vector<ProjectedVertex>> projected;  // per draw, per vertex
     std::vector<Chunk> chunks;
     TileGrid grid;
     std::vector<std::unique_ptr<TileScratch>> scratch;

@@ -43,10 +43,21 @@ struct SetupParams {
 };
 SetupParams makeSetupParams(int width, int height, bool farPlane);
 
-// Appends the screen triangles of triangles [first, last) of a draw to out.
-// Returns the number of source triangles that were culled or clipped away entirely.
-void setupTriangles(const Draw& draw, uint32_t drawIndex, const VertexOutput& vertices, size_t first,
-                    size_t last, const SetupParams& params, std::vector<SetupTriangle>& out);
+// A vertex projected once for all the triangles that share it.
+struct ProjectedVertex {
+    int32_t x, y;         // snapped (24.8); meaningful when outcode == 0
+    float invW, depth;    // 1 / w_clip, z_clip / w_clip
+    uint32_t outcode;     // clip.h's outcode, or kNotFinite
+};
+inline constexpr uint32_t kNotFinite = 1u << 31;  // a clip coordinate is NaN or infinite: the vertex is unusable
+
+// Projects vertices [begin, end) of vertices.clip into out[begin, end).
+void projectVertices(const VertexOutput& vertices, size_t begin, size_t end, const SetupParams& params, ProjectedVertex* out);
+
+// Appends the screen triangles of triangles [first, last) of a draw to out; `projected` holds every
+// vertex of the draw (projectVertices). Triangles with an out-of-range index or an unusable vertex are skipped.
+void setupTriangles(const Draw& draw, uint32_t drawIndex, const VertexOutput& vertices, std::span<const ProjectedVertex> projected,
+                    size_t first, size_t last, const SetupParams& params, std::vector<SetupTriangle>& out);
 
 // Edge function k of a setup triangle (edge opposite vertex k): E(p) = a*px + b*py + c in
 // subpixel units, >= 0 inside, with the top-left bias folded into c (so a pixel is covered iff E >= 0).
@@ -54,9 +65,21 @@ struct Edge {
     int32_t a, b;
     int64_t c;
 };
-Edge edgeFunction(const SetupTriangle& t, int k);
 
 inline namespace TESSERA_ISA_NAMESPACE {
+
+inline Edge edgeFunction(const SetupTriangle& t, int k) {
+    const int a = (k + 1) % 3, b = (k + 2) % 3;  // edge a -> b, opposite vertex k
+    Edge e;
+    e.a = t.y[a] - t.y[b];
+    e.b = t.x[b] - t.x[a];
+    e.c = -(int64_t(e.a) * t.x[a] + int64_t(e.b) * t.y[a]);
+    // Top-left rule (y down, canonical winding): a left edge has a > 0, a top edge a == 0 and b > 0.
+    // Other edges exclude pixel centres exactly on them.
+    const bool topLeft = e.a > 0 || (e.a == 0 && e.b > 0);
+    if (!topLeft) e.c -= 1;
+    return e;
+}
 
 // A quantity that is affine in screen space: value(x, y) = at0 + dx*(x - x0) + dy*(y - y0),
 // with (x0, y0) the triangle's vertex 0 in pixels.
