@@ -5,7 +5,7 @@ set(TESSERA_BENCH_WARNINGS -Wall -Wextra -Wno-psabi)
 # --- Light-loop micro-benchmarks -------------------------------------------------------------------
 # The Phong kernels are templates: they are compiled with the flags of the translation unit that
 # instantiates them. light_loop_bench.cpp is therefore compiled once per instruction set, like
-# src/phong_<isa>.cpp, each copy in its own TESSERA_ISA_NAMESPACE; a third copy (default flags)
+# src/kernels_<isa>.cpp, each copy in its own TESSERA_ISA_NAMESPACE; a third copy (default flags)
 # holds main, which registers an ISA's benchmarks only when the CPU supports it.
 # No fast-math flags (the kernels rely on IEEE semantics); -fno-math-errno as in the library.
 set(TESSERA_BENCH_ISAS avx512 avx2)
@@ -35,7 +35,8 @@ target_link_libraries(tessera_light_loop_bench PRIVATE tessera benchmark::benchm
 # Scenes are globbed at run time (the scene generator may still be filling the folders):
 # the shipped scenes/*.gltf|*.glb and the generated large meshes in the build tree.
 add_executable(tessera_frame_bench frame_bench.cpp)
-target_link_libraries(tessera_frame_bench PRIVATE tessera benchmark::benchmark)
+target_link_libraries(tessera_frame_bench PRIVATE tessera benchmark::benchmark TinyGLTF::TinyGLTF)
+target_include_directories(tessera_frame_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)  # demo_scene.h: overdraw_1
 target_compile_definitions(tessera_frame_bench PRIVATE
   TESSERA_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
   TESSERA_GENERATED_SCENES_DIR="${PROJECT_BINARY_DIR}/scenes")

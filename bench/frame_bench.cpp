@@ -4,6 +4,7 @@
 //   TESSERA_SCENES_DIR/*.gltf|*.glb            the shipped scenes
 //   TESSERA_GENERATED_SCENES_DIR/*.glb         large generated meshes in the build tree (mesh_1m)
 //   the built-in tessera::demoScene()          "demo_builtin"
+//   buildOverdrawScene(1)                      "overdraw_1", one layer of overdraw_32
 // plus, for the built-in demo scene, a variant with cullEpsilon = 1/256 and one with the generic
 // light loop. TESSERA_BENCH_SCENES=a.glb:b.gltf (file paths) replaces the globbed list.
 //
@@ -23,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "demo_scene.h"
 #include "tessera/gltf.h"
 #include "tessera/phong.h"
 #include "tessera/render.h"
@@ -175,6 +177,15 @@ int main(int argc, char** argv) {
         } catch (const std::exception& e) {
             std::fprintf(stderr, "frame_bench: skipping %s: %s\n", file.string().c_str(), e.what());
         }
+    }
+    // One layer of the overdraw stack: overdraw_32 against it is issue 4's growth figure (<= 1.3x).
+    try {
+        const std::string data = tessera::demo::serializeModel(tessera::demo::buildOverdrawScene(1), false);
+        scenes.push_back(prepare("overdraw_1", tessera::loadGltfFromMemory("overdraw_1.gltf",
+                                                                           reinterpret_cast<const unsigned char*>(data.data()),
+                                                                           data.size(), "")));
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "frame_bench: skipping overdraw_1: %s\n", e.what());
     }
     const LoadedScene* demo = nullptr;
     try {

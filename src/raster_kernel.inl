@@ -1,6 +1,8 @@
 // The raster stage's tile kernel (raster.h), included by kernels_<isa>.cpp after defining
 // TESSERA_ISA_NAMESPACE; compiled with that instruction set's flags.
 #include <algorithm>
+#include <cstring>
+#include <vector>
 
 #include "kernels.h"
 #include "tessera/simd.h"
@@ -26,15 +28,30 @@ struct TriangleInTile {
     Plane<float> depth;            // anchored at the tile's first pixel centre
     int loX, loY, hiX, hiY;        // the triangle's pixel bounds in the tile, inclusive
     uint32_t slot;
+    float nearest;                 // no fragment of the triangle is nearer (larger) than this, rounding included
+};
+
+// Hierarchical Z: for each 4x4 block, 16x16 region and the tile, the farthest depth where all pixels
+// are covered, else 0. A triangle whose nearest depth is below it cannot win any pixel there. Depths
+// only ever grow, so a bound that is not updated stays valid.
+constexpr int kRegionsPerTileRow = kTileSize / 16;
+struct HierarchicalZ {
+    float block[kBlocksPerTileRow * kBlocksPerTileRow];
+    float region[kRegionsPerTileRow * kRegionsPerTileRow];
+    float tile;
 };
 
 // Coverage, depth test and write of the 4x4 block at tile pixel (i, j), kSimdLanes pixels at a time.
 // full: every pixel centre of the block is inside all three edges; clip: the block crosses the
 // triangle's bounds (or the framebuffer's edge).
-TESSERA_INLINE void rasterBlock(const TriangleInTile& t, int i, int j, bool full, bool clip, TileVisibility& vis) {
+TESSERA_INLINE void rasterBlock(const TriangleInTile& t, int i, int j, bool full, bool clip, TileVisibility& vis,
+                                HierarchicalZ& hiZ) {
+    const int block = (j >> 2) * kBlocksPerTileRow + (i >> 2);
+    if (t.nearest < hiZ.block[block]) return;
     const int first = tileOffset(i, j);
     const float z0 = t.depth(float(i), float(j));
     const VInt slot = VInt{} + int32_t(t.slot);
+    VFloat farthest = splat(1.0f);
     for (int base = 0; base < kBatchLanes; base += kSimdLanes) {
         const VInt lane = laneIndex() + base;
         const VInt lx = lane & 3, ly = lane >> 2;
@@ -57,11 +74,28 @@ TESSERA_INLINE void rasterBlock(const TriangleInTile& t, int i, int j, bool full
         float* depth = vis.depth + first + base;
         uint32_t* slots = vis.triangle + first + base;
         const VFloat old = loadFloats(depth);
-        // Reversed-Z: nearer is larger; on equal depth the earlier triangle stays.
-        const VInt pass = inside & (z > old);
-        storeFloats(depth, select(pass, z, old));
-        storeInts(slots, pass ? slot : loadInts(slots));
+        const VInt oldSlot = loadInts(slots);
+        // Reversed-Z: nearer is larger; on equal depth the earlier triangle (lower slot) stays, whatever
+        // the order triangles are rasterized in. (An empty pixel holds kNoTriangle, -1 as int32.)
+        const VInt pass = inside & ((z > old) | ((z == old) & (slot < oldSlot)));
+        const VFloat newDepth = select(pass, z, old);
+        const VInt newSlot = pass ? slot : oldSlot;
+        storeFloats(depth, newDepth);
+        storeInts(slots, newSlot);
+        farthest = vmin(farthest, newDepth);
     }
+    // A fully covered block is now covered everywhere; elsewhere the old bound stays valid, since
+    // depths only ever grow.
+    if (full && !clip) hiZ.block[block] = horizontalMin(farthest);
+}
+
+// 16-bit sort key of a triangle's nearest depth, ascending from near to far: clamped to [0, 1] (NaN to
+// 0), where the float's bits are monotonic.
+TESSERA_INLINE uint32_t nearFirstKey(float nearest) {
+    const float clamped = nearest > 0.0f ? (nearest < 1.0f ? nearest : 1.0f) : 0.0f;
+    uint32_t bits;
+    std::memcpy(&bits, &clamped, sizeof bits);
+    return (0x3f800000u - bits) >> 14;  // < 2^16
 }
 
 TESSERA_INLINE bool blockOutside(const TileEdge (&edges)[3], int i, int j, int size) {
@@ -87,6 +121,12 @@ TileCoverage rasterTileKernel(const TileGrid& grid, int tileX, int tileY, std::s
     const int64_t cy = int64_t(oy) * kSubpixelScale + kSubpixelScale / 2;
     constexpr int64_t kSpan = int64_t(kTileSize - 1) * kSubpixelScale;
 
+    // Set up the triangles that reach the tile, then rasterize them nearest first (a stable radix sort
+    // on their nearest depth) so that hierarchical Z rejects what lies behind: the cost of a stack drawn
+    // back to front no longer grows with its depth. The result does not depend on the order (slot tie rule).
+    thread_local std::vector<TriangleInTile> live;
+    thread_local std::vector<uint32_t> keys, order, swap;
+    live.clear();
     constexpr size_t kPrefetchAhead = 8;  // setup triangles come from all over the frame's chunks: hide the misses
     for (size_t s = 0; s < triangles.size(); ++s) {
         if (s + kPrefetchAhead < triangles.size()) {
@@ -116,22 +156,56 @@ TileCoverage rasterTileKernel(const TileGrid& grid, int tileX, int tileY, std::s
         const double depthAt[3] = {st.depth[0], st.depth[1], st.depth[2]};
         const Plane<double> depth = planeThrough(b, depthAt);
         t.depth = {float(depth(ox + 0.5 - b.x0, oy + 0.5 - b.y0)), float(depth.dx), float(depth.dy)};
+        // Inside the triangle the depth is a convex combination of the vertices'; the float plane adds
+        // at most a few roundings of its largest term within the tile.
+        const float slack = 8.0f * 0x1p-24f * (std::abs(t.depth.at0) + (kTileSize - 1) * (std::abs(t.depth.dx) + std::abs(t.depth.dy)));
+        t.nearest = std::min(std::max({st.depth[0], st.depth[1], st.depth[2]}), 1.0f) + slack;
+        live.push_back(t);
+    }
+    keys.resize(live.size());
+    order.resize(live.size());
+    swap.resize(live.size());
+    {
+        uint32_t count[2][257] = {};
+        for (size_t k = 0; k < live.size(); ++k) {
+            keys[k] = nearFirstKey(live[k].nearest);
+            ++count[0][(keys[k] & 0xff) + 1];
+            ++count[1][(keys[k] >> 8) + 1];
+        }
+        for (int d = 0; d < 2; ++d)
+            for (int k = 0; k < 256; ++k) count[d][k + 1] += count[d][k];
+        for (uint32_t k = 0; k < live.size(); ++k) swap[count[0][keys[k] & 0xff]++] = k;
+        for (uint32_t k : swap) order[count[1][keys[k] >> 8]++] = k;
+    }
 
-        // 16x16 blocks, then 4x4 blocks; fully covered blocks skip the edge tests.
+    HierarchicalZ hiZ{};
+    for (uint32_t index : order) {
+        const TriangleInTile& t = live[index];
+        if (t.nearest < hiZ.tile) continue;
+        bool regionsChanged = false;
+        // 16x16 regions, then 4x4 blocks; fully covered blocks skip the edge tests.
         for (int j16 = t.loY & ~15; j16 <= t.hiY; j16 += 16) {
             for (int i16 = t.loX & ~15; i16 <= t.hiX; i16 += 16) {
-                if (blockOutside(t.edges, i16, j16, 16)) continue;
+                const int region = (j16 >> 4) * kRegionsPerTileRow + (i16 >> 4);
+                if (t.nearest < hiZ.region[region] || blockOutside(t.edges, i16, j16, 16)) continue;
                 const bool full16 = blockInside(t.edges, i16, j16, 16);
                 for (int j = std::max(j16, t.loY & ~3); j < j16 + 16 && j <= t.hiY; j += 4) {
                     for (int i = std::max(i16, t.loX & ~3); i < i16 + 16 && i <= t.hiX; i += 4) {
                         if (!full16 && blockOutside(t.edges, i, j, 4)) continue;
                         const bool full4 = full16 || blockInside(t.edges, i, j, 4);
                         const bool clip = i < t.loX || j < t.loY || i + 3 > t.hiX || j + 3 > t.hiY;
-                        rasterBlock(t, i, j, full4, clip, vis);
+                        rasterBlock(t, i, j, full4, clip, vis, hiZ);
                     }
+                }
+                if (full16) {  // the region's blocks may all be bounded now
+                    float far = 1.0f;
+                    for (int b = 0; b < 16; ++b) far = std::min(far, hiZ.block[((j16 >> 2) + b / 4) * kBlocksPerTileRow + (i16 >> 2) + b % 4]);
+                    hiZ.region[region] = far;
+                    regionsChanged = true;
                 }
             }
         }
+        if (regionsChanged) hiZ.tile = *std::min_element(std::begin(hiZ.region), std::end(hiZ.region));
     }
 
     // What is visible: pixel count and depth range.

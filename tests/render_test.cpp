@@ -280,6 +280,57 @@ TEST_CASE("on equal depth the triangle drawn first stays, within a draw and acro
     }
 }
 
+TEST_CASE("overlapping quads resolve to the nearest, first drawn on ties, in any draw order", "[render][depth]") {
+    // Pixel-aligned rectangles at distinct depths (and one exact duplicate) in shuffled draw orders:
+    // the rasterizer sorts and skips occluded blocks (hierarchical Z), the answer must not change.
+    const int width = 150, height = 100;  // partial tiles
+    Renderer renderer(2);
+    Framebuffer fb = makeTarget(width, height);
+    std::mt19937 rng(29);
+    struct Quad {
+        int x0, y0, x1, y1;
+        double distance;
+    };
+    std::vector<Quad> quads;
+    for (int k = 0; k < 40; ++k) {
+        std::uniform_int_distribution<int> ux(-20, width + 20), uy(-20, height + 20);
+        int x0 = ux(rng), x1 = ux(rng), y0 = uy(rng), y1 = uy(rng);
+        if (x0 > x1) std::swap(x0, x1);
+        if (y0 > y1) std::swap(y0, y1);
+        // Pairs 1e-4 apart: closer than the rasterizer's sort key resolves, so their order is the draw order.
+        quads.push_back({x0, y0, std::max(x1, x0 + 1), std::max(y1, y0 + 1), 10.0 * (1.0 + 0.02 * (k / 2)) * (1.0 + 1e-4 * (k % 2))});
+    }
+    quads.push_back(quads[5]);  // the same quad twice: the one drawn first stays
+    for (int round = 0; round < 4; ++round) {
+        std::vector<Quad> order = quads;
+        if (round == 1) std::reverse(order.begin(), order.end());
+        if (round >= 2) std::shuffle(order.begin(), order.end(), rng);
+        std::vector<glm::vec3> positions;
+        for (const Quad& q : order) {
+            const glm::vec3 a = pixelPointAtDepth(q.x0, q.y0, width, height, q.distance), b = pixelPointAtDepth(q.x0, q.y1, width, height, q.distance);
+            const glm::vec3 c = pixelPointAtDepth(q.x1, q.y1, width, height, q.distance), d = pixelPointAtDepth(q.x1, q.y0, width, height, q.distance);
+            for (const glm::vec3& p : {a, b, c, a, c, d}) positions.push_back(p);
+        }
+        Draw draw;
+        draw.mesh.positions = positions;
+        draw.cull = CullMode::None;
+        renderOne(renderer, pixelCamera(), draw, IdShader{}, fb);
+        int wrong = 0;
+        for (int y = 0; y < height; ++y)
+            for (int x = 0; x < width; ++x) {
+                int expected = -1;  // index in `order` of the nearest covering quad, the first of equals
+                for (int k = 0; k < int(order.size()); ++k)
+                    if (rectangleCovers(order[size_t(k)].x0, order[size_t(k)].y0, order[size_t(k)].x1, order[size_t(k)].y1, x, y) &&
+                        (expected < 0 || order[size_t(k)].distance < order[size_t(expected)].distance))
+                        expected = k;
+                const int got = covered(fb, x, y) ? int(pixel(fb, x, y)[0] - 1) / 2 : -1;
+                wrong += got != expected;
+            }
+        INFO("round " << round);
+        CHECK(wrong == 0);
+    }
+}
+
 TEST_CASE("back-face culling follows CullMode, and backFacing and the face normal follow the winding",
           "[render][cull]") {
     const int width = 64, height = 64;

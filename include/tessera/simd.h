@@ -109,6 +109,24 @@ TESSERA_INLINE uint32_t bitmask(VInt m) {
 #endif
 }
 
+// The smallest lane (NaN lanes are ignored unless all are NaN... not relied on: callers pass finite values).
+TESSERA_INLINE float horizontalMin(VFloat v) {
+#if defined(__AVX512F__)
+    return _mm512_reduce_min_ps((__m512)v);
+#elif defined(__AVX__)
+    __m128 m = _mm_min_ps(_mm256_castps256_ps128((__m256)v), _mm256_extractf128_ps((__m256)v, 1));
+    m = _mm_min_ps(m, _mm_movehl_ps(m, m));
+    return _mm_cvtss_f32(_mm_min_ss(m, _mm_shuffle_ps(m, m, 1)));
+#elif defined(__SSE2__)
+    __m128 m = _mm_min_ps((__m128)v, _mm_movehl_ps((__m128)v, (__m128)v));
+    return _mm_cvtss_f32(_mm_min_ss(m, _mm_shuffle_ps(m, m, 1)));
+#else
+    float r = v[0];
+    for (int i = 1; i < kSimdLanes; ++i) r = v[i] < r ? v[i] : r;
+    return r;
+#endif
+}
+
 // Lane i is true where bit (first + i) of bits is set.
 TESSERA_INLINE VInt lanesOf(uint32_t bits, int first) {
     const VInt bit = VInt{} + 1;
