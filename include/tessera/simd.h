@@ -109,7 +109,11 @@ TESSERA_INLINE uint32_t bitmask(VInt m) {
 #endif
 }
 
-// The smallest lane (NaN lanes are ignored unless all are NaN... not relied on: callers pass finite values).
+// The smallest lane (for finite lanes; callers pass no NaN). GCC 12 warns inside _mm512_reduce_min_ps
+// as in vsqrt below (PR 105593).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 TESSERA_INLINE float horizontalMin(VFloat v) {
 #if defined(__AVX512F__)
     return _mm512_reduce_min_ps((__m512)v);
@@ -126,6 +130,7 @@ TESSERA_INLINE float horizontalMin(VFloat v) {
     return r;
 #endif
 }
+#pragma GCC diagnostic pop
 
 // Lane i is true where bit (first + i) of bits is set.
 TESSERA_INLINE VInt lanesOf(uint32_t bits, int first) {
