@@ -18,6 +18,8 @@ struct UsageError : std::runtime_error {
 };
 
 std::vector<double> parseNumbers(const std::string& text, const char* what);
+// The whole of text as an int; throws UsageError naming the option `what` otherwise.
+int parseInteger(const std::string& text, const char* what);
 
 // Adds --help, parses; throws UsageError on a bad command line. True: help was printed, exit 0.
 bool parseArguments(OIIO::ArgParse& ap, int argc, const char** argv);

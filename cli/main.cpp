@@ -4,6 +4,7 @@
 #include <OpenImageIO/argparse.h>
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -37,6 +38,14 @@ std::vector<double> parseNumbers(const std::string& text, const char* what) {
     return values;
 }
 
+int parseInteger(const std::string& text, const char* what) {
+    int value = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+    if (ec != std::errc() || end != text.data() + text.size() || text.empty())
+        throw UsageError(std::string(what) + ": '" + text + "' is not a whole number in the range of int");
+    return value;
+}
+
 bool parseArguments(OIIO::ArgParse& ap, int argc, const char** argv) {
     bool help = false;
     ap.arg("--help", &help).help("print this help");
@@ -47,7 +56,8 @@ bool parseArguments(OIIO::ArgParse& ap, int argc, const char** argv) {
 
 void checkImageSize(int width, int height) {
     if (width < 1 || height < 1 || width > kMaxFramebufferSize || height > kMaxFramebufferSize)
-        throw UsageError("--width and --height must be in [1, " + std::to_string(kMaxFramebufferSize) + "]");
+        throw UsageError("--width and --height must be in [1, " + std::to_string(kMaxFramebufferSize) + "], not " +
+                         std::to_string(width) + "x" + std::to_string(height));
 }
 
 PowMode parsePow(const std::string& s) {
@@ -74,7 +84,8 @@ int renderCommand(int argc, const char** argv) {
     using namespace tessera;
     std::vector<std::string> positional;
     std::string output, stats, camera, powName = "poly6", rsqrtName = "exact";
-    int width = 1280, height = 720, threads = 0, frames = 0;
+    // Numbers are read as text: ArgParse's %d takes "12abc" as 12 and "1e3" as 1.
+    std::string widthText = "1280", heightText = "720", threadsText = "0", framesText = "0";
     float epsilon = 0;
     bool reference = false, generic = false, noCull = false;
 
@@ -85,10 +96,10 @@ int renderCommand(int argc, const char** argv) {
         .add_help(false);
     ap.arg("filename").hidden().action([&](OIIO::cspan<const char*> a) { positional.emplace_back(a[0]); });
     ap.arg("-o %s:OUT", &output).help("output image; the format follows the extension (EXR: unclamped float)");
-    ap.arg("--width %d:W", &width).help("image width in pixels (default 1280)");
-    ap.arg("--height %d:H", &height).help("image height in pixels (default 720)");
-    ap.arg("--threads %d:N", &threads).help("render threads (default: all hardware threads)");
-    ap.arg("--frames %d:N", &frames).help("render 1 warm-up and N timed frames; print median and minimum ms per frame");
+    ap.arg("--width %s:W", &widthText).help("image width in pixels (default 1280)");
+    ap.arg("--height %s:H", &heightText).help("image height in pixels (default 720)");
+    ap.arg("--threads %s:N", &threadsText).help("render threads (default: all hardware threads)");
+    ap.arg("--frames %s:N", &framesText).help("render 1 warm-up and N timed frames; print median and minimum ms per frame");
     ap.arg("--stats %s:FORMAT", &stats).help("'json': print one JSON object with the frame statistics on stdout");
     ap.arg("--camera %s:EYE,TARGET[,UP[,YFOV]]", &camera)
         .help("override the camera: ex,ey,ez,tx,ty,tz[,ux,uy,uz[,yfov_degrees]]");
@@ -101,8 +112,10 @@ int renderCommand(int argc, const char** argv) {
     if (parseArguments(ap, argc, argv)) return 0;
     if (positional.size() > 1) throw UsageError("expected at most one scene file");
     if (output.empty()) throw UsageError("missing -o OUT (the output image)");
-    checkImageSize(width, height);
-    if (threads < 0) throw UsageError("--threads must be >= 0");
+    const int width = parseInteger(widthText, "--width"), height = parseInteger(heightText, "--height");
+    const int threads = parseInteger(threadsText, "--threads"), frames = parseInteger(framesText, "--frames");
+    checkImageSize(width, height);  // before the scene is loaded or the frame allocated
+    if (threads < 0 || threads > 1024) throw UsageError("--threads must be in [0, 1024]");  // each thread gets ~100 KB of tile scratch
     if (frames < 0) throw UsageError("--frames must be >= 0");
     if (!stats.empty() && stats != "json") throw UsageError("--stats supports only 'json'");
     if (!(epsilon >= 0 && epsilon < 1)) throw UsageError("--epsilon must be in [0, 1)");

@@ -197,7 +197,7 @@ std::string fixed(double v, int digits) {
 int reportCommand(int argc, const char** argv) {
     std::vector<std::string> scenes;
     std::string out;
-    int width = 960, height = 540, frames = 5;
+    std::string widthText = "960", heightText = "540", framesText = "5";  // text: see renderCommand
     OIIO::ArgParse ap;
     ap.intro("tessera report: error against run time of every renderer variant, measured against the double-precision reference")
         .usage("tessera report [SCENE...] --out DIR [--width W] [--height H] [--frames N]")
@@ -205,11 +205,13 @@ int reportCommand(int argc, const char** argv) {
         .add_help(false);
     ap.arg("filename").hidden().action([&](OIIO::cspan<const char*> a) { scenes.emplace_back(a[0]); });
     ap.arg("--out %s:DIR", &out).help("folder for report.csv, report.md and the plots (created if missing)");
-    ap.arg("--width %d:W", &width).help("image width (default 960)");
-    ap.arg("--height %d:H", &height).help("image height (default 540)");
-    ap.arg("--frames %d:N", &frames).help("timed frames per variant after one warm-up (default 5, at least 5)");
+    ap.arg("--width %s:W", &widthText).help("image width (default 960)");
+    ap.arg("--height %s:H", &heightText).help("image height (default 540)");
+    ap.arg("--frames %s:N", &framesText).help("timed frames per variant after one warm-up (default 5, at least 5)");
     if (parseArguments(ap, argc, argv)) return 0;
     if (out.empty()) throw UsageError("missing --out DIR");
+    const int width = parseInteger(widthText, "--width"), height = parseInteger(heightText, "--height");
+    const int frames = parseInteger(framesText, "--frames");
     if (frames < 5) throw UsageError("--frames must be at least 5");
     checkImageSize(width, height);
     if (scenes.empty()) scenes = defaultScenes();

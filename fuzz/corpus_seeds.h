@@ -1,7 +1,8 @@
 // The generated seed corpus: small glTF documents exercising each loader feature (valid ones), one
 // document per validation rule (broken ones), GLB variants and the shipped scenes. Used by
 // fuzz/make_corpus.cpp (which writes them into a folder for the fuzzers) and by
-// tests/fuzz_regression_test.cpp (which loads them in memory). Header-only; needs nlohmann/json.
+// tests/fuzz_regression_test.cpp (which loads them in memory). Header-only; the documents are built
+// with tests/support/gltf_builder.h (nlohmann/json, GLM).
 //
 // Each seed is a fuzz input (see fuzz_input.h: raw JSON, raw GLB, or 0x01 JSON 0x00 BIN) with the
 // outcome the loader must produce: Loads, Throws (a SceneError), or Either (not pinned down).
@@ -17,8 +18,7 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
+#include "../tests/support/gltf_builder.h"
 #include "fuzz_input.h"
 
 namespace tessera_fuzz {
@@ -33,237 +33,21 @@ struct Seed {
 
 namespace seeds {
 
-using json = nlohmann::json;
-constexpr int kByte = 5120, kUByte = 5121, kShort = 5122, kUShort = 5123, kUInt = 5125, kFloat = 5126;
+using namespace tessera::gltf_builder;
 
-inline std::string base64(const std::vector<uint8_t>& data) {
-    static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    std::string out;
-    for (size_t i = 0; i < data.size(); i += 3) {
-        const uint32_t b0 = data[i], b1 = i + 1 < data.size() ? data[i + 1] : 0, b2 = i + 2 < data.size() ? data[i + 2] : 0;
-        const uint32_t v = b0 << 16 | b1 << 8 | b2;
-        out += table[v >> 18 & 63];
-        out += table[v >> 12 & 63];
-        out += i + 1 < data.size() ? table[v >> 6 & 63] : '=';
-        out += i + 2 < data.size() ? table[v & 63] : '=';
-    }
-    return out;
-}
-
-template <class T>
-void put(std::vector<uint8_t>& out, T v) {
-    uint8_t b[sizeof(T)];
-    std::memcpy(b, &v, sizeof(T));
-    out.insert(out.end(), b, b + sizeof(T));
-}
-
-template <class T>
-std::vector<uint8_t> bytesOf(std::initializer_list<T> values) {
-    std::vector<uint8_t> out;
-    for (T v : values) put(out, v);
-    return out;
-}
-
-inline uint32_t crc32(const uint8_t* p, size_t n, uint32_t crc = 0xffffffffu) {
-    for (size_t i = 0; i < n; ++i) {
-        crc ^= p[i];
-        for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-    }
-    return crc;
-}
-
-// An uncompressed ("stored" deflate) PNG; rows = height rows of width*channels*(bits/8) bytes.
-inline std::vector<uint8_t> png(int width, int height, int colorType, int bits, const std::vector<uint8_t>& pixels,
-                                uint8_t filter = 0) {
-    const int channels = colorType == 0 ? 1 : colorType == 2 ? 3 : colorType == 4 ? 2 : 4;
-    const size_t rowBytes = size_t(width) * size_t(channels) * size_t(bits / 8);
-    std::vector<uint8_t> raw;
-    for (int y = 0; y < height; ++y) {
-        raw.push_back(filter);
-        raw.insert(raw.end(), pixels.begin() + long(size_t(y) * rowBytes), pixels.begin() + long(size_t(y + 1) * rowBytes));
-    }
-    std::vector<uint8_t> z = {0x78, 0x01, 0x01};  // zlib header, one final stored block
-    const uint16_t len = uint16_t(raw.size()), nlen = uint16_t(~len);
-    put(z, len);
-    put(z, nlen);
-    z.insert(z.end(), raw.begin(), raw.end());
-    uint32_t a = 1, b = 0;
-    for (uint8_t c : raw) a = (a + c) % 65521, b = (b + a) % 65521;
-    const uint32_t adler = b << 16 | a;
-    for (int s = 24; s >= 0; s -= 8) z.push_back(uint8_t(adler >> s));
-
-    std::vector<uint8_t> out = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-    auto chunk = [&](const char* type, const std::vector<uint8_t>& data) {
-        for (int s = 24; s >= 0; s -= 8) out.push_back(uint8_t(data.size() >> s));
-        const size_t start = out.size();
-        out.insert(out.end(), type, type + 4);
-        out.insert(out.end(), data.begin(), data.end());
-        const uint32_t crc = ~crc32(out.data() + start, out.size() - start);
-        for (int s = 24; s >= 0; s -= 8) out.push_back(uint8_t(crc >> s));
-    };
-    std::vector<uint8_t> ihdr;
-    for (uint32_t v : {uint32_t(width), uint32_t(height)})
-        for (int s = 24; s >= 0; s -= 8) ihdr.push_back(uint8_t(v >> s));
-    ihdr.insert(ihdr.end(), {uint8_t(bits), uint8_t(colorType), 0, 0, 0});
-    chunk("IHDR", ihdr);
-    chunk("IDAT", z);
-    chunk("IEND", {});
-    return out;
-}
-
-// A 4x4 baseline JPEG (stb_image_write, quality 50), for the JPEG decoder's seeds.
-inline std::vector<uint8_t> jpeg4x4() {
-    static const uint8_t kBytes[] = {
-    0xff,0xd8,0xff,0xe0,0x00,0x10,0x4a,0x46,0x49,0x46,0x00,0x01,0x01,0x00,0x00,0x01,
-    0x00,0x01,0x00,0x00,0xff,0xdb,0x00,0x84,0x00,0x10,0x0b,0x0c,0x0e,0x0c,0x0a,0x10,
-    0x0e,0x0d,0x0e,0x12,0x11,0x10,0x13,0x18,0x28,0x1a,0x18,0x16,0x16,0x18,0x31,0x23,
-    0x25,0x1d,0x28,0x3a,0x33,0x3d,0x3c,0x39,0x33,0x38,0x37,0x40,0x48,0x5c,0x4e,0x40,
-    0x44,0x57,0x45,0x37,0x38,0x50,0x6d,0x51,0x57,0x5f,0x62,0x67,0x68,0x67,0x3e,0x4d,
-    0x71,0x79,0x70,0x64,0x78,0x5c,0x65,0x67,0x63,0x01,0x11,0x12,0x12,0x18,0x15,0x18,
-    0x2f,0x1a,0x1a,0x2f,0x63,0x42,0x38,0x42,0x63,0x63,0x63,0x63,0x63,0x63,0x63,0x63,
-    0x63,0x63,0x63,0x63,0x63,0x63,0x63,0x63,0x63,0x63,0x63,0x63,0x63,0x63,0x63,0x63,
-    0x63,0x63,0x63,0x63,0x63,0x63,0x63,0x63,0x63,0x63,0x63,0x63,0x63,0x63,0x63,0x63,
-    0x63,0x63,0x63,0x63,0x63,0x63,0x63,0x63,0x63,0x63,0xff,0xc0,0x00,0x11,0x08,0x00,
-    0x04,0x00,0x04,0x03,0x01,0x22,0x00,0x02,0x11,0x01,0x03,0x11,0x01,0xff,0xc4,0x01,
-    0xa2,0x00,0x00,0x01,0x05,0x01,0x01,0x01,0x01,0x01,0x01,0x00,0x00,0x00,0x00,0x00,
-    0x00,0x00,0x00,0x01,0x02,0x03,0x04,0x05,0x06,0x07,0x08,0x09,0x0a,0x0b,0x10,0x00,
-    0x02,0x01,0x03,0x03,0x02,0x04,0x03,0x05,0x05,0x04,0x04,0x00,0x00,0x01,0x7d,0x01,
-    0x02,0x03,0x00,0x04,0x11,0x05,0x12,0x21,0x31,0x41,0x06,0x13,0x51,0x61,0x07,0x22,
-    0x71,0x14,0x32,0x81,0x91,0xa1,0x08,0x23,0x42,0xb1,0xc1,0x15,0x52,0xd1,0xf0,0x24,
-    0x33,0x62,0x72,0x82,0x09,0x0a,0x16,0x17,0x18,0x19,0x1a,0x25,0x26,0x27,0x28,0x29,
-    0x2a,0x34,0x35,0x36,0x37,0x38,0x39,0x3a,0x43,0x44,0x45,0x46,0x47,0x48,0x49,0x4a,
-    0x53,0x54,0x55,0x56,0x57,0x58,0x59,0x5a,0x63,0x64,0x65,0x66,0x67,0x68,0x69,0x6a,
-    0x73,0x74,0x75,0x76,0x77,0x78,0x79,0x7a,0x83,0x84,0x85,0x86,0x87,0x88,0x89,0x8a,
-    0x92,0x93,0x94,0x95,0x96,0x97,0x98,0x99,0x9a,0xa2,0xa3,0xa4,0xa5,0xa6,0xa7,0xa8,
-    0xa9,0xaa,0xb2,0xb3,0xb4,0xb5,0xb6,0xb7,0xb8,0xb9,0xba,0xc2,0xc3,0xc4,0xc5,0xc6,
-    0xc7,0xc8,0xc9,0xca,0xd2,0xd3,0xd4,0xd5,0xd6,0xd7,0xd8,0xd9,0xda,0xe1,0xe2,0xe3,
-    0xe4,0xe5,0xe6,0xe7,0xe8,0xe9,0xea,0xf1,0xf2,0xf3,0xf4,0xf5,0xf6,0xf7,0xf8,0xf9,
-    0xfa,0x01,0x00,0x03,0x01,0x01,0x01,0x01,0x01,0x01,0x01,0x01,0x01,0x00,0x00,0x00,
-    0x00,0x00,0x00,0x01,0x02,0x03,0x04,0x05,0x06,0x07,0x08,0x09,0x0a,0x0b,0x11,0x00,
-    0x02,0x01,0x02,0x04,0x04,0x03,0x04,0x07,0x05,0x04,0x04,0x00,0x01,0x02,0x77,0x00,
-    0x01,0x02,0x03,0x11,0x04,0x05,0x21,0x31,0x06,0x12,0x41,0x51,0x07,0x61,0x71,0x13,
-    0x22,0x32,0x81,0x08,0x14,0x42,0x91,0xa1,0xb1,0xc1,0x09,0x23,0x33,0x52,0xf0,0x15,
-    0x62,0x72,0xd1,0x0a,0x16,0x24,0x34,0xe1,0x25,0xf1,0x17,0x18,0x19,0x1a,0x26,0x27,
-    0x28,0x29,0x2a,0x35,0x36,0x37,0x38,0x39,0x3a,0x43,0x44,0x45,0x46,0x47,0x48,0x49,
-    0x4a,0x53,0x54,0x55,0x56,0x57,0x58,0x59,0x5a,0x63,0x64,0x65,0x66,0x67,0x68,0x69,
-    0x6a,0x73,0x74,0x75,0x76,0x77,0x78,0x79,0x7a,0x82,0x83,0x84,0x85,0x86,0x87,0x88,
-    0x89,0x8a,0x92,0x93,0x94,0x95,0x96,0x97,0x98,0x99,0x9a,0xa2,0xa3,0xa4,0xa5,0xa6,
-    0xa7,0xa8,0xa9,0xaa,0xb2,0xb3,0xb4,0xb5,0xb6,0xb7,0xb8,0xb9,0xba,0xc2,0xc3,0xc4,
-    0xc5,0xc6,0xc7,0xc8,0xc9,0xca,0xd2,0xd3,0xd4,0xd5,0xd6,0xd7,0xd8,0xd9,0xda,0xe2,
-    0xe3,0xe4,0xe5,0xe6,0xe7,0xe8,0xe9,0xea,0xf2,0xf3,0xf4,0xf5,0xf6,0xf7,0xf8,0xf9,
-    0xfa,0xff,0xda,0x00,0x0c,0x03,0x01,0x00,0x02,0x11,0x03,0x11,0x00,0x3f,0x00,0xcf,
-    0xbb,0xb8,0x8e,0x14,0xb6,0x2d,0x65,0x6d,0x2f,0x99,0x08,0x7f,0xde,0x29,0xf9,0x06,
-    0x48,0xda,0xb8,0x23,0x00,0x63,0xf9,0x9e,0xf5,0x5f,0xed,0xd0,0xff,0x00,0xd0,0x2e,
-    0xc7,0xfe,0xf8,0x6f,0xfe,0x2a,0x97,0x52,0xff,0x00,0x57,0x63,0xff,0x00,0x5e,0xcb,
-    0xfc,0xda,0xa8,0xd6,0xd0,0x6d,0xad,0x7b,0xbf,0xcc,0xc1,0x9f,0xff,0xd9,
-    };
-    return {std::begin(kBytes), std::end(kBytes)};
-}
-
-// A 24-bit bottom-up BMP.
-inline std::vector<uint8_t> bmp(int w, int h) {
-    const int rowBytes = (w * 3 + 3) / 4 * 4;
-    const uint32_t imageSize = uint32_t(rowBytes * h), fileSize = 54 + imageSize;
-    std::vector<uint8_t> out = {'B', 'M'};
-    for (uint32_t v : {fileSize, 0u, 54u, 40u, uint32_t(w), uint32_t(h)}) put(out, v);
-    put(out, uint16_t(1));
-    put(out, uint16_t(24));
-    for (uint32_t v : {0u, imageSize, 2835u, 2835u, 0u, 0u}) put(out, v);
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < rowBytes; ++x) out.push_back(uint8_t(x * 37 + y * 91));
-    return out;
-}
-
-// A document under construction: JSON plus one binary buffer.
-struct Doc {
-    json j;
-    std::vector<uint8_t> bin;
-
-    Doc() { j["asset"]["version"] = "2.0"; }
-
-    int view(const std::vector<uint8_t>& data, int stride = 0) {
-        while (bin.size() % 4) bin.push_back(0);
-        json v = {{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", data.size()}};
-        if (stride) v["byteStride"] = stride;
-        bin.insert(bin.end(), data.begin(), data.end());
-        j["bufferViews"].push_back(v);
-        return int(j["bufferViews"].size() - 1);
-    }
-    int accessor(int view, int componentType, size_t count, const char* type, json extra = json::object()) {
-        json a = {{"componentType", componentType}, {"count", count}, {"type", type}};
-        if (view >= 0) a["bufferView"] = view;
-        a.update(extra);
-        j["accessors"].push_back(a);
-        return int(j["accessors"].size() - 1);
-    }
-    int floats(std::initializer_list<float> v, const char* type) {
-        const size_t n = type[0] == 'S' ? 1 : size_t(type[3] - '0');
-        return accessor(view(bytesOf<float>(v)), kFloat, v.size() / n, type);
-    }
-    int mesh(json primitives) {
-        if (primitives.is_object()) primitives = json::array({primitives});
-        j["meshes"].push_back({{"primitives", primitives}});
-        return int(j["meshes"].size() - 1);
-    }
-    int node(json n) {
-        j["nodes"].push_back(n);
-        return int(j["nodes"].size() - 1);
-    }
-    void scene(std::vector<int> nodes) {
-        j["scenes"] = json::array({{{"nodes", nodes}}});
-        j["scene"] = 0;
-    }
-    int material(json m) {
-        j["materials"].push_back(m);
-        return int(j["materials"].size() - 1);
-    }
-    int light(json l) {
-        j["extensionsUsed"] = {"KHR_lights_punctual"};
-        j["extensions"]["KHR_lights_punctual"]["lights"].push_back(l);
-        return int(j["extensions"]["KHR_lights_punctual"]["lights"].size() - 1);
-    }
-    int camera(json c) {
-        j["cameras"].push_back(c);
-        return int(j["cameras"].size() - 1);
-    }
-
-    std::string gltfText() const {
-        json d = j;
-        if (!bin.empty())
-            d["buffers"] = json::array(
-                {{{"byteLength", bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(bin)}}});
-        return d.dump();
-    }
-    std::vector<unsigned char> gltf() const {
-        const std::string t = gltfText();
-        return {t.begin(), t.end()};
-    }
-    std::string glbJson() const {
-        json d = j;
-        if (!bin.empty()) d["buffers"] = json::array({{{"byteLength", bin.size()}}});
-        return d.dump();
-    }
-    std::string binText() const { return std::string(bin.begin(), bin.end()); }
-    std::vector<unsigned char> glb() const { return makeGlb(glbJson(), binText()); }
-    std::vector<unsigned char> assembled() const { return assembledInput(glbJson(), binText()); }
-};
-
-const std::initializer_list<float> kTriangle = {0, 0, 0, 1, 0, 0, 0, 1, 0};
-const std::initializer_list<float> kQuad = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
-
-inline Doc triangleDoc() {
-    Doc d;
-    d.mesh({{"attributes", {{"POSITION", d.floats(kTriangle, "VEC3")}}}});
-    d.scene({d.node({{"mesh", 0}})});
-    return d;
+// A w x h BMP of arbitrary colours.
+inline std::vector<uint8_t> patternBmp(int w, int h) {
+    std::vector<std::array<uint8_t, 3>> rgb;
+    for (int i = 0; i < w * h; ++i) rgb.push_back({uint8_t(i * 37), uint8_t(i * 91), uint8_t(i * 53 + 7)});
+    return bmp(w, h, rgb);
 }
 
 // A lit, textured, indexed quad seen by a camera: most features in one document.
 inline Doc featureDoc(int indexType) {
     Doc d;
-    const int pos = d.floats(kQuad, "VEC3");
-    const int nrm = d.floats({0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1}, "VEC3");
-    const int uv = d.floats({0, 0, 1, 0, 1, 1, 0, 1}, "VEC2");
+    const int pos = d.vec3(kQuad);
+    const int nrm = d.vec3({{0, 0, 1}, {0, 0, 1}, {0, 0, 1}, {0, 0, 1}});
+    const int uv = d.vec2({{0, 0}, {1, 0}, {1, 1}, {0, 1}});
     std::vector<uint8_t> idx;
     for (uint32_t i : {0u, 1u, 2u, 0u, 2u, 3u}) {
         if (indexType == kUByte) put(idx, uint8_t(i));
@@ -307,7 +91,7 @@ inline std::vector<Seed> generated() {
     auto text = [](const std::string& s) { return std::vector<unsigned char>(s.begin(), s.end()); };
     // Each valid document in three forms: .gltf with a data URI, raw .glb, and the assembled GLB input.
     auto all = [&](const std::string& name, const Doc& d, Expect e) {
-        add(name + ".gltf", d.gltf(), e);
+        add(name + ".gltf", text(d.gltf()), e);
         add(name + ".glb", d.glb(), e);
         add(name + ".asm", d.assembled(), e);
     };
@@ -316,7 +100,7 @@ inline std::vector<Seed> generated() {
     all("triangle", triangleDoc(), Expect::Loads);
     {
         Doc d;  // no scene: every root node; no material
-        d.mesh({{"attributes", {{"POSITION", d.floats(kTriangle, "VEC3")}}}});
+        d.mesh({{"attributes", {{"POSITION", d.vec3(kTriangle)}}}});
         d.node({{"mesh", 0}});
         d.node({{"mesh", 0}, {"matrix", {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 2, 0, 0, 1}}});
         all("no_scene_matrix", d, Expect::Loads);
@@ -345,7 +129,7 @@ inline std::vector<Seed> generated() {
     }
     {
         Doc d;  // sparse accessors: over a bufferView (u8 indices) and over zeros (u16, u32 indices)
-        const int base = d.view(bytesOf<float>(kQuad));
+        const int base = d.view(bytesOf(kQuad));
         const int idx8 = d.view(bytesOf<uint8_t>({1, 3}));
         const int idx16 = d.view(bytesOf<uint16_t>({0, 2}));
         const int idx32 = d.view(bytesOf<uint32_t>({1, 2}));
@@ -373,7 +157,7 @@ inline std::vector<Seed> generated() {
         std::vector<uint8_t> ga;
         for (int i = 0; i < 2 * 2 * 2; ++i) ga.push_back(uint8_t(i * 30));
         const int imgView = d.view(png(2, 2, 4, 8, ga, 1));
-        d.j["images"] = json::array({{{"uri", "data:image/bmp;base64," + base64(bmp(3, 2))}},
+        d.j["images"] = json::array({{{"uri", "data:image/bmp;base64," + base64(patternBmp(3, 2))}},
                                      {{"uri", "data:image/png;base64," + base64(png(3, 2, 0, 16, grey16))}},
                                      {{"bufferView", imgView}, {"mimeType", "image/png"}}});
         d.j["samplers"] = json::array({{{"minFilter", 9728}}, {{"minFilter", 9729}, {"magFilter", 9729}}, {{"minFilter", 9984}},
@@ -442,7 +226,7 @@ inline std::vector<Seed> generated() {
     }
     {
         Doc d = triangleDoc();  // byteLength far beyond the data URI payload (cgltf #307)
-        json j = json::parse(d.gltfText());
+        json j = json::parse(d.gltf());
         j["buffers"][0]["byteLength"] = 18446744073709551615ull;
         add("datauri_huge_length.gltf", text(j.dump()), Expect::Throws);
         j["buffers"][0]["byteLength"] = 6;
@@ -582,11 +366,26 @@ inline std::vector<Seed> generated() {
         d.j["meshes"][0]["primitives"][0]["material"] = d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
     });
     broken("image_bmp_bomb", [](Doc& d) {  // a 4096x4096 header on a 1x1 BMP's bytes
-        std::vector<uint8_t> b = bmp(1, 1);
+        std::vector<uint8_t> b = patternBmp(1, 1);
         b[18] = 0, b[19] = 0x10, b[22] = 0, b[23] = 0x10;
         d.j["images"] = json::array({{{"uri", "data:image/bmp;base64," + base64(b)}}});
         d.j["textures"] = json::array({{{"source", 0}}});
         d.j["meshes"][0]["primitives"][0]["material"] = d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
+    });
+    broken("image_jpeg_too_wide", [](Doc& d) {  // 40000x1 in the frame header: refused before decoding
+        std::vector<uint8_t> j = jpeg4x4();
+        for (size_t i = 0; i + 8 < j.size(); ++i)
+            if (j[i] == 0xFF && j[i + 1] == 0xC0) {
+                j[i + 5] = 0, j[i + 6] = 1, j[i + 7] = 0x9C, j[i + 8] = 0x40;
+                break;
+            }
+        d.j["images"] = json::array({{{"uri", "data:image/jpeg;base64," + base64(j)}}});
+        d.j["textures"] = json::array({{{"source", 0}}});
+        d.j["meshes"][0]["primitives"][0]["material"] = d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
+    });
+    broken("instanced_triangles_over_limit", [](Doc& d) {  // 100 nodes x 2^20 / 3 triangles > 2^25
+        d.j["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = d.accessor(-1, kFloat, 1 << 20, "VEC3");
+        for (int i = 0; i < 100; ++i) d.j["scenes"][0]["nodes"].push_back(d.node({{"mesh", 0}}));
     });
     broken("image_garbage", [](Doc& d) {
         d.j["images"] = json::array({{{"uri", "data:image/png;base64," + base64({1, 2, 3, 4, 5, 6, 7, 8})}}});
@@ -594,7 +393,7 @@ inline std::vector<Seed> generated() {
         d.j["meshes"][0]["primitives"][0]["material"] = d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
     });
     broken("sampler_bad_wrap", [](Doc& d) {
-        d.j["images"] = json::array({{{"uri", "data:image/bmp;base64," + base64(bmp(1, 1))}}});
+        d.j["images"] = json::array({{{"uri", "data:image/bmp;base64," + base64(patternBmp(1, 1))}}});
         d.j["samplers"] = json::array({{{"wrapS", 1234}}});
         d.j["textures"] = json::array({{{"source", 0}, {"sampler", 0}}});
         d.j["meshes"][0]["primitives"][0]["material"] = d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
@@ -602,7 +401,7 @@ inline std::vector<Seed> generated() {
     broken("extension_required", [](Doc& d) { d.j["extensionsRequired"] = {"KHR_draco_mesh_compression"}; });
     broken("position_missing", [](Doc& d) { d.j["meshes"][0]["primitives"][0]["attributes"] = {{"NORMAL", 0}}; });
     broken("normal_count_mismatch", [](Doc& d) {
-        d.j["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = d.floats({0, 0, 1}, "VEC3");
+        d.j["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = d.vec3({{0, 0, 1}});
     });
     broken("light_bad_attenuation", [](Doc& d) {
         const int l = d.light({{"type", "point"}, {"intensity", 1}});

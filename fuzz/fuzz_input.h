@@ -14,9 +14,16 @@
 #include <string_view>
 #include <vector>
 
+#include "tessera/gltf.h"
+
 namespace tessera_fuzz {
 
 inline constexpr unsigned char kAssembledGlb = 0x01;
+
+// The loader's limits while fuzzing, scaled to -timeout=10 under ASan and -rss_limit_mb=2048: the
+// defaults allow 2^25 instanced vertices, seconds of work even in a release build, and the fuzzer
+// finds such inputs within minutes.
+inline constexpr tessera::LoadLimits kFuzzLimits{.triangles = 1 << 18, .vertices = 1 << 18, .textureBytes = 256 << 20};
 
 struct Document {
     std::string name;                 // "fuzz.glb" or "fuzz.gltf" (only used in messages)

@@ -12,7 +12,8 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const tessera_fuzz::Document doc = tessera_fuzz::decodeInput(data, size);
     try {
-        const tessera::Scene scene = tessera::loadGltfFromMemory(doc.name, doc.data, doc.size, /*baseDir=*/"");
+        const tessera::Scene scene =
+            tessera::loadGltfFromMemory(doc.name, doc.data, doc.size, /*baseDir=*/"", tessera_fuzz::kFuzzLimits);
         tessera_fuzz::checkScene(scene);
     } catch (const tessera::SceneError&) {
         // refused: fine

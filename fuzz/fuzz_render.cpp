@@ -30,7 +30,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const tessera_fuzz::Document doc = tessera_fuzz::decodeInput(data, size);
     tessera::Scene scene;
     try {
-        scene = tessera::loadGltfFromMemory(doc.name, doc.data, doc.size, /*baseDir=*/"");
+        scene = tessera::loadGltfFromMemory(doc.name, doc.data, doc.size, /*baseDir=*/"", tessera_fuzz::kFuzzLimits);
     } catch (const tessera::SceneError&) {
         return 0;
     }

@@ -42,7 +42,7 @@ Seed encodedTexture(const char* format) {
         stbi_write_png_to_func(appendBytes, &encoded, w, h, comp, pixels.data(), w * comp);
     }
     seeds::Doc d = seeds::triangleDoc();
-    d.j["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"] = d.floats({0, 0, 1, 0, 0, 1}, "VEC2");
+    d.j["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"] = d.vec2({{0, 0}, {1, 0}, {0, 1}});
     const int view = d.view(encoded);
     d.j["images"] = json::array({{{"uri", "data:" + mime + ";base64," + seeds::base64(encoded)}},
                                  {{"bufferView", view}, {"mimeType", mime}}});
@@ -75,7 +75,7 @@ int main(int argc, char** argv) {
         bool loaded = false;
         std::string error;
         try {
-            tessera::loadGltfFromMemory(doc.name, doc.data, doc.size, "");
+            tessera::loadGltfFromMemory(doc.name, doc.data, doc.size, "", kFuzzLimits);
             loaded = true;
         } catch (const tessera::SceneError& e) {
             error = e.what();

@@ -10,12 +10,16 @@
 //  - every accessor is range-checked overflow-safely, stride and alignment rules are enforced,
 //    float attributes are checked for NaN/Inf and index values against the vertex count;
 //  - the node graph is checked for dangling references, nodes with two parents and cycles, and
-//    traversed iteratively.
+//    traversed iteratively;
+//  - the work a scene asks for (instanced triangles and vertices, decoded texture bytes) is added
+//    up from accessor counts and image headers and held to LoadLimits before anything that large
+//    is decoded or allocated.
 #include "tessera/gltf.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -59,6 +63,22 @@ std::string clip(std::string_view s, size_t max = 120) {
 }
 
 std::string at(const char* array, size_t index) { return std::string(array) + "[" + std::to_string(index) + "]"; }
+
+// A total for messages: exact below 2^53 (totals are summed in double so that they cannot wrap).
+std::string amount(double v) {
+    if (v < 9007199254740992.0) return std::to_string(uint64_t(v));
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.3g", v);
+    return buf;
+}
+
+std::string sizeText(double bytes) {
+    char buf[48];
+    if (bytes >= double(1 << 30)) std::snprintf(buf, sizeof buf, "%.2f GiB", bytes / double(1 << 30));
+    else if (bytes >= double(1 << 20)) std::snprintf(buf, sizeof buf, "%.1f MiB", bytes / double(1 << 20));
+    else std::snprintf(buf, sizeof buf, "%.0f bytes", bytes);
+    return buf;
+}
 
 // ---------------------------------------------------------------------------------------------
 // Pre-parse checks on the raw document
@@ -298,8 +318,9 @@ float srgbToLinear(float c) {
 //  - a frame with more texels than its bytes can encode: stb_image decodes missing entropy-coded
 //    data as zeros, so a few hundred bytes could ask for an 8192x8192 texture (1.3 GB of mip chain).
 //    Even a progressive greyscale scan spends at least 1 bit per 8x8 block (512 texels per byte).
+// It also sets width and height from the frame header, when there is one.
 constexpr uint64_t kMaxJpegTexelsPerByte = 1024;
-std::string checkJpeg(const unsigned char* bytes, size_t size) {
+std::string checkJpeg(const unsigned char* bytes, size_t size, uint64_t& width, uint64_t& height) {
     size_t pos = 0;
     while (pos < size && bytes[pos] == 0xFF) ++pos;
     if (pos == 0 || pos >= size || bytes[pos] != 0xD8) return "";  // not a JPEG (stb_image checks SOI first)
@@ -318,6 +339,7 @@ std::string checkJpeg(const unsigned char* bytes, size_t size) {
         const size_t length = size_t(at(pos)) << 8 | at(pos + 1);
         if (marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC) {  // SOFn
             const uint64_t h = uint64_t(at(pos + 3)) << 8 | at(pos + 4), w = uint64_t(at(pos + 5)) << 8 | at(pos + 6);
+            width = w, height = h;
             if (w * h > kMaxJpegTexelsPerByte * uint64_t(size))
                 return "JPEG frame " + std::to_string(w) + "x" + std::to_string(h) + " has more texels than its " +
                        std::to_string(size) + " bytes can encode";
@@ -378,6 +400,16 @@ Texture::Level downsample(const Texture::Level& src) {
     return dst;
 }
 
+// Texels of a w x h level 0 and its mip chain, halved as downsample() halves them.
+uint64_t mipChainTexels(uint64_t w, uint64_t h) {
+    uint64_t sum = w * h;
+    while (w > 1 || h > 1) {
+        w = std::max<uint64_t>(1, w / 2), h = std::max<uint64_t>(1, h / 2);
+        sum += w * h;
+    }
+    return sum;
+}
+
 // ---------------------------------------------------------------------------------------------
 // The loader proper
 
@@ -389,12 +421,14 @@ struct AccessorData {
 
 class Loader {
 public:
-    Loader(const std::string& file, tinygltf::Model& model, Scene& scene) : file_(file), m_(model), scene_(scene) {}
+    Loader(const std::string& file, tinygltf::Model& model, Scene& scene, const LoadLimits& limits)
+        : file_(file), m_(model), scene_(scene), limits_(limits) {}
 
     void run() {
         checkExtensions();
-        for (size_t i = 0; i < m_.materials.size(); ++i) scene_.materials.push_back(convertMaterial(i));
         buildHierarchy();
+        checkWorkload();  // before materials: they decode the textures
+        for (size_t i = 0; i < m_.materials.size(); ++i) scene_.materials.push_back(convertMaterial(i));
         traverse();
     }
 
@@ -402,6 +436,8 @@ private:
     const std::string& file_;
     tinygltf::Model& m_;
     Scene& scene_;
+    const LoadLimits& limits_;
+    double textureBytes_ = 0;  // decoded so far, mip chains included
     static constexpr uint32_t kSkipped = ~0u;
     std::map<std::pair<int, int>, uint32_t> geometryOf_;  // (mesh, primitive) -> Scene::geometries, or kSkipped
     std::map<int, int> textureOf_;                        // glTF texture -> Scene::textures
@@ -550,6 +586,20 @@ private:
         }
     }
 
+    // Refuses a w x h texture that is too large by itself, or that would take the scene's decoded
+    // textures past limits_.textureBytes.
+    void checkTextureSize(const std::string& object, uint64_t w, uint64_t h) const {
+        const std::string size = std::to_string(w) + "x" + std::to_string(h);
+        if (w > uint64_t(kMaxTextureSide) || h > uint64_t(kMaxTextureSide) || w * h > kMaxTextureTexels)
+            fail(object, "image " + size + " is too large (at most " + std::to_string(kMaxTextureTexels) + " texels, " +
+                             std::to_string(kMaxTextureSide) + " per side)");
+        const double total = textureBytes_ + double(sizeof(glm::vec4) * mipChainTexels(w, h));
+        if (total > double(limits_.textureBytes))
+            fail(object, "image " + size + " takes the scene's base colour textures to " + sizeText(total) +
+                             " decoded (16 B per texel, mip chains included), more than the limit of " +
+                             sizeText(double(limits_.textureBytes)));
+    }
+
     Texture decodeImage(size_t index) {
         tinygltf::Image& img = m_.images[index];
         const std::string object = at("images", index);
@@ -566,17 +616,22 @@ private:
             fail(object, img.uri.empty() ? "no image data" : "could not read '" + clip(img.uri) + "'");
         }
         if (size > uint64_t(std::numeric_limits<int>::max())) fail(object, "encoded image too large");
-        // PNG header: refuse absurd sizes before the decoder allocates.
+        uint64_t headerW = 0, headerH = 0;  // from the PNG, JPEG or BMP header: sizes are refused before decoding
         static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
         if (size >= 24 && std::memcmp(bytes, kPng, 8) == 0) {
             auto be32 = [&](size_t o) {
                 return uint64_t(bytes[o]) << 24 | uint64_t(bytes[o + 1]) << 16 | uint64_t(bytes[o + 2]) << 8 | bytes[o + 3];
             };
-            const uint64_t w = be32(16), h = be32(20);
-            if (w > uint64_t(kMaxTextureSide) || h > uint64_t(kMaxTextureSide) || w * h > kMaxTextureTexels)
-                fail(object, "image " + std::to_string(w) + "x" + std::to_string(h) + " is too large");
+            headerW = be32(16), headerH = be32(20);
+            // stb_image 2.27 copies the first IDAT chunk into a buffer that it allocates only for a
+            // non-empty chunk: an empty one is a memcpy to null (UBSan; found by fuzz/fuzz_render).
+            for (uint64_t pos = 8; pos + 8 <= size; pos += 12 + be32(size_t(pos)))
+                if (std::memcmp(bytes + pos + 4, "IDAT", 4) == 0) {
+                    if (be32(size_t(pos)) == 0) fail(object, "the PNG's first IDAT chunk is empty");
+                    break;
+                }
         }
-        if (const std::string bad = checkJpeg(bytes, size); !bad.empty()) fail(object, bad);
+        if (const std::string bad = checkJpeg(bytes, size, headerW, headerH); !bad.empty()) fail(object, bad);
         // Only PNG, JPEG (glTF's image formats) and BMP reach stb_image: its other decoders (TGA, PSD,
         // GIF, HDR, PIC, PNM) are not glTF formats, and its TGA decoder turned a 1 KB file into a
         // texture big enough to time out (found by fuzz/fuzz_render). An uncompressed BMP (stb_image
@@ -599,15 +654,18 @@ private:
             if (w * h > 8 * uint64_t(size))
                 fail(object, "BMP image " + std::to_string(w) + "x" + std::to_string(h) + " has more texels than its " +
                                  std::to_string(size) + " bytes can hold");
+            headerW = w, headerH = h;
         }
+        checkTextureSize(object, headerW, headerH);
         tinygltf::Image decoded;
         decoded.name = img.name;
         std::string err, warn;
         if (!tinygltf::LoadImageData(&decoded, int(index), &err, &warn, 0, 0, bytes, int(size), nullptr))
             fail(object, "cannot decode the image (" + clip(err.empty() ? "unknown format" : err, 200) + ")");
         const int w = decoded.width, h = decoded.height, comp = decoded.component, bits = decoded.bits;
-        if (w < 1 || h < 1 || w > kMaxTextureSide || h > kMaxTextureSide || uint64_t(w) * uint64_t(h) > kMaxTextureTexels)
-            fail(object, "image " + std::to_string(w) + "x" + std::to_string(h) + " is too large or empty");
+        if (w < 1 || h < 1) fail(object, "image " + std::to_string(w) + "x" + std::to_string(h) + " is empty");
+        checkTextureSize(object, uint64_t(w), uint64_t(h));  // again: the decoder is the authority on the size
+        textureBytes_ += double(sizeof(glm::vec4) * mipChainTexels(uint64_t(w), uint64_t(h)));
         if (comp < 1 || comp > 4 || (bits != 8 && bits != 16) ||
             decoded.image.size() != size_t(w) * size_t(h) * size_t(comp) * size_t(bits / 8))
             fail(object, "unexpected decoded image layout");
@@ -748,12 +806,11 @@ private:
         AccessorData out;
         out.count = a.count;
         out.components = n;
-        out.values.assign(a.count * size_t(n), 0.0);  // no bufferView: zeros (then sparse)
-
-        if (a.bufferView >= 0) {
+        const unsigned char* base = nullptr;
+        uint64_t stride = elementSize;
+        if (a.bufferView >= 0) {  // range-checked before anything is allocated for count
             const auto [bytes, length] = bufferViewBytes(a.bufferView, object);
             const tinygltf::BufferView& view = m_.bufferViews[size_t(a.bufferView)];
-            uint64_t stride = elementSize;
             if (view.byteStride != 0) {
                 if (view.byteStride < 4 || view.byteStride > 252 || view.byteStride % uint64_t(csize) != 0)
                     fail(at("bufferViews", size_t(a.bufferView)),
@@ -767,7 +824,10 @@ private:
             if (a.byteOffset % uint64_t(csize) != 0 || (view.byteOffset + a.byteOffset) % uint64_t(csize) != 0)
                 fail(object, "byteOffset is not aligned to the component size");
             checkRange(a.byteOffset, stride, a.count, elementSize, length, object, at("bufferViews", size_t(a.bufferView)));
-            const unsigned char* base = bytes + a.byteOffset;
+            base = bytes + a.byteOffset;
+        }
+        out.values.assign(a.count * size_t(n), 0.0);  // no bufferView: zeros (then sparse)
+        if (base) {
             for (size_t i = 0; i < a.count; ++i)
                 for (int c = 0; c < n; ++c)
                     out.values[i * size_t(n) + size_t(c)] =
@@ -876,6 +936,62 @@ private:
         scene_.geometries.push_back(std::move(g));
         geometryOf_[key] = result;
         return result;
+    }
+
+    // --- Work limits ---------------------------------------------------------------------------
+
+    // Refuses a scene that asks for more than limits_ before anything is decoded: the triangles and
+    // vertices instanced by every node reached from the roots, from accessor counts. Dangling
+    // references count nothing here; traverse() reports them. Every decoded mesh is instanced at
+    // least once, so this also bounds the decoded geometry (32 B per vertex, 4 per index).
+    void checkWorkload() const {
+        struct Work {
+            double triangles = 0, vertices = 0;
+        };
+        auto count = [&](int accessor) -> double {  // 0 where readAccessor will refuse the accessor
+            if (accessor < 0 || size_t(accessor) >= m_.accessors.size()) return 0;
+            const uint64_t n = m_.accessors[size_t(accessor)].count;
+            return n > kMaxAccessorElements ? 0 : double(n);
+        };
+        auto meshWork = [&](const tinygltf::Mesh& mesh) {  // as geometry() will decode it
+            Work w;
+            for (const tinygltf::Primitive& p : mesh.primitives) {
+                if (p.mode >= 0 && p.mode != TINYGLTF_MODE_TRIANGLES) continue;  // skipped
+                const auto position = p.attributes.find("POSITION");
+                const double vertices = position == p.attributes.end() ? 0 : count(position->second);
+                w.triangles += std::floor((p.indices >= 0 ? count(p.indices) : vertices) / 3);
+                w.vertices += vertices;
+            }
+            return w;
+        };
+
+        Work total;
+        std::optional<size_t> trianglesAt, verticesAt;  // the node that crosses each limit
+        std::vector<uint8_t> visited(m_.nodes.size(), 0);
+        std::vector<std::optional<Work>> work(m_.meshes.size());  // per mesh
+        const std::vector<int> roots = rootNodes();
+        std::vector<int> stack(roots.rbegin(), roots.rend());
+        while (!stack.empty()) {
+            const size_t n = size_t(stack.back());
+            stack.pop_back();
+            if (visited[n]) continue;  // traverse() refuses it
+            visited[n] = 1;
+            const tinygltf::Node& node = m_.nodes[n];
+            stack.insert(stack.end(), node.children.rbegin(), node.children.rend());
+            if (node.mesh < 0 || size_t(node.mesh) >= m_.meshes.size()) continue;
+            const size_t mesh = size_t(node.mesh);
+            if (!work[mesh]) work[mesh] = meshWork(m_.meshes[mesh]);
+            total.triangles += work[mesh]->triangles;
+            total.vertices += work[mesh]->vertices;
+            if (!trianglesAt && total.triangles > double(limits_.triangles)) trianglesAt = n;
+            if (!verticesAt && total.vertices > double(limits_.vertices)) verticesAt = n;
+        }
+        if (trianglesAt)
+            fail(at("nodes", *trianglesAt), "scene instances " + amount(total.triangles) +
+                                                " triangles, more than the limit of " + amount(double(limits_.triangles)));
+        if (verticesAt)
+            fail(at("nodes", *verticesAt), "scene instances " + amount(total.vertices) +
+                                               " vertices, more than the limit of " + amount(double(limits_.vertices)));
     }
 
     // --- Node graph ----------------------------------------------------------------------------
@@ -1094,8 +1210,8 @@ private:
         if (light.type == LightType::Spot) {
             const double inner = src.spot.innerConeAngle, outer = src.spot.outerConeAngle;
             if (!std::isfinite(inner) || !std::isfinite(outer)) fail(object, "spot cone angles are not finite");
-            light.innerConeAngle = float(inner);
-            light.outerConeAngle = float(outer);
+            light.innerConeAngle = toFloat(inner);  // float(1e300) would be inf (found by fuzz/fuzz_render)
+            light.outerConeAngle = toFloat(outer);
         }
         const glm::dvec3 position(world[3]);
         const glm::dvec3 dir = -glm::dvec3(world[2]);  // world 3x3 (scale included) * (0, 0, -1)
@@ -1113,7 +1229,8 @@ private:
     }
 };
 
-Scene load(const std::string& name, const unsigned char* data, size_t size, const std::string& baseDir) {
+Scene load(const std::string& name, const unsigned char* data, size_t size, const std::string& baseDir,
+           const LoadLimits& limits) {
     if (!data || size == 0) fail(name, "", "the file is empty");
     if (size > std::numeric_limits<unsigned int>::max()) fail(name, "", "the file is larger than 4 GiB");
     bool binary = false;
@@ -1166,13 +1283,13 @@ Scene load(const std::string& name, const unsigned char* data, size_t size, cons
         fail(name, "", "glTF parse error: " + (message.empty() ? std::string("unknown") : message));
     }
     for (const std::string& line : lines(err + warn)) scene.warnings.push_back(name + ": " + line);
-    Loader(name, model, scene).run();
+    Loader(name, model, scene, limits).run();
     return scene;
 }
 
 }  // namespace
 
-Scene loadGltf(const std::string& path) {
+Scene loadGltf(const std::string& path, const LoadLimits& limits) {
     std::error_code ec;
     if (!fs::is_regular_file(path, ec)) fail(path, "", "file not found (or not a regular file)");
     std::ifstream in(path, std::ios::binary | std::ios::ate);
@@ -1185,11 +1302,12 @@ Scene loadGltf(const std::string& path) {
     if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), size)) fail(path, "", "cannot read the file");
     fs::path dir = fs::path(path).parent_path();
     if (dir.empty()) dir = ".";
-    return load(path, bytes.data(), bytes.size(), dir.string());
+    return load(path, bytes.data(), bytes.size(), dir.string(), limits);
 }
 
-Scene loadGltfFromMemory(const std::string& name, const unsigned char* data, size_t size, const std::string& baseDir) {
-    return load(name, data, size, baseDir);
+Scene loadGltfFromMemory(const std::string& name, const unsigned char* data, size_t size, const std::string& baseDir,
+                         const LoadLimits& limits) {
+    return load(name, data, size, baseDir, limits);
 }
 
 }  // namespace tessera

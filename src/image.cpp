@@ -13,12 +13,14 @@ namespace tessera {
 
 namespace {
 
+// The framebuffer's pixels, not copied: set_pixels would copy them on OIIO's thread pool, which
+// hands work over through atomics inside the (uninstrumented) OIIO library, so ThreadSanitizer
+// cannot see them and reports races. The buffer is only read.
 OIIO::ImageBuf wrap(const Framebuffer& fb) {
     const bool is8 = fb.format == ColorFormat::RGBA8;
-    OIIO::ImageSpec spec(fb.width, fb.height, 4, is8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
-    OIIO::ImageBuf buf(spec);
-    buf.set_pixels(OIIO::ROI::All(), spec.format, is8 ? static_cast<const void*>(fb.rgba8.data()) : fb.rgba32f.data());
-    return buf;
+    const OIIO::ImageSpec spec(fb.width, fb.height, 4, is8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
+    const void* pixels = is8 ? static_cast<const void*>(fb.rgba8.data()) : fb.rgba32f.data();
+    return OIIO::ImageBuf(spec, const_cast<void*>(pixels));
 }
 
 }  // namespace
@@ -32,7 +34,9 @@ void writeImage(const std::string& path, const Framebuffer& fb) {
     spec.attribute("oiio:ColorSpace", "linear");  // the contract's default output is linear, not sRGB
     if (!out->supports("alpha")) spec.nchannels = 3;
     const fs::path target(path);
-    const fs::path temp = target.parent_path() / ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()));
+    std::string name = ".";  // appended piece by piece: GCC 12 warns falsely (-Wrestrict) on "literal" + std::string&&
+    name.append(target.filename().string()).append(".tmp").append(std::to_string(::getpid()));
+    const fs::path temp = target.parent_path() / name;
     const std::string tempName = temp.string();
     bool ok = out->open(tempName, spec);
     if (ok) {
@@ -72,7 +76,8 @@ ImageDifference compareImages(const Framebuffer& a, const Framebuffer& b) {
     const OIIO::ImageBuf ia = wrap(a), ib = wrap(b);
     const OIIO::ROI rgb(0, a.width, 0, a.height, 0, 1, 0, 3);
     // failthresh 1.5/255: a pixel "fails" when a channel differs by more than one 8-bit unit.
-    const auto r = OIIO::ImageBufAlgo::compare(ia, ib, 1.5f / 255.0f, 1e9f, rgb);
+    // One thread, for the same reason as in wrap(); a frame compares in milliseconds.
+    const auto r = OIIO::ImageBufAlgo::compare(ia, ib, 1.5f / 255.0f, 1e9f, rgb, /*nthreads=*/1);
     ImageDifference d;
     d.maxAbs = r.maxerror * 255.0;
     d.rmse = r.rms_error * 255.0;

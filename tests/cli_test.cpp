@@ -69,12 +69,24 @@ TEST_CASE("render --stats json reports the frame", "[cli]") {
 
 TEST_CASE("bad arguments exit 2 with a message", "[cli]") {
     for (const char* args : {"render", "render -o x.png --width 0", "render -o x.png --width abc", "render -o x.png --pow fast",
+                             "render -o x.png --width 12abc", "render -o x.png --height 1e3", "render -o x.png --threads 100000",
                              "render -o x.png --camera 1,2", "render a.gltf b.gltf -o x.png", "frobnicate", ""}) {
         INFO(args);
         const Run r = runCli(args);
         CHECK(r.exitCode == 2);
         CHECK(!(r.err.empty() && r.out.empty()));
     }
+}
+
+TEST_CASE("an absurd output size is a usage error before the scene is read", "[cli]") {
+    const fs::path dir = scratchDir();
+    const Run r = runCli("render '" + (dir / "no_such_scene.gltf").string() + "' -o '" + (dir / "huge.png").string() +
+                         "' --width 100000 --height 100000");
+    CHECK(r.exitCode == 2);  // not 1: the missing scene is never looked at
+    CHECK(r.err.find("100000x100000") != std::string::npos);
+    CHECK(r.err.find("8192") != std::string::npos);
+    CHECK(r.err.find("no_such_scene") == std::string::npos);
+    CHECK(!fs::exists(dir / "huge.png"));
 }
 
 TEST_CASE("a missing or corrupt scene exits 1 and leaves the old output untouched", "[cli]") {

@@ -25,7 +25,7 @@ namespace fs = std::filesystem;
 bool loadsAsFuzzed(const std::vector<unsigned char>& bytes, std::string& error) {
     const tessera_fuzz::Document doc = tessera_fuzz::decodeInput(bytes.data(), bytes.size());
     try {
-        const tessera::Scene scene = tessera::loadGltfFromMemory(doc.name, doc.data, doc.size, "");
+        const tessera::Scene scene = tessera::loadGltfFromMemory(doc.name, doc.data, doc.size, "", tessera_fuzz::kFuzzLimits);
         (void)scene;
         return true;
     } catch (const tessera::SceneError& e) {

@@ -15,130 +15,20 @@
 
 #include <nlohmann/json.hpp>
 
+#include "support/gltf_builder.h"
 #include "tessera/gltf.h"
 #include "tessera/scene.h"
 
 using namespace tessera;
-using json = nlohmann::json;
+using namespace tessera::gltf_builder;
 namespace fs = std::filesystem;
 
 namespace {
 
-constexpr int kByte = 5120, kUByte = 5121, kUShort = 5123, kUInt = 5125, kFloat = 5126;
 const double kSqrtHalf = std::sqrt(0.5);
 
-std::string base64(const std::vector<uint8_t>& data) {
-    static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    std::string out;
-    for (size_t i = 0; i < data.size(); i += 3) {
-        const uint32_t b0 = data[i], b1 = i + 1 < data.size() ? data[i + 1] : 0, b2 = i + 2 < data.size() ? data[i + 2] : 0;
-        const uint32_t v = b0 << 16 | b1 << 8 | b2;
-        out += table[v >> 18 & 63];
-        out += table[v >> 12 & 63];
-        out += i + 1 < data.size() ? table[v >> 6 & 63] : '=';
-        out += i + 2 < data.size() ? table[v & 63] : '=';
-    }
-    return out;
-}
-
-template <class T>
-std::vector<uint8_t> bytesOf(const std::vector<T>& v) {
-    std::vector<uint8_t> out(v.size() * sizeof(T));
-    if (!v.empty()) std::memcpy(out.data(), v.data(), out.size());
-    return out;
-}
-
-// A glTF document under construction: JSON plus one binary buffer.
-struct Doc {
-    json j;
-    std::vector<uint8_t> bin;
-
-    Doc() { j["asset"]["version"] = "2.0"; }
-
-    int view(const std::vector<uint8_t>& data, int stride = 0) {
-        while (bin.size() % 4) bin.push_back(0);
-        json v = {{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", data.size()}};
-        if (stride) v["byteStride"] = stride;
-        bin.insert(bin.end(), data.begin(), data.end());
-        j["bufferViews"].push_back(v);
-        return int(j["bufferViews"].size() - 1);
-    }
-    int accessor(int view, int componentType, size_t count, const char* type, size_t byteOffset = 0) {
-        json a = {{"componentType", componentType}, {"count", count}, {"type", type}};
-        if (view >= 0) a["bufferView"] = view;
-        if (byteOffset) a["byteOffset"] = byteOffset;
-        j["accessors"].push_back(a);
-        return int(j["accessors"].size() - 1);
-    }
-    int vec3(const std::vector<glm::vec3>& v) { return accessor(view(bytesOf(v)), kFloat, v.size(), "VEC3"); }
-    int vec2(const std::vector<glm::vec2>& v) { return accessor(view(bytesOf(v)), kFloat, v.size(), "VEC2"); }
-    template <class T>
-    int indices(const std::vector<T>& v, int componentType) {
-        return accessor(view(bytesOf(v)), componentType, v.size(), "SCALAR");
-    }
-    int mesh(json primitives) {
-        if (primitives.is_object()) primitives = json::array({primitives});
-        j["meshes"].push_back({{"primitives", primitives}});
-        return int(j["meshes"].size() - 1);
-    }
-    int node(json n) {
-        j["nodes"].push_back(n);
-        return int(j["nodes"].size() - 1);
-    }
-    void scene(std::vector<int> nodes) {
-        j["scenes"] = json::array({{{"nodes", nodes}}});
-        j["scene"] = 0;
-    }
-    int material(json m) {
-        j["materials"].push_back(m);
-        return int(j["materials"].size() - 1);
-    }
-    int light(json l) {
-        j["extensionsUsed"] = {"KHR_lights_punctual"};
-        j["extensions"]["KHR_lights_punctual"]["lights"].push_back(l);
-        return int(j["extensions"]["KHR_lights_punctual"]["lights"].size() - 1);
-    }
-    int camera(json c) {
-        j["cameras"].push_back(c);
-        return int(j["cameras"].size() - 1);
-    }
-
-    std::string gltf() const {
-        json d = j;
-        if (!bin.empty())
-            d["buffers"] = json::array(
-                {{{"byteLength", bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(bin)}}});
-        return d.dump();
-    }
-    std::vector<uint8_t> glb() const {
-        json d = j;
-        std::vector<uint8_t> body = bin;
-        while (body.size() % 4) body.push_back(0);
-        if (!bin.empty()) d["buffers"] = json::array({{{"byteLength", bin.size()}}});
-        std::string text = d.dump();
-        while (text.size() % 4) text += ' ';
-        std::vector<uint8_t> out;
-        auto u32 = [&](uint32_t v) {
-            for (int k = 0; k < 4; ++k) out.push_back(uint8_t(v >> (8 * k)));
-        };
-        const uint32_t total = uint32_t(12 + 8 + text.size() + (body.empty() ? 0 : 8 + body.size()));
-        for (char c : {'g', 'l', 'T', 'F'}) out.push_back(uint8_t(c));
-        u32(2);
-        u32(total);
-        u32(uint32_t(text.size()));
-        u32(0x4E4F534A);
-        out.insert(out.end(), text.begin(), text.end());
-        if (!body.empty()) {
-            u32(uint32_t(body.size()));
-            u32(0x004E4942);
-            out.insert(out.end(), body.begin(), body.end());
-        }
-        return out;
-    }
-};
-
-Scene loadText(const std::string& text, const std::string& name = "test.gltf") {
-    return loadGltfFromMemory(name, reinterpret_cast<const unsigned char*>(text.data()), text.size(), "");
+Scene loadText(const std::string& text, const std::string& name = "test.gltf", const LoadLimits& limits = {}) {
+    return loadGltfFromMemory(name, reinterpret_cast<const unsigned char*>(text.data()), text.size(), "", limits);
 }
 Scene loadBytes(const std::vector<uint8_t>& bytes, const std::string& name = "test.glb") {
     return loadGltfFromMemory(name, bytes.data(), bytes.size(), "");
@@ -152,6 +42,13 @@ std::string errorOf(const std::function<void()>& f) {
         return e.what();
     }
     return "<no error>";
+}
+
+// Checks that message is an error containing every part.
+void expect(const std::string& message, std::initializer_list<std::string> parts) {
+    INFO(message);
+    CHECK(message != "<no error>");
+    for (const std::string& p : parts) CHECK_THAT(message, Catch::Contains(p));
 }
 
 // A fresh directory under the system temp dir, removed afterwards.
@@ -176,26 +73,6 @@ struct TempDir {
     }
 };
 
-// A 24-bit BMP (bottom-up rows, as usual); pixels given top row first, RGB.
-std::vector<uint8_t> bmp(int w, int h, const std::vector<std::array<uint8_t, 3>>& rgbTopFirst) {
-    const int rowBytes = (w * 3 + 3) / 4 * 4;
-    const uint32_t imageSize = uint32_t(rowBytes * h), fileSize = 54 + imageSize;
-    std::vector<uint8_t> out;
-    auto u16 = [&](uint32_t v) { out.push_back(uint8_t(v)), out.push_back(uint8_t(v >> 8)); };
-    auto u32 = [&](uint32_t v) { u16(v & 0xffff), u16(v >> 16); };
-    out.push_back('B'), out.push_back('M');
-    u32(fileSize), u32(0), u32(54);
-    u32(40), u32(uint32_t(w)), u32(uint32_t(h)), u16(1), u16(24), u32(0), u32(imageSize), u32(2835), u32(2835), u32(0), u32(0);
-    for (int y = h - 1; y >= 0; --y) {
-        for (int x = 0; x < w; ++x) {
-            const auto& p = rgbTopFirst[size_t(y * w + x)];
-            out.push_back(p[2]), out.push_back(p[1]), out.push_back(p[0]);
-        }
-        for (int k = w * 3; k < rowBytes; ++k) out.push_back(0);
-    }
-    return out;
-}
-
 float srgb(int v) {
     const double c = v / 255.0;
     return float(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
@@ -215,19 +92,6 @@ void checkVec(const glm::dvec3& got, const glm::dvec3& want, double eps = 1e-9) 
 }
 
 glm::dvec3 apply(const glm::mat4& m, glm::vec3 p) { return glm::dvec3(glm::dmat4(m) * glm::dvec4(glm::dvec3(p), 1.0)); }
-
-const std::vector<glm::vec3> kTriangle = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
-const std::vector<glm::vec3> kQuad = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
-
-// One node with one triangle primitive; returns the document.
-Doc triangleDoc(json primitiveExtras = json::object()) {
-    Doc d;
-    json prim = {{"attributes", {{"POSITION", d.vec3(kTriangle)}}}};
-    prim.update(primitiveExtras);
-    d.mesh(prim);
-    d.scene({d.node({{"mesh", 0}})});
-    return d;
-}
 
 }  // namespace
 
@@ -534,6 +398,16 @@ TEST_CASE("light defaults and extras.phong overrides (KHR_lights_punctual)", "[g
     CHECK(c.quadratic == 0.125f);
 }
 
+TEST_CASE("spot cone angles beyond float range load as finite angles", "[gltf]") {
+    Doc d = triangleDoc();  // found by fuzz/fuzz_render: float(8.9e93) is inf
+    const int l = d.light({{"type", "spot"}, {"spot", {{"innerConeAngle", 0.2}, {"outerConeAngle", 8.9e93}}}});
+    d.j["nodes"][0]["extensions"]["KHR_lights_punctual"]["light"] = l;
+    const Scene s = loadText(d.gltf());
+    REQUIRE(s.lights.size() == 1);
+    CHECK(s.lights[0].innerConeAngle == 0.2f);
+    CHECK(std::isfinite(s.lights[0].outerConeAngle));
+}
+
 TEST_CASE("default scene selection", "[gltf]") {
     Doc d;
     d.mesh({{"attributes", {{"POSITION", d.vec3(kTriangle)}}}});
@@ -705,12 +579,6 @@ TEST_CASE("GLB and external files load like embedded glTF", "[gltf]") {
 }
 
 TEST_CASE("invalid files throw SceneError naming the file and the object", "[gltf]") {
-    auto expect = [](const std::string& message, std::initializer_list<const char*> parts) {
-        INFO(message);
-        CHECK(message != "<no error>");
-        for (const char* p : parts) CHECK_THAT(message, Catch::Contains(p));
-    };
-
     SECTION("missing file") {
         TempDir dir;
         const std::string path = (dir.path / "nope.gltf").string();
@@ -912,6 +780,18 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
         d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
         expect(errorOf([&] { loadText(d.gltf(), "img.gltf"); }), {"img.gltf", "images[0]", "decode"});
     }
+    SECTION("PNG whose first IDAT chunk is empty") {  // stb_image 2.27 would memcpy to a null pointer
+        std::vector<uint8_t> image = png(1, 1, 6, 8, {1, 2, 3, 4});
+        std::vector<uint8_t> empty = {0, 0, 0, 0, 'I', 'D', 'A', 'T'};
+        const uint32_t crc = ~crc32(empty.data() + 4, 4);
+        for (int s = 24; s >= 0; s -= 8) empty.push_back(uint8_t(crc >> s));
+        image.insert(image.begin() + 8 + 25, empty.begin(), empty.end());  // after the signature and IHDR
+        Doc d = triangleDoc();
+        d.j["images"] = json::array({{{"uri", "data:image/png;base64," + base64(image)}}});
+        d.j["textures"] = json::array({{{"source", 0}}});
+        d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
+        expect(errorOf([&] { loadText(d.gltf(), "idat.gltf"); }), {"idat.gltf", "images[0]", "IDAT"});
+    }
     SECTION("bad material and light extras") {
         Doc d = triangleDoc();
         d.material({{"extras", {{"phong", {{"diffuse", {1, 2}}}}}}});
@@ -1052,4 +932,100 @@ TEST_CASE("every number of a valid document replaced by extreme values never cra
             }
         }
     CHECK(rejected > 0);
+}
+
+TEST_CASE("the default limits are the documented ones", "[gltf]") {
+    const LoadLimits limits;
+    CHECK(limits.triangles == 33554432u);       // 2^25 instanced triangles
+    CHECK(limits.vertices == 33554432u);        // 2^25 instanced vertices
+    CHECK(limits.textureBytes == 2147483648u);  // 2 GiB of decoded base colour textures
+}
+
+TEST_CASE("a scene instancing too many triangles or vertices is refused before decoding", "[gltf]") {
+    // An accessor without a bufferView is 2^20 zero vertices (the most the loader allows) from a
+    // few bytes of JSON: instancing it is cheap in the file and expensive in the renderer.
+    constexpr uint64_t kVertices = uint64_t(1) << 20;
+    auto instanced = [&](int nodes, bool indexed) {
+        Doc d;
+        json prim = {{"attributes", {{"POSITION", d.accessor(-1, kFloat, kVertices, "VEC3")}}}};
+        if (indexed) prim["indices"] = d.indices(std::vector<uint8_t>{0, 1, 2}, kUByte);
+        d.mesh(prim);
+        std::vector<int> roots;
+        for (int i = 0; i < nodes; ++i) roots.push_back(d.node({{"mesh", 0}}));
+        d.scene(roots);
+        return d.gltf();
+    };
+    SECTION("triangles") {
+        // Non-indexed: 349525 triangles per node. Node k brings the total to (k + 1) * 349525,
+        // which first exceeds 2^25 = 33554432 at k = 96.
+        expect(errorOf([&] { loadText(instanced(100, false), "many.gltf"); }),
+               {"many.gltf: nodes[96]: ", "scene instances 34952500 triangles", "limit of 33554432"});
+    }
+    SECTION("vertices") {
+        // One triangle per node, but every node transforms 2^20 vertices: 33 nodes are 34603008.
+        expect(errorOf([&] { loadText(instanced(33, true), "verts.gltf"); }),
+               {"verts.gltf: nodes[32]: ", "scene instances 34603008 vertices", "limit of 33554432"});
+        const Scene s = loadText(instanced(32, true), "verts.gltf");  // exactly 2^25: at the limit, not over
+        CHECK(s.instances.size() == 32);
+        CHECK(s.geometries.size() == 1);  // the mesh is decoded once, whatever the number of nodes
+    }
+    SECTION("child nodes count, nodes outside the scene do not") {
+        Doc d = triangleDoc();  // nodes[0]: one triangle
+        std::vector<int> children;
+        for (int i = 0; i < 4; ++i) children.push_back(d.node({{"mesh", 0}}));
+        const int parent = d.node({{"mesh", 0}, {"children", children}});  // nodes[5]
+        d.node({{"mesh", 0}});                                              // nodes[6], in no scene
+        d.scene({0, parent});
+        // Depth first from the roots: nodes 0, 5, 1, 2, 3, 4; the sixth triangle is node 4's.
+        expect(errorOf([&] { loadText(d.gltf(), "tree.gltf", {.triangles = 5}); }),
+               {"tree.gltf: nodes[4]: ", "scene instances 6 triangles", "limit of 5"});
+        CHECK(loadText(d.gltf(), "tree.gltf", {.triangles = 6}).instances.size() == 6);
+    }
+}
+
+TEST_CASE("decoded textures are held to a budget, checked from the image header before decoding", "[gltf]") {
+    // A 4x4 texture is stored as 16 + 4 + 1 texels (its mip chain) of 16 bytes (linear float RGBA).
+    constexpr uint64_t k4x4 = 16 * (16 + 4 + 1);
+    auto textured = [](const std::string& mime, const std::vector<uint8_t>& image, int textures) {
+        Doc d = triangleDoc();
+        d.j["images"] = json::array({{{"uri", "data:" + mime + ";base64," + base64(image)}}});
+        for (int t = 0; t < textures; ++t) {
+            d.j["textures"].push_back({{"source", 0}});
+            d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", t}}}}}});
+        }
+        return d.gltf();
+    };
+    const std::vector<uint8_t> image = bmp(4, 4, std::vector<std::array<uint8_t, 3>>(16, {10, 20, 30}));
+
+    SECTION("every texture counts, also two that share one image") {
+        CHECK(loadText(textured("image/bmp", image, 2), "tex.gltf", {.textureBytes = 2 * k4x4}).textures.size() == 2);
+        expect(errorOf([&] { loadText(textured("image/bmp", image, 2), "tex.gltf", {.textureBytes = 2 * k4x4 - 1}); }),
+               {"tex.gltf: images[0]: ", "4x4", "672 bytes", "limit of 671 bytes"});
+    }
+    SECTION("a PNG header is charged before its data is decoded") {
+        // The signature and IHDR of a 256x256 RGBA PNG, and no image data: decoding would fail, so
+        // an error about the budget shows that it was checked first. 256x256 and its mip chain are
+        // (4 * 256^2 - 1) / 3 = 87381 texels, 1398096 bytes = 1.3 MiB.
+        std::vector<uint8_t> header = png(1, 1, 6, 8, {1, 2, 3, 4});
+        header[18] = 1, header[19] = 0, header[22] = 1, header[23] = 0;  // width and height 256, big-endian
+        header.resize(8 + 4 + 4 + 13 + 4);
+        expect(errorOf([&] { loadText(textured("image/png", header, 1), "png.gltf", {.textureBytes = 1 << 20}); }),
+               {"png.gltf: images[0]: ", "256x256", "1.3 MiB", "limit of 1.0 MiB"});
+        expect(errorOf([&] { loadText(textured("image/png", header, 1), "png.gltf"); }), {"png.gltf: images[0]: ", "decode"});
+    }
+    SECTION("a texture too large by itself is refused from its JPEG or BMP header") {
+        std::vector<uint8_t> jpeg = jpeg4x4();
+        for (size_t i = 0; i + 8 < jpeg.size(); ++i)
+            if (jpeg[i] == 0xFF && jpeg[i + 1] == 0xC0) {  // SOF0: length, precision, height, width (big-endian)
+                jpeg[i + 5] = 0, jpeg[i + 6] = 1, jpeg[i + 7] = 0x9C, jpeg[i + 8] = 0x40;  // 40000 x 1
+                break;
+            }
+        expect(errorOf([&] { loadText(textured("image/jpeg", jpeg, 1), "jpg.gltf"); }),
+               {"jpg.gltf: images[0]: ", "image 40000x1 is too large", "32768 per side"});
+        std::vector<uint8_t> wide = image;
+        wide[18] = 0x40, wide[19] = 0x9C, wide[22] = 1;  // BITMAPINFOHEADER: width 40000, height 1 (little-endian)
+        wide.resize(5000);  // the one bit per texel that an uncompressed BMP needs at least
+        expect(errorOf([&] { loadText(textured("image/bmp", wide, 1), "bmp.gltf"); }),
+               {"bmp.gltf: images[0]: ", "image 40000x1 is too large"});
+    }
 }
