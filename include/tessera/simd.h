@@ -113,7 +113,9 @@ TESSERA_INLINE uint32_t bitmask(VInt m) {
 // as in vsqrt below (PR 105593).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
+#if !defined(__clang__)  // a GCC-only warning
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 TESSERA_INLINE float horizontalMin(VFloat v) {
 #if defined(__AVX512F__)
     return _mm512_reduce_min_ps((__m512)v);
@@ -185,7 +187,9 @@ TESSERA_INLINE void storeLanes(uint32_t* dst, VInt take, uint32_t v) {
 // GCC 12 warns that _mm512_undefined_ps() inside the AVX-512 intrinsics is uninitialized (GCC PR 105593).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
+#if !defined(__clang__)  // a GCC-only warning
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 TESSERA_INLINE VFloat vsqrt(VFloat a) {
     VFloat r;
 #if defined(__AVX512F__)
