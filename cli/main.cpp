@@ -10,6 +10,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -219,6 +220,9 @@ int main(int argc, const char** argv) {
         if (command == "report") return reportCommand(argc - 1, argv + 1);
         throw UsageError("unknown command '" + command + "' (try 'tessera --help')");
     } catch (const UsageError& e) {
+        std::cerr << "tessera: " << e.what() << "\n";
+        return 2;
+    } catch (const std::invalid_argument& e) {  // options the library refuses (a pow/rsqrt pair not built, TESSERA_ISA)
         std::cerr << "tessera: " << e.what() << "\n";
         return 2;
     } catch (const tessera::SceneError& e) {

@@ -70,7 +70,8 @@ TEST_CASE("render --stats json reports the frame", "[cli]") {
 TEST_CASE("bad arguments exit 2 with a message", "[cli]") {
     for (const char* args : {"render", "render -o x.png --width 0", "render -o x.png --width abc", "render -o x.png --pow fast",
                              "render -o x.png --width 12abc", "render -o x.png --height 1e3", "render -o x.png --threads 100000",
-                             "render -o x.png --camera 1,2", "render a.gltf b.gltf -o x.png", "frobnicate", ""}) {
+                             "render -o x.png --camera 1,2", "render a.gltf b.gltf -o x.png", "render -o x.png --pow libm --rsqrt fast",
+                             "frobnicate", ""}) {
         INFO(args);
         const Run r = runCli(args);
         CHECK(r.exitCode == 2);
