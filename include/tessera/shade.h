@@ -96,19 +96,16 @@ void prepareSlot(const FrameView& frame, const SetupTriangle& tri, int tileX0, i
                  SlotVaryings<T>& s) {
     const Draw& draw = frame.draws[tri.draw];
     const VertexOutput& vo = frame.vertices[tri.draw];
-    const ScreenBarycentrics<double> b = screenBarycentrics<double>(tri);
-    const double ax = tileX0 + 0.5 - b.x0, ay = tileY0 + 0.5 - b.y0;
-    auto anchor = [&](const double (&atVertex)[3], double (&out)[3]) {
-        const Plane<double> p = planeThrough(b, atVertex);
+    const TrianglePlanes<double> planes = trianglePlanes<double>(tri);
+    const double ax = tileX0 + 0.5 - planes.x0, ay = tileY0 + 0.5 - planes.y0;
+    auto anchor = [&](const Plane<double>& p, double (&out)[3]) {
         out[0] = p(ax, ay);
         out[1] = p.dx;
         out[2] = p.dy;
     };
-    // As trianglePlanes: q = 1/w, q1 = s1/w1, q2 = s2/w2.
-    const double invW[3] = {tri.invW[0], tri.invW[1], tri.invW[2]};
-    anchor(invW, s.q);
-    anchor({0.0, invW[1], 0.0}, s.q1);
-    anchor({0.0, 0.0, invW[2]}, s.q2);
+    anchor(planes.q, s.q);
+    anchor(planes.q1, s.q1);
+    anchor(planes.q2, s.q2);
     s.draw = tri.draw;
     s.primitive = tri.primitive;
     s.material = draw.material;
