@@ -2,6 +2,7 @@
 //   vertex (vertex.h) -> clip (clip.h) -> setup (setup.h) -> bin (bin.h)     compiled, parallel front end
 //   -> per tile: raster (raster.h) -> shade (shade.h) -> framebuffer        template on the shader
 #pragma once
+#include <array>
 #include <bit>
 #include <chrono>
 #include <cstring>
@@ -63,34 +64,52 @@ TileInfo rasterizeTile(Renderer& renderer, int tile, TileScratch& scratch);
 
 inline namespace TESSERA_ISA_NAMESPACE {
 
+// Copies the rows of a packed 4x4 block (4 pixels per row) to the framebuffer at dst: with a constant
+// size (inlined) when the block is whole, as most are.
+template <class Pixel>
+TESSERA_INLINE void copyBlockRows(Pixel* dst, size_t pitch, const Pixel* block, int rows, int columns) {
+    if (columns == kBlockSize) {
+        for (int r = 0; r < rows; ++r) std::memcpy(dst + r * pitch, block + r * kBlockSize, kBlockSize * sizeof(Pixel));
+    } else {
+        for (int r = 0; r < rows; ++r) std::memcpy(dst + r * pitch, block + r * kBlockSize, size_t(columns) * sizeof(Pixel));
+    }
+}
+
 // Writes a shaded tile into the framebuffer (background (0, 0, 0, 1) where nothing is visible).
 // Inline: it runs per pixel, so it is compiled with the shader's instruction set.
 inline void resolveTile(const TileGrid& grid, const TileInfo& info, const TileScratch& scratch, Framebuffer& target) {
     const TileVisibility& vis = scratch.visibility;
     static constexpr float kBackground[4] = {0, 0, 0, 1};
-    static constexpr uint8_t kBackground8[4] = {0, 0, 0, 255};
+    static_assert(std::endian::native == std::endian::little, "RGBA8 pixels are packed as little-endian uint32");
+    static constexpr uint32_t kBackground8 = 0xff000000u;  // (0, 0, 0, 255)
+    const size_t pitch = size_t(grid.width);
+    uint32_t* const rgba8 = reinterpret_cast<uint32_t*>(target.rgba8.data());
+    float* const rgba32f = target.rgba32f.data();
     if (info.empty) {
+        static const auto kRow8 = [] { std::array<uint32_t, kTileSize> row; row.fill(kBackground8); return row; }();
+        static const auto kRow32f = [] {
+            std::array<float, 4 * kTileSize> row;
+            for (size_t p = 0; p < row.size(); ++p) row[p] = kBackground[p % 4];
+            return row;
+        }();
+        const size_t n = size_t(info.x1 - info.x0);
         for (int y = info.y0; y < info.y1; ++y) {
-            const size_t first = size_t(y) * size_t(grid.width) + size_t(info.x0), n = size_t(info.x1 - info.x0);
+            const size_t first = size_t(y) * pitch + size_t(info.x0);
             std::fill_n(target.depth.data() + first, n, 0.0f);
-            for (size_t p = first; p < first + n; ++p) {
-                if (target.format == ColorFormat::RGBA8) std::copy_n(kBackground8, 4, target.rgba8.data() + p * 4);
-                else std::copy_n(kBackground, 4, target.rgba32f.data() + p * 4);
-            }
+            if (target.format == ColorFormat::RGBA8) std::memcpy(rgba8 + first, kRow8.data(), n * sizeof(uint32_t));
+            else std::memcpy(rgba32f + first * 4, kRow32f.data(), n * 4 * sizeof(float));
         }
         return;
     }
     // One 4x4 block at a time; a block row is 4 pixels contiguous in the framebuffer.
-    static_assert(std::endian::native == std::endian::little, "RGBA8 pixels are packed as little-endian uint32");
     for (int y0 = info.y0; y0 < info.y1; y0 += kBlockSize) {
         for (int x0 = info.x0; x0 < info.x1; x0 += kBlockSize) {
             const int block = ((y0 - info.y0) >> 2) * kBlocksPerTileRow + ((x0 - info.x0) >> 2);
             const int columns = std::min(kBlockSize, info.x1 - x0), rows = std::min(kBlockSize, info.y1 - y0);
+            const size_t first = size_t(y0) * pitch + size_t(x0);
             const ColorBatch& c = scratch.colors[block];
             const uint32_t* ids = vis.triangle + block * kBatchLanes;
-            for (int r = 0; r < rows; ++r)  // 0 where nothing is visible
-                std::copy_n(vis.depth + block * kBatchLanes + r * kBlockSize, columns,
-                            target.depth.data() + size_t(y0 + r) * size_t(grid.width) + size_t(x0));
+            copyBlockRows(target.depth.data() + first, pitch, vis.depth + block * kBatchLanes, rows, columns);  // 0 where nothing is visible
             if (target.format == ColorFormat::RGBA8) {
                 alignas(64) uint32_t packed[kBatchLanes];
                 for (int base = 0; base < kBatchLanes; base += kSimdLanes) {
@@ -100,12 +119,10 @@ inline void resolveTile(const TileGrid& grid, const TileInfo& info, const TileSc
                         rgba |= encodeUnorm8(select(visible, loadFloats(c.rgba[k] + base), splat(kBackground[k]))) << (8 * k);
                     storeInts(packed + base, rgba);
                 }
-                for (int r = 0; r < rows; ++r)
-                    std::memcpy(target.rgba8.data() + (size_t(y0 + r) * size_t(grid.width) + size_t(x0)) * 4,
-                                packed + r * kBlockSize, size_t(columns) * 4);
+                copyBlockRows(rgba8 + first, pitch, packed, rows, columns);
             } else {
                 for (int r = 0; r < rows; ++r) {
-                    float* dst = target.rgba32f.data() + (size_t(y0 + r) * size_t(grid.width) + size_t(x0)) * 4;
+                    float* dst = rgba32f + (first + size_t(r) * pitch) * 4;
                     for (int p = 0; p < columns; ++p) {
                         const int lane = r * kBlockSize + p;
                         for (int k = 0; k < 4; ++k) dst[p * 4 + k] = ids[lane] != kNoTriangle ? c.rgba[k][lane] : kBackground[k];

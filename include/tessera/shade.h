@@ -159,10 +159,19 @@ void prepareSlot(const FrameView& frame, const SetupTriangle& tri, int tileX0, i
 }
 
 // Interpolates the varyings of slot s into the lanes `take` of step [base, base + lanes of V) of
-// block (bx, by) (pixels from the tile's first pixel). V is VFloat (T = float) or double.
-template <class V, class T>
+// block (bx, by) (pixels from the tile's first pixel); kWhole: take is every lane of the step, so plain
+// stores do. V is VFloat (T = float) or double.
+template <bool kWhole, class V, class T>
 TESSERA_INLINE void interpolateStep(const SlotVaryings<T>& s, const Plane<T>& pq, const Plane<T>& pq1, const Plane<T>& pq2,
                                     uint32_t varyings, int base, LaneMask<V> take, Fragments<T>& f) {
+    auto put = [&](auto* dst, auto v) {
+        if constexpr (kWhole && std::is_same_v<V, VFloat>) {
+            if constexpr (std::is_same_v<decltype(v), VFloat>) storeFloats(dst, v);
+            else storeInts(dst, VInt{} + int32_t(v));
+        } else {
+            storeLanes(dst, take, v);
+        }
+    };
     const V ox = blockLaneX<V>(base), oy = blockLaneY<V>(base);
     const V q = pq.at0 + pq.dx * ox + pq.dy * oy;
     const V w = T(1) / q;
@@ -171,10 +180,10 @@ TESSERA_INLINE void interpolateStep(const SlotVaryings<T>& s, const Plane<T>& pq
     const V l2 = vmin(vmax((pq2.at0 + pq2.dx * ox + pq2.dy * oy) * w, broadcast<V>(0.0f)), T(1) - l1);
     auto lerp = [&](const T (&a)[3]) { return a[0] + l1 * a[1] + l2 * a[2]; };
     if (varyings & kVaryPosition)
-        for (int c = 0; c < 3; ++c) storeLanes(f.position[c] + base, take, lerp(s.position[c]));
+        for (int c = 0; c < 3; ++c) put(f.position[c] + base, lerp(s.position[c]));
     if (varyings & kVaryNormal) {
-        for (int c = 0; c < 3; ++c) storeLanes(f.normal[c] + base, take, lerp(s.normal[c]));
-        for (int c = 0; c < 3; ++c) storeLanes(f.faceNormal[c] + base, take, broadcast<V>(s.faceNormal[c]));
+        for (int c = 0; c < 3; ++c) put(f.normal[c] + base, lerp(s.normal[c]));
+        for (int c = 0; c < 3; ++c) put(f.faceNormal[c] + base, broadcast<V>(s.faceNormal[c]));
     }
     if (varyings & kVaryUV) {
         // d(lk)/dx = (dqk/dx - lk * dq/dx) / q
@@ -182,13 +191,13 @@ TESSERA_INLINE void interpolateStep(const SlotVaryings<T>& s, const Plane<T>& pq
         const V dl2dx = (pq2.dx - l2 * pq.dx) * w, dl2dy = (pq2.dy - l2 * pq.dy) * w;
         for (int c = 0; c < 2; ++c) {
             const T(&a)[3] = s.uv[c];
-            storeLanes(f.uv[c] + base, take, lerp(a));
-            storeLanes(f.duvdx[c] + base, take, dl1dx * a[1] + dl2dx * a[2]);
-            storeLanes(f.duvdy[c] + base, take, dl1dy * a[1] + dl2dy * a[2]);
+            put(f.uv[c] + base, lerp(a));
+            put(f.duvdx[c] + base, dl1dx * a[1] + dl2dx * a[2]);
+            put(f.duvdy[c] + base, dl1dy * a[1] + dl2dy * a[2]);
         }
     }
-    storeLanes(f.draw + base, take, s.draw);
-    storeLanes(f.primitive + base, take, s.primitive);
+    put(f.draw + base, s.draw);
+    put(f.primitive + base, s.primitive);
 }
 
 // Adds the lanes `lanes` of block (bx, by) (pixels from the tile's first pixel), all of slot s, to f.
@@ -202,8 +211,10 @@ void interpolate(const SlotVaryings<T>& s, int bx, int by, uint32_t varyings, ui
     const Plane<T> pq = at(s.q), pq1 = at(s.q1), pq2 = at(s.q2);
     constexpr int kStep = kLanesPerStep<T>;
     for (int base = 0; base < kBatchLanes; base += kStep) {
-        if (!((lanes >> base) & ((1u << kStep) - 1))) continue;
-        interpolateStep<V>(s, pq, pq1, pq2, varyings, base, laneMaskOf<V>(lanes, base), f);
+        constexpr uint32_t kStepLanes = (1u << kStep) - 1;
+        const uint32_t stepLanes = (lanes >> base) & kStepLanes;
+        if (stepLanes == kStepLanes) interpolateStep<true, V>(s, pq, pq1, pq2, varyings, base, laneMaskOf<V>(lanes, base), f);
+        else if (stepLanes) interpolateStep<false, V>(s, pq, pq1, pq2, varyings, base, laneMaskOf<V>(lanes, base), f);
     }
     f.mask |= lanes;
     f.material = s.material;
@@ -246,14 +257,20 @@ uint64_t shadeTile(const FrameView& frame, const TileInfo& info, std::span<const
     alignas(64) Fragments<T> fragments{};  // lanes outside the mask keep finite values of earlier batches
     alignas(64) ColorBatch out{};
     uint64_t shaded = 0;
-    auto flush = [&](ColorBatch& dst) {
+    // The first batch of a block is shaded straight into its colours (lanes outside the mask are either
+    // empty, so resolveTile ignores them, or overwritten by the block's later batches); later batches merge.
+    auto flush = [&](ColorBatch& dst, bool first) {
+        ColorBatch& target = first ? dst : out;
         if constexpr (TileStateShader<Shader>)
-            shader.shade(fragments, *static_cast<const typename Shader::TileState*>(tileState), out);
+            shader.shade(fragments, *static_cast<const typename Shader::TileState*>(tileState), target);
         else
-            shader.shade(fragments, out);
-        for (int base = 0; base < kBatchLanes; base += kSimdLanes) {
-            const VInt take = lanesOf(fragments.mask, base);
-            for (int c = 0; c < 4; ++c) storeFloats(dst.rgba[c] + base, select(take, loadFloats(out.rgba[c] + base), loadFloats(dst.rgba[c] + base)));
+            shader.shade(fragments, target);
+        if (!first) {
+            for (int base = 0; base < kBatchLanes; base += kSimdLanes) {
+                const VInt take = lanesOf(fragments.mask, base);
+                for (int c = 0; c < 4; ++c)
+                    storeFloats(dst.rgba[c] + base, select(take, loadFloats(out.rgba[c] + base), loadFloats(dst.rgba[c] + base)));
+            }
         }
         shaded += uint32_t(__builtin_popcount(fragments.mask));
         fragments.mask = 0;
@@ -269,6 +286,7 @@ uint64_t shadeTile(const FrameView& frame, const TileInfo& info, std::span<const
             if (!remaining) continue;
             fragments.x0 = info.x0 + bx * kBlockSize;
             fragments.y0 = info.y0 + by * kBlockSize;
+            bool firstBatch = true;
             while (remaining) {
                 const uint32_t id = ids[__builtin_ctz(remaining)];
                 const uint32_t lanes = lanesEqual(ids, id);
@@ -278,10 +296,13 @@ uint64_t shadeTile(const FrameView& frame, const TileInfo& info, std::span<const
                     prepareSlot(frame, *triangles[id], info.x0, info.y0, Shader::kVaryings, slot);
                     scratch.ready[id] = 1;
                 }
-                if (fragments.mask && slot.material != fragments.material) flush(colors[blockIndex]);
+                if (fragments.mask && slot.material != fragments.material) {
+                    flush(colors[blockIndex], firstBatch);
+                    firstBatch = false;
+                }
                 interpolate(slot, bx * kBlockSize, by * kBlockSize, Shader::kVaryings, lanes, fragments);
             }
-            flush(colors[blockIndex]);
+            flush(colors[blockIndex], firstBatch);
         }
     }
     return shaded;
