@@ -12,7 +12,7 @@
 //
 // Benchmark names: LightLoop/<isa>/<lights>/<variant>/lights:<N>
 //   lights:  directional | point | spot | mix (round-robin directional, point, spot)
-//   variant: spec_<pow>_<rsqrt> (the specialized per-type loops) or generic_poly6_exact (one loop
+//   variant: spec_<pow>_<rsqrt> (the specialized per-type loops) or generic_poly6_newton (one loop
 //            that tests the light type per light; built with the default math only in the library)
 // Counters: time_per_frag_light (seconds per fragment and light, shown as e.g. "2.4ns"; it includes
 //           the per-fragment work, normalizations and final sum, divided by N) and frag_light_rate
@@ -118,13 +118,13 @@ void run(benchmark::State& state, const lightloop::Fixture& fx) {
 // The variants this instruction set offers; the list ends with {nullptr, nullptr}.
 const lightloop::Variant* lightLoopVariants() {
     static constexpr lightloop::Variant kVariants[] = {
-        {"spec_poly6_exact", &run<true, PowMode::Poly6, RsqrtMode::Exact>},  // the renderer's default
-        {"generic_poly6_exact", &run<false, PowMode::Poly6, RsqrtMode::Exact>},
+        {"spec_poly6_newton", &run<true, PowMode::Poly6, RsqrtMode::Newton>},  // the renderer's default
+        {"generic_poly6_newton", &run<false, PowMode::Poly6, RsqrtMode::Newton>},
+        {"spec_poly6_exact", &run<true, PowMode::Poly6, RsqrtMode::Exact>},
         {"spec_libm_exact", &run<true, PowMode::Libm, RsqrtMode::Exact>},
         {"spec_poly4_exact", &run<true, PowMode::Poly4, RsqrtMode::Exact>},
         {"spec_poly2_exact", &run<true, PowMode::Poly2, RsqrtMode::Exact>},
         {"spec_libm_newton", &run<true, PowMode::Libm, RsqrtMode::Newton>},
-        {"spec_poly6_newton", &run<true, PowMode::Poly6, RsqrtMode::Newton>},
         {"spec_poly4_newton", &run<true, PowMode::Poly4, RsqrtMode::Newton>},
         {"spec_poly2_newton", &run<true, PowMode::Poly2, RsqrtMode::Newton>},
         {"spec_libm_fast", &run<true, PowMode::Libm, RsqrtMode::Fast>},
@@ -233,7 +233,11 @@ struct Setup {
     Fixture fixture;
 };
 
-std::unique_ptr<Setup> makeSetup(Kind kind, int count, const Fragments& fragments, float shininess = 32.0f) {
+// Not an integer: the pow polynomials of each variant run. An integer shininess takes powInteger
+// (phong.h) in every polynomial variant; the IntegerShininess/ benchmarks measure that path.
+inline constexpr float kShininess = 32.5f;
+
+std::unique_ptr<Setup> makeSetup(Kind kind, int count, const Fragments& fragments, float shininess = kShininess) {
     auto s = std::make_unique<Setup>();
     Random rnd;
     rnd.state += uint64_t(count) * 7919u + uint64_t(kind);
@@ -286,17 +290,29 @@ void registerIsa(const char* isa, const Variant* variants, const Fragments& frag
             }
         }
     }
+    // Integer shininess (most Phong materials): x^32 by five squarings instead of log2 and exp2.
+    for (int count : {64, 256}) {
+        setups.push_back(makeSetup(Kind::Point, count, fragments, 32.0f));
+        const Fixture* fx = &setups.back()->fixture;
+        for (const Variant* v = variants; v->name; ++v) {
+            if (std::string(v->name) != "spec_poly6_newton") continue;
+            const std::string name = std::string("IntegerShininess/") + isa + "/point/" + v->name + "/shininess:32/lights:" +
+                                     std::to_string(count);
+            const RunFn run = v->run;
+            benchmark::RegisterBenchmark(name.c_str(), [run, fx](benchmark::State& st) { run(st, *fx); });
+        }
+    }
     // Denormals: shininess 1e4 drives pow's results through the denormal range; with flush-to-zero
-    // off, any denormal arithmetic shows up as a slowdown against shininess 32.
-    for (float shininess : {32.0f, 1e4f}) {
+    // off, any denormal arithmetic shows up as a slowdown against shininess 32.5.
+    for (float shininess : {kShininess, 1e4f}) {  // 1e4 = 10000 is an integer beyond 256: the polynomials run
         for (bool ftz : {true, false}) {
             setups.push_back(makeSetup(Kind::Point, 64, fragments, shininess));
             setups.back()->fixture.flushDenormals = ftz;
             const Fixture* fx = &setups.back()->fixture;
             for (const Variant* v = variants; v->name; ++v) {
-                if (std::string(v->name) != "spec_poly6_exact" && std::string(v->name) != "spec_libm_exact") continue;
+                if (std::string(v->name) != "spec_poly6_newton" && std::string(v->name) != "spec_libm_exact") continue;
                 const std::string name = std::string("Denormals/") + isa + "/point/" + v->name + "/shininess:" +
-                                         (shininess > 100 ? "1e4" : "32") + "/ftz:" + (ftz ? "on" : "off") + "/lights:64";
+                                         (shininess > 100 ? "1e4" : "32.5") + "/ftz:" + (ftz ? "on" : "off") + "/lights:64";
                 const RunFn run = v->run;
                 benchmark::RegisterBenchmark(name.c_str(), [run, fx](benchmark::State& st) { run(st, *fx); });
             }

@@ -84,7 +84,7 @@ bool endsWith(std::string s, const std::string& suffix) {
 int renderCommand(int argc, const char** argv) {
     using namespace tessera;
     std::vector<std::string> positional;
-    std::string output, stats, camera, powName = "poly6", rsqrtName = "exact";
+    std::string output, stats, camera, powName = "poly6", rsqrtName = "newton";
     // Numbers are read as text: ArgParse's %d takes "12abc" as 12 and "1e3" as 1.
     std::string widthText = "1280", heightText = "720", threadsText = "0", framesText = "0";
     float epsilon = 0;
@@ -106,7 +106,7 @@ int renderCommand(int argc, const char** argv) {
         .help("override the camera: ex,ey,ez,tx,ty,tz[,ux,uy,uz[,yfov_degrees]]");
     ap.arg("--reference", &reference).help("evaluate every shading term in double precision");
     ap.arg("--pow %s:MODE", &powName).help("specular pow: libm, poly6 (default), poly4, poly2");
-    ap.arg("--rsqrt %s:MODE", &rsqrtName).help("normalization: exact (default), newton, fast");
+    ap.arg("--rsqrt %s:MODE", &rsqrtName).help("1/sqrt and 1/x: exact (IEEE), newton (default: estimate + Newton step), fast (estimate)");
     ap.arg("--generic", &generic).help("use the generic light loop instead of the specialized one");
     ap.arg("--no-cull", &noCull).help("evaluate every light at every pixel (no per-tile light lists)");
     ap.arg("--epsilon %f:E", &epsilon).help("per-tile culling tolerance for lights without range (default 0: exact)");

@@ -36,27 +36,29 @@ std::vector<Variant> variants() {
         v.options.rsqrt = rsqrt;
         return v;
     };
+    // Every variant differs from the default (poly6 pow, Newton reciprocals) in what its name says.
     std::vector<Variant> list = {
-        make("float-libm", "float shading with std::pow per lane: the exact float path, pow runs scalar", PowMode::Libm, RsqrtMode::Exact),
-        make("poly6", "the default: exp2/log2 polynomials (pow within 2.5e-6 relative, 1.5e-7 absolute), vectorized", PowMode::Poly6, RsqrtMode::Exact),
-        make("poly6-1thread", "the default on one thread: same image, the 2-thread speed-up is the ratio", PowMode::Poly6, RsqrtMode::Exact, 1),
-        make("poly4", "shorter polynomials (pow within 9e-5 relative, 4e-5 absolute)", PowMode::Poly4, RsqrtMode::Exact),
-        make("poly2", "shortest polynomials (pow within 1e-2 relative, 6.4e-3 absolute)", PowMode::Poly2, RsqrtMode::Exact),
-        make("poly6+newton", "rsqrt estimate + one Newton step instead of sqrt and divide (~2e-7)", PowMode::Poly6, RsqrtMode::Newton),
-        make("poly4+newton", "poly4 pow with Newton rsqrt", PowMode::Poly4, RsqrtMode::Newton),
-        make("poly4+fast-rsqrt", "poly4 pow with the bare rsqrt estimate (6e-5 on AVX-512, 3.7e-4 elsewhere)", PowMode::Poly4, RsqrtMode::Fast),
-        make("poly2+fast-rsqrt", "the cheapest math: poly2 pow and bare rsqrt estimates", PowMode::Poly2, RsqrtMode::Fast),
+        make("float-exact", "float shading with std::pow per lane and IEEE sqrt and divide: the exact float path, pow runs scalar",
+             PowMode::Libm, RsqrtMode::Exact),
+        make("poly6", "the default: exp2/log2 polynomials (pow within 2.5e-6 relative, 1.5e-7 absolute), vectorized, and "
+                      "reciprocals as estimate + one Newton step (~2e-7)", kDefaultPow, kDefaultRsqrt),
+        make("poly6-1thread", "the default on one thread: same image, the 2-thread speed-up is the ratio", kDefaultPow, kDefaultRsqrt, 1),
+        make("poly6+exact-div", "IEEE sqrt and divide instead of Newton reciprocals", PowMode::Poly6, RsqrtMode::Exact),
+        make("poly4", "shorter polynomials (pow within 9e-5 relative, 4e-5 absolute)", PowMode::Poly4, kDefaultRsqrt),
+        make("poly2", "shortest polynomials (pow within 1e-2 relative, 6.4e-3 absolute)", PowMode::Poly2, kDefaultRsqrt),
+        make("poly4+fast-rcp", "poly4 pow with the bare reciprocal estimates (2^-14 on AVX-512, 3.7e-4 elsewhere)", PowMode::Poly4, RsqrtMode::Fast),
+        make("poly2+fast-rcp", "the cheapest math: poly2 pow and bare reciprocal estimates", PowMode::Poly2, RsqrtMode::Fast),
     };
-    Variant generic = make("generic-loop", "one loop over all lights deciding each light's type at run time, no per-material shortcuts", PowMode::Poly6, RsqrtMode::Exact);
+    Variant generic = make("generic-loop", "one loop over all lights deciding each light's type at run time, no per-material shortcuts", kDefaultPow, kDefaultRsqrt);
     generic.options.specialized = false;
     list.push_back(generic);
-    Variant noCull = make("no-culling", "every light at every pixel: no per-tile light lists", PowMode::Poly6, RsqrtMode::Exact);
+    Variant noCull = make("no-culling", "every light at every pixel: no per-tile light lists", kDefaultPow, kDefaultRsqrt);
     noCull.options.cullLights = false;
     list.push_back(noCull);
     for (int denominator : {1024, 256, 64}) {
         Variant v = make("cull-eps-1/" + std::to_string(denominator),
                          "drops lights without range where they add less than 1/" + std::to_string(denominator) + " of full scale",
-                         PowMode::Poly6, RsqrtMode::Exact);
+                         kDefaultPow, kDefaultRsqrt);
         v.options.cullEpsilon = 1.0f / float(denominator);
         list.push_back(v);
     }

@@ -20,9 +20,9 @@ void run(Renderer& renderer, const PhongFrame& frame, std::span<const Draw> draw
 template <bool kTextured>
 void dispatch(Renderer& r, const PhongFrame& f, std::span<const Draw> d, const Camera& c, const PhongOptions& o, Framebuffer& t) {
     if (!o.specialized) {
-        if (o.pow != PowMode::Poly6 || o.rsqrt != RsqrtMode::Exact)
+        if (o.pow != kDefaultPow || o.rsqrt != kDefaultRsqrt)
             throw std::invalid_argument("the generic light loop is built with the default math only");
-        return run<kTextured, false, PowMode::Poly6, RsqrtMode::Exact>(r, f, d, c, o, t);
+        return run<kTextured, false, kDefaultPow, kDefaultRsqrt>(r, f, d, c, o, t);
     }
     switch (o.rsqrt) {
         case RsqrtMode::Exact:
@@ -37,6 +37,7 @@ void dispatch(Renderer& r, const PhongFrame& f, std::span<const Draw> d, const C
             switch (o.pow) {
                 case PowMode::Poly6: return run<kTextured, true, PowMode::Poly6, RsqrtMode::Newton>(r, f, d, c, o, t);
                 case PowMode::Poly4: return run<kTextured, true, PowMode::Poly4, RsqrtMode::Newton>(r, f, d, c, o, t);
+                case PowMode::Poly2: return run<kTextured, true, PowMode::Poly2, RsqrtMode::Newton>(r, f, d, c, o, t);
                 default: break;
             }
             break;

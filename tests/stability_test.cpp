@@ -426,8 +426,8 @@ struct Lane {
     glm::dvec3 P, N, face;
 };
 
-// tessera::shadePhong on up to 16 lanes, with the fast path's types and math (VFloat, Poly6, exact
-// rsqrt) and with the reference's (double, libm pow), under FTZ/DAZ like the render threads.
+// tessera::shadePhong on up to 16 lanes, with the fast path's types and default math (VFloat, Poly6,
+// Newton reciprocals) and with the reference's (double, libm pow), under FTZ/DAZ like the render threads.
 struct LaneResult {
     std::vector<glm::dvec3> fast, reference;
 };
@@ -453,7 +453,7 @@ LaneResult shadeLanes(const Scene& scene, const std::vector<Lane>& lanes, const 
             n.x[k] = float(l.N.x), n.y[k] = float(l.N.y), n.z[k] = float(l.N.z);
             f.x[k] = float(l.face.x), f.y[k] = float(l.face.y), f.z[k] = float(l.face.z);
         }
-        const Vec3<VFloat> c = shadePhong<true, PowMode::Poly6, RsqrtMode::Exact>(frame, m, tile, p, n, f, VInt{}, one);
+        const Vec3<VFloat> c = shadePhong<true, kDefaultPow, kDefaultRsqrt>(frame, m, tile, p, n, f, VInt{}, one);
         for (size_t k = 0; k < size_t(kSimdLanes); ++k) fast[base + k] = {c.x[k], c.y[k], c.z[k]};
     }
     LaneResult r;
@@ -640,6 +640,34 @@ TEST_CASE("simd: vrsqrt variants against 1/sqrt", "[stability]") {
     CHECK(fast <= 3.7e-4);
     // The double overload is 1/sqrt.
     CHECK(vrsqrt<RsqrtMode::Fast>(2.0) == 1.0 / std::sqrt(2.0));
+}
+
+TEST_CASE("simd: vrcp variants against 1/x", "[stability]") {
+    // Newton: estimate + one step; Fast: the estimate alone (rcpps: 1.5 * 2^-12; rcp14: 2^-14). Under
+    // FTZ/DAZ like the render threads, the Newton correction y * (1 - x * y) flushes to 0 for x beyond
+    // about 2^114 (results below 2^-114 keep the estimate's error); x = inf gives (nearly) 0.
+    DenormalsAreZero ftz;
+    double exact = 0, newton = 0, fast = 0;
+    std::vector<float> xs;
+    for (int i = 0; i < 20000; ++i) xs.push_back(std::exp2(-125.0f + 225.0f * float(i) / 20000));
+    for (float x : {FLT_MIN, 1.0f, 3.0f, 1e-30f, 1e30f}) xs.push_back(x);
+    for (size_t i = 0; i < xs.size(); i += kSimdLanes) {
+        const VFloat x = lanes([&](int k) { return xs[std::min(i + size_t(k), xs.size() - 1)]; });
+        const VFloat a = vrcp<RsqrtMode::Exact>(x), b = vrcp<RsqrtMode::Newton>(x), c = vrcp<RsqrtMode::Fast>(x);
+        for (int k = 0; k < kSimdLanes; ++k) {
+            const double want = 1.0 / double(x[k]);
+            exact = std::max(exact, std::abs(a[k] - want) / want);
+            newton = std::max(newton, std::abs(b[k] - want) / want);
+            fast = std::max(fast, std::abs(c[k] - want) / want);
+        }
+    }
+    INFO("max relative error: exact " << exact << ", newton " << newton << ", fast " << fast);
+    CHECK(exact <= 6e-8);
+    CHECK(newton <= 3e-7);
+    CHECK(fast <= 3.7e-4);
+    const float inf = std::numeric_limits<float>::infinity();
+    for (const VFloat r : {vrcp<RsqrtMode::Exact>(splat(inf)), vrcp<RsqrtMode::Newton>(splat(inf)), vrcp<RsqrtMode::Fast>(splat(inf))})
+        for (int k = 0; k < kSimdLanes; ++k) CHECK((r[k] >= 0.0f && r[k] <= 3e-39f));
 }
 
 TEST_CASE("simd: vrsqrt<Newton> under FTZ/DAZ (the render threads' mode)", "[stability]") {

@@ -43,10 +43,15 @@ struct PhongFrame {
     mutable std::atomic<uint64_t> fragmentLights{0};  // sum over tiles of visible pixels x tile lights
 };
 
+// The fast path's default math: its error against the double reference is that of exact float math
+// (tessera report); the generic loop is built with it only.
+inline constexpr PowMode kDefaultPow = PowMode::Poly6;
+inline constexpr RsqrtMode kDefaultRsqrt = RsqrtMode::Newton;
+
 struct PhongOptions {
     bool reference = false;       // double-precision evaluation of every shading term
-    PowMode pow = PowMode::Poly6;
-    RsqrtMode rsqrt = RsqrtMode::Exact;
+    PowMode pow = kDefaultPow;
+    RsqrtMode rsqrt = kDefaultRsqrt;
     bool specialized = true;      // false: one generic loop over all lights, no per-material shortcuts
     bool cullLights = true;       // per-tile light lists
     float cullEpsilon = 0;        // for lights without range: drop contributions below this (0 = exact)
@@ -101,9 +106,27 @@ enum class LoopKind { Directional, Point, Spot, Generic };
 
 // One light's contribution (the contract's loop body). kSpecular false: the material has Ms = 0.
 // Generic decides the light type at run time (a plain GLSL-style loop, the benchmark baseline).
+// Shininess as an integer exponent for powInteger, or kNotInteger.
+inline constexpr uint32_t kNotInteger = ~0u;
+
+// x^n by repeated squaring (at most 2 log2(n) roundings: closer than the pow polynomials); x^0 = 1.
+template <class V>
+TESSERA_INLINE V powInteger(V x, uint32_t n) {
+    V result = broadcast<V>(1.0f);
+    for (; n; n >>= 1, x = x * x)
+        if (n & 1) result = result * x;
+    return result;
+}
+
+// The exponent powInteger takes for shininess: integer shininess up to 256 (as most Phong materials
+// have) costs a few multiplications instead of a log2 and an exp2.
+inline uint32_t integerExponent(float shininess) {
+    return shininess >= 0.0f && shininess <= 256.0f && shininess == float(uint32_t(shininess)) ? uint32_t(shininess) : kNotInteger;
+}
+
 template <LoopKind kKind, bool kSpecular, PowMode P, RsqrtMode R, class V>
 TESSERA_INLINE void addLight(const PhongLight& light, const Vec3<V>& pos, const Vec3<V>& n, const Vec3<V>& view, V twoNdotV,
-                             V shininess, LightSums<V>& sum) {
+                             V shininess, uint32_t exponent, LightSums<V>& sum) {
     const V zero = broadcast<V>(0.0f), one = broadcast<V>(1.0f);
     Vec3<V> l;
     V att = one, spot = one;
@@ -123,7 +146,7 @@ TESSERA_INLINE void addLight(const PhongLight& light, const Vec3<V>& pos, const 
             l = {select(atLight, n.x, select(huge, zero, l.x)), select(atLight, n.y, select(huge, zero, l.y)),
                  select(atLight, n.z, select(huge, zero, l.z))};
         }
-        att = one / vmax(light.constant + light.linear * dist + light.quadratic * d2, broadcast<V>(1e-30f));
+        att = vrcp<R>(vmax(light.constant + light.linear * dist + light.quadratic * d2, broadcast<V>(1e-30f)));
         if (light.invRange > 0) {
             const V r = dist * light.invRange, r2 = r * r;
             const V window = vmin(vmax(1.0f - r2 * r2, zero), one);
@@ -140,7 +163,8 @@ TESSERA_INLINE void addLight(const PhongLight& light, const Vec3<V>& pos, const 
     sum.ambient.y += att * light.ambient[1];
     sum.ambient.z += att * light.ambient[2];
     const V nDotL = dot(n, l);
-    const auto lit = nDotL > 0.0f;
+    LaneMask<V> lit = nDotL > 0.0f;
+    if constexpr (kKind == LoopKind::Spot) lit = lit & (spot > 0.0f);  // outside the cone both terms are exactly 0
     if (!anyTrue(lit)) return;
     // att is finite (<= 1e30) and so is every factor: a product may overflow to inf, never be 0 * inf.
     const V diffuseWeight = (spot * vmax(nDotL, zero)) * att;
@@ -150,20 +174,33 @@ TESSERA_INLINE void addLight(const PhongLight& light, const Vec3<V>& pos, const 
     if constexpr (kSpecular) {
         // R.V with R = 2 (N.L) N - L, as 2 (N.L)(N.V) - L.V: N.V is the fragment's.
         const V rDotV = vmax(nDotL * twoNdotV - dot(l, view), zero);
-        const V specularWeight = select(lit, (spot * vpow<P>(rDotV, shininess)) * att, zero);
+        const V power = exponent != kNotInteger ? powInteger(rDotV, exponent) : vpow<P>(rDotV, shininess);
+        const V specularWeight = select(lit, (spot * power) * att, zero);
         sum.specular.x += specularWeight * light.specular[0];
         sum.specular.y += specularWeight * light.specular[1];
         sum.specular.z += specularWeight * light.specular[2];
     }
 }
 
-// Unit vector, or `fallback` where v is (near) zero.
-template <RsqrtMode R, class V>
-TESSERA_INLINE Vec3<V> normalizeOr(const Vec3<V>& v, const Vec3<V>& fallback, float tiny) {
+// -v in the lanes of m.
+template <class V>
+TESSERA_INLINE Vec3<V> negateWhere(LaneMask<V> m, const Vec3<V>& v) {
+    return {select(m, -v.x, v.x), select(m, -v.y, v.y), select(m, -v.z, v.z)};
+}
+
+// Unit vector, or fallback() where v is (near) zero; a length beyond float range gives 0, as 1/sqrt(inf)
+// does. fallback is only evaluated when a lane needs it.
+template <RsqrtMode R, class V, class Fallback>
+TESSERA_INLINE Vec3<V> normalizeOr(const Vec3<V>& v, Fallback&& fallback, float tiny) {
     const V len2 = dot(v, v);
-    const auto ok = len2 > tiny;
-    const V inv = vrsqrt<R>(select(ok, len2, broadcast<V>(1.0f)));
-    return {select(ok, v.x * inv, fallback.x), select(ok, v.y * inv, fallback.y), select(ok, v.z * inv, fallback.z)};
+    const auto ok = len2 > tiny, finite = len2 < std::numeric_limits<float>::infinity();
+    if (allTrue(ok & finite)) [[likely]] {
+        const V inv = vrsqrt<R>(len2);
+        return {v.x * inv, v.y * inv, v.z * inv};
+    }
+    const Vec3<V> f = fallback();
+    const V inv = select(finite, vrsqrt<R>(select(ok & finite, len2, broadcast<V>(1.0f))), broadcast<V>(0.0f));
+    return {select(ok, v.x * inv, f.x), select(ok, v.y * inv, f.y), select(ok, v.z * inv, f.z)};
 }
 
 // Threshold below which an interpolated normal counts as (near) zero: |n| < 1e-6.
@@ -172,18 +209,19 @@ inline constexpr float kTinyNormal2 = 1e-12f;
 // Shades lanes of type V (VFloat: all 16 lanes at once; double: one lane). Inputs per lane.
 template <bool kSpecialized, PowMode P, RsqrtMode R, class V>
 TESSERA_INLINE Vec3<V> shadePhong(const PhongFrame& frame, const Material& material, const PhongTileLights& tile,
-                          const Vec3<V>& pos, Vec3<V> n, Vec3<V> face, LaneMask<V> flipNormal, const Vec3<V>& texture) {
+                          const Vec3<V>& pos, Vec3<V> n, const Vec3<V>& face, LaneMask<V> flipNormal, const Vec3<V>& texture) {
     using S = LaneScalar<V>;
     const Vec3<V> toEye{S(frame.eye.x) - pos.x, S(frame.eye.y) - pos.y, S(frame.eye.z) - pos.z};
     // A drawn back face of a double-sided material shades with the normal reversed.
-    n = {select(flipNormal, -n.x, n.x), select(flipNormal, -n.y, n.y), select(flipNormal, -n.z, n.z)};
-    face = {select(flipNormal, -face.x, face.x), select(flipNormal, -face.y, face.y), select(flipNormal, -face.z, face.z)};
-    // The geometric fallback normal is turned toward the viewer.
-    const auto away = dot(face, toEye) < 0.0f;
-    face = {select(away, -face.x, face.x), select(away, -face.y, face.y), select(away, -face.z, face.z)};
-    n = normalizeOr<R>(n, face, kTinyNormal2);
-    const Vec3<V> view = normalizeOr<R>(toEye, n, 0.0f);
+    if (anyTrue(flipNormal)) n = negateWhere<V>(flipNormal, n);
+    n = normalizeOr<R>(n, [&] {  // the geometric normal, on the drawn side, turned toward the viewer
+        const Vec3<V> f = negateWhere<V>(flipNormal, face);
+        return negateWhere<V>(dot(f, toEye) < 0.0f, f);
+    }, kTinyNormal2);
+    const Vec3<V> view = normalizeOr<R>(toEye, [&] { return n; }, 0.0f);
     const V shininess = broadcast<V>(material.shininess);
+    // Libm is the exact path (the reference's); the generic loop is the unspecialized baseline.
+    const uint32_t exponent = kSpecialized && P != PowMode::Libm ? integerExponent(material.shininess) : kNotInteger;
     const V twoNdotV = 2.0f * dot(n, view);
 
     const V zero = broadcast<V>(0.0f);  // (not sum{}: GCC zeroes that with a slow rep stos)
@@ -192,40 +230,56 @@ TESSERA_INLINE Vec3<V> shadePhong(const PhongFrame& frame, const Material& mater
     const std::span<const uint32_t> list(tile.lights);
     const bool specular = !kSpecialized || material.specular != glm::vec3(0.0f);
     auto run = [&]<bool kSpec>() {
+        // A local copy: the sums stay in registers (through `sum` they might alias the lights' floats).
+        LightSums<V> s = sum;
         if constexpr (kSpecialized) {
             for (uint32_t i = 0; i < tile.pointBegin; ++i)
-                addLight<LoopKind::Directional, kSpec, P, R>(lights[list[i]], pos, n, view, twoNdotV, shininess, sum);
+                addLight<LoopKind::Directional, kSpec, P, R>(lights[list[i]], pos, n, view, twoNdotV, shininess, exponent, s);
             for (uint32_t i = tile.pointBegin; i < tile.spotBegin; ++i)
-                addLight<LoopKind::Point, kSpec, P, R>(lights[list[i]], pos, n, view, twoNdotV, shininess, sum);
+                addLight<LoopKind::Point, kSpec, P, R>(lights[list[i]], pos, n, view, twoNdotV, shininess, exponent, s);
             for (uint32_t i = tile.spotBegin; i < list.size(); ++i)
-                addLight<LoopKind::Spot, kSpec, P, R>(lights[list[i]], pos, n, view, twoNdotV, shininess, sum);
+                addLight<LoopKind::Spot, kSpec, P, R>(lights[list[i]], pos, n, view, twoNdotV, shininess, exponent, s);
         } else {
-            for (uint32_t i : list) addLight<LoopKind::Generic, kSpec, P, R>(lights[i], pos, n, view, twoNdotV, shininess, sum);
+            for (uint32_t i : list) addLight<LoopKind::Generic, kSpec, P, R>(lights[i], pos, n, view, twoNdotV, shininess, exponent, s);
         }
+        sum = s;
     };
     if (specular) run.template operator()<true>();
     else run.template operator()<false>();
 
-    // A sum beyond float range (huge light colours times att up to 1e30) saturates here, so that a zero
-    // material coefficient gives 0 as in double precision, not 0 * inf = NaN.
-    const V big = broadcast<V>(std::numeric_limits<float>::max());
-    for (Vec3<V>* s : {&sum.ambient, &sum.diffuse, &sum.specular}) {
-        s->x = vmin(vmax(s->x, -big), big);
-        s->y = vmin(vmax(s->y, -big), big);
-        s->z = vmin(vmax(s->z, -big), big);
+    auto combine = [&] {
+        Vec3<V> c;
+        c.x = material.emissive.x + (material.ambient.x * texture.x) * sum.ambient.x + (material.diffuse.x * texture.x) * sum.diffuse.x +
+              material.specular.x * sum.specular.x;
+        c.y = material.emissive.y + (material.ambient.y * texture.y) * sum.ambient.y + (material.diffuse.y * texture.y) * sum.diffuse.y +
+              material.specular.y * sum.specular.y;
+        c.z = material.emissive.z + (material.ambient.z * texture.z) * sum.ambient.z + (material.diffuse.z * texture.z) * sum.diffuse.z +
+              material.specular.z * sum.specular.z;
+        return c;
+    };
+    Vec3<V> c = combine();
+    if (!allTrue((c.x - c.x) + (c.y - c.y) + (c.z - c.z) == 0.0f)) [[unlikely]] {
+        // Not finite somewhere. A sum beyond float range (huge light colours times att up to 1e30)
+        // saturates, so that a zero material coefficient gives 0 as in double precision, not
+        // 0 * inf = NaN; then the colour saturates too (the contract's "saturate before the clamp"),
+        // and NaN (none is expected; the last line of defence) becomes 0. No NaN or Inf leaves here.
+        const V big = broadcast<V>(std::numeric_limits<float>::max());
+        auto saturate = [&](V& v) { v = select(v == v, vmin(vmax(v, -big), big), broadcast<V>(0.0f)); };
+        for (Vec3<V>* s : {&sum.ambient, &sum.diffuse, &sum.specular}) {
+            saturate(s->x);
+            saturate(s->y);
+            saturate(s->z);
+        }
+        c = combine();
+        saturate(c.x);
+        saturate(c.y);
+        saturate(c.z);
     }
-    Vec3<V> c;
-    c.x = material.emissive.x + (material.ambient.x * texture.x) * sum.ambient.x + (material.diffuse.x * texture.x) * sum.diffuse.x +
-          material.specular.x * sum.specular.x;
-    c.y = material.emissive.y + (material.ambient.y * texture.y) * sum.ambient.y + (material.diffuse.y * texture.y) * sum.diffuse.y +
-          material.specular.y * sum.specular.y;
-    c.z = material.emissive.z + (material.ambient.z * texture.z) * sum.ambient.z + (material.diffuse.z * texture.z) * sum.diffuse.z +
-          material.specular.z * sum.specular.z;
     return c;
 }
 
 // The shader functor. Scalar float: 16-lane SIMD; Scalar double: the reference, lane by lane.
-template <class ScalarT, bool kTextured, bool kSpecialized = true, PowMode P = PowMode::Poly6, RsqrtMode R = RsqrtMode::Exact>
+template <class ScalarT, bool kTextured, bool kSpecialized = true, PowMode P = kDefaultPow, RsqrtMode R = kDefaultRsqrt>
 struct PhongShader {
     using Scalar = ScalarT;
     static constexpr uint32_t kVaryings = kVaryPosition | kVaryNormal | (kTextured ? kVaryUV : 0u);
@@ -278,28 +332,24 @@ struct PhongShader {
                 };
                 const Vec3<VFloat> c = shadePhong<kSpecialized, P, R>(*frame, material, tile, lanes(f.position), lanes(f.normal),
                                                                       lanes(f.faceNormal), lanesOf(flip, base), tex);
-                const VFloat big = splat(std::numeric_limits<float>::max()), one = splat(1.0f);
-                const VFloat channels[4] = {c.x, c.y, c.z, one};
-                for (int ch = 0; ch < 4; ++ch)  // same rule as store()
-                    storeFloats(out.rgba[ch] + base, select(channels[ch] == channels[ch], vmin(vmax(channels[ch], -big), big), splat(0.0f)));
+                storeFloats(out.rgba[0] + base, c.x);  // finite: shadePhong saturates
+                storeFloats(out.rgba[1] + base, c.y);
+                storeFloats(out.rgba[2] + base, c.z);
+                storeFloats(out.rgba[3] + base, splat(1.0f));
             }
         }
     }
 
-    // Neither NaN nor Inf reaches a pixel: values beyond float range saturate to the largest float (the
+    // The reference's double result in float: beyond float range saturates to the largest float (the
     // contract's "saturate before the clamp"), NaN (none is expected; the last line of defence) is 0.
-    static float saturate(float v) {
-        constexpr float kMax = std::numeric_limits<float>::max();
-        return v == v ? std::clamp(v, -kMax, kMax) : 0.0f;
-    }
     static float toFloat(double v) {
         constexpr double kMax = std::numeric_limits<float>::max();
         return v == v ? float(std::clamp(v, -kMax, kMax)) : 0.0f;
     }
     static void store(ColorBatch& out, int lane, float r, float g, float b) {
-        out.rgba[0][lane] = saturate(r);
-        out.rgba[1][lane] = saturate(g);
-        out.rgba[2][lane] = saturate(b);
+        out.rgba[0][lane] = r;
+        out.rgba[1][lane] = g;
+        out.rgba[2][lane] = b;
         out.rgba[3][lane] = 1.0f;
     }
 };

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <type_traits>
 
 #if defined(__SSE2__)
@@ -42,10 +43,10 @@ enum class PowMode : uint8_t {
     Poly4,   // <= 9e-5 relative, 4e-5 absolute
     Poly2,   // <= 1e-2 relative, 6.4e-3 absolute (measured in tests/stability_test.cpp)
 };
-// 1/sqrt(x) in normalizations.
+// 1/sqrt(x) in normalizations and 1/x in the attenuation.
 enum class RsqrtMode : uint8_t {
-    Exact,   // 1 / sqrt(x)
-    Newton,  // hardware estimate + one Newton step, ~2e-7 relative
+    Exact,   // IEEE sqrt and divide
+    Newton,  // hardware estimate + one Newton step, ~2e-7 relative (the default)
     Fast,    // hardware estimate alone (rsqrt14 on AVX-512: 6e-5, rsqrtps: 3.7e-4)
 };
 
@@ -56,19 +57,18 @@ inline double vmin(double a, double b) { return a < b ? a : b; }
 inline double vsqrt(double a) { return std::sqrt(a); }
 template <RsqrtMode>
 inline double vrsqrt(double a) { return 1.0 / std::sqrt(a); }
+template <RsqrtMode>
+inline double vrcp(double a) { return 1.0 / a; }
 template <PowMode>
 inline double vpow(double x, double y) { return std::pow(x, y); }  // pow(0, 0) = 1, pow(0, y > 0) = 0
 inline bool anyTrue(bool m) { return m; }
+inline bool allTrue(bool m) { return m; }
 
 // --- VFloat overloads ------------------------------------------------------------------------
 TESSERA_INLINE VFloat splat(float v) { return VFloat{} + v; }
 TESSERA_INLINE VFloat select(VInt m, VFloat a, VFloat b) { return m ? a : b; }
 TESSERA_INLINE VFloat vmax(VFloat a, VFloat b) { return a > b ? a : b; }
 TESSERA_INLINE VFloat vmin(VFloat a, VFloat b) { return a < b ? a : b; }
-TESSERA_INLINE bool anyTrue(VInt m) {
-    VInt zero{};
-    return std::memcmp(&m, &zero, sizeof m) != 0;
-}
 
 // The mask type of lane type V: one bool for the scalar reference, a VInt compare result for VFloat.
 template <class V>
@@ -108,6 +108,9 @@ TESSERA_INLINE uint32_t bitmask(VInt m) {
     return bits;
 #endif
 }
+// For compare results (lanes 0 or all-ones): a mask test (kortest, movmsk), not a memory compare.
+TESSERA_INLINE bool anyTrue(VInt m) { return bitmask(m) != 0; }
+TESSERA_INLINE bool allTrue(VInt m) { return bitmask(m) == (uint32_t(1) << kSimdLanes) - 1; }
 
 // The smallest lane (for finite lanes; callers pass no NaN). GCC 12 warns inside _mm512_reduce_min_ps
 // as in vsqrt below (PR 105593).
@@ -218,7 +221,33 @@ TESSERA_INLINE VFloat rsqrtEstimate(VFloat a) {
     return r;
 }
 
+TESSERA_INLINE VFloat rcpEstimate(VFloat a) {
+    VFloat r;
+#if defined(__AVX512F__)
+    _mm512_storeu_ps(reinterpret_cast<float*>(&r), _mm512_rcp14_ps(_mm512_loadu_ps(reinterpret_cast<const float*>(&a))));
+#elif defined(__AVX__)
+    _mm256_storeu_ps(reinterpret_cast<float*>(&r), _mm256_rcp_ps(_mm256_loadu_ps(reinterpret_cast<const float*>(&a))));
+#elif defined(__SSE2__)
+    _mm_storeu_ps(reinterpret_cast<float*>(&r), _mm_rcp_ps(_mm_loadu_ps(reinterpret_cast<const float*>(&a))));
+#else
+    for (int i = 0; i < kSimdLanes; ++i) r[i] = 1.0f / a[i];
+#endif
+    return r;
+}
+
 #pragma GCC diagnostic pop
+
+// 1/x for x in (0, inf]: inf gives (nearly) 0 in every mode (the Newton step alone would give NaN there).
+template <RsqrtMode M>
+TESSERA_INLINE VFloat vrcp(VFloat a) {
+    if constexpr (M == RsqrtMode::Exact) {
+        return 1.0f / a;
+    } else {
+        const VFloat x = vmin(a, splat(std::numeric_limits<float>::max())), y = rcpEstimate(x);
+        if constexpr (M == RsqrtMode::Newton) return y + y * (1.0f - x * y);
+        else return y;
+    }
+}
 
 // Callers guard a == 0 and a == inf themselves (the estimate's Newton step would give NaN there).
 template <RsqrtMode M>
@@ -244,7 +273,7 @@ TESSERA_INLINE VFloat log2Poly(VFloat x) {
     const VInt big = m > 1.41421356f;
     m = big ? m * 0.5f : m;
     e -= big;  // big is -1 where true
-    const VFloat t = (m - 1.0f) / (m + 1.0f), t2 = t * t;
+    const VFloat t = (m - 1.0f) * vrcp<RsqrtMode::Newton>(m + 1.0f), t2 = t * t;  // m + 1 in [1.7, 2.5]: no divide needed
     constexpr double kTwoOverLn2 = 2.88539008177792681;
     VFloat series = splat(float(kTwoOverLn2 / (2 * kTerms - 1)));
     for (int k = kTerms - 2; k >= 0; --k) series = series * t2 + float(kTwoOverLn2 / (2 * k + 1));
