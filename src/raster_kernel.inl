@@ -98,6 +98,28 @@ TESSERA_INLINE uint32_t nearFirstKey(float nearest) {
     return (0x3f800000u - bits) >> 14;  // < 2^16
 }
 
+// The 16 4x4 blocks of the 16x16 region at tile pixel (i16, j16), bit 4 * by + bx for the block at
+// (i16 + 4 bx, j16 + 4 by): those outside an edge, and those inside all three (kSimdLanes at a time).
+struct BlockClasses {
+    uint32_t outside = 0, inside = 0;
+};
+TESSERA_INLINE BlockClasses classifyBlocks(const TileEdge (&edges)[3], int i16, int j16) {
+    BlockClasses c;
+    for (int base = 0; base < 16; base += kSimdLanes) {
+        const VInt lane = laneIndex() + base;
+        const VInt bx = (lane & 3) * 4, by = (lane >> 2) * 4;
+        VInt outside{}, inside = VInt{} - 1;
+        for (const TileEdge& e : edges) {
+            const VInt corner = e.at(i16, j16) + e.a * bx + e.b * by;
+            outside |= corner + (std::max(e.a, 0) + std::max(e.b, 0)) * 3 < 0;
+            inside &= corner + (std::min(e.a, 0) + std::min(e.b, 0)) * 3 >= 0;
+        }
+        c.outside |= bitmask(outside) << base;
+        c.inside |= bitmask(inside) << base;
+    }
+    return c;
+}
+
 TESSERA_INLINE bool blockOutside(const TileEdge (&edges)[3], int i, int j, int size) {
     bool out = false;
     for (const TileEdge& e : edges) out |= e.maxOver(i, j, size) < 0;
@@ -189,13 +211,23 @@ TileCoverage rasterTileKernel(const TileGrid& grid, int tileX, int tileY, std::s
                 const int region = (j16 >> 4) * kRegionsPerTileRow + (i16 >> 4);
                 if (t.nearest < hiZ.region[region] || blockOutside(t.edges, i16, j16, 16)) continue;
                 const bool full16 = blockInside(t.edges, i16, j16, 16);
-                for (int j = std::max(j16, t.loY & ~3); j < j16 + 16 && j <= t.hiY; j += 4) {
-                    for (int i = std::max(i16, t.loX & ~3); i < i16 + 16 && i <= t.hiX; i += 4) {
-                        if (!full16 && blockOutside(t.edges, i, j, 4)) continue;
-                        const bool full4 = full16 || blockInside(t.edges, i, j, 4);
-                        const bool clip = i < t.loX || j < t.loY || i + 3 > t.hiX || j + 3 > t.hiY;
-                        rasterBlock(t, i, j, full4, clip, vis, hiZ);
-                    }
+                // The region's blocks within the triangle's bounds, less those outside an edge.
+                uint32_t columns = 0, rows = 0;
+                for (int k = 0; k < 4; ++k) {
+                    columns |= uint32_t(i16 + 4 * k + 3 >= t.loX && i16 + 4 * k <= t.hiX) << k;
+                    rows |= uint32_t(j16 + 4 * k + 3 >= t.loY && j16 + 4 * k <= t.hiY) << (4 * k);
+                }
+                uint32_t todo = rows * columns;  // bit 4 * by + bx: columns repeated in every row in bounds
+                BlockClasses classes;
+                if (!full16) {
+                    classes = classifyBlocks(t.edges, i16, j16);
+                    todo &= ~classes.outside;
+                }
+                for (; todo; todo &= todo - 1) {
+                    const int b = __builtin_ctz(todo), i = i16 + 4 * (b & 3), j = j16 + 4 * (b >> 2);
+                    const bool full4 = full16 || (classes.inside >> b & 1);
+                    const bool clip = i < t.loX || j < t.loY || i + 3 > t.hiX || j + 3 > t.hiY;
+                    rasterBlock(t, i, j, full4, clip, vis, hiZ);
                 }
                 if (full16) {  // the region's blocks may all be bounded now
                     float far = 1.0f;
