@@ -1,6 +1,7 @@
 #include "tessera/bin.h"
 
 #include <algorithm>
+#include <utility>
 
 namespace tessera {
 
@@ -10,8 +11,8 @@ TileGrid makeTileGrid(int width, int height) {
 
 void Chunk::clear(int tileCount) {
     triangles.clear();
-    bins.resize(size_t(tileCount));
-    for (auto& bin : bins) bin.clear();
+    binned.clear();
+    binStart.assign(size_t(tileCount) + 1, 0);
 }
 
 namespace {
@@ -30,20 +31,32 @@ bool mayCoverTile(const Edge (&edges)[3], int tileX, int tileY) {
 
 }  // namespace
 
-void binTriangles(const TileGrid& grid, size_t first, Chunk& chunk) {
-    for (size_t i = first; i < chunk.triangles.size(); ++i) {
+void binTriangles(const TileGrid& grid, Chunk& chunk) {
+    // (tile, triangle) pairs in draw order, then a counting sort by tile (stable).
+    thread_local std::vector<std::pair<uint32_t, uint16_t>> pairs;
+    pairs.clear();
+    for (size_t i = 0; i < chunk.triangles.size(); ++i) {
         const SetupTriangle& t = chunk.triangles[i];
-        const int tx0 = t.minX / kTileSize, tx1 = t.maxX / kTileSize;
-        const int ty0 = t.minY / kTileSize, ty1 = t.maxY / kTileSize;
+        const PixelBounds b = pixelBounds(t, grid.width, grid.height);
+        const int tx0 = b.minX / kTileSize, tx1 = b.maxX / kTileSize;
+        const int ty0 = b.minY / kTileSize, ty1 = b.maxY / kTileSize;
         if (tx0 == tx1 && ty0 == ty1) {
-            chunk.bins[size_t(ty0 * grid.tilesX + tx0)].push_back(uint32_t(i));
+            pairs.push_back({uint32_t(ty0 * grid.tilesX + tx0), uint16_t(i)});
             continue;
         }
         const Edge edges[3] = {edgeFunction(t, 0), edgeFunction(t, 1), edgeFunction(t, 2)};
         for (int ty = ty0; ty <= ty1; ++ty)
             for (int tx = tx0; tx <= tx1; ++tx)
-                if (mayCoverTile(edges, tx, ty)) chunk.bins[size_t(ty * grid.tilesX + tx)].push_back(uint32_t(i));
+                if (mayCoverTile(edges, tx, ty)) pairs.push_back({uint32_t(ty * grid.tilesX + tx), uint16_t(i)});
     }
+    std::vector<uint32_t>& start = chunk.binStart;
+    start.assign(size_t(grid.count()) + 1, 0);
+    for (const auto& p : pairs) ++start[p.first + 1];
+    for (size_t t = 0; t < size_t(grid.count()); ++t) start[t + 1] += start[t];
+    chunk.binned.resize(pairs.size());
+    for (const auto& p : pairs) chunk.binned[start[p.first]++] = p.second;
+    for (size_t t = size_t(grid.count()); t > 0; --t) start[t] = start[t - 1];  // the fill moved each start to the next
+    start[0] = 0;
 }
 
 }  // namespace tessera

@@ -29,6 +29,7 @@
 #include <numbers>
 #include <optional>
 #include <sstream>
+#include <type_traits>
 #include <unordered_set>
 
 #include <nlohmann/json.hpp>
@@ -413,8 +414,9 @@ uint64_t mipChainTexels(uint64_t w, uint64_t h) {
 // ---------------------------------------------------------------------------------------------
 // The loader proper
 
+template <class V>  // float for attributes, uint32_t for indices: what the geometry keeps, so no wider copy
 struct AccessorData {
-    std::vector<double> values;  // count * components
+    std::vector<V> values;  // count * components
     size_t count = 0;
     int components = 0;
 };
@@ -783,8 +785,10 @@ private:
                              std::to_string(elementSize) + ") exceeds " + view + " (" + std::to_string(length) + " bytes)");
     }
 
-    // Reads accessors[index], used by `user` as `role`, into doubles.
-    AccessorData readAccessor(int index, int expectedType, bool isIndex, const std::string& user, const char* role) const {
+    // Reads accessors[index], used by `user` as `role`, into V: uint32_t for indices (exact), else float.
+    template <class V>
+    AccessorData<V> readAccessor(int index, int expectedType, const std::string& user, const char* role) const {
+        constexpr bool isIndex = std::is_same_v<V, uint32_t>;
         if (index < 0 || size_t(index) >= m_.accessors.size())
             fail(user, std::string(role) + ": accessor " + std::to_string(index) + " does not exist");
         const tinygltf::Accessor& a = m_.accessors[size_t(index)];
@@ -803,7 +807,7 @@ private:
         const int n = tinygltf::GetNumComponentsInType(uint32_t(a.type));
         const uint64_t elementSize = uint64_t(csize) * uint64_t(n);
 
-        AccessorData out;
+        AccessorData<V> out;
         out.count = a.count;
         out.components = n;
         const unsigned char* base = nullptr;
@@ -826,12 +830,12 @@ private:
             checkRange(a.byteOffset, stride, a.count, elementSize, length, object, at("bufferViews", size_t(a.bufferView)));
             base = bytes + a.byteOffset;
         }
-        out.values.assign(a.count * size_t(n), 0.0);  // no bufferView: zeros (then sparse)
+        out.values.assign(a.count * size_t(n), V(0));  // no bufferView: zeros (then sparse)
         if (base) {
             for (size_t i = 0; i < a.count; ++i)
                 for (int c = 0; c < n; ++c)
                     out.values[i * size_t(n) + size_t(c)] =
-                        readComponent(base + i * stride + size_t(c) * size_t(csize), a.componentType, a.normalized);
+                        V(readComponent(base + i * stride + size_t(c) * size_t(csize), a.componentType, a.normalized));
         }
 
         if (a.sparse.isSparse) {
@@ -859,9 +863,9 @@ private:
                                      " is out of range or not strictly increasing");
                 previous = target;
                 for (int c = 0; c < n; ++c)
-                    out.values[size_t(target) * size_t(n) + size_t(c)] = readComponent(
+                    out.values[size_t(target) * size_t(n) + size_t(c)] = V(readComponent(
                         vbytes + size_t(sp.values.byteOffset) + size_t(k) * elementSize + size_t(c) * size_t(csize),
-                        a.componentType, a.normalized);
+                        a.componentType, a.normalized));
             }
         }
 
@@ -893,40 +897,45 @@ private:
         Geometry g;
         const auto pos = p.attributes.find("POSITION");
         if (pos == p.attributes.end()) fail(object, "POSITION is missing");
-        const AccessorData positions = readAccessor(pos->second, TINYGLTF_TYPE_VEC3, false, object, "POSITION");
-        g.positions.resize(positions.count);
-        for (size_t i = 0; i < positions.count; ++i)
-            for (int c = 0; c < 3; ++c) {
-                g.positions[i][c] = float(positions.values[i * 3 + size_t(c)]);
-                if (!std::isfinite(g.positions[i][c])) fail(object, "POSITION element " + std::to_string(i) + " is not finite");
-            }
+        // Each accessor's temporary is released before the next is read: with the document's buffers
+        // they set the loader's peak memory.
+        size_t vertexCount = 0;
+        {
+            const AccessorData<float> positions = readAccessor<float>(pos->second, TINYGLTF_TYPE_VEC3, object, "POSITION");
+            vertexCount = positions.count;
+            g.positions.resize(positions.count);
+            for (size_t i = 0; i < positions.count; ++i)
+                for (int c = 0; c < 3; ++c) {
+                    g.positions[i][c] = positions.values[i * 3 + size_t(c)];
+                    if (!std::isfinite(g.positions[i][c])) fail(object, "POSITION element " + std::to_string(i) + " is not finite");
+                }
+        }
         if (const auto it = p.attributes.find("NORMAL"); it != p.attributes.end()) {
-            const AccessorData normals = readAccessor(it->second, TINYGLTF_TYPE_VEC3, false, object, "NORMAL");
-            if (normals.count != positions.count)
-                fail(object, "NORMAL has " + std::to_string(normals.count) + " elements, POSITION has " + std::to_string(positions.count));
+            const AccessorData<float> normals = readAccessor<float>(it->second, TINYGLTF_TYPE_VEC3, object, "NORMAL");
+            if (normals.count != vertexCount)
+                fail(object, "NORMAL has " + std::to_string(normals.count) + " elements, POSITION has " + std::to_string(vertexCount));
             g.normals.resize(normals.count);
             for (size_t i = 0; i < normals.count; ++i)
-                for (int c = 0; c < 3; ++c) g.normals[i][c] = float(normals.values[i * 3 + size_t(c)]);
+                for (int c = 0; c < 3; ++c) g.normals[i][c] = normals.values[i * 3 + size_t(c)];
         }
         if (const auto it = p.attributes.find("TEXCOORD_0"); it != p.attributes.end()) {
-            const AccessorData uvs = readAccessor(it->second, TINYGLTF_TYPE_VEC2, false, object, "TEXCOORD_0");
-            if (uvs.count != positions.count)
-                fail(object, "TEXCOORD_0 has " + std::to_string(uvs.count) + " elements, POSITION has " + std::to_string(positions.count));
+            const AccessorData<float> uvs = readAccessor<float>(it->second, TINYGLTF_TYPE_VEC2, object, "TEXCOORD_0");
+            if (uvs.count != vertexCount)
+                fail(object, "TEXCOORD_0 has " + std::to_string(uvs.count) + " elements, POSITION has " + std::to_string(vertexCount));
             g.uvs.resize(uvs.count);
             for (size_t i = 0; i < uvs.count; ++i)
-                for (int c = 0; c < 2; ++c) g.uvs[i][c] = float(uvs.values[i * 2 + size_t(c)]);
+                for (int c = 0; c < 2; ++c) g.uvs[i][c] = uvs.values[i * 2 + size_t(c)];
         }
         if (p.indices >= 0) {
-            const AccessorData indices = readAccessor(p.indices, TINYGLTF_TYPE_SCALAR, true, object, "indices");
-            g.indices.resize(indices.count);
+            AccessorData<uint32_t> indices = readAccessor<uint32_t>(p.indices, TINYGLTF_TYPE_SCALAR, object, "indices");
             for (size_t i = 0; i < indices.count; ++i) {
-                const double v = indices.values[i];
-                if (v >= double(positions.count))
-                    fail(object, "indices: " + at("accessors", size_t(p.indices)) + ": index " + std::to_string(uint64_t(v)) +
+                const uint32_t v = indices.values[i];
+                if (v >= vertexCount)
+                    fail(object, "indices: " + at("accessors", size_t(p.indices)) + ": index " + std::to_string(v) +
                                      " at " + std::to_string(i) + " is out of range (POSITION has " +
-                                     std::to_string(positions.count) + " vertices)");
-                g.indices[i] = uint32_t(v);
+                                     std::to_string(vertexCount) + " vertices)");
             }
+            g.indices = std::move(indices.values);
             if (g.indices.size() % 3 != 0)
                 warn(object, std::to_string(g.indices.size()) + " indices is not a multiple of 3; the last ones are ignored");
         } else if (g.positions.size() % 3 != 0) {
@@ -1229,8 +1238,9 @@ private:
     }
 };
 
+// `file`, if given, holds data: it is released once parsed (tinygltf keeps its own copy of the buffers).
 Scene load(const std::string& name, const unsigned char* data, size_t size, const std::string& baseDir,
-           const LoadLimits& limits) {
+           const LoadLimits& limits, std::vector<unsigned char>* file = nullptr) {
     if (!data || size == 0) fail(name, "", "the file is empty");
     if (size > std::numeric_limits<unsigned int>::max()) fail(name, "", "the file is larger than 4 GiB");
     bool binary = false;
@@ -1268,6 +1278,8 @@ Scene load(const std::string& name, const unsigned char* data, size_t size, cons
     } catch (const std::exception& e) {
         fail(name, "", std::string("glTF parse error: ") + clip(e.what(), 200));
     }
+    if (file) std::vector<unsigned char>().swap(*file);
+    root = Json();
     Scene scene;
     scene.name = name;
     auto lines = [](const std::string& s) {
@@ -1302,7 +1314,7 @@ Scene loadGltf(const std::string& path, const LoadLimits& limits) {
     if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), size)) fail(path, "", "cannot read the file");
     fs::path dir = fs::path(path).parent_path();
     if (dir.empty()) dir = ".";
-    return load(path, bytes.data(), bytes.size(), dir.string(), limits);
+    return load(path, bytes.data(), bytes.size(), dir.string(), limits, &bytes);
 }
 
 Scene loadGltfFromMemory(const std::string& name, const unsigned char* data, size_t size, const std::string& baseDir,

@@ -158,10 +158,11 @@ TileCoverage rasterTileKernel(const TileGrid& grid, int tileX, int tileY, std::s
         const SetupTriangle& st = *triangles[s];
         TriangleInTile t;
         t.slot = uint32_t(s);
-        t.loX = std::max(int(st.minX) - ox, 0);
-        t.hiX = std::min(int(st.maxX) - ox, tileW - 1);
-        t.loY = std::max(int(st.minY) - oy, 0);
-        t.hiY = std::min(int(st.maxY) - oy, tileH - 1);
+        const PixelBounds bounds = pixelBounds(st, grid.width, grid.height);
+        t.loX = std::max(bounds.minX - ox, 0);
+        t.hiX = std::min(bounds.maxX - ox, tileW - 1);
+        t.loY = std::max(bounds.minY - oy, 0);
+        t.hiY = std::min(bounds.maxY - oy, tileH - 1);
         if (t.loX > t.hiX || t.loY > t.hiY) continue;
         bool rejected = false;
         for (int k = 0; k < 3; ++k) {

@@ -6,7 +6,6 @@ namespace tessera {
 namespace {
 
 constexpr size_t kVerticesPerJob = 16384;
-constexpr size_t kTrianglesPerChunk = 8192;  // fixed, so bins never depend on the thread count
 
 double since(std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
@@ -38,14 +37,14 @@ void prepareFrame(Renderer& r, const Camera& camera, std::span<const Draw> draws
     r.vertices.resize(draws.size());
     r.projected.resize(draws.size());
     for (size_t d = 0; d < draws.size(); ++d) {
-        prepareVertexOutput(draws[d], (varyings & kVaryNormal) != 0, r.vertices[d]);
+        prepareVertexOutput(draws[d], (varyings & kVaryNormal) != 0, clipFromWorldMatrix, params.volume, r.vertices[d]);
         r.projected[d].resize(draws[d].mesh.positions.size());
     }
     const std::vector<Range> vertexJobs = split(draws, kVerticesPerJob, [](const Draw& d) { return d.mesh.positions.size(); });
     r.pool.parallelFor(int(vertexJobs.size()), [&](int job, int) {
         const Range& v = vertexJobs[size_t(job)];
-        runVertexStage(draws[v.draw], clipFromWorldMatrix, v.begin, v.end, r.vertices[v.draw]);
-        projectVertices(r.vertices[v.draw], v.begin, v.end, params, r.projected[v.draw].data());
+        runVertexStage(draws[v.draw], v.begin, v.end, r.vertices[v.draw]);
+        projectVertices(draws[v.draw], r.vertices[v.draw], v.begin, v.end, params, r.projected[v.draw].data());
     });
     r.stats.vertexMs = since(start);
 
@@ -57,7 +56,7 @@ void prepareFrame(Renderer& r, const Camera& camera, std::span<const Draw> draws
         Chunk& chunk = r.chunks[size_t(job)];
         chunk.clear(r.grid.count());
         setupTriangles(draws[c.draw], c.draw, r.vertices[c.draw], r.projected[c.draw], c.begin, c.end, params, chunk.triangles);
-        binTriangles(r.grid, 0, chunk);
+        binTriangles(r.grid, chunk);
     });
     for (size_t c = chunkJobs.size(); c < r.chunks.size(); ++c) r.chunks[c].clear(r.grid.count());
     r.stats.setupBinMs = since(start);
@@ -69,7 +68,7 @@ TileInfo rasterizeTile(Renderer& r, int tile, TileScratch& scratch) {
     const int tileX = tile % r.grid.tilesX, tileY = tile / r.grid.tilesX;
     scratch.triangles.clear();
     for (const Chunk& chunk : r.chunks)
-        for (uint32_t index : chunk.bins[size_t(tile)]) scratch.triangles.push_back(&chunk.triangles[index]);
+        for (uint16_t index : chunk.bin(tile)) scratch.triangles.push_back(&chunk.triangles[index]);
     TileInfo info{tileX * kTileSize, tileY * kTileSize, std::min((tileX + 1) * kTileSize, r.grid.width),
                   std::min((tileY + 1) * kTileSize, r.grid.height), 0.0f, 0.0f, 0, true};
     if (scratch.triangles.empty()) return info;  // resolveTile writes the background

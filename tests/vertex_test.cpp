@@ -111,22 +111,23 @@ TEST_CASE("the vertex stage transforms positions to world and clip space in doub
     const Camera cam = lookAt({30, 40, 50}, {0, 0, 0}, {0, 1, 0}, 1.0, 0.1, kInfinity);
     const glm::dmat4 clipFromWorldM = test::refClipFromWorld(cam, 1.5);
     VertexOutput out;
-    prepareVertexOutput(draw, true, out);
-    REQUIRE(out.clip.size() == positions.size());
+    prepareVertexOutput(draw, true, clipFromWorldM, ClipVolume{}, out);
     REQUIRE(out.world.size() == positions.size());
     CHECK(out.normal.empty());  // no normals in the mesh
     CHECK_FALSE(out.mirrored);
     // In two ranges, as the render does.
-    runVertexStage(draw, clipFromWorldM, 0, 100, out);
-    runVertexStage(draw, clipFromWorldM, 100, positions.size(), out);
+    runVertexStage(draw, 0, 100, out);
+    runVertexStage(draw, 100, positions.size(), out);
     const glm::dmat4 model(draw.worldFromModel);
     for (size_t i = 0; i < positions.size(); ++i) {
         const glm::dvec4 world = model * glm::dvec4(glm::dvec3(positions[i]), 1.0);
         const glm::dvec4 clip = clipFromWorldM * world;
         const double ws = std::max({std::abs(world.x), std::abs(world.y), std::abs(world.z)});
         const double cs = std::max({std::abs(clip.x), std::abs(clip.y), std::abs(clip.z), std::abs(clip.w)});
-        for (int c = 0; c < 3; ++c) REQUIRE(closeFloat(out.world[i][c], world[c], ws));
-        for (int c = 0; c < 4; ++c) REQUIRE(closeFloat(out.clip[i][c], clip[c], cs));
+        const glm::vec4 c = clipPosition(out, positions[i]);
+        for (int k = 0; k < 3; ++k) REQUIRE(closeFloat(out.world[i][k], world[k], ws));
+        for (int k = 0; k < 4; ++k) REQUIRE(closeFloat(c[k], clip[k], cs));
+        REQUIRE(clipPosition(out, positions[i]) == c);  // recomputed where needed: the same bits every time
     }
 }
 
@@ -140,23 +141,24 @@ TEST_CASE("normals go through the normal matrix, are re-normalized, and a zero n
     draw.mesh.normals = normals;
     draw.worldFromModel = glm::scale(glm::rotate(glm::mat4(1.0f), 0.4f, glm::vec3(0, 0, 1)), glm::vec3(1, 4, 0.25f));
     VertexOutput out;
-    prepareVertexOutput(draw, true, out);
+    prepareVertexOutput(draw, true, glm::dmat4(1.0), ClipVolume{}, out);
     REQUIRE(out.normal.size() == 6);
-    runVertexStage(draw, glm::dmat4(1.0), 0, positions.size(), out);
+    runVertexStage(draw, 0, positions.size(), out);
+    const auto& n = out.normal;
     const glm::dmat3 nm = glm::transpose(glm::inverse(glm::dmat3(glm::mat3(draw.worldFromModel))));
     for (int i = 0; i < 3; ++i) {
         const glm::dvec3 expected = glm::normalize(nm * glm::dvec3(normals[size_t(i)]));
-        for (int c = 0; c < 3; ++c) CHECK(out.normal[size_t(i)][c] == Approx(expected[c]).margin(1e-6));
-        CHECK(glm::length(glm::dvec3(out.normal[size_t(i)])) == Approx(1.0).epsilon(1e-6));
+        for (int c = 0; c < 3; ++c) CHECK(n[size_t(i)][c] == Approx(expected[c]).margin(1e-6));
+        CHECK(glm::length(glm::dvec3(n[size_t(i)])) == Approx(1.0).epsilon(1e-6));
     }
-    CHECK(out.normal[3] == glm::vec3(0.0f));
+    CHECK(n[3] == glm::vec3(0.0f));
     const glm::dvec3 expectedDenormal = glm::normalize(nm * glm::dvec3(1, 0, 1));
-    for (int c = 0; c < 3; ++c) CHECK(out.normal[4][c] == Approx(expectedDenormal[c]).margin(1e-6));
-    CHECK(out.normal[5] == glm::vec3(0.0f));
+    for (int c = 0; c < 3; ++c) CHECK(n[4][c] == Approx(expectedDenormal[c]).margin(1e-6));
+    CHECK(n[5] == glm::vec3(0.0f));
 
     // Not wanted: no normals are produced.
     VertexOutput none;
-    prepareVertexOutput(draw, false, none);
+    prepareVertexOutput(draw, false, glm::dmat4(1.0), ClipVolume{}, none);
     CHECK(none.normal.empty());
 }
 
@@ -179,7 +181,7 @@ TEST_CASE("a mirroring model matrix sets the mirrored flag", "[vertex]") {
     VertexOutput out;
     for (const glm::vec3 s : {glm::vec3(1, 1, 1), glm::vec3(-1, 1, 1), glm::vec3(-1, -1, 1), glm::vec3(-2, -3, -0.5f)}) {
         draw.worldFromModel = glm::scale(glm::mat4(1.0f), s);
-        prepareVertexOutput(draw, false, out);
+        prepareVertexOutput(draw, false, glm::dmat4(1.0), ClipVolume{}, out);
         CHECK(out.mirrored == (s.x * s.y * s.z < 0));
     }
 }

@@ -21,14 +21,25 @@ struct TileGrid {
 };
 TileGrid makeTileGrid(int width, int height);
 
+// Source triangles per chunk: fixed, so bins never depend on the thread count.
+inline constexpr size_t kTrianglesPerChunk = 8192;
+// A source triangle clips to at most kMaxClipVertices - 2 screen triangles: chunk indices fit 16 bits.
+static_assert(kTrianglesPerChunk * (kMaxClipVertices - 2) <= 65536);
+
 // Setup output and bins of one chunk of source triangles.
 struct Chunk {
     std::vector<SetupTriangle> triangles;
-    std::vector<std::vector<uint32_t>> bins;  // per tile: indices into triangles, in draw order
+    // The bins, flat: tile t's are binned[binStart[t], binStart[t + 1]), indices into triangles in draw
+    // order. (A vector per tile and chunk cost more in headers and slack than the indices themselves.)
+    std::vector<uint16_t> binned;
+    std::vector<uint32_t> binStart;  // tile count + 1 entries
+    std::span<const uint16_t> bin(int tile) const {
+        return {binned.data() + binStart[size_t(tile)], binned.data() + binStart[size_t(tile) + 1]};
+    }
     void clear(int tileCount);
 };
 
-// Bins triangles [first, end) of chunk.triangles.
-void binTriangles(const TileGrid& grid, size_t first, Chunk& chunk);
+// Bins chunk.triangles (at most kTrianglesPerChunk source triangles' worth).
+void binTriangles(const TileGrid& grid, Chunk& chunk);
 
 }  // namespace tessera

@@ -9,9 +9,9 @@ namespace tessera {
 
 // How much work and memory a scene may ask for. The loader adds these up from accessor counts and
 // image headers and refuses a scene over any of them before it decodes or allocates that much.
-// The render front end holds about 60 B per instanced vertex (clip, world, normal, projected) and
-// ~100 B per instanced triangle in view (setup triangle, bins), so the defaults bound it to about
-// 5.4 GB (measured); the decoded geometry is at most 32 B per vertex and 4 per index, 1.4 GiB.
+// The render front end holds about 40 B per instanced vertex (world, normal, projected) and
+// ~70 B per instanced triangle in view (setup triangle with vector slack, bins), so the defaults bound
+// it to about 3.7 GB (measured); the decoded geometry is at most 32 B per vertex and 4 per index, 1.4 GiB.
 struct LoadLimits {
     uint64_t triangles = uint64_t(1) << 25;     // instanced: a mesh's triangles count once per node using it
     uint64_t vertices = uint64_t(1) << 25;      // instanced, as the vertex stage transforms them

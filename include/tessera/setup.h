@@ -6,6 +6,7 @@
 // so |coordinate| < 2^14 px = 2^22 subpixels: edge functions are exact in int64 and the in-tile
 // stepping of raster.cpp fits int32. Fill rule: top-left.
 #pragma once
+#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -23,19 +24,24 @@ static_assert(2 * kGuardBand + 8192 <= (1 << 14), "guard band + framebuffer must
 
 enum TriangleFlags : uint8_t {
     kBackFacing = 1,  // clockwise as seen in the image
+    kSwapped = 2,     // canonical winding exchanged the triangle's vertices 1 and 2
+    kClipped = 4,     // a piece of the source triangle cut by clipping: fan triangle fanIndex(t) of the clipped polygon
 };
+inline constexpr int kFanShift = 3;  // flags bits 3..5: fan index 1..kMaxClipVertices - 2
 
 // One screen-space triangle, in canonical winding: its edge functions are >= 0 inside.
+// 60 bytes, as there is one per triangle in view: the barycentrics of the vertices in the source
+// triangle and the pixel bounds are derived, not stored (sourceBarycentrics, pixelBounds).
 struct SetupTriangle {
     int32_t x[3], y[3];    // snapped vertices (24.8)
     float invW[3];         // 1 / w_clip per vertex
     float depth[3];        // z_clip / w_clip per vertex (reversed-Z)
-    float bary[3][2];      // (b1, b2) of each vertex in the source triangle: clipping and re-ordering
     uint32_t draw;         // index of the Draw
     uint32_t primitive;    // triangle index within the draw
-    int16_t minX, minY, maxX, maxY;  // inclusive pixel bounds, inside the framebuffer
-    uint8_t flags;
+    uint8_t flags;         // TriangleFlags, and the fan index of a clipped triangle
 };
+static_assert(sizeof(SetupTriangle) == 60);
+static_assert(kMaxClipVertices - 2 < (1 << (8 - kFanShift)), "the fan index must fit in flags");
 
 struct SetupParams {
     int width = 0, height = 0;  // framebuffer size
@@ -43,21 +49,29 @@ struct SetupParams {
 };
 SetupParams makeSetupParams(int width, int height, bool farPlane);
 
-// A vertex projected once for all the triangles that share it.
+// A vertex projected once for all the triangles that share it. 16 bytes: x fits 24 bits because
+// |x| < 2^22 subpixels (guard band), which leaves 8 bits for the outcode.
 struct ProjectedVertex {
-    int32_t x, y;         // snapped (24.8); meaningful when outcode == 0
+    int32_t x : 24;       // snapped (24.8); meaningful when outcode == 0
+    uint32_t outcode : 8; // clip.h's outcode, or kNotFinite
+    int32_t y;
     float invW, depth;    // 1 / w_clip, z_clip / w_clip
-    uint32_t outcode;     // clip.h's outcode, or kNotFinite
 };
-inline constexpr uint32_t kNotFinite = 1u << 31;  // a clip coordinate is NaN or infinite: the vertex is unusable
+static_assert(sizeof(ProjectedVertex) == 16);
+inline constexpr uint32_t kNotFinite = 1u << 7;  // a clip coordinate is NaN or infinite: the vertex is unusable
 
-// Projects vertices [begin, end) of vertices.clip into out[begin, end).
-void projectVertices(const VertexOutput& vertices, size_t begin, size_t end, const SetupParams& params, ProjectedVertex* out);
+// Transforms vertices [begin, end) of draw to clip space (clipPosition) and projects them into out[begin, end).
+void projectVertices(const Draw& draw, const VertexOutput& vertices, size_t begin, size_t end, const SetupParams& params,
+                     ProjectedVertex* out);
 
 // Appends the screen triangles of triangles [first, last) of a draw to out; `projected` holds every
 // vertex of the draw (projectVertices). Triangles with an out-of-range index or an unusable vertex are skipped.
 void setupTriangles(const Draw& draw, uint32_t drawIndex, const VertexOutput& vertices, std::span<const ProjectedVertex> projected,
                     size_t first, size_t last, const SetupParams& params, std::vector<SetupTriangle>& out);
+
+// sourceBarycentrics of a clipped triangle: the same clip as setupTriangles' again (against vertices.volume),
+// in IEEE arithmetic whatever the caller's FTZ/DAZ mode (the tile stages flush denormals, setup does not).
+void clippedBarycentrics(const Draw& draw, const VertexOutput& vertices, const SetupTriangle& t, float (&bary)[3][2]);
 
 // Edge function k of a setup triangle (edge opposite vertex k): E(p) = a*px + b*py + c in
 // subpixel units, >= 0 inside, with the top-left bias folded into c (so a pixel is covered iff E >= 0).
@@ -67,6 +81,33 @@ struct Edge {
 };
 
 inline namespace TESSERA_ISA_NAMESPACE {
+
+inline int fanIndex(const SetupTriangle& t) { return t.flags >> kFanShift; }
+
+// The barycentrics (b1, b2) of each vertex of t in its source triangle: the corners, permuted by the
+// winding, unless clipping cut t from it.
+inline void sourceBarycentrics(const Draw& draw, const VertexOutput& vertices, const SetupTriangle& t, float (&bary)[3][2]) {
+    if (t.flags & kClipped) return clippedBarycentrics(draw, vertices, t, bary);
+    const bool swapped = (t.flags & kSwapped) != 0;
+    bary[0][0] = bary[0][1] = 0.0f;
+    bary[1][0] = bary[2][1] = swapped ? 0.0f : 1.0f;
+    bary[1][1] = bary[2][0] = swapped ? 1.0f : 0.0f;
+}
+
+// Pixel p is covered only if its centre (p + 0.5) lies within [lo, hi] (subpixels).
+inline int firstPixel(int32_t lo) { return int((int64_t(lo) - kSubpixelScale / 2 + kSubpixelScale - 1) >> kSubpixelBits); }
+inline int lastPixel(int32_t hi) { return int((int64_t(hi) - kSubpixelScale / 2) >> kSubpixelBits); }
+
+// Inclusive pixel bounds of a triangle: the pixel centres within its vertex box, clamped to a
+// width x height target. Empty (min > max) when no centre is inside.
+struct PixelBounds {
+    int minX, minY, maxX, maxY;
+};
+inline PixelBounds pixelBounds(const int32_t (&x)[3], const int32_t (&y)[3], int width, int height) {
+    return {std::max(firstPixel(std::min({x[0], x[1], x[2]})), 0), std::max(firstPixel(std::min({y[0], y[1], y[2]})), 0),
+            std::min(lastPixel(std::max({x[0], x[1], x[2]})), width - 1), std::min(lastPixel(std::max({y[0], y[1], y[2]})), height - 1)};
+}
+inline PixelBounds pixelBounds(const SetupTriangle& t, int width, int height) { return pixelBounds(t.x, t.y, width, height); }
 
 inline Edge edgeFunction(const SetupTriangle& t, int k) {
     const int a = (k + 1) % 3, b = (k + 2) % 3;  // edge a -> b, opposite vertex k

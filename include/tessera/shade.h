@@ -85,8 +85,9 @@ struct SlotVaryings {
 // The shade stage's per-tile storage, reused from tile to tile.
 template <class T>
 struct ShadeScratch {
-    std::vector<SlotVaryings<T>> slots;  // per slot of the tile's triangle list
-    std::vector<uint8_t> ready;          // slots[s] is prepared for this tile
+    // Prepared for the tile's visible triangles only (at most one per pixel; a tile's list can be 20 times longer).
+    std::vector<SlotVaryings<T>> slots;
+    std::vector<uint32_t> slotOf;  // per slot of the tile's triangle list: index into slots, or kNoTriangle
 };
 
 inline namespace TESSERA_ISA_NAMESPACE {
@@ -113,10 +114,12 @@ void prepareSlot(const FrameView& frame, const SetupTriangle& tri, int tileX0, i
 
     uint32_t corner[3];
     for (int k = 0; k < 3; ++k) corner[k] = cornerIndex(draw.mesh, tri.primitive, k);
+    float bary[3][2];
+    sourceBarycentrics(draw, vo, tri, bary);
     // Source corner values a[k] to the screen triangle's {vertex 0, change to 1, change to 2}, in double.
     auto setup = [&](const double (&a)[3], T (&out)[3]) {
         double v[3];
-        for (int j = 0; j < 3; ++j) v[j] = a[0] + double(tri.bary[j][0]) * (a[1] - a[0]) + double(tri.bary[j][1]) * (a[2] - a[0]);
+        for (int j = 0; j < 3; ++j) v[j] = a[0] + double(bary[j][0]) * (a[1] - a[0]) + double(bary[j][1]) * (a[2] - a[0]);
         out[0] = T(v[0]);
         out[1] = T(v[1] - v[0]);
         out[2] = T(v[2] - v[0]);
@@ -247,8 +250,8 @@ uint64_t shadeTile(const FrameView& frame, const TileInfo& info, std::span<const
                    const TileVisibility& vis, const Shader& shader, [[maybe_unused]] void* tileState,
                    ShadeScratch<typename Shader::Scalar>& scratch, ColorBatch* colors) {
     using T = typename Shader::Scalar;
-    scratch.slots.resize(triangles.size());
-    scratch.ready.assign(triangles.size(), 0);
+    scratch.slots.clear();
+    scratch.slotOf.assign(triangles.size(), kNoTriangle);
     // The index triples slots will read, requested all at once rather than one miss at a time.
     for (const SetupTriangle* t : triangles) {
         const Mesh& mesh = frame.draws[t->draw].mesh;
@@ -291,11 +294,11 @@ uint64_t shadeTile(const FrameView& frame, const TileInfo& info, std::span<const
                 const uint32_t id = ids[__builtin_ctz(remaining)];
                 const uint32_t lanes = lanesEqual(ids, id);
                 remaining &= ~lanes;
-                SlotVaryings<T>& slot = scratch.slots[id];
-                if (!scratch.ready[id]) {
-                    prepareSlot(frame, *triangles[id], info.x0, info.y0, Shader::kVaryings, slot);
-                    scratch.ready[id] = 1;
+                if (scratch.slotOf[id] == kNoTriangle) {
+                    scratch.slotOf[id] = uint32_t(scratch.slots.size());
+                    prepareSlot(frame, *triangles[id], info.x0, info.y0, Shader::kVaryings, scratch.slots.emplace_back());
                 }
+                const SlotVaryings<T>& slot = scratch.slots[scratch.slotOf[id]];
                 if (fragments.mask && slot.material != fragments.material) {
                     flush(colors[blockIndex], firstBatch);
                     firstBatch = false;

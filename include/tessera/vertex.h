@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <glm/glm.hpp>
+#include "tessera/clip.h"
 #include "tessera/isa.h"
 
 namespace tessera {
@@ -43,18 +44,33 @@ inline uint32_t cornerIndex(const Mesh& mesh, size_t t, int k) {
 
 }  // namespace TESSERA_ISA_NAMESPACE
 
-// Per-vertex results of the vertex stage for one draw.
+// Per-draw results of the vertex stage. Clip positions are not stored (16 B per vertex): setup.h's
+// projectVertices projects each vertex once, and the few triangles that need clipping recompute theirs
+// with clipPosition, bit-identically.
 struct VertexOutput {
-    std::vector<glm::vec4> clip;    // clip-space position (camera.h conventions)
     std::vector<glm::vec3> world;   // world-space position
     std::vector<glm::vec3> normal;  // unit world-space normal, or exactly 0 where the input was (near) zero
+    glm::dmat4 worldFromModel{1.0};
+    glm::dmat4 clipFromModel{1.0};  // camera.h conventions
     bool mirrored = false;          // det(worldFromModel) < 0: winding and face normals flip (glTF)
+    ClipVolume volume;              // what setup clipped against (the shade stage re-clips against it)
 };
 
-// Transforms vertices [begin, end) of draw into out (already sized by prepareVertexOutput).
-void prepareVertexOutput(const Draw& draw, bool wantNormals, VertexOutput& out);
-void runVertexStage(const Draw& draw, const glm::dmat4& clipFromWorld, size_t begin, size_t end,
-                    VertexOutput& out);
+// Sizes out for draw and sets its transforms.
+void prepareVertexOutput(const Draw& draw, bool wantNormals, const glm::dmat4& clipFromWorld, const ClipVolume& volume,
+                         VertexOutput& out);
+// Transforms vertices [begin, end) of draw to world space into out.
+void runVertexStage(const Draw& draw, size_t begin, size_t end, VertexOutput& out);
+
+inline namespace TESSERA_ISA_NAMESPACE {
+
+// Model to clip space, in double, rounded to float. (Called from baseline code only, where no FMA
+// contraction can change its roundings.)
+inline glm::vec4 clipPosition(const VertexOutput& v, const glm::vec3& model) {
+    return glm::vec4(v.clipFromModel * glm::dvec4(glm::dvec3(model), 1.0));
+}
+
+}  // namespace TESSERA_ISA_NAMESPACE
 
 // Scale-invariant normalize: exact for denormal input, returns 0 for a zero or non-finite vector.
 glm::vec3 safeNormalize(glm::dvec3 v);
