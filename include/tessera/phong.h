@@ -229,7 +229,8 @@ TESSERA_INLINE Vec3<V> shadePhong(const PhongFrame& frame, const Material& mater
     const auto& lights = frame.lights;
     const std::span<const uint32_t> list(tile.lights);
     const bool specular = !kSpecialized || material.specular != glm::vec3(0.0f);
-    auto run = [&]<bool kSpec>() {
+    // Inlined, so that the fragment's vectors stay in registers rather than go through a call.
+    auto run = [&]<bool kSpec>() __attribute__((always_inline)) {
         // A local copy: the sums stay in registers (through `sum` they might alias the lights' floats).
         LightSums<V> s = sum;
         if constexpr (kSpecialized) {
@@ -283,6 +284,7 @@ template <class ScalarT, bool kTextured, bool kSpecialized = true, PowMode P = k
 struct PhongShader {
     using Scalar = ScalarT;
     static constexpr uint32_t kVaryings = kVaryPosition | kVaryNormal | (kTextured ? kVaryUV : 0u);
+    static constexpr bool kOpaque = true;  // alpha is 1
     using TileState = PhongTileLights;
 
     const PhongFrame* frame = nullptr;

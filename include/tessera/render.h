@@ -76,7 +76,9 @@ TESSERA_INLINE void copyBlockRows(Pixel* dst, size_t pitch, const Pixel* block, 
 }
 
 // Writes a shaded tile into the framebuffer (background (0, 0, 0, 1) where nothing is visible).
-// Inline: it runs per pixel, so it is compiled with the shader's instruction set.
+// Inline: it runs per pixel, so it is compiled with the shader's instruction set. kOpaque: the shader
+// writes alpha 1 everywhere (OpaqueShader), so 8-bit alpha is 255 without encoding it.
+template <bool kOpaque = false>
 inline void resolveTile(const TileGrid& grid, const TileInfo& info, const TileScratch& scratch, Framebuffer& target) {
     const TileVisibility& vis = scratch.visibility;
     static constexpr float kBackground[4] = {0, 0, 0, 1};
@@ -114,8 +116,8 @@ inline void resolveTile(const TileGrid& grid, const TileInfo& info, const TileSc
                 alignas(64) uint32_t packed[kBatchLanes];
                 for (int base = 0; base < kBatchLanes; base += kSimdLanes) {
                     const VInt visible = loadInts(ids + base) != int32_t(kNoTriangle);
-                    VInt rgba{};
-                    for (int k = 0; k < 4; ++k)
+                    VInt rgba = kOpaque ? VInt{} + int32_t(0xff000000u) : VInt{};
+                    for (int k = 0; k < (kOpaque ? 3 : 4); ++k)
                         rgba |= encodeUnorm8(select(visible, loadFloats(c.rgba[k] + base), splat(kBackground[k]))) << (8 * k);
                     storeInts(packed + base, rgba);
                 }
@@ -158,7 +160,7 @@ void render(Renderer& renderer, const Camera& camera, std::span<const Draw> draw
             scratch.fragments += shadeTile(frame, info, scratch.triangles, scratch.visibility, shader, &states[size_t(worker)],
                                            shadeScratch, scratch.colors);
         }
-        resolveTile(renderer.grid, info, scratch, target);
+        resolveTile<OpaqueShader<Shader>>(renderer.grid, info, scratch, target);
         const auto t2 = Clock::now();
         scratch.rasterMs += std::chrono::duration<double, std::milli>(t1 - t0).count();
         scratch.shadeMs += std::chrono::duration<double, std::milli>(t2 - t1).count();

@@ -8,7 +8,9 @@
 //       void shade(const Fragments<float>& f, ColorBatch& out) const;  // fill the lanes in f.mask
 //   };
 //
-// Optionally it keeps per-tile state (for example the lights that can reach the tile):
+// It may declare `static constexpr bool kOpaque = true;` when it writes alpha 1 in every lane (the
+// resolve then skips encoding alpha). Optionally it keeps per-tile state (for example the lights that
+// can reach the tile):
 //       struct TileState { ... };
 //       void beginTile(const TileInfo& tile, TileState& state) const;
 //       void shade(const Fragments<float>& f, const TileState& state, ColorBatch& out) const;
@@ -233,6 +235,9 @@ inline uint32_t lanesEqual(const uint32_t* ids, uint32_t id) {
 
 template <class S>
 concept TileStateShader = requires { typename S::TileState; };
+// A shader that declares `static constexpr bool kOpaque = true` writes alpha 1 in every lane.
+template <class S>
+concept OpaqueShader = requires { requires S::kOpaque; };
 template <class S>
 struct TileStateOf {
     struct type {};
