@@ -617,27 +617,38 @@ TEST_CASE("simd: vpow<Poly4> against std::pow", "[stability]") { checkPow<PowMod
 TEST_CASE("simd: vpow<Poly2> against std::pow", "[stability]") { checkPow<PowMode::Poly2>(2e-2, 1e-2); }
 TEST_CASE("simd: vpow<Libm> is std::pow with 0^0 = 1", "[stability]") { checkPow<PowMode::Libm>(1.2e-7, 6e-8); }
 
+// Largest relative error over xs of each RsqrtMode of a reciprocal lane function against its double value.
+struct ModeErrors {
+    double exact = 0, newton = 0, fast = 0;
+};
+template <class LaneFn, class Want>
+ModeErrors relativeErrors(const std::vector<float>& xs, LaneFn fn, Want want) {
+    ModeErrors e;
+    for (size_t i = 0; i < xs.size(); i += kSimdLanes) {
+        const VFloat x = lanes([&](int k) { return xs[std::min(i + size_t(k), xs.size() - 1)]; });
+        const VFloat a = fn.template operator()<RsqrtMode::Exact>(x), b = fn.template operator()<RsqrtMode::Newton>(x),
+                     c = fn.template operator()<RsqrtMode::Fast>(x);
+        for (int k = 0; k < kSimdLanes; ++k) {
+            const double w = want(double(x[k]));
+            e.exact = std::max(e.exact, std::abs(a[k] - w) / w);
+            e.newton = std::max(e.newton, std::abs(b[k] - w) / w);
+            e.fast = std::max(e.fast, std::abs(c[k] - w) / w);
+        }
+    }
+    return e;
+}
+
 TEST_CASE("simd: vrsqrt variants against 1/sqrt", "[stability]") {
     // Exact: 1/sqrt in float, <= 1 ulp of each operation; Newton: estimate + one step; Fast: the
     // hardware estimate alone (rsqrtps: 1.5 * 2^-12 = 3.7e-4; rsqrt14: 2^-14).
-    double exact = 0, newton = 0, fast = 0;
     std::vector<float> xs;
     for (int i = 0; i < 20000; ++i) xs.push_back(std::exp2(-125.0f + 250.0f * float(i) / 20000));
     for (float x : {FLT_MIN, 1.0f, 2.0f, 4.0f, 0.25f, FLT_MAX / 4}) xs.push_back(x);
-    for (size_t i = 0; i < xs.size(); i += kSimdLanes) {
-        const VFloat x = lanes([&](int k) { return xs[std::min(i + size_t(k), xs.size() - 1)]; });
-        const VFloat a = vrsqrt<RsqrtMode::Exact>(x), b = vrsqrt<RsqrtMode::Newton>(x), c = vrsqrt<RsqrtMode::Fast>(x);
-        for (int k = 0; k < kSimdLanes; ++k) {
-            const double want = 1.0 / std::sqrt(double(x[k]));
-            exact = std::max(exact, std::abs(a[k] - want) / want);
-            newton = std::max(newton, std::abs(b[k] - want) / want);
-            fast = std::max(fast, std::abs(c[k] - want) / want);
-        }
-    }
-    INFO("max relative error: exact " << exact << ", newton " << newton << ", fast " << fast);
-    CHECK(exact <= 1.2e-7);
-    CHECK(newton <= 5e-7);
-    CHECK(fast <= 3.7e-4);
+    const ModeErrors e = relativeErrors(xs, []<RsqrtMode M>(VFloat x) { return vrsqrt<M>(x); }, [](double x) { return 1.0 / std::sqrt(x); });
+    INFO("max relative error: exact " << e.exact << ", newton " << e.newton << ", fast " << e.fast);
+    CHECK(e.exact <= 1.2e-7);
+    CHECK(e.newton <= 5e-7);
+    CHECK(e.fast <= 3.7e-4);
     // The double overload is 1/sqrt.
     CHECK(vrsqrt<RsqrtMode::Fast>(2.0) == 1.0 / std::sqrt(2.0));
 }
@@ -647,24 +658,14 @@ TEST_CASE("simd: vrcp variants against 1/x", "[stability]") {
     // FTZ/DAZ like the render threads, the Newton correction y * (1 - x * y) flushes to 0 for x beyond
     // about 2^114 (results below 2^-114 keep the estimate's error); x = inf gives (nearly) 0.
     DenormalsAreZero ftz;
-    double exact = 0, newton = 0, fast = 0;
     std::vector<float> xs;
     for (int i = 0; i < 20000; ++i) xs.push_back(std::exp2(-125.0f + 225.0f * float(i) / 20000));
     for (float x : {FLT_MIN, 1.0f, 3.0f, 1e-30f, 1e30f}) xs.push_back(x);
-    for (size_t i = 0; i < xs.size(); i += kSimdLanes) {
-        const VFloat x = lanes([&](int k) { return xs[std::min(i + size_t(k), xs.size() - 1)]; });
-        const VFloat a = vrcp<RsqrtMode::Exact>(x), b = vrcp<RsqrtMode::Newton>(x), c = vrcp<RsqrtMode::Fast>(x);
-        for (int k = 0; k < kSimdLanes; ++k) {
-            const double want = 1.0 / double(x[k]);
-            exact = std::max(exact, std::abs(a[k] - want) / want);
-            newton = std::max(newton, std::abs(b[k] - want) / want);
-            fast = std::max(fast, std::abs(c[k] - want) / want);
-        }
-    }
-    INFO("max relative error: exact " << exact << ", newton " << newton << ", fast " << fast);
-    CHECK(exact <= 6e-8);
-    CHECK(newton <= 3e-7);
-    CHECK(fast <= 3.7e-4);
+    const ModeErrors e = relativeErrors(xs, []<RsqrtMode M>(VFloat x) { return vrcp<M>(x); }, [](double x) { return 1.0 / x; });
+    INFO("max relative error: exact " << e.exact << ", newton " << e.newton << ", fast " << e.fast);
+    CHECK(e.exact <= 6e-8);
+    CHECK(e.newton <= 3e-7);
+    CHECK(e.fast <= 3.7e-4);
     const float inf = std::numeric_limits<float>::infinity();
     for (const VFloat r : {vrcp<RsqrtMode::Exact>(splat(inf)), vrcp<RsqrtMode::Newton>(splat(inf)), vrcp<RsqrtMode::Fast>(splat(inf))})
         for (int k = 0; k < kSimdLanes; ++k) CHECK((r[k] >= 0.0f && r[k] <= 3e-39f));
