@@ -43,7 +43,7 @@ struct PhongFrame {
     mutable std::atomic<uint64_t> fragmentLights{0};  // sum over tiles of visible pixels x tile lights
 };
 
-// The fast path's default math: its error against the double reference is that of exact float math
+// The fast path's default math: its largest error against the double reference is exact float math's
 // (tessera report); the generic loop is built with it only.
 inline constexpr PowMode kDefaultPow = PowMode::Poly6;
 inline constexpr RsqrtMode kDefaultRsqrt = RsqrtMode::Newton;
@@ -104,8 +104,6 @@ using LaneScalar = std::conditional_t<std::is_same_v<V, double>, double, float>;
 
 enum class LoopKind { Directional, Point, Spot, Generic };
 
-// One light's contribution (the contract's loop body). kSpecular false: the material has Ms = 0.
-// Generic decides the light type at run time (a plain GLSL-style loop, the benchmark baseline).
 // Shininess as an integer exponent for powInteger, or kNotInteger.
 inline constexpr uint32_t kNotInteger = ~0u;
 
@@ -124,6 +122,8 @@ inline uint32_t integerExponent(float shininess) {
     return shininess >= 0.0f && shininess <= 256.0f && shininess == float(uint32_t(shininess)) ? uint32_t(shininess) : kNotInteger;
 }
 
+// One light's contribution (the contract's loop body). kSpecular false: the material has Ms = 0.
+// Generic decides the light type at run time (a plain GLSL-style loop, the benchmark baseline).
 template <LoopKind kKind, bool kSpecular, PowMode P, RsqrtMode R, class V>
 TESSERA_INLINE void addLight(const PhongLight& light, const Vec3<V>& pos, const Vec3<V>& n, const Vec3<V>& view, V twoNdotV,
                              V shininess, uint32_t exponent, LightSums<V>& sum) {
