@@ -63,10 +63,13 @@ void ThreadPool::workerLoop(int worker) {
 }
 
 #if defined(__SSE__)
-DenormalsAreZero::DenormalsAreZero() : saved_(_mm_getcsr()) { _mm_setcsr(saved_ | 0x8040); }  // FTZ | DAZ
+DenormalsAreZero::DenormalsAreZero(bool flush) : saved_(_mm_getcsr()) {
+    constexpr unsigned kFlushDenormals = 0x8040;  // MXCSR FTZ | DAZ
+    _mm_setcsr(flush ? saved_ | kFlushDenormals : saved_ & ~kFlushDenormals);
+}
 DenormalsAreZero::~DenormalsAreZero() { _mm_setcsr(saved_); }
 #else
-DenormalsAreZero::DenormalsAreZero() : saved_(0) {}
+DenormalsAreZero::DenormalsAreZero(bool) : saved_(0) {}
 DenormalsAreZero::~DenormalsAreZero() {}
 #endif
 

@@ -1,5 +1,6 @@
 #include "tessera/setup.h"
 
+#include "tessera/scheduler.h"
 #include "tessera/simd.h"
 
 #include <algorithm>
@@ -138,9 +139,7 @@ void setupTriangles(const Draw& draw, uint32_t drawIndex, const VertexOutput& ve
 }
 
 void clippedBarycentrics(const Draw& draw, const VertexOutput& vertices, const SetupTriangle& t, float (&bary)[3][2]) {
-    constexpr unsigned kFlushDenormals = 0x8040;  // MXCSR FTZ | DAZ, as scheduler.h's DenormalsAreZero sets them
-    const unsigned mode = _mm_getcsr();
-    if (mode & kFlushDenormals) _mm_setcsr(mode & ~kFlushDenormals);
+    const DenormalsAreZero ieee(false);  // the tile stages flush denormals; setupTriangles' clip did not
     uint32_t index[3];
     for (int k = 0; k < 3; ++k) index[k] = cornerIndex(draw.mesh, t.primitive, k);
     ClipVertex corner[3], polygon[kMaxClipVertices];
@@ -152,7 +151,6 @@ void clippedBarycentrics(const Draw& draw, const VertexOutput& vertices, const S
         bary[k][0] = float(polygon[vertex[k]].b1);
         bary[k][1] = float(polygon[vertex[k]].b2);
     }
-    if (mode & kFlushDenormals) _mm_setcsr(mode);
 }
 
 }  // namespace tessera

@@ -46,10 +46,11 @@ private:
 };
 
 // Flush denormals to zero (FTZ + DAZ) on this thread, for the lifetime of the object: huge
-// shininess exponents would otherwise produce slow denormal arithmetic.
+// shininess exponents would otherwise produce slow denormal arithmetic. With flush = false it clears
+// them instead (IEEE denormals, as the front end computes). The previous mode returns at the end.
 class DenormalsAreZero {
 public:
-    DenormalsAreZero();
+    explicit DenormalsAreZero(bool flush = true);
     ~DenormalsAreZero();
 private:
     unsigned saved_;
