@@ -27,6 +27,7 @@ endforeach()
 add_library(tessera_light_loop_main OBJECT light_loop_bench.cpp)
 target_link_libraries(tessera_light_loop_main PRIVATE tessera benchmark::benchmark)
 target_compile_definitions(tessera_light_loop_main PRIVATE TESSERA_LIGHT_LOOP_MAIN)
+target_include_directories(tessera_light_loop_main PRIVATE ${PROJECT_SOURCE_DIR}/src)  # dispatch.h: cpuHas
 target_compile_options(tessera_light_loop_main PRIVATE ${TESSERA_BENCH_WARNINGS} -fno-math-errno)
 add_executable(tessera_light_loop_bench $<TARGET_OBJECTS:tessera_light_loop_main> ${TESSERA_LIGHT_LOOP_OBJECTS})
 target_link_libraries(tessera_light_loop_bench PRIVATE tessera benchmark::benchmark)

@@ -145,6 +145,8 @@ const lightloop::Variant* lightLoopVariants() {
 #include <memory>
 #include <string>
 
+#include "dispatch.h"
+
 #include "tessera/scene.h"
 
 namespace bench_avx512 { const lightloop::Variant* lightLoopVariants(); }
@@ -324,10 +326,7 @@ void registerIsa(const char* isa, const Variant* variants, const Fragments& frag
 }  // namespace lightloop
 
 int main(int argc, char** argv) {
-    __builtin_cpu_init();
-    const bool avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-                        __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl");
-    const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+    const bool avx512 = tessera::cpuHas(tessera::Isa::Avx512), avx2 = tessera::cpuHas(tessera::Isa::Avx2);
     static const lightloop::Fragments fragments = lightloop::makeFragments();
     std::vector<std::unique_ptr<lightloop::Setup>> setups;
     if (avx512) lightloop::registerIsa("avx512", bench_avx512::lightLoopVariants(), fragments, setups);

@@ -12,15 +12,24 @@ Isa selectedIsa() {
     const auto want = [&](const char* name) { return forced && std::strcmp(forced, name) == 0; };
     if (forced && !want("avx512") && !want("avx2") && !want("sse4") && !want("baseline"))
         throw std::invalid_argument(std::string("TESSERA_ISA must be avx512, avx2, sse4 or baseline, not ") + forced);
-    __builtin_cpu_init();
-    const bool avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-                        __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl");
-    const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-    const bool sse4 = __builtin_cpu_supports("sse4.2") && __builtin_cpu_supports("popcnt");
+    const bool avx512 = cpuHas(Isa::Avx512), avx2 = cpuHas(Isa::Avx2), sse4 = cpuHas(Isa::Sse4);
     if (avx512 && (!forced || want("avx512"))) return Isa::Avx512;
     if (avx2 && (!forced || want("avx2") || want("avx512"))) return Isa::Avx2;
     if (sse4 && !want("baseline")) return Isa::Sse4;
     return Isa::Baseline;
+}
+
+bool cpuHas(Isa isa) {
+    __builtin_cpu_init();
+    switch (isa) {
+        case Isa::Avx512:
+            return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq") &&
+                   __builtin_cpu_supports("avx512vl");
+        case Isa::Avx2: return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+        case Isa::Sse4: return __builtin_cpu_supports("sse4.2") && __builtin_cpu_supports("popcnt");
+        case Isa::Baseline: break;
+    }
+    return true;
 }
 
 const char* isaName(Isa isa) {

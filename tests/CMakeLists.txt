@@ -3,7 +3,20 @@ include(Catch)
 
 # One test binary; each *_test.cpp is the specification of one stage or module.
 file(GLOB TESSERA_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-add_executable(tessera_tests main.cpp ${TESSERA_TEST_SOURCES})
+# support/simd_errors.cpp measures simd.h's lane math; it is compiled again for AVX2 and AVX-512, each
+# copy in its own namespace (simd_test.cpp checks the copies the CPU can run). The default-flag objects
+# come first so that, for inline functions the copies share, the linker keeps the default-ISA code.
+set(TESSERA_SIMD_TEST_OBJECTS)
+foreach(isa avx2 avx512)
+  add_library(tessera_simd_errors_${isa} OBJECT support/simd_errors.cpp)
+  target_link_libraries(tessera_simd_errors_${isa} PRIVATE tessera)
+  target_include_directories(tessera_simd_errors_${isa} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(tessera_simd_errors_${isa} PRIVATE TESSERA_ISA_NAMESPACE=simdtest_${isa})
+  list(APPEND TESSERA_SIMD_TEST_OBJECTS $<TARGET_OBJECTS:tessera_simd_errors_${isa}>)
+endforeach()
+target_compile_options(tessera_simd_errors_avx2 PRIVATE -Wall -Wextra -march=x86-64-v3)
+target_compile_options(tessera_simd_errors_avx512 PRIVATE -Wall -Wextra -march=x86-64-v4 -mprefer-vector-width=512)
+add_executable(tessera_tests main.cpp ${TESSERA_TEST_SOURCES} support/simd_errors.cpp ${TESSERA_SIMD_TEST_OBJECTS})
 target_link_libraries(tessera_tests PRIVATE tessera Catch2::Catch2 TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO
                                             nlohmann_json::nlohmann_json)
 target_compile_options(tessera_tests PRIVATE -Wall -Wextra)

@@ -34,6 +34,20 @@ static_assert(kBatchLanes % kSimdLanes == 0, "a batch is a whole number of SIMD 
 typedef float VFloat __attribute__((vector_size(4 * TESSERA_SIMD_LANES)));
 typedef int32_t VInt __attribute__((vector_size(4 * TESSERA_SIMD_LANES)));  // also the mask type of VFloat compares
 
+// The instruction set's own vector type and intrinsic prefix, for what GCC's vector extensions do not
+// express: TESSERA_NATIVE(max_ps) is _mm512_max_ps, _mm256_max_ps or _mm_max_ps. (VFloat and
+// NativeFloat convert to each other by a cast, at no cost.)
+#if defined(__AVX512F__)
+using NativeFloat = __m512;
+#define TESSERA_NATIVE(op) _mm512_##op
+#elif defined(__AVX__)
+using NativeFloat = __m256;
+#define TESSERA_NATIVE(op) _mm256_##op
+#elif defined(__SSE2__)
+using NativeFloat = __m128;
+#define TESSERA_NATIVE(op) _mm_##op
+#endif
+
 #define TESSERA_INLINE inline __attribute__((always_inline))
 
 // pow(x, y) for x in [0, 1], y >= 0 (the specular term).
@@ -67,8 +81,29 @@ inline bool allTrue(bool m) { return m; }
 // --- VFloat overloads ------------------------------------------------------------------------
 TESSERA_INLINE VFloat splat(float v) { return VFloat{} + v; }
 TESSERA_INLINE VFloat select(VInt m, VFloat a, VFloat b) { return m ? a : b; }
-TESSERA_INLINE VFloat vmax(VFloat a, VFloat b) { return a > b ? a : b; }
-TESSERA_INLINE VFloat vmin(VFloat a, VFloat b) { return a < b ? a : b; }
+// a > b ? a : b and a < b ? a : b, as maxps/minps define them (NaN or equal lanes give b). GCC 12
+// compiles the vector-extension form to a compare and a blend, twice the instructions and latency.
+// (GCC 12 warns inside _mm512_max_ps as in vsqrt below, PR 105593.)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#if !defined(__clang__)  // a GCC-only warning
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+TESSERA_INLINE VFloat vmax(VFloat a, VFloat b) {
+#if defined(__SSE2__)
+    return (VFloat)TESSERA_NATIVE(max_ps)((NativeFloat)a, (NativeFloat)b);
+#else
+    return a > b ? a : b;
+#endif
+}
+TESSERA_INLINE VFloat vmin(VFloat a, VFloat b) {
+#if defined(__SSE2__)
+    return (VFloat)TESSERA_NATIVE(min_ps)((NativeFloat)a, (NativeFloat)b);
+#else
+    return a < b ? a : b;
+#endif
+}
+#pragma GCC diagnostic pop
 
 // The mask type of lane type V: one bool for the scalar reference, a VInt compare result for VFloat.
 template <class V>
@@ -187,55 +222,48 @@ TESSERA_INLINE void storeLanes(uint32_t* dst, VInt take, uint32_t v) {
     storeInts(dst, take ? VInt{} + int32_t(v) : loadInts(dst));
 }
 
-// GCC 12 warns that _mm512_undefined_ps() inside the AVX-512 intrinsics is uninitialized (GCC PR 105593).
+// GCC 12 warns that _mm512_undefined_ps() inside the AVX-512 intrinsics is uninitialized (GCC PR 105593),
+// down to exp2Poly.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #if !defined(__clang__)  // a GCC-only warning
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
 TESSERA_INLINE VFloat vsqrt(VFloat a) {
-    VFloat r;
-#if defined(__AVX512F__)
-    _mm512_storeu_ps(reinterpret_cast<float*>(&r), _mm512_sqrt_ps(_mm512_loadu_ps(reinterpret_cast<const float*>(&a))));
-#elif defined(__AVX__)
-    _mm256_storeu_ps(reinterpret_cast<float*>(&r), _mm256_sqrt_ps(_mm256_loadu_ps(reinterpret_cast<const float*>(&a))));
-#elif defined(__SSE2__)
-    _mm_storeu_ps(reinterpret_cast<float*>(&r), _mm_sqrt_ps(_mm_loadu_ps(reinterpret_cast<const float*>(&a))));
+#if defined(__SSE2__)
+    return (VFloat)TESSERA_NATIVE(sqrt_ps)((NativeFloat)a);
 #else
+    VFloat r;
     for (int i = 0; i < kSimdLanes; ++i) r[i] = std::sqrt(a[i]);
-#endif
     return r;
+#endif
 }
 
+// The hardware estimates: rsqrt14 / rcp14 on AVX-512 (2^-14 relative), rsqrtps / rcpps otherwise (1.5 * 2^-12).
 TESSERA_INLINE VFloat rsqrtEstimate(VFloat a) {
-    VFloat r;
 #if defined(__AVX512F__)
-    _mm512_storeu_ps(reinterpret_cast<float*>(&r), _mm512_rsqrt14_ps(_mm512_loadu_ps(reinterpret_cast<const float*>(&a))));
-#elif defined(__AVX__)
-    _mm256_storeu_ps(reinterpret_cast<float*>(&r), _mm256_rsqrt_ps(_mm256_loadu_ps(reinterpret_cast<const float*>(&a))));
+    return (VFloat)_mm512_rsqrt14_ps((NativeFloat)a);
 #elif defined(__SSE2__)
-    _mm_storeu_ps(reinterpret_cast<float*>(&r), _mm_rsqrt_ps(_mm_loadu_ps(reinterpret_cast<const float*>(&a))));
+    return (VFloat)TESSERA_NATIVE(rsqrt_ps)((NativeFloat)a);
 #else
+    VFloat r;
     for (int i = 0; i < kSimdLanes; ++i) r[i] = 1.0f / std::sqrt(a[i]);
-#endif
     return r;
+#endif
 }
 
 TESSERA_INLINE VFloat rcpEstimate(VFloat a) {
-    VFloat r;
 #if defined(__AVX512F__)
-    _mm512_storeu_ps(reinterpret_cast<float*>(&r), _mm512_rcp14_ps(_mm512_loadu_ps(reinterpret_cast<const float*>(&a))));
-#elif defined(__AVX__)
-    _mm256_storeu_ps(reinterpret_cast<float*>(&r), _mm256_rcp_ps(_mm256_loadu_ps(reinterpret_cast<const float*>(&a))));
+    return (VFloat)_mm512_rcp14_ps((NativeFloat)a);
 #elif defined(__SSE2__)
-    _mm_storeu_ps(reinterpret_cast<float*>(&r), _mm_rcp_ps(_mm_loadu_ps(reinterpret_cast<const float*>(&a))));
+    return (VFloat)TESSERA_NATIVE(rcp_ps)((NativeFloat)a);
 #else
+    VFloat r;
     for (int i = 0; i < kSimdLanes; ++i) r[i] = 1.0f / a[i];
-#endif
     return r;
+#endif
 }
 
-#pragma GCC diagnostic pop
 
 // 1/x for x in (0, inf]: inf gives (nearly) 0 in every mode (the Newton step alone would give NaN there).
 template <RsqrtMode M>
@@ -262,18 +290,19 @@ TESSERA_INLINE VFloat vrsqrt(VFloat a) {
     }
 }
 
-// log2(x) for x > 0 normal: x = 2^e * m with m in [sqrt(1/2), sqrt(2)), ln(m) = 2 atanh(t),
+// log2(x) for x > 0 normal (x = 0 gives about -127, finite): x = 2^e * m, m in [sqrt(1/2), sqrt(2)), ln(m) = 2 atanh(t),
 // t = (m - 1)/(m + 1), |t| < 0.172; the odd series is truncated after `terms` terms and evaluated
-// by Horner in t^2, with 2 / ln(2) folded into its coefficients.
+// by Horner in t^2, with 2 / ln(2) folded into its coefficients. The split needs no compare: offset
+// by the bits of sqrt(1/2), the exponent field is e and the rest, offset back, is m's bits.
 template <int kTerms>
 TESSERA_INLINE VFloat log2Poly(VFloat x) {
-    const VInt bits = (VInt)x;
-    VInt e = ((bits >> 23) & 0xff) - 127;
-    VFloat m = (VFloat)((bits & 0x007fffff) | 0x3f800000);
-    const VInt big = m > 1.41421356f;
-    m = big ? m * 0.5f : m;
-    e -= big;  // big is -1 where true
-    const VFloat t = (m - 1.0f) * vrcp<RsqrtMode::Newton>(m + 1.0f), t2 = t * t;  // m + 1 in [1.7, 2.5]: no divide needed
+    constexpr int32_t kSqrtHalfBits = 0x3f3504f3;  // sqrt(1/2) rounded down: m < sqrt(2) stays below the series' bound
+    const VInt offset = (VInt)x - kSqrtHalfBits;
+    const VInt e = offset >> 23;  // arithmetic: x < sqrt(1/2) gives e < 0
+    const VFloat m = (VFloat)((offset & 0x007fffff) + kSqrtHalfBits);
+    // m + 1 in [1.7, 2.5]: the estimate and one Newton step, no divide and no guard needed.
+    const VFloat a = m + 1.0f, y = rcpEstimate(a);
+    const VFloat t = (m - 1.0f) * (y + y * (1.0f - a * y)), t2 = t * t;
     constexpr double kTwoOverLn2 = 2.88539008177792681;
     VFloat series = splat(float(kTwoOverLn2 / (2 * kTerms - 1)));
     for (int k = kTerms - 2; k >= 0; --k) series = series * t2 + float(kTwoOverLn2 / (2 * k + 1));
@@ -281,24 +310,40 @@ TESSERA_INLINE VFloat log2Poly(VFloat x) {
 }
 
 // 2^z: z = n + f with n = round(z), |f| <= 1/2, 2^f = e^(f ln 2) by its Taylor series up to degree
-// kDegree, by Horner in f with ln(2)^k / k! as coefficients. Results below 2^-126 are flushed to 0
-// (the render threads run with FTZ anyway).
+// kDegree with ln(2)^k / k! as coefficients, evaluated in powers of f^2 (Estrin's scheme: a shorter
+// dependency chain than Horner's). Results below 2^-126 are denormal or 0 (0 under the render threads' flush-to-zero).
 template <int kDegree>
 TESSERA_INLINE VFloat exp2Poly(VFloat z) {
-    const VInt underflow = z < -126.0f;
-    z = vmin(vmax(z, splat(-126.0f)), splat(127.0f));
-    const VFloat n = (z + 12582912.0f) - 12582912.0f;  // round to nearest (1.5 * 2^23 trick)
-    const VFloat f = z - n;
     constexpr auto coefficient = [](int k) {
         double c = 1;
         for (int i = 1; i <= k; ++i) c *= 0.69314718055994531 / i;
         return float(c);
     };
-    VFloat p = splat(coefficient(kDegree));
-    for (int k = kDegree - 1; k >= 0; --k) p = p * f + coefficient(k);
+#if defined(__AVX512F__)
+    // scalef (p * 2^n) saturates to 0 and inf by itself; z beyond float range needs no clamp.
+    const VFloat n = (VFloat)_mm512_roundscale_ps((NativeFloat)z, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+#else
+    // Clamped to [-127, 127]: n = -127 makes the scale's exponent field 0, so the result is 0.
+    z = vmin(vmax(z, splat(-127.0f)), splat(127.0f));
+#if defined(__SSE4_1__)
+    const VFloat n = (VFloat)TESSERA_NATIVE(round_ps)((NativeFloat)z, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+#else
+    const VFloat n = (z + 12582912.0f) - 12582912.0f;  // round to nearest (1.5 * 2^23 trick)
+#endif
+#endif
+    const VFloat f = z - n, f2 = f * f;
+    // p = sum c_k f^k as sum over pairs (c_2j + c_2j+1 f) f^2j, the highest pair first.
+    VFloat p = kDegree % 2 ? coefficient(kDegree - 1) + f * coefficient(kDegree) : splat(coefficient(kDegree));
+    for (int k = (kDegree % 2 ? kDegree - 3 : kDegree - 2); k >= 0; k -= 2) p = (coefficient(k) + f * coefficient(k + 1)) + f2 * p;
+#if defined(__AVX512F__)
+    return (VFloat)_mm512_scalef_ps((NativeFloat)p, (NativeFloat)n);
+#else
     const VFloat scale = (VFloat)((__builtin_convertvector(n, VInt) + 127) << 23);
-    return underflow ? splat(0.0f) : p * scale;
+    return p * scale;
+#endif
 }
+
+#pragma GCC diagnostic pop
 
 // encodeUnorm8 (framebuffer.h) on lanes: clamp to [0, 1] (NaN -> 0), then round the exact product
 // c * 255 to nearest, ties up. With FMA the float product's rounding error e is exact, and it decides
@@ -307,11 +352,7 @@ TESSERA_INLINE VInt encodeUnorm8(VFloat value) {
     const VFloat c = vmin(vmax(value, splat(0.0f)), splat(1.0f));
 #if defined(__FMA__) && (defined(__AVX512F__) || defined(__AVX__))
     const VFloat p = c * 255.0f;
-#if defined(__AVX512F__)
-    const VFloat e = (VFloat)_mm512_fmsub_ps((__m512)c, (__m512)splat(255.0f), (__m512)p);
-#else
-    const VFloat e = (VFloat)_mm256_fmsub_ps((__m256)c, (__m256)splat(255.0f), (__m256)p);
-#endif
+    const VFloat e = (VFloat)TESSERA_NATIVE(fmsub_ps)((NativeFloat)c, (NativeFloat)splat(255.0f), (NativeFloat)p);
     const VInt k = __builtin_convertvector(p, VInt);  // p >= 0: truncation is floor
     const VFloat frac = p - __builtin_convertvector(k, VFloat);
     const VInt up = (frac > 0.5f) | ((frac == 0.5f) & (e >= 0.0f));
@@ -333,9 +374,8 @@ TESSERA_INLINE VFloat vpow(VFloat x, VFloat y) {
     } else {
         constexpr int kLogTerms = M == PowMode::Poly6 ? 4 : M == PowMode::Poly4 ? 3 : 2;
         constexpr int kExpDegree = M == PowMode::Poly6 ? 6 : M == PowMode::Poly4 ? 4 : 2;
-        const VInt positive = x > 0.0f;
-        const VFloat safeX = select(positive, x, splat(1.0f));
-        return select(positive, exp2Poly<kExpDegree>(y * log2Poly<kLogTerms>(safeX)), zeroBase);
+        // log2Poly(0) is finite (about -127), so x = 0 runs through unguarded and is replaced at the end.
+        return select(x > 0.0f, exp2Poly<kExpDegree>(y * log2Poly<kLogTerms>(x)), zeroBase);
     }
 }
 

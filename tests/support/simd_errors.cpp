@@ -1,0 +1,124 @@
+// See simd_errors.h: compiled once per instruction set, with TESSERA_ISA_NAMESPACE naming it.
+#include "support/simd_errors.h"
+
+#include <cfloat>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "support/phong_reference.h"
+#include "tessera/scheduler.h"
+#include "tessera/simd.h"
+
+namespace tessera::test::TESSERA_ISA_NAMESPACE {
+
+namespace {
+
+template <class F>
+VFloat lanes(F&& f) {
+    VFloat v;
+    for (int i = 0; i < kSimdLanes; ++i) v[i] = f(i);
+    return v;
+}
+
+// f over xs, kSimdLanes at a time; visit(x, result) per input.
+template <class F, class Visit>
+void overLanes(const std::vector<float>& xs, F&& f, Visit&& visit) {
+    for (size_t i = 0; i < xs.size(); i += kSimdLanes) {
+        const VFloat x = lanes([&](int k) { return xs[std::min(i + size_t(k), xs.size() - 1)]; });
+        const VFloat r = f(x);
+        for (int k = 0; k < kSimdLanes; ++k) visit(double(x[k]), double(r[k]));
+    }
+}
+
+// Inputs x in [0, 1]: a uniform grid, a logarithmic sweep down to FLT_MIN, values next to 1, and 0.
+std::vector<float> powBases() {
+    std::vector<float> xs{0.0f, 1.0f, FLT_MIN, 1e-30f, 1e-10f};
+    for (int i = 1; i < 4096; ++i) xs.push_back(float(i) / 4096);
+    for (int e = -126; e < 0; ++e) xs.push_back(std::ldexp(1.3f, e));
+    float x = 1.0f;
+    for (int i = 0; i < 64; ++i) xs.push_back(x = std::nextafter(x, 0.0f));
+    for (int i = 1; i < 200; ++i) xs.push_back(1.0f - float(i) * 1e-5f);
+    return xs;
+}
+
+template <PowMode M>
+void measurePow(SimdErrors& out) {
+    const std::vector<float> xs = powBases();
+    for (int j = 0; j < kPowExponents; ++j) {
+        const float y = kPowExponentValues[j];
+        PowErrors& e = out.pow[int(M)][j];
+        overLanes(xs, [&](VFloat x) { return vpow<M>(x, splat(y)); }, [&](double x, double r) {
+            const double want = refPow(x, double(y));
+            e.finite = e.finite && std::isfinite(r);
+            e.maxAbs = std::max(e.maxAbs, std::abs(r - want));
+            if (want >= 1e-6) e.maxRel = std::max(e.maxRel, std::abs(r - want) / want);
+        });
+        const VFloat r0 = vpow<M>(splat(0.0f), splat(y)), r1 = vpow<M>(splat(1.0f), splat(y));
+        e.exactEnds = r0[0] == (y == 0 ? 1.0f : 0.0f) && r1[0] == 1.0f;
+    }
+}
+
+template <class Fn, class Want>
+ModeErrors modeErrors(const std::vector<float>& xs, Fn fn, Want want) {
+    ModeErrors e;
+    auto track = [&](double& worst) { return [&](double x, double r) { worst = std::max(worst, std::abs(r - want(x)) / want(x)); }; };
+    overLanes(xs, [&](VFloat x) { return fn.template operator()<RsqrtMode::Exact>(x); }, track(e.exact));
+    overLanes(xs, [&](VFloat x) { return fn.template operator()<RsqrtMode::Newton>(x); }, track(e.newton));
+    overLanes(xs, [&](VFloat x) { return fn.template operator()<RsqrtMode::Fast>(x); }, track(e.fast));
+    return e;
+}
+
+}  // namespace
+
+SimdErrors measureSimd() {
+    SimdErrors out;
+    out.lanes = kSimdLanes;
+
+    std::vector<float> logInputs;
+    for (int i = 0; i < 20000; ++i) logInputs.push_back(std::exp2(-126.0f + 252.0f * float(i) / 20000));
+    for (int i = 0; i < 2000; ++i) logInputs.push_back(0.5f + float(i) / 1000);  // around 1, where log2 -> 0
+    auto logError = [&](double& worst) {
+        return [&](double x, double r) { worst = std::max(worst, std::abs(r - std::log2(x)) / std::max(1.0, std::abs(std::log2(x)))); };
+    };
+    overLanes(logInputs, [](VFloat x) { return log2Poly<4>(x); }, logError(out.log2[0]));
+    overLanes(logInputs, [](VFloat x) { return log2Poly<3>(x); }, logError(out.log2[1]));
+    overLanes(logInputs, [](VFloat x) { return log2Poly<2>(x); }, logError(out.log2[2]));
+
+    std::vector<float> expInputs;
+    for (int i = 0; i <= 25300; ++i) expInputs.push_back(-126.0f + float(i) / 100);
+    auto expError = [&](double& worst) { return [&](double z, double r) { worst = std::max(worst, std::abs(r - std::exp2(z)) / std::exp2(z)); }; };
+    overLanes(expInputs, [](VFloat z) { return exp2Poly<6>(z); }, expError(out.exp2[0]));
+    overLanes(expInputs, [](VFloat z) { return exp2Poly<4>(z); }, expError(out.exp2[1]));
+    overLanes(expInputs, [](VFloat z) { return exp2Poly<2>(z); }, expError(out.exp2[2]));
+    out.exp2Ends = exp2Poly<6>(splat(-200.0f))[0] == 0.0f && exp2Poly<6>(splat(0.0f))[0] == 1.0f;
+
+    measurePow<PowMode::Libm>(out);
+    measurePow<PowMode::Poly6>(out);
+    measurePow<PowMode::Poly4>(out);
+    measurePow<PowMode::Poly2>(out);
+
+    std::vector<float> rsqrtInputs;
+    for (int i = 0; i < 20000; ++i) rsqrtInputs.push_back(std::exp2(-125.0f + 250.0f * float(i) / 20000));
+    for (float x : {FLT_MIN, 1.0f, 2.0f, 4.0f, 0.25f, FLT_MAX / 4}) rsqrtInputs.push_back(x);
+    out.rsqrt = modeErrors(rsqrtInputs, []<RsqrtMode M>(VFloat x) { return vrsqrt<M>(x); }, [](double x) { return 1.0 / std::sqrt(x); });
+
+    // Under FTZ/DAZ like the render threads: the Newton correction y * (1 - x * y) flushes to 0 for x
+    // beyond about 2^114 (results below 2^-114 keep the estimate's error).
+    DenormalsAreZero ftz;
+    std::vector<float> rcpInputs;
+    for (int i = 0; i < 20000; ++i) rcpInputs.push_back(std::exp2(-125.0f + 225.0f * float(i) / 20000));
+    for (float x : {FLT_MIN, 1.0f, 3.0f, 1e-30f, 1e30f}) rcpInputs.push_back(x);
+    out.rcp = modeErrors(rcpInputs, []<RsqrtMode M>(VFloat x) { return vrcp<M>(x); }, [](double x) { return 1.0 / x; });
+    const float inf = std::numeric_limits<float>::infinity();
+    for (const VFloat r : {vrcp<RsqrtMode::Exact>(splat(inf)), vrcp<RsqrtMode::Newton>(splat(inf)), vrcp<RsqrtMode::Fast>(splat(inf))})
+        for (int k = 0; k < kSimdLanes; ++k) out.rcpOfInfinity = out.rcpOfInfinity && r[k] >= 0.0f && r[k] <= 3e-39f;
+    // 0.5 * a is below FLT_MIN for a < 2^-125: flushed to zero it would cost the Newton step.
+    for (float x : {FLT_MIN, 2 * FLT_MIN, 1.5e-38f, 1e-37f, 1e-30f}) {
+        const VFloat r = vrsqrt<RsqrtMode::Newton>(splat(x));
+        out.rsqrtNewtonFtz = std::max(out.rsqrtNewtonFtz, std::abs(r[0] - 1.0 / std::sqrt(double(x))) * std::sqrt(double(x)));
+    }
+    return out;
+}
+
+}  // namespace tessera::test::TESSERA_ISA_NAMESPACE
