@@ -31,6 +31,29 @@ struct TriangleInTile {
     float nearest;                 // no fragment of the triangle is nearer (larger) than this, rounding included
 };
 
+// The per-lane terms of a triangle's in-tile edges, computed once per triangle: a*lx + b*ly for the
+// pixel lanes of a 4x4 block (step by step), and for the 16 blocks of a 16x16 region the same at each
+// block's first pixel plus the edge's largest and smallest change within the block (classifyBlocks).
+constexpr int kSteps = 16 / kSimdLanes;
+struct EdgeLanes {
+    VInt pixel[3][kSteps];
+    VInt blockMax[3][kSteps], blockMin[3][kSteps];
+};
+TESSERA_INLINE EdgeLanes edgeLanes(const TileEdge (&edges)[3]) {
+    EdgeLanes l;
+    for (int k = 0; k < 3; ++k) {
+        const TileEdge& e = edges[k];
+        for (int s = 0; s < kSteps; ++s) {
+            const VInt lane = laneIndex() + s * kSimdLanes;
+            l.pixel[k][s] = e.a * (lane & 3) + e.b * (lane >> 2);
+            const VInt corner = 4 * l.pixel[k][s];  // block (bx, by) = lane starts at pixel (4 bx, 4 by)
+            l.blockMax[k][s] = corner + (std::max(e.a, 0) + std::max(e.b, 0)) * 3;
+            l.blockMin[k][s] = corner + (std::min(e.a, 0) + std::min(e.b, 0)) * 3;
+        }
+    }
+    return l;
+}
+
 // Hierarchical Z: for each 4x4 block, 16x16 region and the tile, the farthest depth where all pixels
 // are covered, else 0. A triangle whose nearest depth is below it cannot win any pixel there. Depths
 // only ever grow, so a bound that is not updated stays valid.
@@ -43,28 +66,27 @@ struct HierarchicalZ {
 
 // Coverage, depth test and write of the 4x4 block at tile pixel (i, j), kSimdLanes pixels at a time.
 // full: every pixel centre of the block is inside all three edges; clip: the block crosses the
-// triangle's bounds (or the framebuffer's edge).
-TESSERA_INLINE void rasterBlock(const TriangleInTile& t, int i, int j, bool full, bool clip, TileVisibility& vis,
-                                HierarchicalZ& hiZ) {
+// framebuffer's edge, at tile pixel (lastX, lastY). (Pixels inside the edges are inside the triangle's
+// bounds: only the framebuffer needs a test of its own.)
+TESSERA_INLINE void rasterBlock(const TriangleInTile& t, const EdgeLanes& lanes, int i, int j, bool full, bool clip, int lastX,
+                                int lastY, TileVisibility& vis, HierarchicalZ& hiZ) {
     const int block = (j >> 2) * kBlocksPerTileRow + (i >> 2);
     if (t.nearest < hiZ.block[block]) return;
     const int first = tileOffset(i, j);
     const float z0 = t.depth(float(i), float(j));
     const VInt slot = VInt{} + int32_t(t.slot);
     VFloat farthest = splat(1.0f);
-    for (int base = 0; base < kBatchLanes; base += kSimdLanes) {
+    for (int step = 0; step < kSteps; ++step) {
+        const int base = step * kSimdLanes;
         const VInt lane = laneIndex() + base;
         const VInt lx = lane & 3, ly = lane >> 2;
         VInt inside = VInt{} - 1;
         if (!full) {
             const TileEdge (&e)[3] = t.edges;
-            inside = ((e[0].at(i, j) + e[0].a * lx + e[0].b * ly) | (e[1].at(i, j) + e[1].a * lx + e[1].b * ly) |
-                      (e[2].at(i, j) + e[2].a * lx + e[2].b * ly)) >= 0;
+            inside = ((e[0].at(i, j) + lanes.pixel[0][step]) | (e[1].at(i, j) + lanes.pixel[1][step]) |
+                      (e[2].at(i, j) + lanes.pixel[2][step])) >= 0;
         }
-        if (clip) {
-            const VInt x = lx + i, y = ly + j;
-            inside &= (x >= t.loX) & (x <= t.hiX) & (y >= t.loY) & (y <= t.hiY);
-        }
+        if (clip) inside &= (lx + i <= lastX) & (ly + j <= lastY);
         // Clamped to the depth range like GL's window depth: a vertex clamped into the guard band
         // (setup.cpp) can make the plane extrapolate slightly beyond [0, 1].
         const VFloat z = vmin(vmax(z0 + t.depth.dx * __builtin_convertvector(lx, VFloat) +
@@ -103,19 +125,17 @@ TESSERA_INLINE uint32_t nearFirstKey(float nearest) {
 struct BlockClasses {
     uint32_t outside = 0, inside = 0;
 };
-TESSERA_INLINE BlockClasses classifyBlocks(const TileEdge (&edges)[3], int i16, int j16) {
+TESSERA_INLINE BlockClasses classifyBlocks(const TileEdge (&edges)[3], const EdgeLanes& lanes, int i16, int j16) {
     BlockClasses c;
-    for (int base = 0; base < 16; base += kSimdLanes) {
-        const VInt lane = laneIndex() + base;
-        const VInt bx = (lane & 3) * 4, by = (lane >> 2) * 4;
+    for (int step = 0; step < kSteps; ++step) {
         VInt outside{}, inside = VInt{} - 1;
-        for (const TileEdge& e : edges) {
-            const VInt corner = e.at(i16, j16) + e.a * bx + e.b * by;
-            outside |= corner + (std::max(e.a, 0) + std::max(e.b, 0)) * 3 < 0;
-            inside &= corner + (std::min(e.a, 0) + std::min(e.b, 0)) * 3 >= 0;
+        for (int k = 0; k < 3; ++k) {
+            const int32_t at = edges[k].at(i16, j16);
+            outside |= at + lanes.blockMax[k][step] < 0;
+            inside &= at + lanes.blockMin[k][step] >= 0;
         }
-        c.outside |= bitmask(outside) << base;
-        c.inside |= bitmask(inside) << base;
+        c.outside |= bitmask(outside) << (step * kSimdLanes);
+        c.inside |= bitmask(inside) << (step * kSimdLanes);
     }
     return c;
 }
@@ -205,6 +225,7 @@ TileCoverage rasterTileKernel(const TileGrid& grid, int tileX, int tileY, std::s
     for (uint32_t index : order) {
         const TriangleInTile& t = live[index];
         if (t.nearest < hiZ.tile) continue;
+        const EdgeLanes lanes = edgeLanes(t.edges);
         bool regionsChanged = false;
         // 16x16 regions, then 4x4 blocks; fully covered blocks skip the edge tests.
         for (int j16 = t.loY & ~15; j16 <= t.hiY; j16 += 16) {
@@ -221,14 +242,14 @@ TileCoverage rasterTileKernel(const TileGrid& grid, int tileX, int tileY, std::s
                 uint32_t todo = rows * columns;  // bit 4 * by + bx: columns repeated in every row in bounds
                 BlockClasses classes;
                 if (!full16) {
-                    classes = classifyBlocks(t.edges, i16, j16);
+                    classes = classifyBlocks(t.edges, lanes, i16, j16);
                     todo &= ~classes.outside;
                 }
                 for (; todo; todo &= todo - 1) {
                     const int b = __builtin_ctz(todo), i = i16 + 4 * (b & 3), j = j16 + 4 * (b >> 2);
                     const bool full4 = full16 || (classes.inside >> b & 1);
-                    const bool clip = i < t.loX || j < t.loY || i + 3 > t.hiX || j + 3 > t.hiY;
-                    rasterBlock(t, i, j, full4, clip, vis, hiZ);
+                    const bool clip = i + 3 >= tileW || j + 3 >= tileH;
+                    rasterBlock(t, lanes, i, j, full4, clip, tileW - 1, tileH - 1, vis, hiZ);
                 }
                 if (full16) {  // the region's blocks may all be bounded now
                     float far = 1.0f;
