@@ -15,6 +15,10 @@
 #include <thread>
 #include <vector>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include "tessera/gltf.h"
 #include "tessera/image.h"
 #include "tessera/phong.h"
@@ -202,6 +206,14 @@ void printHelp() {
 
 int main(int argc, const char** argv) {
     using namespace tessera::cli;
+#if defined(__GLIBC__)
+    // glibc raises its mmap threshold (up to 32 MB) whenever a larger mapped block is freed, as the glTF
+    // loader's file and buffers are. Every later block up to that size then comes from the heap, where
+    // those a growing vector leaves behind stay resident: about 10 MB of the peak with mesh_1m. A fixed
+    // threshold (the default, 128 KiB) keeps large blocks in mappings of their own, returned when freed.
+    // Frames allocate nothing once capacities have grown, so this costs no frame time.
+    mallopt(M_MMAP_THRESHOLD, 128 * 1024);
+#endif
     try {
         if (argc < 2) {
             printHelp();

@@ -11,6 +11,7 @@ TileGrid makeTileGrid(int width, int height) {
 
 void Chunk::clear(int tileCount) {
     triangles.clear();
+    clipped.clear();
     binned.clear();
     binStart.assign(size_t(tileCount) + 1, 0);
 }

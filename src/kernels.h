@@ -8,13 +8,15 @@ namespace tessera {
 
 using PhongKernel = void (*)(Renderer&, const PhongFrame&, std::span<const Draw>, const Camera&, const PhongOptions&,
                              bool textured, Framebuffer&);
-using RasterKernel = TileCoverage (*)(const TileGrid&, int, int, std::span<const SetupTriangle* const>, TileVisibility&);
+using RasterKernel = TileCoverage (*)(const TileGrid&, const FrameView&, int, int, std::span<const SetupTriangle* const>, VertexDepths*,
+                                     TileVisibility&);
 
 #define TESSERA_DECLARE_KERNELS(ns)                                                                                   \
     namespace ns {                                                                                                    \
     void renderPhongKernel(Renderer&, const PhongFrame&, std::span<const Draw>, const Camera&, const PhongOptions&,   \
                            bool, Framebuffer&);                                                                       \
-    TileCoverage rasterTileKernel(const TileGrid&, int, int, std::span<const SetupTriangle* const>, TileVisibility&); \
+    TileCoverage rasterTileKernel(const TileGrid&, const FrameView&, int, int, std::span<const SetupTriangle* const>,        \
+                                  VertexDepths*, TileVisibility&);                                                \
     }
 TESSERA_DECLARE_KERNELS(isa_avx512)
 TESSERA_DECLARE_KERNELS(isa_avx2)

@@ -21,10 +21,10 @@ RasterKernel pickRasterKernel() {
 
 }  // namespace
 
-TileCoverage rasterTile(const TileGrid& grid, int tileX, int tileY, std::span<const SetupTriangle* const> triangles,
-                        TileVisibility& vis) {
+TileCoverage rasterTile(const TileGrid& grid, const FrameView& frame, int tileX, int tileY,
+                        std::span<const SetupTriangle* const> triangles, VertexDepths* depths, TileVisibility& vis) {
     static const RasterKernel kernel = pickRasterKernel();
-    return kernel(grid, tileX, tileY, triangles, vis);
+    return kernel(grid, frame, tileX, tileY, triangles, depths, vis);
 }
 
 }  // namespace tessera

@@ -153,8 +153,8 @@ TESSERA_INLINE bool blockInside(const TileEdge (&edges)[3], int i, int j, int si
 
 }  // namespace
 
-TileCoverage rasterTileKernel(const TileGrid& grid, int tileX, int tileY, std::span<const SetupTriangle* const> triangles,
-                              TileVisibility& vis) {
+TileCoverage rasterTileKernel(const TileGrid& grid, const FrameView& frame, int tileX, int tileY,
+                              std::span<const SetupTriangle* const> triangles, VertexDepths* depths, TileVisibility& vis) {
     std::fill(std::begin(vis.depth), std::end(vis.depth), 0.0f);
     std::fill(std::begin(vis.triangle), std::end(vis.triangle), kNoTriangle);
     const int ox = tileX * kTileSize, oy = tileY * kTileSize;
@@ -196,13 +196,14 @@ TileCoverage rasterTileKernel(const TileGrid& grid, int tileX, int tileY, std::s
         if (rejected) continue;
         // In double, anchored at this tile's first pixel centre (vertex 0 may be 2^14 px away).
         const ScreenBarycentrics<double> b = screenBarycentrics<double>(st);
-        const double depthAt[3] = {st.depth[0], st.depth[1], st.depth[2]};
+        const VertexDepths& d = depths[s] = vertexDepths(frame, st);
+        const double depthAt[3] = {d.depth[0], d.depth[1], d.depth[2]};
         const Plane<double> depth = planeThrough(b, depthAt);
         t.depth = {float(depth(ox + 0.5 - b.x0, oy + 0.5 - b.y0)), float(depth.dx), float(depth.dy)};
         // Inside the triangle the depth is a convex combination of the vertices'; the float plane adds
         // at most a few roundings of its largest term within the tile.
         const float slack = 8.0f * 0x1p-24f * (std::abs(t.depth.at0) + (kTileSize - 1) * (std::abs(t.depth.dx) + std::abs(t.depth.dy)));
-        t.nearest = std::min(std::max({st.depth[0], st.depth[1], st.depth[2]}), 1.0f) + slack;
+        t.nearest = std::min(std::max({d.depth[0], d.depth[1], d.depth[2]}), 1.0f) + slack;
         live.push_back(t);
     }
     keys.resize(live.size());

@@ -51,11 +51,14 @@ void prepareFrame(Renderer& r, const Camera& camera, std::span<const Draw> draws
     start = Clock::now();
     const std::vector<Range> chunkJobs = split(draws, kTrianglesPerChunk, [](const Draw& d) { return triangleCount(d.mesh); });
     if (r.chunks.size() < chunkJobs.size()) r.chunks.resize(chunkJobs.size());
+    r.firstChunk.assign(draws.size(), 0);
+    for (size_t c = chunkJobs.size(); c-- > 0;) r.firstChunk[chunkJobs[c].draw] = uint32_t(c);
     r.pool.parallelFor(int(chunkJobs.size()), [&](int job, int) {
         const Range& c = chunkJobs[size_t(job)];
         Chunk& chunk = r.chunks[size_t(job)];
         chunk.clear(r.grid.count());
-        setupTriangles(draws[c.draw], c.draw, r.vertices[c.draw], r.projected[c.draw], c.begin, c.end, params, chunk.triangles);
+        setupTriangles(draws[c.draw], c.draw, r.vertices[c.draw], r.projected[c.draw], c.begin, c.end, params, chunk.triangles,
+                       chunk.clipped);
         binTriangles(r.grid, chunk);
     });
     for (size_t c = chunkJobs.size(); c < r.chunks.size(); ++c) r.chunks[c].clear(r.grid.count());
@@ -64,7 +67,11 @@ void prepareFrame(Renderer& r, const Camera& camera, std::span<const Draw> draws
     for (const Chunk& c : r.chunks) r.stats.setupTriangles += c.triangles.size();
 }
 
-TileInfo rasterizeTile(Renderer& r, int tile, TileScratch& scratch) {
+FrameView frameView(const Renderer& r, std::span<const Draw> draws) {
+    return {draws, r.vertices, r.projected, r.chunks, r.firstChunk};
+}
+
+TileInfo rasterizeTile(Renderer& r, const FrameView& frame, int tile, TileScratch& scratch) {
     const int tileX = tile % r.grid.tilesX, tileY = tile / r.grid.tilesX;
     scratch.triangles.clear();
     for (const Chunk& chunk : r.chunks)
@@ -72,7 +79,8 @@ TileInfo rasterizeTile(Renderer& r, int tile, TileScratch& scratch) {
     TileInfo info{tileX * kTileSize, tileY * kTileSize, std::min((tileX + 1) * kTileSize, r.grid.width),
                   std::min((tileY + 1) * kTileSize, r.grid.height), 0.0f, 0.0f, 0, true};
     if (scratch.triangles.empty()) return info;  // resolveTile writes the background
-    const TileCoverage coverage = rasterTile(r.grid, tileX, tileY, scratch.triangles, scratch.visibility);
+    if (scratch.depths.size() < scratch.triangles.size()) scratch.depths.resize(scratch.triangles.size());
+    const TileCoverage coverage = rasterTile(r.grid, frame, tileX, tileY, scratch.triangles, scratch.depths.data(), scratch.visibility);
     info.visiblePixels = coverage.visiblePixels;
     info.nearDepth = coverage.nearDepth;
     info.farDepth = coverage.farDepth;

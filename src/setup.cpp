@@ -52,7 +52,7 @@ TESSERA_INLINE ScreenVertex project(const glm::dvec4& position, const SetupParam
 
 // Emits fan triangle `fan` (vertices 0, fan, fan + 1) of polygon s; `clipped`: s was cut by clipping.
 void emit(const ScreenVertex* s, int fan, bool clipped, const Draw& draw, uint32_t drawIndex, bool mirrored, size_t primitive,
-          const SetupParams& p, std::vector<SetupTriangle>& out) {
+          const SetupParams& p, std::vector<SetupTriangle>& out, std::vector<VertexDepths>& clippedDepths) {
     const ScreenVertex &v0 = s[0], &v1 = s[fan], &v2 = s[fan + 1];
     const int64_t area2 = int64_t(v1.x - v0.x) * (v2.y - v0.y) - int64_t(v2.x - v0.x) * (v1.y - v0.y);
     if (area2 == 0) return;
@@ -66,14 +66,21 @@ void emit(const ScreenVertex* s, int fan, bool clipped, const Draw& draw, uint32
     for (int k = 0; k < 3; ++k) {
         t.x[k] = v[k]->x;
         t.y[k] = v[k]->y;
-        t.invW[k] = v[k]->invW;
-        t.depth[k] = v[k]->depth;
     }
     const PixelBounds b = pixelBounds(t, p.width, p.height);
     if (b.minX > b.maxX || b.minY > b.maxY) return;  // covers no pixel centre
     t.draw = drawIndex;
     t.primitive = uint32_t(primitive);
     t.flags = uint8_t((backFacing ? kBackFacing : 0) | (swapped ? kSwapped : 0) | (clipped ? kClipped | fan << kFanShift : 0));
+    t.clipped = 0;
+    if (clipped) {  // an unclipped triangle's are those of its ProjectedVertex (vertexDepths)
+        t.clipped = uint16_t(clippedDepths.size());
+        VertexDepths& d = clippedDepths.emplace_back();
+        for (int k = 0; k < 3; ++k) {
+            d.invW[k] = v[k]->invW;
+            d.depth[k] = v[k]->depth;
+        }
+    }
     out.push_back(t);
 }
 
@@ -109,7 +116,8 @@ void projectVertices(const Draw& draw, const VertexOutput& vertices, size_t begi
 }
 
 void setupTriangles(const Draw& draw, uint32_t drawIndex, const VertexOutput& vertices, std::span<const ProjectedVertex> projected,
-                    size_t first, size_t last, const SetupParams& params, std::vector<SetupTriangle>& out) {
+                    size_t first, size_t last, const SetupParams& params, std::vector<SetupTriangle>& out,
+                    std::vector<VertexDepths>& clipped) {
     for (size_t t = first; t < last; ++t) {
         uint32_t index[3], codes[3];
         bool usable = true;
@@ -122,8 +130,8 @@ void setupTriangles(const Draw& draw, uint32_t drawIndex, const VertexOutput& ve
         if (!usable || (codes[0] & codes[1] & codes[2])) continue;
         ScreenVertex s[kMaxClipVertices];
         int count = 3;
-        const bool clipped = (codes[0] | codes[1] | codes[2]) != 0;
-        if (!clipped) {
+        const bool cut = (codes[0] | codes[1] | codes[2]) != 0;
+        if (!cut) {
             for (int k = 0; k < 3; ++k) {
                 const ProjectedVertex& v = projected[index[k]];
                 s[k] = {v.x, v.y, v.invW, v.depth};
@@ -134,7 +142,7 @@ void setupTriangles(const Draw& draw, uint32_t drawIndex, const VertexOutput& ve
             count = clipTriangle(corner, params.volume, polygon);
             for (int k = 0; k < count; ++k) s[k] = project(polygon[k].position, params);
         }
-        for (int k = 1; k + 1 < count; ++k) emit(s, k, clipped, draw, drawIndex, vertices.mirrored, t, params, out);
+        for (int k = 1; k + 1 < count; ++k) emit(s, k, cut, draw, drawIndex, vertices.mirrored, t, params, out, clipped);
     }
 }
 

@@ -44,15 +44,20 @@ struct SetupFixture {
     }
     // What setup sees of vertex i.
     glm::dvec4 clip(size_t i) const { return glm::dvec4(clipPosition(vertices, positions[i])); }
+    std::vector<ProjectedVertex> projected;
+    std::vector<VertexDepths> clipped;
     std::vector<SetupTriangle> run(int width, int height, bool farPlane = false) {
         std::vector<SetupTriangle> out;
         const SetupParams params = makeSetupParams(width, height, farPlane);
         vertices.volume = params.volume;
-        std::vector<ProjectedVertex> projected(positions.size());
+        projected.assign(positions.size(), {});
+        clipped.clear();
         projectVertices(draw, vertices, 0, projected.size(), params, projected.data());
-        setupTriangles(draw, 0, vertices, projected, 0, triangleCount(draw.mesh), params, out);
+        setupTriangles(draw, 0, vertices, projected, 0, triangleCount(draw.mesh), params, out, clipped);
         return out;
     }
+    // 1/w and depth at the vertices of a triangle of the last run.
+    VertexDepths depths(const SetupTriangle& t) const { return vertexDepths(draw.mesh, projected, clipped, t); }
     PixelBounds bounds(const SetupTriangle& t, int width, int height) const { return pixelBounds(t, width, height); }
     std::array<std::array<float, 2>, 3> bary(const SetupTriangle& t) const {
         float b[3][2];
@@ -88,6 +93,7 @@ TEST_CASE("setup snaps vertices to the nearest 24.8 position and stores 1/w and 
         if (out.empty()) continue;  // degenerate after snapping or between pixel centres
         REQUIRE(out.size() == 1);
         const SetupTriangle& t = out[0];
+        const VertexDepths d = fx.depths(t);
         CHECK(area2(t) > 0);  // canonical winding
         CHECK(t.primitive == 0);
         CHECK(t.draw == 0);
@@ -100,7 +106,7 @@ TEST_CASE("setup snaps vertices to the nearest 24.8 position and stores 1/w and 
                 const glm::dvec4 c = fx.clip(size_t(s));
                 const double ex = (c.x / c.w * 0.5 + 0.5) * width * 256, ey = (0.5 - c.y / c.w * 0.5) * height * 256;
                 if (std::abs(t.x[k] - ex) <= 0.5 + 1e-6 && std::abs(t.y[k] - ey) <= 0.5 + 1e-6 &&
-                    t.invW[k] == Approx(1.0 / c.w).epsilon(1e-6) && t.depth[k] == Approx(c.z / c.w).epsilon(1e-6)) {
+                    d.invW[k] == Approx(1.0 / c.w).epsilon(1e-6) && d.depth[k] == Approx(c.z / c.w).epsilon(1e-6)) {
                     const float b1 = s == 1 ? 1.0f : 0.0f, b2 = s == 2 ? 1.0f : 0.0f;
                     found |= bary[size_t(k)][0] == b1 && bary[size_t(k)][1] == b2;
                 }
@@ -300,6 +306,7 @@ TEST_CASE("screen coordinates stay inside the guard band for huge and tiny-w tri
         }
         SetupFixture fx(model, CullMode::None, clipMatrix(0, 0.1));  // z_clip = 0.1
         for (const SetupTriangle& t : fx.run(width, height, false)) {
+            const VertexDepths d = fx.depths(t);
             const auto bary = fx.bary(t);
             ++produced;
             for (int k = 0; k < 3; ++k) {
@@ -307,10 +314,10 @@ TEST_CASE("screen coordinates stay inside the guard band for huge and tiny-w tri
                 REQUIRE(t.x[k] <= (width + kGuardBand) * kSubpixelScale + 1);
                 REQUIRE(t.y[k] >= -kGuardBand * kSubpixelScale - 1);
                 REQUIRE(t.y[k] <= (height + kGuardBand) * kSubpixelScale + 1);
-                REQUIRE(std::isfinite(t.invW[k]));
-                REQUIRE(t.invW[k] > 0);
-                REQUIRE(std::isfinite(t.depth[k]));
-                REQUIRE(t.depth[k] <= 1.0f + 1e-6f);
+                REQUIRE(std::isfinite(d.invW[k]));
+                REQUIRE(d.invW[k] > 0);
+                REQUIRE(std::isfinite(d.depth[k]));
+                REQUIRE(d.depth[k] <= 1.0f + 1e-6f);
                 REQUIRE(bary[size_t(k)][0] >= -1e-6f);
                 REQUIRE(bary[size_t(k)][1] >= -1e-6f);
                 REQUIRE(bary[size_t(k)][0] + bary[size_t(k)][1] <= 1.0f + 1e-6f);
@@ -339,6 +346,7 @@ TEST_CASE("clipped triangles lie on their source triangle at their sourceBarycen
         }
         SetupFixture fx(model, CullMode::None, clipMatrix(0.5, 0.5));  // near plane at w = 1
         for (const SetupTriangle& t : fx.run(width, height)) {
+            const VertexDepths d = fx.depths(t);
             const auto bary = fx.bary(t);
             if (!(t.flags & kClipped)) {
                 ++unclipped;
@@ -355,8 +363,8 @@ TEST_CASE("clipped triangles lie on their source triangle at their sourceBarycen
                 REQUIRE(p.w >= 1 - 1e-6);  // inside the near plane
                 REQUIRE(std::abs(t.x[k] / 256.0 - sx) <= 0.02 + 1e-6 * std::abs(sx));
                 REQUIRE(std::abs(t.y[k] / 256.0 - sy) <= 0.02 + 1e-6 * std::abs(sy));
-                REQUIRE(t.invW[k] == Approx(1.0 / p.w).epsilon(1e-5));
-                REQUIRE(t.depth[k] == Approx(p.z / p.w).epsilon(1e-5));
+                REQUIRE(d.invW[k] == Approx(1.0 / p.w).epsilon(1e-5));
+                REQUIRE(d.depth[k] == Approx(p.z / p.w).epsilon(1e-5));
             }
         }
     }
@@ -380,17 +388,18 @@ TEST_CASE("trianglePlanes interpolate 1/w, the barycentric numerators and depth 
         const auto out = fx.run(width, height);
         if (out.empty() || area2(out[0]) < 256 * 256 * 4) continue;
         const SetupTriangle& t = out[0];
-        const TrianglePlanes<double> p = trianglePlanes<double>(t);
-        const TrianglePlanes<float> pf = trianglePlanes<float>(t);
+        const VertexDepths d = fx.depths(t);
+        const TrianglePlanes<double> p = trianglePlanes<double>(t, d);
+        const TrianglePlanes<float> pf = trianglePlanes<float>(t, d);
         CHECK(p.x0 == t.x[0] / 256.0);
         CHECK(p.y0 == t.y[0] / 256.0);
         for (int k = 0; k < 3; ++k) {
             const double ox = t.x[k] / 256.0 - p.x0, oy = t.y[k] / 256.0 - p.y0;
-            const double scale = std::max({double(t.invW[0]), double(t.invW[1]), double(t.invW[2])});
-            CHECK(p.q(ox, oy) == Approx(t.invW[k]).margin(1e-9 * scale));
-            CHECK(p.q1(ox, oy) == Approx(k == 1 ? t.invW[1] : 0.0).margin(1e-9 * scale));
-            CHECK(p.q2(ox, oy) == Approx(k == 2 ? t.invW[2] : 0.0).margin(1e-9 * scale));
-            CHECK(p.depth(ox, oy) == Approx(t.depth[k]).margin(1e-9));
+            const double scale = std::max({double(d.invW[0]), double(d.invW[1]), double(d.invW[2])});
+            CHECK(p.q(ox, oy) == Approx(d.invW[k]).margin(1e-9 * scale));
+            CHECK(p.q1(ox, oy) == Approx(k == 1 ? d.invW[1] : 0.0).margin(1e-9 * scale));
+            CHECK(p.q2(ox, oy) == Approx(k == 2 ? d.invW[2] : 0.0).margin(1e-9 * scale));
+            CHECK(p.depth(ox, oy) == Approx(d.depth[k]).margin(1e-9));
             // Float: within a few roundings of the magnitudes that enter the sums, with the
             // screen barycentric planes s_k = E_k / (2 area) written out again here.
             double boundQ = 0, boundDepth = 0;
@@ -399,15 +408,15 @@ TEST_CASE("trianglePlanes interpolate 1/w, the barycentric numerators and depth 
                 const int m1 = (m + 1) % 3, m2 = (m + 2) % 3;
                 const double sdx = (t.y[m1] - t.y[m2]) / 256.0 * inverseArea, sdy = (t.x[m2] - t.x[m1]) / 256.0 * inverseArea;
                 const double mag = (m == 0 ? 1.0 : 0.0) + std::abs(sdx * ox) + std::abs(sdy * oy);
-                boundQ += std::abs(t.invW[m]) * mag;
-                boundDepth += std::abs(t.depth[m]) * mag;
+                boundQ += std::abs(d.invW[m]) * mag;
+                boundDepth += std::abs(d.depth[m]) * mag;
             }
-            CHECK(pf.q(float(ox), float(oy)) == Approx(t.invW[k]).margin(8 * 0x1p-24 * boundQ));
-            CHECK(pf.depth(float(ox), float(oy)) == Approx(t.depth[k]).margin(8 * 0x1p-24 * boundDepth));
+            CHECK(pf.q(float(ox), float(oy)) == Approx(d.invW[k]).margin(8 * 0x1p-24 * boundQ));
+            CHECK(pf.depth(float(ox), float(oy)) == Approx(d.depth[k]).margin(8 * 0x1p-24 * boundDepth));
         }
         // Affine: the value at the centroid is the mean.
         const double cx = (t.x[0] + t.x[1] + t.x[2]) / 768.0 - p.x0, cy = (t.y[0] + t.y[1] + t.y[2]) / 768.0 - p.y0;
-        CHECK(p.q(cx, cy) == Approx((double(t.invW[0]) + t.invW[1] + t.invW[2]) / 3));
+        CHECK(p.q(cx, cy) == Approx((double(d.invW[0]) + d.invW[1] + d.invW[2]) / 3));
         ++tested;
     }
     CHECK(tested > 100);

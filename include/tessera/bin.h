@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "tessera/setup.h"
+#include "tessera/isa.h"
 
 namespace tessera {
 
@@ -29,6 +30,7 @@ static_assert(kTrianglesPerChunk * (kMaxClipVertices - 2) <= 65536);
 // Setup output and bins of one chunk of source triangles.
 struct Chunk {
     std::vector<SetupTriangle> triangles;
+    std::vector<VertexDepths> clipped;  // of the triangles cut by clipping (SetupTriangle::clipped)
     // The bins, flat: tile t's are binned[binStart[t], binStart[t + 1]), indices into triangles in draw
     // order. (A vector per tile and chunk cost more in headers and slack than the indices themselves.)
     std::vector<uint16_t> binned;
@@ -41,5 +43,25 @@ struct Chunk {
 
 // Bins chunk.triangles (at most kTrianglesPerChunk source triangles' worth).
 void binTriangles(const TileGrid& grid, Chunk& chunk);
+
+// The per-frame data the tile stages read.
+struct FrameView {
+    std::span<const Draw> draws;
+    std::span<const VertexOutput> vertices;                   // one per draw
+    std::span<const std::vector<ProjectedVertex>> projected;  // one per draw
+    std::span<const Chunk> chunks;                            // each draw's, in draw order, kTrianglesPerChunk source triangles each
+    std::span<const uint32_t> firstChunk;                     // per draw: the index of its first chunk
+};
+
+inline namespace TESSERA_ISA_NAMESPACE {
+
+// 1/w and depth at the vertices of t, a triangle of frame's chunks.
+inline VertexDepths vertexDepths(const FrameView& frame, const SetupTriangle& t) {
+    std::span<const VertexDepths> clipped;
+    if (t.flags & kClipped) clipped = frame.chunks[frame.firstChunk[t.draw] + t.primitive / kTrianglesPerChunk].clipped;
+    return vertexDepths(frame.draws[t.draw].mesh, frame.projected[t.draw], clipped, t);
+}
+
+}  // namespace TESSERA_ISA_NAMESPACE
 
 }  // namespace tessera

@@ -36,9 +36,10 @@ struct TileCoverage {
     float nearDepth = 0, farDepth = 0;  // reversed-Z: nearDepth >= farDepth; both 0 when nothing is visible
 };
 
-// Rasterizes triangles (in draw order) into vis; tile (tileX, tileY) of the grid. On equal depth the
-// triangle drawn first stays. Compiled once per instruction set; the widest the CPU has runs.
-TileCoverage rasterTile(const TileGrid& grid, int tileX, int tileY, std::span<const SetupTriangle* const> triangles,
-                        TileVisibility& vis);
+// Rasterizes triangles (in draw order, from frame's chunks) into vis; tile (tileX, tileY) of the grid. On equal depth the
+// triangle drawn first stays. depths[s] receives vertexDepths of triangles[s] if it reaches the tile (the
+// shade stage's, read here anyway). Compiled once per instruction set; the widest the CPU has runs.
+TileCoverage rasterTile(const TileGrid& grid, const FrameView& frame, int tileX, int tileY,
+                        std::span<const SetupTriangle* const> triangles, VertexDepths* depths, TileVisibility& vis);
 
 }  // namespace tessera

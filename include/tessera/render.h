@@ -35,6 +35,7 @@ struct TileScratch {
     TileVisibility visibility;
     ColorBatch colors[kTileSize * kTileSize / kBatchLanes];  // one per 4x4 block, block order
     std::vector<const SetupTriangle*> triangles;
+    std::vector<VertexDepths> depths;  // per triangle: the raster stage's vertexDepths, for the shade stage (grows only)
     ShadeScratch<float> shade;
     ShadeScratch<double> referenceShade;  // for shaders with Scalar = double
     uint64_t fragments = 0;
@@ -49,6 +50,7 @@ struct Renderer {
     std::vector<VertexOutput> vertices;
     std::vector<std::vector<ProjectedVertex>> projected;  // per draw, per vertex
     std::vector<Chunk> chunks;
+    std::vector<uint32_t> firstChunk;  // per draw
     TileGrid grid;
     std::vector<std::unique_ptr<TileScratch>> scratch;
     RenderStats stats;
@@ -58,8 +60,11 @@ struct Renderer {
 void prepareFrame(Renderer& renderer, const Camera& camera, std::span<const Draw> draws, uint32_t varyings,
                   Framebuffer& target);
 
+// What the tile stages read of draws and of the front end's output (prepareFrame).
+FrameView frameView(const Renderer& renderer, std::span<const Draw> draws);
+
 // Collects the tile's triangles from the bins, resolves visibility, and reports what is visible.
-TileInfo rasterizeTile(Renderer& renderer, int tile, TileScratch& scratch);
+TileInfo rasterizeTile(Renderer& renderer, const FrameView& frame, int tile, TileScratch& scratch);
 
 
 inline namespace TESSERA_ISA_NAMESPACE {
@@ -141,7 +146,7 @@ void render(Renderer& renderer, const Camera& camera, std::span<const Draw> draw
             Framebuffer& target) {
     using Clock = std::chrono::steady_clock;
     prepareFrame(renderer, camera, draws, Shader::kVaryings, target);
-    const FrameView frame{draws, renderer.vertices};
+    const FrameView frame = frameView(renderer, draws);
     using State = typename TileStateOf<Shader>::type;
     std::vector<State> states(size_t(renderer.pool.threadCount()));
     const auto start = Clock::now();
@@ -149,7 +154,7 @@ void render(Renderer& renderer, const Camera& camera, std::span<const Draw> draw
         DenormalsAreZero ftz;
         TileScratch& scratch = *renderer.scratch[size_t(worker)];
         const auto t0 = Clock::now();
-        const TileInfo info = rasterizeTile(renderer, tile, scratch);
+        const TileInfo info = rasterizeTile(renderer, frame, tile, scratch);
         const auto t1 = Clock::now();
         if (!info.empty) {
             if constexpr (TileStateShader<Shader>) shader.beginTile(info, states[size_t(worker)]);
@@ -157,8 +162,8 @@ void render(Renderer& renderer, const Camera& camera, std::span<const Draw> draw
                 if constexpr (std::is_same_v<typename Shader::Scalar, double>) return scratch.referenceShade;
                 else return scratch.shade;
             }();
-            scratch.fragments += shadeTile(frame, info, scratch.triangles, scratch.visibility, shader, &states[size_t(worker)],
-                                           shadeScratch, scratch.colors);
+            scratch.fragments += shadeTile(frame, info, scratch.triangles, scratch.depths.data(), scratch.visibility, shader,
+                                           &states[size_t(worker)], shadeScratch, scratch.colors);
         }
         resolveTile<OpaqueShader<Shader>>(renderer.grid, info, scratch, target);
         const auto t2 = Clock::now();

@@ -30,18 +30,26 @@ enum TriangleFlags : uint8_t {
 inline constexpr int kFanShift = 3;  // flags bits 3..5: fan index 1..kMaxClipVertices - 2
 
 // One screen-space triangle, in canonical winding: its edge functions are >= 0 inside.
-// 60 bytes, as there is one per triangle in view: the barycentrics of the vertices in the source
-// triangle and the pixel bounds are derived, not stored (sourceBarycentrics, pixelBounds).
+// 36 bytes, as there is one per triangle in view: the barycentrics of the vertices in the source
+// triangle, the pixel bounds and (unless clipped) 1/w and depth at the vertices are derived, not
+// stored (sourceBarycentrics, pixelBounds, vertexDepths).
 struct SetupTriangle {
     int32_t x[3], y[3];    // snapped vertices (24.8)
-    float invW[3];         // 1 / w_clip per vertex
-    float depth[3];        // z_clip / w_clip per vertex (reversed-Z)
     uint32_t draw;         // index of the Draw
     uint32_t primitive;    // triangle index within the draw
     uint8_t flags;         // TriangleFlags, and the fan index of a clipped triangle
+    uint16_t clipped;      // kClipped: index of its VertexDepths in the `clipped` of setupTriangles' output
 };
-static_assert(sizeof(SetupTriangle) == 60);
+static_assert(sizeof(SetupTriangle) == 36);
 static_assert(kMaxClipVertices - 2 < (1 << (8 - kFanShift)), "the fan index must fit in flags");
+
+// 1 / w_clip and z_clip / w_clip (reversed-Z) at the vertices of a setup triangle, in its canonical
+// order. An unclipped triangle takes them from its source vertices' ProjectedVertex (vertexDepths);
+// only a clipped one, whose vertices are new, has them stored.
+struct VertexDepths {
+    float invW[3];
+    float depth[3];
+};
 
 struct SetupParams {
     int width = 0, height = 0;  // framebuffer size
@@ -64,10 +72,12 @@ inline constexpr uint32_t kNotFinite = 1u << 7;  // a clip coordinate is NaN or 
 void projectVertices(const Draw& draw, const VertexOutput& vertices, size_t begin, size_t end, const SetupParams& params,
                      ProjectedVertex* out);
 
-// Appends the screen triangles of triangles [first, last) of a draw to out; `projected` holds every
+// Appends the screen triangles of triangles [first, last) of a draw to out, and the VertexDepths of
+// those cut by clipping to clipped (at most 65536: SetupTriangle::clipped); `projected` holds every
 // vertex of the draw (projectVertices). Triangles with an out-of-range index or an unusable vertex are skipped.
 void setupTriangles(const Draw& draw, uint32_t drawIndex, const VertexOutput& vertices, std::span<const ProjectedVertex> projected,
-                    size_t first, size_t last, const SetupParams& params, std::vector<SetupTriangle>& out);
+                    size_t first, size_t last, const SetupParams& params, std::vector<SetupTriangle>& out,
+                    std::vector<VertexDepths>& clipped);
 
 // sourceBarycentrics of a clipped triangle: the same clip as setupTriangles' again (against vertices.volume),
 // in IEEE arithmetic whatever the caller's FTZ/DAZ mode (the tile stages flush denormals, setup does not).
@@ -92,6 +102,20 @@ inline void sourceBarycentrics(const Draw& draw, const VertexOutput& vertices, c
     bary[0][0] = bary[0][1] = 0.0f;
     bary[1][0] = bary[2][1] = swapped ? 0.0f : 1.0f;
     bary[1][1] = bary[2][0] = swapped ? 1.0f : 0.0f;
+}
+
+// The VertexDepths of t: `projected` and `clipped` are those its draw and setupTriangles call used.
+inline VertexDepths vertexDepths(const Mesh& mesh, std::span<const ProjectedVertex> projected, std::span<const VertexDepths> clipped,
+                                 const SetupTriangle& t) {
+    if (t.flags & kClipped) return clipped[t.clipped];
+    const bool swapped = (t.flags & kSwapped) != 0;
+    VertexDepths d;
+    for (int k = 0; k < 3; ++k) {
+        const ProjectedVertex& v = projected[cornerIndex(mesh, t.primitive, swapped && k > 0 ? 3 - k : k)];  // emit's order
+        d.invW[k] = v.invW;
+        d.depth[k] = v.depth;
+    }
+    return d;
 }
 
 // Pixel p is covered only if its centre (p + 0.5) lies within [lo, hi] (subpixels).
@@ -176,11 +200,11 @@ struct TrianglePlanes {
 };
 
 template <class T>
-TrianglePlanes<T> trianglePlanes(const SetupTriangle& t) {
+TrianglePlanes<T> trianglePlanes(const SetupTriangle& t, const VertexDepths& d) {
     const ScreenBarycentrics<T> b = screenBarycentrics<T>(t);
-    const T invW[3] = {T(t.invW[0]), T(t.invW[1]), T(t.invW[2])};
+    const T invW[3] = {T(d.invW[0]), T(d.invW[1]), T(d.invW[2])};
     const T only1[3] = {T(0), invW[1], T(0)}, only2[3] = {T(0), T(0), invW[2]};
-    const T depth[3] = {T(t.depth[0]), T(t.depth[1]), T(t.depth[2])};
+    const T depth[3] = {T(d.depth[0]), T(d.depth[1]), T(d.depth[2])};
     return {b.x0, b.y0, planeThrough(b, only1), planeThrough(b, only2), planeThrough(b, invW), planeThrough(b, depth)};
 }
 

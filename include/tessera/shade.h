@@ -65,12 +65,6 @@ struct TileInfo {
     bool empty;
 };
 
-// The per-frame data the shade stage reads.
-struct FrameView {
-    std::span<const Draw> draws;
-    std::span<const VertexOutput> vertices;  // one per draw
-};
-
 // What interpolation needs of one triangle in one tile, prepared at its first visible block.
 template <class T>
 struct SlotVaryings {
@@ -95,11 +89,11 @@ struct ShadeScratch {
 inline namespace TESSERA_ISA_NAMESPACE {
 
 template <class T>
-void prepareSlot(const FrameView& frame, const SetupTriangle& tri, int tileX0, int tileY0, uint32_t varyings,
-                 SlotVaryings<T>& s) {
+void prepareSlot(const FrameView& frame, const SetupTriangle& tri, const VertexDepths& depths, int tileX0, int tileY0,
+                 uint32_t varyings, SlotVaryings<T>& s) {
     const Draw& draw = frame.draws[tri.draw];
     const VertexOutput& vo = frame.vertices[tri.draw];
-    const TrianglePlanes<double> planes = trianglePlanes<double>(tri);
+    const TrianglePlanes<double> planes = trianglePlanes<double>(tri, depths);
     const double ax = tileX0 + 0.5 - planes.x0, ay = tileY0 + 0.5 - planes.y0;
     auto anchor = [&](const Plane<double>& p, double (&out)[3]) {
         out[0] = p(ax, ay);
@@ -249,19 +243,16 @@ struct TileStateOf<S> {
 
 // Shades the visible pixels of one tile into colors, one ColorBatch per 4x4 block in
 // TileVisibility's block order. The fragments of a block go to the shader together, whatever
-// triangles they come from: one batch per material in the block. Returns the number of fragments shaded.
+// triangles they come from: one batch per material in the block. depths: the raster stage's, per triangle.
+// Returns the number of fragments shaded.
 template <class Shader>
 uint64_t shadeTile(const FrameView& frame, const TileInfo& info, std::span<const SetupTriangle* const> triangles,
-                   const TileVisibility& vis, const Shader& shader, [[maybe_unused]] void* tileState,
+                   const VertexDepths* depths, const TileVisibility& vis, const Shader& shader, [[maybe_unused]] void* tileState,
                    ShadeScratch<typename Shader::Scalar>& scratch, ColorBatch* colors) {
     using T = typename Shader::Scalar;
     scratch.slots.clear();
     scratch.slotOf.assign(triangles.size(), kNoTriangle);
-    // The index triples slots will read, requested all at once rather than one miss at a time.
-    for (const SetupTriangle* t : triangles) {
-        const Mesh& mesh = frame.draws[t->draw].mesh;
-        if (!mesh.indices.empty()) __builtin_prefetch(mesh.indices.data() + 3 * size_t(t->primitive));
-    }
+    // (No prefetch of the index triples slots read: the raster stage has just read them, vertexDepths.)
     alignas(64) Fragments<T> fragments{};  // lanes outside the mask keep finite values of earlier batches
     alignas(64) ColorBatch out{};
     uint64_t shaded = 0;
@@ -301,7 +292,7 @@ uint64_t shadeTile(const FrameView& frame, const TileInfo& info, std::span<const
                 remaining &= ~lanes;
                 if (scratch.slotOf[id] == kNoTriangle) {
                     scratch.slotOf[id] = uint32_t(scratch.slots.size());
-                    prepareSlot(frame, *triangles[id], info.x0, info.y0, Shader::kVaryings, scratch.slots.emplace_back());
+                    prepareSlot(frame, *triangles[id], depths[id], info.x0, info.y0, Shader::kVaryings, scratch.slots.emplace_back());
                 }
                 const SlotVaryings<T>& slot = scratch.slots[scratch.slotOf[id]];
                 if (fragments.mask && slot.material != fragments.material) {
