@@ -5,7 +5,7 @@
 namespace tessera {
 namespace {
 
-constexpr size_t kVerticesPerJob = 16384;
+constexpr size_t kVerticesPerJob = 4096;
 
 double since(std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();

@@ -6,6 +6,30 @@
 
 namespace tessera {
 
+namespace {
+
+// Before sleeping on a condition variable, a thread polls for about 0.1 ms: the jobs of a frame
+// (vertex ranges, chunks, tiles) follow each other within microseconds, and a futex wake-up on this
+// kind of VM costs tens of them.
+constexpr int kSpins = 4096;
+
+inline void pause() {
+#if defined(__SSE__)
+    _mm_pause();
+#endif
+}
+
+template <class Done>
+bool spinUntil(Done&& done) {
+    for (int i = 0; i < kSpins; ++i) {
+        if (done()) return true;
+        pause();
+    }
+    return done();
+}
+
+}  // namespace
+
 ThreadPool::ThreadPool(int threads) {
     if (threads <= 0) threads = int(std::max(1u, std::thread::hardware_concurrency()));
     for (int w = 1; w < threads; ++w) workers_.emplace_back([this, w] { workerLoop(w); });
@@ -41,6 +65,7 @@ void ThreadPool::run(int count, Job job, void* context) {
     }
     wake_.notify_all();
     drain(0);
+    if (spinUntil([this] { return busy_.load() == 0; })) return;
     std::unique_lock lock(mutex_);
     done_.wait(lock, [this] { return busy_ == 0; });
 }
@@ -48,6 +73,7 @@ void ThreadPool::run(int count, Job job, void* context) {
 void ThreadPool::workerLoop(int worker) {
     uint64_t seen = 0;
     for (;;) {
+        spinUntil([&] { return generation_.load() != seen; });  // then the lock, for the job's fields
         {
             std::unique_lock lock(mutex_);
             wake_.wait(lock, [&] { return stop_ || generation_ != seen; });

@@ -40,8 +40,8 @@ private:
     void* context_ = nullptr;
     int count_ = 0;
     std::atomic<int> next_{0};
-    int busy_ = 0;
-    uint64_t generation_ = 0;
+    std::atomic<int> busy_{0};            // workers still draining the current job
+    std::atomic<uint64_t> generation_{0}; // counts jobs; written under mutex_, also read without it while spinning
     bool stop_ = false;
 };
 
