@@ -114,3 +114,10 @@ TEST_CASE("simd: log2 and exp2 polynomials", "[simd]") {
         CHECK(e.exp2Ends);
     }
 }
+
+TEST_CASE("simd: encodeUnorm8 on lanes is framebuffer.h's encodeUnorm8 (clamp, NaN to 0, nearest, ties up)", "[simd]") {
+    for (const Measured& m : measured()) {
+        INFO(m.isa << ": " << m.errors.encodeMismatches << " lanes differ");
+        CHECK(m.errors.encodeMismatches == 0);
+    }
+}

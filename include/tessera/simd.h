@@ -345,18 +345,17 @@ TESSERA_INLINE VFloat exp2Poly(VFloat z) {
 
 #pragma GCC diagnostic pop
 
-// encodeUnorm8 (framebuffer.h) on lanes: clamp to [0, 1] (NaN -> 0), then round the exact product
-// c * 255 to nearest, ties up. With FMA the float product's rounding error e is exact, and it decides
-// the cases where the rounded product p sits on k + 1/2; without FMA, lane by lane in double.
+// encodeUnorm8 (framebuffer.h) on lanes: clamp to [0, 1] (NaN -> 0), then floor(c * 255 + 1/2) of the
+// exact product (ties up). With FMA, y = c * 255 + 1/2 is rounded once; its floor k is the answer or
+// one above it (when y rounded up onto the integer k), and the sign of c * 255 + (1/2 - k), again one
+// rounding of an exact value, tells which. Without FMA, lane by lane in double.
 TESSERA_INLINE VInt encodeUnorm8(VFloat value) {
     const VFloat c = vmin(vmax(value, splat(0.0f)), splat(1.0f));
 #if defined(__FMA__) && (defined(__AVX512F__) || defined(__AVX__))
-    const VFloat p = c * 255.0f;
-    const VFloat e = (VFloat)TESSERA_NATIVE(fmsub_ps)((NativeFloat)c, (NativeFloat)splat(255.0f), (NativeFloat)p);
-    const VInt k = __builtin_convertvector(p, VInt);  // p >= 0: truncation is floor
-    const VFloat frac = p - __builtin_convertvector(k, VFloat);
-    const VInt up = (frac > 0.5f) | ((frac == 0.5f) & (e >= 0.0f));
-    return k - up;  // up is -1 where true
+    const auto fma = [](VFloat a, VFloat b, VFloat d) { return (VFloat)TESSERA_NATIVE(fmadd_ps)((NativeFloat)a, (NativeFloat)b, (NativeFloat)d); };
+    const VInt k = __builtin_convertvector(fma(c, splat(255.0f), splat(0.5f)), VInt);  // y >= 1/2: truncation is floor
+    const VInt over = fma(c, splat(255.0f), 0.5f - __builtin_convertvector(k, VFloat)) < 0.0f;
+    return k + over;  // over is -1 where true
 #else
     VInt r;
     for (int i = 0; i < kSimdLanes; ++i) r[i] = int32_t(double(c[i]) * 255.0 + 0.5);

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "support/phong_reference.h"
+#include "tessera/framebuffer.h"
 #include "tessera/scheduler.h"
 #include "tessera/simd.h"
 
@@ -117,6 +118,23 @@ SimdErrors measureSimd() {
     for (float x : {FLT_MIN, 2 * FLT_MIN, 1.5e-38f, 1e-37f, 1e-30f}) {
         const VFloat r = vrsqrt<RsqrtMode::Newton>(splat(x));
         out.rsqrtNewtonFtz = std::max(out.rsqrtNewtonFtz, std::abs(r[0] - 1.0 / std::sqrt(double(x))) * std::sqrt(double(x)));
+    }
+    // The 8-bit encoding: every float within 4096 ulps of each decision point (k + 1/2) / 255, a strided
+    // sweep of [0, 1], and values outside it.
+    std::vector<float> encodeInputs{-1.0f, 2.0f, -0.0f, std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
+                                    std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::denorm_min(), 1.0f};
+    for (int k = 0; k < 255; ++k) {
+        float v = float((k + 0.5) / 255.0);
+        encodeInputs.push_back(v);
+        for (int step = 0; step < 4096; ++step) encodeInputs.push_back(v = std::nextafter(v, 0.0f));
+        v = float((k + 0.5) / 255.0);
+        for (int step = 0; step < 4096; ++step) encodeInputs.push_back(v = std::nextafter(v, 2.0f));
+    }
+    for (int i = 0; i <= 1 << 20; ++i) encodeInputs.push_back(float(i) / float(1 << 20));
+    for (size_t i = 0; i < encodeInputs.size(); i += kSimdLanes) {
+        const VFloat x = lanes([&](int k) { return encodeInputs[std::min(i + size_t(k), encodeInputs.size() - 1)]; });
+        const VInt r = encodeUnorm8(x);
+        for (int k = 0; k < kSimdLanes; ++k) out.encodeMismatches += r[k] != int32_t(tessera::encodeUnorm8(x[k]));
     }
     return out;
 }

@@ -32,6 +32,7 @@ struct SimdErrors {
     ModeErrors rsqrt, rcp;     // vrsqrt over [2^-125, 2^125], vrcp over [2^-125, 2^100] under FTZ/DAZ
     bool rcpOfInfinity = true; // vrcp(inf) in [0, 3e-39] in every mode
     double rsqrtNewtonFtz = 0; // vrsqrt<Newton> near FLT_MIN under FTZ/DAZ
+    int encodeMismatches = 0;  // lanes where encodeUnorm8 differs from framebuffer.h's (double) encodeUnorm8
 };
 
 namespace isa_default { SimdErrors measureSimd(); }
