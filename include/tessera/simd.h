@@ -310,8 +310,11 @@ TESSERA_INLINE VFloat log2Poly(VFloat x) {
 }
 
 // 2^z: z = n + f with n = round(z), |f| <= 1/2, 2^f = e^(f ln 2) by its Taylor series up to degree
-// kDegree with ln(2)^k / k! as coefficients, evaluated in powers of f^2 (Estrin's scheme: a shorter
-// dependency chain than Horner's). Results below 2^-126 are denormal or 0 (0 under the render threads' flush-to-zero).
+// kDegree with ln(2)^k / k! as coefficients. Results below 2^-126 are denormal or 0 (0 under the
+// render threads' flush-to-zero). The light loop is bound by this chain's latency with AVX2 and
+// narrower (so Estrin's scheme in powers of f^2, a shorter chain), by FMA throughput with AVX-512 (so
+// Horner's, one multiply fewer). On Zen 4, per fragment-light: Horner 6 % faster with AVX-512,
+// Estrin 1-8 % faster with AVX2.
 template <int kDegree>
 TESSERA_INLINE VFloat exp2Poly(VFloat z) {
     constexpr auto coefficient = [](int k) {
@@ -331,10 +334,16 @@ TESSERA_INLINE VFloat exp2Poly(VFloat z) {
     const VFloat n = (z + 12582912.0f) - 12582912.0f;  // round to nearest (1.5 * 2^23 trick)
 #endif
 #endif
-    const VFloat f = z - n, f2 = f * f;
+    const VFloat f = z - n;
+#if defined(__AVX512F__)
+    VFloat p = splat(coefficient(kDegree));
+    for (int k = kDegree - 1; k >= 0; --k) p = p * f + coefficient(k);
+#else
+    const VFloat f2 = f * f;
     // p = sum c_k f^k as sum over pairs (c_2j + c_2j+1 f) f^2j, the highest pair first.
     VFloat p = kDegree % 2 ? coefficient(kDegree - 1) + f * coefficient(kDegree) : splat(coefficient(kDegree));
     for (int k = (kDegree % 2 ? kDegree - 3 : kDegree - 2); k >= 0; k -= 2) p = (coefficient(k) + f * coefficient(k + 1)) + f2 * p;
+#endif
 #if defined(__AVX512F__)
     return (VFloat)_mm512_scalef_ps((NativeFloat)p, (NativeFloat)n);
 #else
