@@ -163,7 +163,7 @@ TileCoverage rasterTileKernel(const TileGrid& grid, const FrameView& frame, int 
     const int64_t cy = int64_t(oy) * kSubpixelScale + kSubpixelScale / 2;
     constexpr int64_t kSpan = int64_t(kTileSize - 1) * kSubpixelScale;
 
-    // Set up the triangles that reach the tile, then rasterize them nearest first (a stable radix sort
+    // Set up the triangles that reach the tile, then rasterize them nearest first (a stable sort
     // on their nearest depth) so that hierarchical Z rejects what lies behind: the cost of a stack drawn
     // back to front no longer grows with its depth. The result does not depend on the order (slot tie rule).
     thread_local std::vector<TriangleInTile> live;
@@ -209,7 +209,15 @@ TileCoverage rasterTileKernel(const TileGrid& grid, const FrameView& frame, int 
     keys.resize(live.size());
     order.resize(live.size());
     swap.resize(live.size());
-    {
+    constexpr size_t kInsertionSortMax = 64;  // below this, insertion beats the radix sort's two 257-entry histograms
+    if (live.size() <= kInsertionSortMax) {
+        for (uint32_t k = 0; k < live.size(); ++k) {
+            keys[k] = nearFirstKey(live[k].nearest);
+            uint32_t at = k;
+            for (; at > 0 && keys[order[at - 1]] > keys[k]; --at) order[at] = order[at - 1];  // stable: equal keys stay behind
+            order[at] = k;
+        }
+    } else {
         uint32_t count[2][257] = {};
         for (size_t k = 0; k < live.size(); ++k) {
             keys[k] = nearFirstKey(live[k].nearest);
