@@ -8,7 +8,7 @@ namespace tessera {
 
 using PhongKernel = void (*)(Renderer&, const PhongFrame&, std::span<const Draw>, const Camera&, const PhongOptions&,
                              bool textured, Framebuffer&);
-using RasterKernel = TileCoverage (*)(const TileGrid&, const FrameView&, int, int, std::span<const SetupTriangle* const>, VertexDepths*,
+using RasterKernel = TileCoverage (*)(const TileGrid&, const FrameView&, int, int, std::span<const SetupTriangle* const>, TileTriangle*,
                                      TileVisibility&);
 
 #define TESSERA_DECLARE_KERNELS(ns)                                                                                   \
@@ -16,7 +16,7 @@ using RasterKernel = TileCoverage (*)(const TileGrid&, const FrameView&, int, in
     void renderPhongKernel(Renderer&, const PhongFrame&, std::span<const Draw>, const Camera&, const PhongOptions&,   \
                            bool, Framebuffer&);                                                                       \
     TileCoverage rasterTileKernel(const TileGrid&, const FrameView&, int, int, std::span<const SetupTriangle* const>,        \
-                                  VertexDepths*, TileVisibility&);                                                \
+                                  TileTriangle*, TileVisibility&);                                                \
     }
 TESSERA_DECLARE_KERNELS(isa_avx512)
 TESSERA_DECLARE_KERNELS(isa_avx2)

@@ -22,9 +22,9 @@ RasterKernel pickRasterKernel() {
 }  // namespace
 
 TileCoverage rasterTile(const TileGrid& grid, const FrameView& frame, int tileX, int tileY,
-                        std::span<const SetupTriangle* const> triangles, VertexDepths* depths, TileVisibility& vis) {
+                        std::span<const SetupTriangle* const> triangles, TileTriangle* prepared, TileVisibility& vis) {
     static const RasterKernel kernel = pickRasterKernel();
-    return kernel(grid, frame, tileX, tileY, triangles, depths, vis);
+    return kernel(grid, frame, tileX, tileY, triangles, prepared, vis);
 }
 
 }  // namespace tessera

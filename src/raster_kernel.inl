@@ -154,7 +154,7 @@ TESSERA_INLINE bool blockInside(const TileEdge (&edges)[3], int i, int j, int si
 }  // namespace
 
 TileCoverage rasterTileKernel(const TileGrid& grid, const FrameView& frame, int tileX, int tileY,
-                              std::span<const SetupTriangle* const> triangles, VertexDepths* depths, TileVisibility& vis) {
+                              std::span<const SetupTriangle* const> triangles, TileTriangle* prepared, TileVisibility& vis) {
     std::fill(std::begin(vis.depth), std::end(vis.depth), 0.0f);
     std::fill(std::begin(vis.triangle), std::end(vis.triangle), kNoTriangle);
     const int ox = tileX * kTileSize, oy = tileY * kTileSize;
@@ -195,8 +195,10 @@ TileCoverage rasterTileKernel(const TileGrid& grid, const FrameView& frame, int 
         }
         if (rejected) continue;
         // In double, anchored at this tile's first pixel centre (vertex 0 may be 2^14 px away).
-        const ScreenBarycentrics<double> b = screenBarycentrics<double>(st);
-        const VertexDepths& d = depths[s] = vertexDepths(frame, st);
+        TileTriangle& out = prepared[s];
+        out.inverseArea = inverseDoubleArea(st);
+        const ScreenBarycentrics<double> b = screenBarycentrics<double>(st, out.inverseArea);
+        const VertexDepths& d = out.depths = vertexDepths(frame, st);
         const double depthAt[3] = {d.depth[0], d.depth[1], d.depth[2]};
         const Plane<double> depth = planeThrough(b, depthAt);
         t.depth = {float(depth(ox + 0.5 - b.x0, oy + 0.5 - b.y0)), float(depth.dx), float(depth.dy)};

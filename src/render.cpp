@@ -79,8 +79,8 @@ TileInfo rasterizeTile(Renderer& r, const FrameView& frame, int tile, TileScratc
     TileInfo info{tileX * kTileSize, tileY * kTileSize, std::min((tileX + 1) * kTileSize, r.grid.width),
                   std::min((tileY + 1) * kTileSize, r.grid.height), 0.0f, 0.0f, 0, true};
     if (scratch.triangles.empty()) return info;  // resolveTile writes the background
-    if (scratch.depths.size() < scratch.triangles.size()) scratch.depths.resize(scratch.triangles.size());
-    const TileCoverage coverage = rasterTile(r.grid, frame, tileX, tileY, scratch.triangles, scratch.depths.data(), scratch.visibility);
+    if (scratch.prepared.size() < scratch.triangles.size()) scratch.prepared.resize(scratch.triangles.size());
+    const TileCoverage coverage = rasterTile(r.grid, frame, tileX, tileY, scratch.triangles, scratch.prepared.data(), scratch.visibility);
     info.visiblePixels = coverage.visiblePixels;
     info.nearDepth = coverage.nearDepth;
     info.farDepth = coverage.farDepth;

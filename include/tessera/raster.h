@@ -36,10 +36,16 @@ struct TileCoverage {
     float nearDepth = 0, farDepth = 0;  // reversed-Z: nearDepth >= farDepth; both 0 when nothing is visible
 };
 
+// What the raster stage computes of a triangle that reaches the tile and the shade stage needs again.
+struct TileTriangle {
+    VertexDepths depths;  // vertexDepths
+    double inverseArea;   // inverseDoubleArea: the division of screenBarycentrics
+};
+
 // Rasterizes triangles (in draw order, from frame's chunks) into vis; tile (tileX, tileY) of the grid. On equal depth the
-// triangle drawn first stays. depths[s] receives vertexDepths of triangles[s] if it reaches the tile (the
-// shade stage's, read here anyway). Compiled once per instruction set; the widest the CPU has runs.
+// triangle drawn first stays. prepared[s] receives TileTriangle of triangles[s] if it reaches the tile.
+// Compiled once per instruction set; the widest the CPU has runs.
 TileCoverage rasterTile(const TileGrid& grid, const FrameView& frame, int tileX, int tileY,
-                        std::span<const SetupTriangle* const> triangles, VertexDepths* depths, TileVisibility& vis);
+                        std::span<const SetupTriangle* const> triangles, TileTriangle* prepared, TileVisibility& vis);
 
 }  // namespace tessera

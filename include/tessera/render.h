@@ -35,7 +35,7 @@ struct TileScratch {
     TileVisibility visibility;
     ColorBatch colors[kTileSize * kTileSize / kBatchLanes];  // one per 4x4 block, block order
     std::vector<const SetupTriangle*> triangles;
-    std::vector<VertexDepths> depths;  // per triangle: the raster stage's vertexDepths, for the shade stage (grows only)
+    std::vector<TileTriangle> prepared;  // per triangle: what the raster stage hands the shade stage (grows only)
     ShadeScratch<float> shade;
     ShadeScratch<double> referenceShade;  // for shaders with Scalar = double
     uint64_t fragments = 0;
@@ -162,7 +162,7 @@ void render(Renderer& renderer, const Camera& camera, std::span<const Draw> draw
                 if constexpr (std::is_same_v<typename Shader::Scalar, double>) return scratch.referenceShade;
                 else return scratch.shade;
             }();
-            scratch.fragments += shadeTile(frame, info, scratch.triangles, scratch.depths.data(), scratch.visibility, shader,
+            scratch.fragments += shadeTile(frame, info, scratch.triangles, scratch.prepared.data(), scratch.visibility, shader,
                                            &states[size_t(worker)], shadeScratch, scratch.colors);
         }
         resolveTile<OpaqueShader<Shader>>(renderer.grid, info, scratch, target);

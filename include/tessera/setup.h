@@ -162,10 +162,8 @@ struct ScreenBarycentrics {
 };
 
 template <class T>
-ScreenBarycentrics<T> screenBarycentrics(const SetupTriangle& t) {
+ScreenBarycentrics<T> screenBarycentrics(const SetupTriangle& t, double inverseArea) {
     constexpr double kPixel = 1.0 / kSubpixelScale;
-    const int64_t area2 = int64_t(t.x[1] - t.x[0]) * (t.y[2] - t.y[0]) - int64_t(t.x[2] - t.x[0]) * (t.y[1] - t.y[0]);
-    const double inverseArea = double(kSubpixelScale) * kSubpixelScale / double(area2);  // 1 / (2*area) in px^-2
     ScreenBarycentrics<T> b;
     b.x0 = T(t.x[0] * kPixel);
     b.y0 = T(t.y[0] * kPixel);
@@ -176,6 +174,17 @@ ScreenBarycentrics<T> screenBarycentrics(const SetupTriangle& t) {
         b.s[k].dy = T(double(t.x[k2] - t.x[k1]) * kPixel * inverseArea);
     }
     return b;
+}
+
+// 1 / (2 * area) of t in px^-2 (the division screenBarycentrics needs).
+inline double inverseDoubleArea(const SetupTriangle& t) {
+    const int64_t area2 = int64_t(t.x[1] - t.x[0]) * (t.y[2] - t.y[0]) - int64_t(t.x[2] - t.x[0]) * (t.y[1] - t.y[0]);
+    return double(kSubpixelScale) * kSubpixelScale / double(area2);
+}
+
+template <class T>
+ScreenBarycentrics<T> screenBarycentrics(const SetupTriangle& t) {
+    return screenBarycentrics<T>(t, inverseDoubleArea(t));
 }
 
 // The affine plane taking value[k] at vertex k.
@@ -200,12 +209,15 @@ struct TrianglePlanes {
 };
 
 template <class T>
-TrianglePlanes<T> trianglePlanes(const SetupTriangle& t, const VertexDepths& d) {
-    const ScreenBarycentrics<T> b = screenBarycentrics<T>(t);
+TrianglePlanes<T> trianglePlanes(const ScreenBarycentrics<T>& b, const VertexDepths& d) {
     const T invW[3] = {T(d.invW[0]), T(d.invW[1]), T(d.invW[2])};
     const T only1[3] = {T(0), invW[1], T(0)}, only2[3] = {T(0), T(0), invW[2]};
     const T depth[3] = {T(d.depth[0]), T(d.depth[1]), T(d.depth[2])};
     return {b.x0, b.y0, planeThrough(b, only1), planeThrough(b, only2), planeThrough(b, invW), planeThrough(b, depth)};
+}
+template <class T>
+TrianglePlanes<T> trianglePlanes(const SetupTriangle& t, const VertexDepths& d) {
+    return trianglePlanes(screenBarycentrics<T>(t), d);
 }
 
 }  // namespace TESSERA_ISA_NAMESPACE

@@ -89,11 +89,11 @@ struct ShadeScratch {
 inline namespace TESSERA_ISA_NAMESPACE {
 
 template <class T>
-void prepareSlot(const FrameView& frame, const SetupTriangle& tri, const VertexDepths& depths, int tileX0, int tileY0,
+void prepareSlot(const FrameView& frame, const SetupTriangle& tri, const TileTriangle& prepared, int tileX0, int tileY0,
                  uint32_t varyings, SlotVaryings<T>& s) {
     const Draw& draw = frame.draws[tri.draw];
     const VertexOutput& vo = frame.vertices[tri.draw];
-    const TrianglePlanes<double> planes = trianglePlanes<double>(tri, depths);
+    const TrianglePlanes<double> planes = trianglePlanes(screenBarycentrics<double>(tri, prepared.inverseArea), prepared.depths);
     const double ax = tileX0 + 0.5 - planes.x0, ay = tileY0 + 0.5 - planes.y0;
     auto anchor = [&](const Plane<double>& p, double (&out)[3]) {
         out[0] = p(ax, ay);
@@ -243,11 +243,11 @@ struct TileStateOf<S> {
 
 // Shades the visible pixels of one tile into colors, one ColorBatch per 4x4 block in
 // TileVisibility's block order. The fragments of a block go to the shader together, whatever
-// triangles they come from: one batch per material in the block. depths: the raster stage's, per triangle.
+// triangles they come from: one batch per material in the block. prepared: the raster stage's, per triangle.
 // Returns the number of fragments shaded.
 template <class Shader>
 uint64_t shadeTile(const FrameView& frame, const TileInfo& info, std::span<const SetupTriangle* const> triangles,
-                   const VertexDepths* depths, const TileVisibility& vis, const Shader& shader, [[maybe_unused]] void* tileState,
+                   const TileTriangle* prepared, const TileVisibility& vis, const Shader& shader, [[maybe_unused]] void* tileState,
                    ShadeScratch<typename Shader::Scalar>& scratch, ColorBatch* colors) {
     using T = typename Shader::Scalar;
     scratch.slots.clear();
@@ -292,7 +292,7 @@ uint64_t shadeTile(const FrameView& frame, const TileInfo& info, std::span<const
                 remaining &= ~lanes;
                 if (scratch.slotOf[id] == kNoTriangle) {
                     scratch.slotOf[id] = uint32_t(scratch.slots.size());
-                    prepareSlot(frame, *triangles[id], depths[id], info.x0, info.y0, Shader::kVaryings, scratch.slots.emplace_back());
+                    prepareSlot(frame, *triangles[id], prepared[id], info.x0, info.y0, Shader::kVaryings, scratch.slots.emplace_back());
                 }
                 const SlotVaryings<T>& slot = scratch.slots[scratch.slotOf[id]];
                 if (fragments.mask && slot.material != fragments.material) {
