@@ -107,13 +107,19 @@ enum class LoopKind { Directional, Point, Spot, Generic };
 // Shininess as an integer exponent for powInteger, or kNotInteger.
 inline constexpr uint32_t kNotInteger = ~0u;
 
-// x^n by repeated squaring (at most 2 log2(n) roundings: closer than the pow polynomials); x^0 = 1.
-template <class V>
-TESSERA_INLINE V powInteger(V x, uint32_t n) {
-    V result = broadcast<V>(1.0f);
-    for (; n; n >>= 1, x = x * x)
-        if (n & 1) result = result * x;
-    return result;
+// x[k]^n by repeated squaring (at most 2 log2(n) roundings: closer than the pow polynomials); x^0 = 1.
+// In place, for kCount values at once: their multiplications interleave.
+template <int kCount, class V>
+TESSERA_INLINE void powInteger(V (&x)[kCount], uint32_t n) {
+    V result[kCount];
+    for (int k = 0; k < kCount; ++k) result[k] = broadcast<V>(1.0f);
+    for (; n; n >>= 1) {
+        for (int k = 0; k < kCount; ++k) {
+            if (n & 1) result[k] = result[k] * x[k];
+            x[k] = x[k] * x[k];
+        }
+    }
+    for (int k = 0; k < kCount; ++k) x[k] = result[k];
 }
 
 // The exponent powInteger takes for shininess: integer shininess up to 256 (as most Phong materials
@@ -122,64 +128,209 @@ inline uint32_t integerExponent(float shininess) {
     return shininess >= 0.0f && shininess <= 256.0f && shininess == float(uint32_t(shininess)) ? uint32_t(shininess) : kNotInteger;
 }
 
-// One light's contribution (the contract's loop body). kSpecular false: the material has Ms = 0.
-// Generic decides the light type at run time (a plain GLSL-style loop, the benchmark baseline).
-template <LoopKind kKind, bool kSpecular, PowMode P, RsqrtMode R, class V>
-TESSERA_INLINE void addLight(const PhongLight& light, const Vec3<V>& pos, const Vec3<V>& n, const Vec3<V>& view, V twoNdotV,
-                             V shininess, uint32_t exponent, LightSums<V>& sum) {
-    const V zero = broadcast<V>(0.0f), one = broadcast<V>(1.0f);
-    Vec3<V> l;
-    V att = one, spot = one;
-    const bool directional = kKind == LoopKind::Directional || (kKind == LoopKind::Generic && light.type == LightType::Directional);
-    if (directional) {
-        l = {broadcast<V>(light.toLight[0]), broadcast<V>(light.toLight[1]), broadcast<V>(light.toLight[2])};
+// What the light loop reads of a fragment: position, unit normal, unit direction to the eye, 2 N.V.
+template <class V>
+struct LightInputs {
+    Vec3<V> pos, n, view;
+    V twoNdotV;
+};
+
+// The shape of the queued light loop (addTileLights), measured on Zen 4 with bench/light_loop_bench.cpp.
+// The first pass takes lights kLightGroup at a time (four spot lights' vectors spill registers), the
+// second takes the queued specular terms kSpecularGroup at a time. Queueing starts at kQueueFrom
+// lights in a tile's list: with AVX-512 it then gains 7-25 % (64 and 256 lights), below that it
+// loses up to 15 % (16 mixed lights) to the one-by-one loop.
+template <LoopKind kKind>
+inline constexpr int kLightGroup = kKind == LoopKind::Spot ? 2 : 4;
+inline constexpr int kSpecularGroup = 4;
+inline constexpr size_t kQueueFrom = 32;
+
+// The material's specular exponent, prepared per fragment batch.
+template <class V>
+struct SpecularPower {
+    V shininess;
+    uint32_t exponent;  // for powInteger, or kNotInteger
+    float rDotVFloor;   // pow(R.V, shininess) != 0 where R.V > rDotVFloor
+};
+
+// The specular work of one light, deferred by the first pass (addLights) to the second (addSpecular):
+// pow's base and the weight pow's result is multiplied by.
+template <class V>
+struct DeferredSpecular {
+    V rDotV;
+    V weight;  // spot * att where lit, 0 elsewhere
+    const PhongLight* light;
+};
+
+// The lights whose specular term some lane needs; flushed by addSpecular when full and at the end.
+template <class V>
+struct SpecularQueue {
+    static constexpr int kCapacity = 32;  // 6 KiB of VFloat lanes with AVX-512: stays in L1
+    DeferredSpecular<V> items[kCapacity];
+    int count = 0;
+};
+
+// The second pass: the specular terms of kCount queued lights, pow's long chains side by side.
+template <PowMode P, int kCount, class V>
+TESSERA_INLINE void addSpecular(const DeferredSpecular<V>* item, const SpecularPower<V>& p, LightSums<V>& sum) {
+    V power[kCount];
+    for (int k = 0; k < kCount; ++k) power[k] = item[k].rDotV;
+    if (p.exponent != kNotInteger) {
+        powInteger(power, p.exponent);
     } else {
-        const Vec3<V> d{light.position[0] - pos.x, light.position[1] - pos.y, light.position[2] - pos.z};
-        const V d2 = dot(d, d);
-        const V inv = vrsqrt<R>(d2);
-        V dist = d2 * inv;
-        l = {d.x * inv, d.y * inv, d.z * inv};
-        const auto atLight = d2 <= 0.0f;                                   // d == 0: L = N
-        const auto huge = d2 >= std::numeric_limits<float>::infinity();  // d^2 overflowed: L -> 0, att -> 0
-        if (anyTrue(atLight | huge)) [[unlikely]] {
-            dist = select(huge, d2, select(atLight, zero, dist));
-            l = {select(atLight, n.x, select(huge, zero, l.x)), select(atLight, n.y, select(huge, zero, l.y)),
-                 select(atLight, n.z, select(huge, zero, l.z))};
+        for (int k = 0; k < kCount; ++k) power[k] = vpow<P>(power[k], p.shininess);
+    }
+    for (int k = 0; k < kCount; ++k) {
+        const V weight = power[k] * item[k].weight;
+        sum.specular.x += weight * item[k].light->specular[0];
+        sum.specular.y += weight * item[k].light->specular[1];
+        sum.specular.z += weight * item[k].light->specular[2];
+    }
+}
+
+// The first pass over kCount lights (the contract's loop body): ambient and diffuse sums, and the
+// specular term where a lane needs it, queued for the second pass (kQueue) or added at once. Each
+// statement runs for all kCount lights before the next, so that their independent dependency chains
+// sit side by side in the instruction stream and the out-of-order core overlaps them. kSpecular
+// false: the material has Ms = 0. Generic decides the light type at run time (a plain GLSL-style
+// loop, the benchmark baseline).
+template <LoopKind kKind, bool kSpecular, bool kQueue, PowMode P, RsqrtMode R, int kCount, class V>
+TESSERA_INLINE void addLights(const PhongLight* const* light, const LightInputs<V>& in, const SpecularPower<V>& power,
+                              LightSums<V>& sum, SpecularQueue<V>& queue) {
+    const Vec3<V>&pos = in.pos, &n = in.n, &view = in.view;
+    const V zero = broadcast<V>(0.0f), one = broadcast<V>(1.0f);
+    const auto directional = [&](int k) {
+        return kKind == LoopKind::Directional || (kKind == LoopKind::Generic && light[k]->type == LightType::Directional);
+    };
+    const auto isSpot = [&](int k) {
+        return kKind == LoopKind::Spot || (kKind == LoopKind::Generic && light[k]->type == LightType::Spot);
+    };
+    Vec3<V> l[kCount]{};  // (initialized for Generic, where the compiler cannot see that each light sets it)
+    V att[kCount], spot[kCount];
+    for (int k = 0; k < kCount; ++k) {
+        att[k] = spot[k] = one;
+        if (directional(k))
+            l[k] = {broadcast<V>(light[k]->toLight[0]), broadcast<V>(light[k]->toLight[1]), broadcast<V>(light[k]->toLight[2])};
+    }
+    if constexpr (kKind != LoopKind::Directional) {
+        Vec3<V> d[kCount]{};
+        V d2[kCount]{}, dist[kCount]{};
+        for (int k = 0; k < kCount; ++k) {
+            if (directional(k)) continue;
+            d[k] = {light[k]->position[0] - pos.x, light[k]->position[1] - pos.y, light[k]->position[2] - pos.z};
+            d2[k] = dot(d[k], d[k]);
         }
-        att = vrcp<R>(vmax(light.constant + light.linear * dist + light.quadratic * d2, broadcast<V>(1e-30f)));
-        if (light.invRange > 0) {
-            const V r = dist * light.invRange, r2 = r * r;
-            const V window = vmin(vmax(1.0f - r2 * r2, zero), one);
-            att = att * (window * window);
+        for (int k = 0; k < kCount; ++k) {
+            if (directional(k)) continue;
+            const V inv = vrsqrt<R>(d2[k]);
+            dist[k] = d2[k] * inv;
+            l[k] = {d[k].x * inv, d[k].y * inv, d[k].z * inv};
+            const auto atLight = d2[k] <= 0.0f;                                   // d == 0: L = N
+            const auto huge = d2[k] >= std::numeric_limits<float>::infinity();  // d^2 overflowed: L -> 0, att -> 0
+            if (anyTrue(atLight | huge)) [[unlikely]] {
+                dist[k] = select(huge, d2[k], select(atLight, zero, dist[k]));
+                l[k] = {select(atLight, n.x, select(huge, zero, l[k].x)), select(atLight, n.y, select(huge, zero, l[k].y)),
+                        select(atLight, n.z, select(huge, zero, l[k].z))};
+            }
         }
-        const bool isSpot = kKind == LoopKind::Spot || (kKind == LoopKind::Generic && light.type == LightType::Spot);
-        if (isSpot) {
-            const V cd = -(l.x * light.spotAxis[0] + l.y * light.spotAxis[1] + l.z * light.spotAxis[2]);
-            const V s = vmin(vmax((cd - light.cosOuter) * light.spotScale, zero), one);
-            spot = s * s;
+        for (int k = 0; k < kCount; ++k) {
+            if (directional(k)) continue;
+            const PhongLight& li = *light[k];
+            att[k] = vrcp<R>(vmax(li.constant + li.linear * dist[k] + li.quadratic * d2[k], broadcast<V>(1e-30f)));
+            if (li.invRange > 0) {
+                const V r = dist[k] * li.invRange, r2 = r * r;
+                const V window = vmin(vmax(1.0f - r2 * r2, zero), one);
+                att[k] = att[k] * (window * window);
+            }
+            if (isSpot(k)) {
+                const V cd = -(l[k].x * li.spotAxis[0] + l[k].y * li.spotAxis[1] + l[k].z * li.spotAxis[2]);
+                const V s = vmin(vmax((cd - li.cosOuter) * li.spotScale, zero), one);
+                spot[k] = s * s;
+            }
         }
     }
-    sum.ambient.x += att * light.ambient[0];
-    sum.ambient.y += att * light.ambient[1];
-    sum.ambient.z += att * light.ambient[2];
-    const V nDotL = dot(n, l);
-    LaneMask<V> lit = nDotL > 0.0f;
-    if constexpr (kKind == LoopKind::Spot) lit = lit & (spot > 0.0f);  // outside the cone both terms are exactly 0
-    if (!anyTrue(lit)) return;
-    // att is finite (<= 1e30) and so is every factor: a product may overflow to inf, never be 0 * inf.
-    const V diffuseWeight = (spot * vmax(nDotL, zero)) * att;
-    sum.diffuse.x += diffuseWeight * light.diffuse[0];
-    sum.diffuse.y += diffuseWeight * light.diffuse[1];
-    sum.diffuse.z += diffuseWeight * light.diffuse[2];
-    if constexpr (kSpecular) {
-        // R.V with R = 2 (N.L) N - L, as 2 (N.L)(N.V) - L.V: N.V is the fragment's.
-        const V rDotV = vmax(nDotL * twoNdotV - dot(l, view), zero);
-        const V power = exponent != kNotInteger ? powInteger(rDotV, exponent) : vpow<P>(rDotV, shininess);
-        const V specularWeight = select(lit, (spot * power) * att, zero);
-        sum.specular.x += specularWeight * light.specular[0];
-        sum.specular.y += specularWeight * light.specular[1];
-        sum.specular.z += specularWeight * light.specular[2];
+    for (int k = 0; k < kCount; ++k) {
+        const PhongLight& li = *light[k];
+        sum.ambient.x += att[k] * li.ambient[0];
+        sum.ambient.y += att[k] * li.ambient[1];
+        sum.ambient.z += att[k] * li.ambient[2];
+        const V nDotL = dot(n, l[k]);
+        LaneMask<V> lit = nDotL > 0.0f;
+        if constexpr (kKind == LoopKind::Spot) lit = lit & (spot[k] > 0.0f);  // outside the cone both terms are exactly 0
+        // Added at once, a light skips the rest where no lane is lit (in a spot light's cone, often);
+        // queued, it runs without branches.
+        if (!kQueue && !anyTrue(lit)) continue;
+        // att is finite (<= 1e30) and so is every factor: a product may overflow to inf, never be 0 * inf.
+        const V attSpot = spot[k] * att[k];
+        const V diffuseWeight = vmax(nDotL, zero) * attSpot;  // 0 outside the cone and where N.L <= 0
+        sum.diffuse.x += diffuseWeight * li.diffuse[0];
+        sum.diffuse.y += diffuseWeight * li.diffuse[1];
+        sum.diffuse.z += diffuseWeight * li.diffuse[2];
+        if constexpr (kSpecular) {
+            // R.V with R = 2 (N.L) N - L, as 2 (N.L)(N.V) - L.V: N.V is the fragment's.
+            const V rDotV = vmax(nDotL * in.twoNdotV - dot(l[k], view), zero);
+            const DeferredSpecular<V> item{rDotV, select(lit, attSpot, zero), light[k]};
+            if constexpr (kQueue) {
+                // Queued where a lit lane has pow(R.V, shininess) != 0, i.e. R.V > 0 unless shininess is 0.
+                queue.items[queue.count] = item;
+                queue.count += anyTrue(lit & (rDotV > power.rDotVFloor));
+            } else {
+                addSpecular<P, 1>(&item, power, sum);
+            }
+        }
     }
+}
+
+// The light loop over a tile's list, one loop per light type (kSpecialized) or one generic loop.
+// Always inlined into the shader, so that the fragment's vectors and the sums stay in registers.
+template <bool kSpecialized, bool kSpecular, bool kQueue, PowMode P, RsqrtMode R, class V>
+TESSERA_INLINE void addTileLights(const PhongFrame& frame, const PhongTileLights& tile, const LightInputs<V>& in,
+                                  const SpecularPower<V>& power, LightSums<V>& sum) {
+    const std::vector<PhongLight>& lights = frame.lights;
+    const std::span<const uint32_t> list(tile.lights);
+    // A local copy: the sums stay in registers (through `sum` they might alias the lights' floats).
+    LightSums<V> s = sum;
+    SpecularQueue<V> queue;
+    const auto flush = [&]() __attribute__((always_inline)) {
+        int i = 0;
+        for (; i + kSpecularGroup <= queue.count; i += kSpecularGroup) addSpecular<P, kSpecularGroup>(queue.items + i, power, s);
+        for (; i < queue.count; ++i) addSpecular<P, 1>(queue.items + i, power, s);
+        queue.count = 0;
+    };
+    // The lights of [begin, end) of the list, kLightGroup at a time when queueing, else one by one.
+    const auto loop = [&]<LoopKind kKind>(uint32_t begin, uint32_t end) __attribute__((always_inline)) {
+        constexpr int kGroup = kLightGroup<kKind>;
+        const auto add = [&]<int kCount>(uint32_t i) __attribute__((always_inline)) {
+            if (kQueue && queue.count + kCount > queue.kCapacity) flush();
+            const PhongLight* group[kCount];
+            for (int k = 0; k < kCount; ++k) group[k] = &lights[list[i + k]];
+            addLights<kKind, kSpecular, kQueue, P, R, kCount>(group, in, power, s, queue);
+        };
+        uint32_t i = begin;
+        if constexpr (kQueue)
+            for (; i + kGroup <= end; i += kGroup) add.template operator()<kGroup>(i);
+        for (; i < end; ++i) add.template operator()<1>(i);
+    };
+    if constexpr (kSpecialized) {
+        loop.template operator()<LoopKind::Directional>(0, tile.pointBegin);
+        loop.template operator()<LoopKind::Point>(tile.pointBegin, tile.spotBegin);
+        loop.template operator()<LoopKind::Spot>(tile.spotBegin, uint32_t(list.size()));
+    } else {
+        loop.template operator()<LoopKind::Generic>(0, uint32_t(list.size()));
+    }
+    if (kQueue) flush();
+    sum = s;
+}
+
+// The queued loop, out of line: inlined next to the one-by-one loop, its register needs made the
+// shader spill (7 % more instructions per fragment on the spot-light demo).
+template <PowMode P, RsqrtMode R, class V>
+__attribute__((noinline)) LightSums<V> addTileLightsQueued(const PhongFrame& frame, const PhongTileLights& tile, const LightInputs<V>& in,
+                                                           const SpecularPower<V>& power) {
+    const V zero = broadcast<V>(0.0f);
+    LightSums<V> sum{{zero, zero, zero}, {zero, zero, zero}, {zero, zero, zero}};
+    addTileLights<true, true, true, P, R>(frame, tile, in, power, sum);
+    return sum;
 }
 
 // -v in the lanes of m.
@@ -219,34 +370,25 @@ TESSERA_INLINE Vec3<V> shadePhong(const PhongFrame& frame, const Material& mater
         return negateWhere<V>(dot(f, toEye) < 0.0f, f);
     }, kTinyNormal2);
     const Vec3<V> view = normalizeOr<R>(toEye, [&] { return n; }, 0.0f);
-    const V shininess = broadcast<V>(material.shininess);
     // Libm is the exact path (the reference's); the generic loop is the unspecialized baseline.
-    const uint32_t exponent = kSpecialized && P != PowMode::Libm ? integerExponent(material.shininess) : kNotInteger;
-    const V twoNdotV = 2.0f * dot(n, view);
-
+    const SpecularPower<V> power{broadcast<V>(material.shininess),
+                                 kSpecialized && P != PowMode::Libm ? integerExponent(material.shininess) : kNotInteger,
+                                 material.shininess > 0.0f ? 0.0f : -1.0f};  // pow(0, 0) = 1: every lit lane needs it
+    const LightInputs<V> in{pos, n, view, 2.0f * dot(n, view)};
     const V zero = broadcast<V>(0.0f);  // (not sum{}: GCC zeroes that with a slow rep stos)
     LightSums<V> sum{{zero, zero, zero}, {zero, zero, zero}, {zero, zero, zero}};
-    const auto& lights = frame.lights;
-    const std::span<const uint32_t> list(tile.lights);
-    const bool specular = !kSpecialized || material.specular != glm::vec3(0.0f);
-    // Inlined, so that the fragment's vectors stay in registers rather than go through a call.
-    auto run = [&]<bool kSpec>() __attribute__((always_inline)) {
-        // A local copy: the sums stay in registers (through `sum` they might alias the lights' floats).
-        LightSums<V> s = sum;
-        if constexpr (kSpecialized) {
-            for (uint32_t i = 0; i < tile.pointBegin; ++i)
-                addLight<LoopKind::Directional, kSpec, P, R>(lights[list[i]], pos, n, view, twoNdotV, shininess, exponent, s);
-            for (uint32_t i = tile.pointBegin; i < tile.spotBegin; ++i)
-                addLight<LoopKind::Point, kSpec, P, R>(lights[list[i]], pos, n, view, twoNdotV, shininess, exponent, s);
-            for (uint32_t i = tile.spotBegin; i < list.size(); ++i)
-                addLight<LoopKind::Spot, kSpec, P, R>(lights[list[i]], pos, n, view, twoNdotV, shininess, exponent, s);
-        } else {
-            for (uint32_t i : list) addLight<LoopKind::Generic, kSpec, P, R>(lights[i], pos, n, view, twoNdotV, shininess, exponent, s);
-        }
-        sum = s;
-    };
-    if (specular) run.template operator()<true>();
-    else run.template operator()<false>();
+    if (kSpecialized && material.specular == glm::vec3(0.0f)) {
+        addTileLights<kSpecialized, false, false, P, R>(frame, tile, in, power, sum);
+    } else if (kSpecialized && tile.lights.size() >= kQueueFrom) {
+        // Copies go out of line and come back: were the address of `in` or `sum` taken (as the
+        // call's argument or its return slot), they would live in memory on every path.
+        const LightInputs<V> inCopy = in;
+        const SpecularPower<V> powerCopy = power;
+        const LightSums<V> queued = addTileLightsQueued<P, R>(frame, tile, inCopy, powerCopy);
+        sum = queued;
+    } else {
+        addTileLights<kSpecialized, true, false, P, R>(frame, tile, in, power, sum);
+    }
 
     auto combine = [&] {
         Vec3<V> c;
@@ -266,15 +408,16 @@ TESSERA_INLINE Vec3<V> shadePhong(const PhongFrame& frame, const Material& mater
         // and NaN (none is expected; the last line of defence) becomes 0. No NaN or Inf leaves here.
         const V big = broadcast<V>(std::numeric_limits<float>::max());
         auto saturate = [&](V& v) { v = select(v == v, vmin(vmax(v, -big), big), broadcast<V>(0.0f)); };
-        for (Vec3<V>* s : {&sum.ambient, &sum.diffuse, &sum.specular}) {
-            saturate(s->x);
-            saturate(s->y);
-            saturate(s->z);
-        }
+        auto saturate3 = [&](Vec3<V>& v) {
+            saturate(v.x);
+            saturate(v.y);
+            saturate(v.z);
+        };
+        saturate3(sum.ambient);
+        saturate3(sum.diffuse);
+        saturate3(sum.specular);
         c = combine();
-        saturate(c.x);
-        saturate(c.y);
-        saturate(c.z);
+        saturate3(c);
     }
     return c;
 }
