@@ -144,6 +144,10 @@ template <LoopKind kKind>
 inline constexpr int kLightGroup = kKind == LoopKind::Spot ? 2 : 4;
 inline constexpr int kSpecularGroup = 4;
 inline constexpr size_t kQueueFrom = 32;
+// Only the default math queues: the other modes exist for the error-against-time report, and a
+// queued copy of each of them made the sanitizer build of the kernels take 2x as long.
+template <bool kSpecialized, PowMode P, RsqrtMode R>
+inline constexpr bool kQueued = kSpecialized && P == kDefaultPow && R == kDefaultRsqrt;
 
 // The material's specular exponent, prepared per fragment batch.
 template <class V>
@@ -379,13 +383,15 @@ TESSERA_INLINE Vec3<V> shadePhong(const PhongFrame& frame, const Material& mater
     LightSums<V> sum{{zero, zero, zero}, {zero, zero, zero}, {zero, zero, zero}};
     if (kSpecialized && material.specular == glm::vec3(0.0f)) {
         addTileLights<kSpecialized, false, false, P, R>(frame, tile, in, power, sum);
-    } else if (kSpecialized && tile.lights.size() >= kQueueFrom) {
-        // Copies go out of line and come back: were the address of `in` or `sum` taken (as the
-        // call's argument or its return slot), they would live in memory on every path.
-        const LightInputs<V> inCopy = in;
-        const SpecularPower<V> powerCopy = power;
-        const LightSums<V> queued = addTileLightsQueued<P, R>(frame, tile, inCopy, powerCopy);
-        sum = queued;
+    } else if (kQueued<kSpecialized, P, R> && tile.lights.size() >= kQueueFrom) {
+        if constexpr (kQueued<kSpecialized, P, R>) {
+            // Copies go out of line and come back: were the address of `in` or `sum` taken (as the
+            // call's argument or its return slot), they would live in memory on every path.
+            const LightInputs<V> inCopy = in;
+            const SpecularPower<V> powerCopy = power;
+            const LightSums<V> queued = addTileLightsQueued<P, R>(frame, tile, inCopy, powerCopy);
+            sum = queued;
+        }
     } else {
         addTileLights<kSpecialized, true, false, P, R>(frame, tile, in, power, sum);
     }
