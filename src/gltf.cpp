@@ -910,22 +910,20 @@ private:
                     if (!std::isfinite(g.positions[i][c])) fail(object, "POSITION element " + std::to_string(i) + " is not finite");
                 }
         }
-        if (const auto it = p.attributes.find("NORMAL"); it != p.attributes.end()) {
-            const AccessorData<float> normals = readAccessor<float>(it->second, TINYGLTF_TYPE_VEC3, object, "NORMAL");
-            if (normals.count != vertexCount)
-                fail(object, "NORMAL has " + std::to_string(normals.count) + " elements, POSITION has " + std::to_string(vertexCount));
-            g.normals.resize(normals.count);
-            for (size_t i = 0; i < normals.count; ++i)
-                for (int c = 0; c < 3; ++c) g.normals[i][c] = normals.values[i * 3 + size_t(c)];
-        }
-        if (const auto it = p.attributes.find("TEXCOORD_0"); it != p.attributes.end()) {
-            const AccessorData<float> uvs = readAccessor<float>(it->second, TINYGLTF_TYPE_VEC2, object, "TEXCOORD_0");
-            if (uvs.count != vertexCount)
-                fail(object, "TEXCOORD_0 has " + std::to_string(uvs.count) + " elements, POSITION has " + std::to_string(vertexCount));
-            g.uvs.resize(uvs.count);
-            for (size_t i = 0; i < uvs.count; ++i)
-                for (int c = 0; c < 2; ++c) g.uvs[i][c] = uvs.values[i * 2 + size_t(c)];
-        }
+        // An optional per-vertex attribute, with as many elements as POSITION.
+        const auto readAttribute = [&](const char* name, int type, auto& out) {
+            const auto it = p.attributes.find(name);
+            if (it == p.attributes.end()) return;
+            constexpr int kComponents = std::decay_t<decltype(out)>::value_type::length();
+            const AccessorData<float> data = readAccessor<float>(it->second, type, object, name);
+            if (data.count != vertexCount)
+                fail(object, std::string(name) + " has " + std::to_string(data.count) + " elements, POSITION has " + std::to_string(vertexCount));
+            out.resize(data.count);
+            for (size_t i = 0; i < data.count; ++i)
+                for (int c = 0; c < kComponents; ++c) out[i][c] = data.values[i * kComponents + size_t(c)];
+        };
+        readAttribute("NORMAL", TINYGLTF_TYPE_VEC3, g.normals);
+        readAttribute("TEXCOORD_0", TINYGLTF_TYPE_VEC2, g.uvs);
         if (p.indices >= 0) {
             AccessorData<uint32_t> indices = readAccessor<uint32_t>(p.indices, TINYGLTF_TYPE_SCALAR, object, "indices");
             for (size_t i = 0; i < indices.count; ++i) {

@@ -632,6 +632,16 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
         d.j["accessors"][0]["componentType"] = 5124;  // INT is not a glTF 2.0 component type
         expect(errorOf([&] { loadText(d.gltf(), "type.gltf"); }), {"type.gltf", "accessors[0]", "componentType"});
     }
+    SECTION("NORMAL or TEXCOORD_0 with another element count than POSITION") {
+        Doc d;
+        d.mesh({{"attributes", {{"POSITION", d.vec3(kTriangle)}, {"NORMAL", d.vec3({{0, 0, 1}, {0, 0, 1}})}}}});
+        d.scene({d.node({{"mesh", 0}})});
+        expect(errorOf([&] { loadText(d.gltf(), "normals.gltf"); }), {"normals.gltf", "NORMAL has 2 elements, POSITION has 3"});
+        Doc e;
+        e.mesh({{"attributes", {{"POSITION", e.vec3(kTriangle)}, {"TEXCOORD_0", e.vec2({{0, 0}, {1, 0}, {1, 1}, {0, 1}})}}}});
+        e.scene({e.node({{"mesh", 0}})});
+        expect(errorOf([&] { loadText(e.gltf(), "uvs.gltf"); }), {"uvs.gltf", "TEXCOORD_0 has 4 elements, POSITION has 3"});
+    }
     SECTION("index out of range") {
         Doc d;
         d.mesh({{"attributes", {{"POSITION", d.vec3(kTriangle)}}}, {"indices", d.indices(std::vector<uint16_t>{0, 1, 3}, kUShort)}});
