@@ -138,8 +138,8 @@ struct LightInputs {
 // The shape of the queued light loop (addTileLights), measured on Zen 4 with bench/light_loop_bench.cpp.
 // The first pass takes lights kLightGroup at a time (four spot lights' vectors spill registers), the
 // second takes the queued specular terms kSpecularGroup at a time. Queueing starts at kQueueFrom
-// lights in a tile's list: with AVX-512 it then gains 7-25 % (64 and 256 lights), below that it
-// loses up to 15 % (16 mixed lights) to the one-by-one loop.
+// lights in a tile's list: with AVX-512 it then gains 7-21 % (64 to 1024 lights), while from 8
+// lights on it lost up to 15 % (16 mixed lights) to the one-by-one loop.
 template <LoopKind kKind>
 inline constexpr int kLightGroup = kKind == LoopKind::Spot ? 2 : 4;
 inline constexpr int kSpecularGroup = 4;
@@ -286,7 +286,7 @@ TESSERA_INLINE void addLights(const PhongLight* const* light, const LightInputs<
 }
 
 // The light loop over a tile's list, one loop per light type (kSpecialized) or one generic loop.
-// Always inlined into the shader, so that the fragment's vectors and the sums stay in registers.
+// Always inlined into its caller, so that the fragment's vectors and the sums stay in registers.
 template <bool kSpecialized, bool kSpecular, bool kQueue, PowMode P, RsqrtMode R, class V>
 TESSERA_INLINE void addTileLights(const PhongFrame& frame, const PhongTileLights& tile, const LightInputs<V>& in,
                                   const SpecularPower<V>& power, LightSums<V>& sum) {
