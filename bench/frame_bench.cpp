@@ -68,7 +68,7 @@ void renderFrames(benchmark::State& state, const FrameConfig& config) {
     std::unique_ptr<FrameContext>& context = *config.context;
     if (!context) {
         auto fresh = std::make_unique<FrameContext>(config.threads);
-        if (!tessera::resizeFramebuffer(fresh->fb, kWidth, kHeight, tessera::ColorFormat::RGBA8)) {
+        if (!tessera::resizeFramebuffer(fresh->fb, kWidth, kHeight, tessera::ColorFormat::RGBA8, tessera::DepthOutput::Discard)) {  // as the CLI
             state.SkipWithError("resizeFramebuffer failed");
             return;
         }

@@ -269,7 +269,7 @@ int main(int argc, char** argv) {
         };
         const double glMs = timeIt(drawGl);
         tessera::Framebuffer fb;
-        tessera::resizeFramebuffer(fb, width, height, tessera::ColorFormat::RGBA8);
+        tessera::resizeFramebuffer(fb, width, height, tessera::ColorFormat::RGBA8, tessera::DepthOutput::Discard);  // as the CLI
         const double tesseraMs = timeIt([&] { tessera::renderPhong(renderer, scene, draws, camera, {}, fb); });
         const tessera::ImageDifference d = tessera::compareImages(fb, gl);
         std::printf("| %s | %d | %.2f | %.2f | %.1fx | %.0f | %.3f | %.3f%% |\n", std::filesystem::path(path).stem().c_str(), threads,

@@ -150,7 +150,8 @@ int renderCommand(int argc, const char** argv) {
 
     const bool exr = endsWith(output, ".exr");
     tessera::Framebuffer fb;
-    resizeFramebuffer(fb, width, height, exr ? tessera::ColorFormat::RGBA32F : tessera::ColorFormat::RGBA8);
+    resizeFramebuffer(fb, width, height, exr ? tessera::ColorFormat::RGBA32F : tessera::ColorFormat::RGBA8,
+                      tessera::DepthOutput::Discard);  // the image files hold colour only
     tessera::Renderer renderer(threads);
     const std::vector<tessera::Draw> draws = tessera::sceneDraws(scene);
     std::vector<double> times;

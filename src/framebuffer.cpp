@@ -4,7 +4,7 @@
 
 namespace tessera {
 
-bool resizeFramebuffer(Framebuffer& fb, int width, int height, ColorFormat format) {
+bool resizeFramebuffer(Framebuffer& fb, int width, int height, ColorFormat format, DepthOutput depth) {
     if (width < 1 || height < 1 || width > kMaxFramebufferSize || height > kMaxFramebufferSize) return false;
     const size_t pixels = size_t(width) * size_t(height);
     fb.width = width;
@@ -12,7 +12,8 @@ bool resizeFramebuffer(Framebuffer& fb, int width, int height, ColorFormat forma
     fb.format = format;
     fb.rgba8.resize(format == ColorFormat::RGBA8 ? pixels * 4 : 0);
     fb.rgba32f.resize(format == ColorFormat::RGBA32F ? pixels * 4 : 0);
-    fb.depth.resize(pixels);
+    if (depth == DepthOutput::Keep) fb.depth.resize(pixels);
+    else std::vector<float>().swap(fb.depth);  // released, not only emptied
     return true;
 }
 

@@ -85,6 +85,14 @@ TEST_CASE("resizeFramebuffer accepts [1, kMaxFramebufferSize] and rejects other 
     CHECK(fb.rgba8.empty());
     CHECK(fb.depth.size() == 35);
 
+    // Without depth output the depth buffer is released; with it again, it is back.
+    REQUIRE(resizeFramebuffer(fb, 5, 7, ColorFormat::RGBA8, DepthOutput::Discard));
+    CHECK(fb.rgba8.size() == 5 * 7 * 4);
+    CHECK(fb.depth.empty());
+    CHECK(fb.depth.capacity() == 0);
+    REQUIRE(resizeFramebuffer(fb, 5, 7, ColorFormat::RGBA8));
+    CHECK(fb.depth.size() == 35);
+
     REQUIRE(resizeFramebuffer(fb, 1, 1, ColorFormat::RGBA8));
     REQUIRE(resizeFramebuffer(fb, kMaxFramebufferSize, 1, ColorFormat::RGBA8));
     REQUIRE(resizeFramebuffer(fb, 1, kMaxFramebufferSize, ColorFormat::RGBA8));

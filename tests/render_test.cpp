@@ -118,6 +118,32 @@ TEST_CASE("1 and 2 threads give bit-identical images of a busy scene", "[render]
     CHECK(r1.stats.fragmentsShaded == uint64_t(coveredPixels));
 }
 
+TEST_CASE("a target without depth output receives the same colours", "[render][framebuffer]") {
+    const BusyScene scene(102);
+    const Camera camera = lookAt({1, 2, 6}, {0, 0, -10}, {0, 1, 0}, 1.1, 0.1, kInfinity);
+    const int width = 333, height = 201;  // partial tiles
+    Renderer renderer(2);
+    for (ColorFormat format : {ColorFormat::RGBA8, ColorFormat::RGBA32F}) {
+        Framebuffer with, without;
+        resizeFramebuffer(with, width, height, format);
+        resizeFramebuffer(without, width, height, format, DepthOutput::Discard);
+        render(renderer, camera, scene.draws, BusyShader{}, with);
+        render(renderer, camera, scene.draws, BusyShader{}, without);
+        CHECK(without.depth.empty());
+        CHECK(with.rgba8 == without.rgba8);
+        CHECK(sameBits(with.rgba32f, without.rgba32f));
+        // Empty tiles too: the background everywhere.
+        render(renderer, camera, std::span<const Draw>(), BusyShader{}, without);
+        CHECK(without.depth.empty());
+        for (int p = 0; p < width * height; ++p) {
+            const float alpha = format == ColorFormat::RGBA8 ? without.rgba8[4 * p + 3] / 255.0f : without.rgba32f[4 * p + 3];
+            const float red = format == ColorFormat::RGBA8 ? without.rgba8[4 * p] / 255.0f : without.rgba32f[4 * p];
+            REQUIRE(alpha == 1.0f);
+            REQUIRE(red == 0.0f);
+        }
+    }
+}
+
 TEST_CASE("a renderer reused across target sizes renders like a fresh one", "[render]") {
     const BusyScene scene(103);
     const Camera camera = lookAt({0, 0, 8}, {0, 0, -10}, {0, 1, 0}, 1.0, 0.1, 100.0);

@@ -12,19 +12,23 @@ enum class ColorFormat : uint8_t {
     RGBA32F,  // unclamped linear colour
 };
 
+// Whether a frame's depth is written out to Framebuffer::depth (visibility is resolved per tile either
+// way); an image-only caller saves a quarter to a half of the framebuffer's memory traffic.
+enum class DepthOutput : uint8_t { Keep, Discard };
+
 struct Framebuffer {
     int width = 0, height = 0;
     ColorFormat format = ColorFormat::RGBA8;
     std::vector<uint8_t> rgba8;   // width*height*4, used when format == RGBA8
     std::vector<float> rgba32f;   // width*height*4, used when format == RGBA32F
-    std::vector<float> depth;     // width*height, reversed-Z
+    std::vector<float> depth;     // width*height, reversed-Z; empty with DepthOutput::Discard
 };
 
 // Largest width or height accepted: keeps the fixed-point guard band inside int32 (see setup.h).
 inline constexpr int kMaxFramebufferSize = 8192;
 
 // Allocates (or reuses) storage for width x height; returns false for sizes outside [1, kMaxFramebufferSize].
-bool resizeFramebuffer(Framebuffer& fb, int width, int height, ColorFormat format);
+bool resizeFramebuffer(Framebuffer& fb, int width, int height, ColorFormat format, DepthOutput depth = DepthOutput::Keep);
 
 // 8-bit encoding of one linear channel: clamp to [0, 1] (NaN -> 0), round to nearest. In double,
 // the product with 255 is exact, so adding 1/2 and truncating rounds correctly (in float,

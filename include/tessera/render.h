@@ -92,6 +92,7 @@ inline void resolveTile(const TileGrid& grid, const TileInfo& info, const TileSc
     const size_t pitch = size_t(grid.width);
     uint32_t* const rgba8 = reinterpret_cast<uint32_t*>(target.rgba8.data());
     float* const rgba32f = target.rgba32f.data();
+    const bool keepDepth = !target.depth.empty();
     if (info.empty) {
         static const auto kRow8 = [] { std::array<uint32_t, kTileSize> row; row.fill(kBackground8); return row; }();
         static const auto kRow32f = [] {
@@ -102,7 +103,7 @@ inline void resolveTile(const TileGrid& grid, const TileInfo& info, const TileSc
         const size_t n = size_t(info.x1 - info.x0);
         for (int y = info.y0; y < info.y1; ++y) {
             const size_t first = size_t(y) * pitch + size_t(info.x0);
-            std::fill_n(target.depth.data() + first, n, 0.0f);
+            if (keepDepth) std::fill_n(target.depth.data() + first, n, 0.0f);
             if (target.format == ColorFormat::RGBA8) std::memcpy(rgba8 + first, kRow8.data(), n * sizeof(uint32_t));
             else std::memcpy(rgba32f + first * 4, kRow32f.data(), n * 4 * sizeof(float));
         }
@@ -116,7 +117,7 @@ inline void resolveTile(const TileGrid& grid, const TileInfo& info, const TileSc
             const size_t first = size_t(y0) * pitch + size_t(x0);
             const ColorBatch& c = scratch.colors[block];
             const uint32_t* ids = vis.triangle + block * kBatchLanes;
-            copyBlockRows(target.depth.data() + first, pitch, vis.depth + block * kBatchLanes, rows, columns);  // 0 where nothing is visible
+            if (keepDepth) copyBlockRows(target.depth.data() + first, pitch, vis.depth + block * kBatchLanes, rows, columns);  // 0 where nothing is visible
             if (target.format == ColorFormat::RGBA8) {
                 alignas(64) uint32_t packed[kBatchLanes];
                 for (int base = 0; base < kBatchLanes; base += kSimdLanes) {
