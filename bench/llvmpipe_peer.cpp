@@ -257,20 +257,25 @@ int main(int argc, char** argv) {
             }
             glFinish();
         };
-        auto timeIt = [&](auto&& fn) {
-            fn();  // warm-up
-            std::vector<double> ms;
-            for (int f = 0; f < frames; ++f) {
-                const auto start = std::chrono::steady_clock::now();
-                fn();
-                ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
-            }
-            return median(ms);
-        };
-        const double glMs = timeIt(drawGl);
         tessera::Framebuffer fb;
         tessera::resizeFramebuffer(fb, width, height, tessera::ColorFormat::RGBA8, tessera::DepthOutput::Discard);  // as the CLI
-        const double tesseraMs = timeIt([&] { tessera::renderPhong(renderer, scene, draws, camera, {}, fb); });
+        auto drawTessera = [&] { tessera::renderPhong(renderer, scene, draws, camera, {}, fb); };
+        auto timeMs = [](auto&& fn) {
+            const auto start = std::chrono::steady_clock::now();
+            fn();
+            return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        };
+        // The renderers take turns, so that both see the same phases of a shared machine; each turn
+        // is an untimed frame (caches and allocations back to the renderer's steady state, as in an
+        // application's frame loop) and a timed one. The ratio is of the two medians.
+        std::vector<double> glFrames, tesseraFrames;
+        for (int f = 0; f < frames; ++f) {
+            drawGl();
+            glFrames.push_back(timeMs(drawGl));
+            drawTessera();
+            tesseraFrames.push_back(timeMs(drawTessera));
+        }
+        const double glMs = median(glFrames), tesseraMs = median(tesseraFrames);
         const tessera::ImageDifference d = tessera::compareImages(fb, gl);
         std::printf("| %s | %d | %.2f | %.2f | %.1fx | %.0f | %.3f | %.3f%% |\n", std::filesystem::path(path).stem().c_str(), threads,
                     tesseraMs, glMs, glMs / tesseraMs, d.maxAbs, d.rmse, 100 * d.fractionAbove1);
