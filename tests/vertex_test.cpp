@@ -131,6 +131,25 @@ TEST_CASE("the vertex stage transforms positions to world and clip space in doub
     }
 }
 
+TEST_CASE("a draw without a transform uses its positions as world positions, without a copy", "[vertex]") {
+    const std::vector<glm::vec3> positions = {{1, 2, 3}, {-4, 5e6f, -6e-30f}, {0, 0, 0}};
+    Draw draw;
+    draw.mesh.positions = positions;
+    VertexOutput out;
+    prepareVertexOutput(draw, false, glm::dmat4(1.0), ClipVolume{}, out);
+    runVertexStage(draw, 0, positions.size(), out);
+    CHECK(out.world.data() == positions.data());
+    CHECK(out.world.size() == positions.size());
+    CHECK(out.worldStorage.empty());
+    // A transform again: a copy, transformed (the same output reused).
+    draw.worldFromModel = glm::translate(glm::mat4(1.0f), glm::vec3(1, 0, 0));
+    prepareVertexOutput(draw, false, glm::dmat4(1.0), ClipVolume{}, out);
+    runVertexStage(draw, 0, positions.size(), out);
+    REQUIRE(out.world.size() == positions.size());
+    CHECK(out.world.data() != positions.data());
+    CHECK(out.world[0] == glm::vec3(2, 2, 3));
+}
+
 TEST_CASE("normals go through the normal matrix, are re-normalized, and a zero normal stays zero", "[vertex]") {
     const std::vector<glm::vec3> positions(6, glm::vec3(0));
     const std::vector<glm::vec3> normals = {{1, 0, 0},  {0, 1, 0}, {0, 0, 1}, {0, 0, 0},

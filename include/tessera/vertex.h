@@ -48,7 +48,10 @@ inline uint32_t cornerIndex(const Mesh& mesh, size_t t, int k) {
 // projectVertices projects each vertex once, and the few triangles that need clipping recompute theirs
 // with clipPosition, bit-identically.
 struct VertexOutput {
-    std::vector<glm::vec3> world;   // world-space position
+    // World-space positions: the draw's own when worldFromModel is the identity (no copy), else
+    // worldStorage's. Set by prepareVertexOutput.
+    std::span<const glm::vec3> world;
+    std::vector<glm::vec3> worldStorage;
     std::vector<glm::vec3> normal;  // unit world-space normal, or exactly 0 where the input was (near) zero
     glm::dmat4 worldFromModel{1.0};
     glm::dmat4 clipFromModel{1.0};  // camera.h conventions
