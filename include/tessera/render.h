@@ -123,9 +123,9 @@ inline void resolveTile(const TileGrid& grid, const TileInfo& info, const TileSc
                 for (int base = 0; base < kBatchLanes; base += kSimdLanes) {
                     const VInt visible = loadInts(ids + base) != int32_t(kNoTriangle);
                     VInt rgba = kOpaque ? VInt{} + int32_t(0xff000000u) : VInt{};
-                    for (int k = 0; k < (kOpaque ? 3 : 4); ++k)
-                        rgba |= encodeUnorm8(select(visible, loadFloats(c.rgba[k] + base), splat(kBackground[k]))) << (8 * k);
-                    storeInts(packed + base, rgba);
+                    for (int k = 0; k < (kOpaque ? 3 : 4); ++k) rgba |= encodeUnorm8(loadFloats(c.rgba[k] + base)) << (8 * k);
+                    // Empty lanes hold whatever the shader left there (encodeUnorm8 takes any float, NaN too).
+                    storeInts(packed + base, visible ? rgba : VInt{} + int32_t(kBackground8));
                 }
                 copyBlockRows(rgba8 + first, pitch, packed, rows, columns);
             } else {
