@@ -13,7 +13,7 @@ enum class ColorFormat : uint8_t {
 };
 
 // Whether a frame's depth is written out to Framebuffer::depth (visibility is resolved per tile either
-// way); an image-only caller saves a quarter to a half of the framebuffer's memory traffic.
+// way); an image-only caller saves a fifth (RGBA32F) to a half (RGBA8) of the framebuffer's memory traffic.
 enum class DepthOutput : uint8_t { Keep, Discard };
 
 struct Framebuffer {
