@@ -16,8 +16,7 @@ void prepareVertexOutput(const Draw& draw, bool wantNormals, const glm::dmat4& c
                          VertexOutput& out) {
     const size_t n = draw.mesh.positions.size();
     const bool identity = draw.worldFromModel == glm::mat4(1.0f);
-    out.worldStorage.resize(identity ? 0 : n);
-    out.world = identity ? draw.mesh.positions : std::span<const glm::vec3>(out.worldStorage);
+    out.world.resize(identity ? 0 : n);
     out.normal.resize(wantNormals && !draw.mesh.normals.empty() ? n : 0);
     out.worldFromModel = glm::dmat4(draw.worldFromModel);
     out.clipFromModel = clipFromWorld * out.worldFromModel;
@@ -26,9 +25,9 @@ void prepareVertexOutput(const Draw& draw, bool wantNormals, const glm::dmat4& c
 }
 
 void runVertexStage(const Draw& draw, size_t begin, size_t end, VertexOutput& out) {
-    if (!out.worldStorage.empty())
+    if (!out.world.empty())
         for (size_t i = begin; i < end; ++i)
-            out.worldStorage[i] = glm::vec3(out.worldFromModel * glm::dvec4(glm::dvec3(draw.mesh.positions[i]), 1.0));
+            out.world[i] = glm::vec3(out.worldFromModel * glm::dvec4(glm::dvec3(draw.mesh.positions[i]), 1.0));
     if (!out.normal.empty()) {
         const glm::dmat3 normalMatrix = glm::transpose(glm::inverse(glm::dmat3(out.worldFromModel)));
         for (size_t i = begin; i < end; ++i) out.normal[i] = safeNormalize(normalMatrix * glm::dvec3(draw.mesh.normals[i]));

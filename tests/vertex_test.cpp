@@ -112,7 +112,7 @@ TEST_CASE("the vertex stage transforms positions to world and clip space in doub
     const glm::dmat4 clipFromWorldM = test::refClipFromWorld(cam, 1.5);
     VertexOutput out;
     prepareVertexOutput(draw, true, clipFromWorldM, ClipVolume{}, out);
-    REQUIRE(out.world.size() == positions.size());
+    REQUIRE(worldPositions(draw, out).size() == positions.size());
     CHECK(out.normal.empty());  // no normals in the mesh
     CHECK_FALSE(out.mirrored);
     // In two ranges, as the render does.
@@ -125,7 +125,7 @@ TEST_CASE("the vertex stage transforms positions to world and clip space in doub
         const double ws = std::max({std::abs(world.x), std::abs(world.y), std::abs(world.z)});
         const double cs = std::max({std::abs(clip.x), std::abs(clip.y), std::abs(clip.z), std::abs(clip.w)});
         const glm::vec4 c = clipPosition(out, positions[i]);
-        for (int k = 0; k < 3; ++k) REQUIRE(closeFloat(out.world[i][k], world[k], ws));
+        for (int k = 0; k < 3; ++k) REQUIRE(closeFloat(worldPositions(draw, out)[i][k], world[k], ws));
         for (int k = 0; k < 4; ++k) REQUIRE(closeFloat(c[k], clip[k], cs));
         REQUIRE(clipPosition(out, positions[i]) == c);  // recomputed where needed: the same bits every time
     }
@@ -138,16 +138,16 @@ TEST_CASE("a draw without a transform uses its positions as world positions, wit
     VertexOutput out;
     prepareVertexOutput(draw, false, glm::dmat4(1.0), ClipVolume{}, out);
     runVertexStage(draw, 0, positions.size(), out);
-    CHECK(out.world.data() == positions.data());
-    CHECK(out.world.size() == positions.size());
-    CHECK(out.worldStorage.empty());
+    CHECK(worldPositions(draw, out).data() == positions.data());
+    CHECK(worldPositions(draw, out).size() == positions.size());
+    CHECK(out.world.empty());
     // A transform again: a copy, transformed (the same output reused).
     draw.worldFromModel = glm::translate(glm::mat4(1.0f), glm::vec3(1, 0, 0));
     prepareVertexOutput(draw, false, glm::dmat4(1.0), ClipVolume{}, out);
     runVertexStage(draw, 0, positions.size(), out);
-    REQUIRE(out.world.size() == positions.size());
-    CHECK(out.world.data() != positions.data());
-    CHECK(out.world[0] == glm::vec3(2, 2, 3));
+    REQUIRE(worldPositions(draw, out).size() == positions.size());
+    CHECK(worldPositions(draw, out).data() == out.world.data());
+    CHECK(worldPositions(draw, out)[0] == glm::vec3(2, 2, 3));
 }
 
 TEST_CASE("normals go through the normal matrix, are re-normalized, and a zero normal stays zero", "[vertex]") {

@@ -121,9 +121,10 @@ void prepareSlot(const FrameView& frame, const SetupTriangle& tri, const TileTri
         out[2] = T(v[2] - v[0]);
     };
     if (varyings & (kVaryPosition | kVaryNormal)) {
+        const std::span<const glm::vec3> world = worldPositions(draw, vo);
         double p[3][3];
         for (int c = 0; c < 3; ++c)
-            for (int k = 0; k < 3; ++k) p[c][k] = vo.world[corner[k]][c];
+            for (int k = 0; k < 3; ++k) p[c][k] = world[corner[k]][c];
         if (varyings & kVaryPosition)
             for (int c = 0; c < 3; ++c) setup(p[c], s.position[c]);
         if (varyings & kVaryNormal) {

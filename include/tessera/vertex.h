@@ -48,10 +48,7 @@ inline uint32_t cornerIndex(const Mesh& mesh, size_t t, int k) {
 // projectVertices projects each vertex once, and the few triangles that need clipping recompute theirs
 // with clipPosition, bit-identically.
 struct VertexOutput {
-    // World-space positions: the draw's own when worldFromModel is the identity (no copy), else
-    // worldStorage's. Set by prepareVertexOutput.
-    std::span<const glm::vec3> world;
-    std::vector<glm::vec3> worldStorage;
+    std::vector<glm::vec3> world;   // world-space position; empty when worldFromModel is the identity (worldPositions)
     std::vector<glm::vec3> normal;  // unit world-space normal, or exactly 0 where the input was (near) zero
     glm::dmat4 worldFromModel{1.0};
     glm::dmat4 clipFromModel{1.0};  // camera.h conventions
@@ -66,6 +63,11 @@ void prepareVertexOutput(const Draw& draw, bool wantNormals, const glm::dmat4& c
 void runVertexStage(const Draw& draw, size_t begin, size_t end, VertexOutput& out);
 
 inline namespace TESSERA_ISA_NAMESPACE {
+
+// World-space positions of draw's vertices: its own positions, without a copy, when its transform is the identity.
+inline std::span<const glm::vec3> worldPositions(const Draw& draw, const VertexOutput& out) {
+    return out.world.empty() ? draw.mesh.positions : std::span<const glm::vec3>(out.world);
+}
 
 // Model to clip space, in double, rounded to float. (Called from baseline code only, where no FMA
 // contraction can change its roundings.)
