@@ -13,7 +13,7 @@ bool resizeFramebuffer(Framebuffer& fb, int width, int height, ColorFormat forma
     fb.rgba8.resize(format == ColorFormat::RGBA8 ? pixels * 4 : 0);
     fb.rgba32f.resize(format == ColorFormat::RGBA32F ? pixels * 4 : 0);
     if (depth == DepthOutput::Keep) fb.depth.resize(pixels);
-    else std::vector<float>().swap(fb.depth);  // released, not only emptied
+    else CacheLineVector<float>().swap(fb.depth);  // released, not only emptied
     return true;
 }
 

@@ -93,6 +93,14 @@ TEST_CASE("resizeFramebuffer accepts [1, kMaxFramebufferSize] and rejects other 
     REQUIRE(resizeFramebuffer(fb, 5, 7, ColorFormat::RGBA8));
     CHECK(fb.depth.size() == 35);
 
+    // Every buffer starts on a 64-byte cache line (malloc gives 16-byte offsets at these sizes).
+    for (ColorFormat format : {ColorFormat::RGBA8, ColorFormat::RGBA32F}) {
+        REQUIRE(resizeFramebuffer(fb, 1920, 1080, format));
+        const void* colour = format == ColorFormat::RGBA8 ? static_cast<const void*>(fb.rgba8.data()) : fb.rgba32f.data();
+        CHECK(reinterpret_cast<uintptr_t>(colour) % 64 == 0);
+        CHECK(reinterpret_cast<uintptr_t>(fb.depth.data()) % 64 == 0);
+    }
+
     REQUIRE(resizeFramebuffer(fb, 1, 1, ColorFormat::RGBA8));
     REQUIRE(resizeFramebuffer(fb, kMaxFramebufferSize, 1, ColorFormat::RGBA8));
     REQUIRE(resizeFramebuffer(fb, 1, kMaxFramebufferSize, ColorFormat::RGBA8));

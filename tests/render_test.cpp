@@ -83,10 +83,6 @@ struct BusyScene {
     }
 };
 
-bool sameBits(const std::vector<float>& a, const std::vector<float>& b) {
-    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0);  // (memcmp takes no null pointer)
-}
-
 }  // namespace
 
 TEST_CASE("1 and 2 threads give bit-identical images of a busy scene", "[render][threads]") {

@@ -2,7 +2,9 @@
 // Row 0 is the top row; pixel (x, y) has its centre at (x + 0.5, y + 0.5).
 // Depth is reversed-Z float32: 1 at the near plane, 0 at the far plane (or at infinity).
 #pragma once
+#include <cstddef>
 #include <cstdint>
+#include <new>
 #include <vector>
 
 namespace tessera {
@@ -16,12 +18,30 @@ enum class ColorFormat : uint8_t {
 // way); an image-only caller saves a fifth (RGBA32F) to a half (RGBA8) of the framebuffer's memory traffic.
 enum class DepthOutput : uint8_t { Keep, Discard };
 
+// Storage on 64-byte cache-line boundaries. A framebuffer row then starts on a line whenever its size
+// is a multiple of 64 bytes (16 RGBA8 pixels, as at 1920 wide), so that two threads resolving
+// neighbouring tiles never write one line: malloc's 16-byte offset made them share two per tile row.
+template <class T>
+struct CacheLineAllocator {
+    using value_type = T;
+    static constexpr std::align_val_t kAlignment{64};
+    CacheLineAllocator() = default;
+    template <class U>
+    CacheLineAllocator(const CacheLineAllocator<U>&) noexcept {}
+    T* allocate(size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), kAlignment)); }
+    void deallocate(T* p, size_t n) noexcept { ::operator delete(p, n * sizeof(T), kAlignment); }
+    template <class U>
+    bool operator==(const CacheLineAllocator<U>&) const noexcept { return true; }
+};
+template <class T>
+using CacheLineVector = std::vector<T, CacheLineAllocator<T>>;
+
 struct Framebuffer {
     int width = 0, height = 0;
     ColorFormat format = ColorFormat::RGBA8;
-    std::vector<uint8_t> rgba8;   // width*height*4, used when format == RGBA8
-    std::vector<float> rgba32f;   // width*height*4, used when format == RGBA32F
-    std::vector<float> depth;     // width*height, reversed-Z; empty with DepthOutput::Discard
+    CacheLineVector<uint8_t> rgba8;   // width*height*4, used when format == RGBA8
+    CacheLineVector<float> rgba32f;   // width*height*4, used when format == RGBA32F
+    CacheLineVector<float> depth;     // width*height, reversed-Z; empty with DepthOutput::Discard
 };
 
 // Largest width or height accepted: keeps the fixed-point guard band inside int32 (see setup.h).

@@ -148,8 +148,12 @@ void render(Renderer& renderer, const Camera& camera, std::span<const Draw> draw
     using Clock = std::chrono::steady_clock;
     prepareFrame(renderer, camera, draws, Shader::kVaryings, target);
     const FrameView frame = frameView(renderer, draws);
-    using State = typename TileStateOf<Shader>::type;
-    std::vector<State> states(size_t(renderer.pool.threadCount()));
+    // One tile state per worker, each on cache lines of its own: a worker's beginTile writes its state
+    // while another worker's shader reads its own.
+    struct alignas(64) WorkerState {
+        typename TileStateOf<Shader>::type state;
+    };
+    std::vector<WorkerState> states(size_t(renderer.pool.threadCount()));
     const auto start = Clock::now();
     renderer.pool.parallelFor(renderer.grid.count(), [&](int tile, int worker) {
         DenormalsAreZero ftz;
@@ -158,13 +162,13 @@ void render(Renderer& renderer, const Camera& camera, std::span<const Draw> draw
         const TileInfo info = rasterizeTile(renderer, frame, tile, scratch);
         const auto t1 = Clock::now();
         if (!info.empty) {
-            if constexpr (TileStateShader<Shader>) shader.beginTile(info, states[size_t(worker)]);
+            if constexpr (TileStateShader<Shader>) shader.beginTile(info, states[size_t(worker)].state);
             auto& shadeScratch = [&]() -> ShadeScratch<typename Shader::Scalar>& {
                 if constexpr (std::is_same_v<typename Shader::Scalar, double>) return scratch.referenceShade;
                 else return scratch.shade;
             }();
             scratch.fragments += shadeTile(frame, info, scratch.triangles, scratch.prepared.data(), scratch.visibility, shader,
-                                           &states[size_t(worker)], shadeScratch, scratch.colors);
+                                           &states[size_t(worker)].state, shadeScratch, scratch.colors);
         }
         resolveTile<OpaqueShader<Shader>>(renderer.grid, info, scratch, target);
         const auto t2 = Clock::now();

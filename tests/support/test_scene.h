@@ -3,6 +3,7 @@
 #pragma once
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <random>
 #include <span>
 #include <vector>
@@ -17,6 +18,11 @@
 #include "tessera/vertex.h"
 
 namespace tessera::test {
+
+// Bit-for-bit equality of two images (or depth buffers), -0 and NaN payloads included.
+inline bool sameBits(std::span<const float> a, std::span<const float> b) {
+    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0);  // (memcmp takes no null pointer)
+}
 
 // A camera at the origin looking down -Z with a 90 degree vertical field of view. A world point
 // (X, Y, -height/2) lands exactly on screen pixel coordinates (width/2 + X, height/2 - Y), so
