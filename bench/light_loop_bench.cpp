@@ -268,7 +268,7 @@ std::unique_ptr<Setup> makeSetup(Kind kind, int count, const Fragments& fragment
     info.y1 = tessera::kTileSize;
     info.visiblePixels = tessera::kTileSize * tessera::kTileSize;
     info.empty = false;
-    tessera::cullLightsForTile(s->frame, info, /*cull=*/false, s->tile);
+    tessera::cullLightsForTile(s->frame, info, tessera::TileCulling::Off, s->tile);
     s->fixture = {&s->frame, &s->scene.materials[0], &s->tile, &fragments, count};
     return s;
 }

@@ -136,9 +136,34 @@ void preparePhongFrame(const Scene& scene, const Camera& camera, int width, int 
     }
 }
 
-void cullLightsForTile(const PhongFrame& frame, const TileInfo& tile, bool cull, PhongTileLights& out) {
+namespace {
+
+// True if the spot light's spot factor is 0 at every point of the box [lo, hi]: the box's bounding
+// sphere lies outside the cone, with a margin of 1e-4 in cos(angle) for the fast path's float cd (its
+// error is a few 1e-7). Compared in double; NaN or a degenerate light give false.
+bool coneMissesBox(const PhongLight& light, const glm::dvec3& lo, const glm::dvec3& hi) {
+    constexpr double kCosMargin = 1e-4;
+    const glm::dvec3 axis(light.spotAxis[0], light.spotAxis[1], light.spotAxis[2]);
+    const glm::dvec3 v = 0.5 * (lo + hi) - glm::dvec3(light.position[0], light.position[1], light.position[2]);
+    const double radius = 0.5 * glm::length(hi - lo), distance = glm::length(v);
+    // The light outside the sphere (so no point of the box is at the light, where L = N), a unit axis,
+    // and a cone of at most 90 degrees (where a fragment at overflowing distance, L = 0, is unlit too).
+    if (!(distance > radius && std::abs(glm::length(axis) - 1.0) < 1e-6 && light.cosOuter >= 0.0f)) return false;
+    const double cosCentre = std::clamp(glm::dot(v, axis) / distance, -1.0, 1.0);
+    const double sinCentre = std::sqrt(1.0 - cosCentre * cosCentre);
+    const double sinHalf = radius / distance, cosHalf = std::sqrt(1.0 - sinHalf * sinHalf);
+    // The sphere's point nearest the axis is (centre's angle - sphere's angular radius) off it.
+    if (!(cosCentre < cosHalf)) return false;  // that angle is <= 0: the sphere holds the axis
+    const double cosNearest = cosCentre * cosHalf + sinCentre * sinHalf;
+    return cosNearest < double(light.cosOuter) - kCosMargin;
+}
+
+}  // namespace
+
+void cullLightsForTile(const PhongFrame& frame, const TileInfo& tile, TileCulling culling, PhongTileLights& out) {
     out.lights.clear();
     const uint32_t count = uint32_t(frame.lights.size());
+    const bool cull = culling != TileCulling::Off;
     glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
     if (cull) {
         // World-space bounds of the tile's frustum between its nearest and farthest visible depth.
@@ -156,6 +181,8 @@ void cullLightsForTile(const PhongFrame& frame, const TileInfo& tile, bool cull,
         lo -= slack;
         hi += slack;
     }
+    thread_local std::vector<uint32_t> unlit;
+    unlit.clear();
     for (uint32_t i = 0; i < count; ++i) {
         if (i == frame.firstPoint) out.pointBegin = uint32_t(out.lights.size());
         if (i == frame.firstSpot) out.spotBegin = uint32_t(out.lights.size());
@@ -166,10 +193,16 @@ void cullLightsForTile(const PhongFrame& frame, const TileInfo& tile, bool cull,
             const double reach = light.reach;
             if (!(glm::dot(p - nearest, p - nearest) <= reach * reach)) continue;
         }
+        if (culling == TileCulling::ReachAndCones && light.type == LightType::Spot && coneMissesBox(light, lo, hi)) {
+            unlit.push_back(i);
+            continue;
+        }
         out.lights.push_back(i);
     }
     if (frame.firstPoint >= count) out.pointBegin = uint32_t(out.lights.size());
     if (frame.firstSpot >= count) out.spotBegin = uint32_t(out.lights.size());
+    out.unlitBegin = uint32_t(out.lights.size());
+    out.lights.insert(out.lights.end(), unlit.begin(), unlit.end());
     frame.fragmentLights.fetch_add(uint64_t(tile.visiblePixels) * out.lights.size(), std::memory_order_relaxed);
 }
 

@@ -13,6 +13,7 @@
 
 #include "support/phong_reference.h"
 #include "support/scenes.h"
+#include "support/test_scene.h"
 #include "tessera/image.h"
 #include "tessera/phong.h"
 
@@ -307,6 +308,61 @@ TEST_CASE("Spot cone: s = clamp((cd - cos outer) / (cos inner - cos outer), 0, 1
         checkFlatImage(scene, renderImage(scene, flatCamera(), kFlat, kFlat, o, ColorFormat::RGBA32F),
                        reference ? kRefTol : Tolerance{1e-5, 2e-5}, want, &zeros);
         CHECK(zeros > 1000);  // outside the cone: exactly 0
+    }
+}
+
+TEST_CASE("Spot cones culled per tile: where a cone misses a tile only its ambient term is evaluated, with the same bits",
+          "[phong][culling]") {
+    // A narrow spot on the floor, so that most tiles lie outside its cone: alone (no light lights those
+    // tiles, and the shader skips the normal and the view vector too) and beside a point light (the
+    // tile's unlit section of its light list).
+    for (bool withPoint : {false, true}) {
+        INFO((withPoint ? "spot and point light" : "spot light alone"));
+        Scene scene = planeScene();
+        const float outer = 0.15f;
+        scene.lights.push_back(spotLight({0, 0.5f, -1}, {0.2f, -1, -0.3f}, 0.05f, outer, {4, 4, 4}, {1, 1, 1}, {0.2f, 0.1f, 0.05f}, {1, 0, 0.3f}));
+        if (withPoint) scene.lights.push_back(pointLight({0.3f, -0.2f, -0.5f}, {1.5f, 1.4f, 1.2f}, {1, 1, 1}, {0.05f, 0.05f, 0.05f}, {1, 0.2f, 0.5f}));
+        const Camera camera = planeCamera();
+        PhongOptions everyLight;
+        everyLight.cullLights = false;
+        const Framebuffer culled = renderImage(scene, camera, kSize, kSize, PhongOptions{}, ColorFormat::RGBA32F);
+        const Framebuffer all = renderImage(scene, camera, kSize, kSize, everyLight, ColorFormat::RGBA32F);
+        CHECK(sameBits(culled.rgba32f, all.rgba32f));
+
+        // No pixel of a tile the cone test passes over is inside the cone, by ray casting in double.
+        const Light& spot = scene.lights[0];
+        PhongFrame frame;
+        preparePhongFrame(scene, camera, kSize, kSize, 0.0f, frame);
+        int unlitTiles = 0, checked = 0;
+        for (int y0 = 0; y0 < kSize; y0 += kTileSize) {
+            for (int x0 = 0; x0 < kSize; x0 += kTileSize) {
+                TileInfo tile{x0, y0, x0 + kTileSize, y0 + kTileSize, 0.0f, 1.0f, 0, false};
+                for (int y = y0; y < tile.y1; ++y)
+                    for (int x = x0; x < tile.x1; ++x) {
+                        const float depth = culled.depth[size_t(y) * kSize + size_t(x)];
+                        if (depth <= 0.0f) continue;
+                        tile.nearDepth = std::max(tile.nearDepth, depth);
+                        tile.farDepth = std::min(tile.farDepth, depth);
+                        ++tile.visiblePixels;
+                    }
+                if (tile.visiblePixels == 0) continue;
+                PhongTileLights lights;
+                cullLightsForTile(frame, tile, TileCulling::ReachAndCones, lights);
+                if (lights.unlitBegin == lights.lights.size()) continue;
+                ++unlitTiles;
+                for (int y = y0; y < tile.y1; ++y)
+                    for (int x = x0; x < tile.x1; ++x) {
+                        const auto hit = pixelHit(scene, camera, kSize, kSize, x, y);
+                        if (!hit || !depthWritten(culled, x, y)) continue;
+                        const double cd = glm::dot(glm::normalize(hit->P - glm::dvec3(spot.position)), glm::normalize(glm::dvec3(spot.direction)));
+                        INFO("pixel (" << x << ", " << y << ")");
+                        CHECK(cd < std::cos(double(outer)));
+                        ++checked;
+                    }
+            }
+        }
+        CHECK(unlitTiles >= 8);  // of 16
+        CHECK(checked > 0);
     }
 }
 

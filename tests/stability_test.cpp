@@ -439,7 +439,7 @@ LaneResult shadeLanes(const Scene& scene, const std::vector<Lane>& lanes, const 
     info.x1 = kSize;
     info.y1 = kSize;
     info.nearDepth = 1.0f;
-    cullLightsForTile(frame, info, false, tile);
+    cullLightsForTile(frame, info, TileCulling::Off, tile);
     const Material& m = scene.materials[0];
     DenormalsAreZero ftz;
     const Vec3<VFloat> one{splat(1.0f), splat(1.0f), splat(1.0f)};

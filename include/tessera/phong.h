@@ -58,11 +58,16 @@ struct PhongOptions {
 };
 
 // Lights whose reach sphere intersects the tile's world-space bounds, per type (compiled, phong.cpp).
+// Unlit spot lights are those whose cone misses the tile: their spot factor is exactly 0 there, so
+// only their ambient term att * La is evaluated (the contract's spot * (diffuse + specular) is 0).
 struct PhongTileLights {
-    std::vector<uint32_t> lights;  // indices into PhongFrame::lights, in type order
-    uint32_t pointBegin = 0, spotBegin = 0;
+    std::vector<uint32_t> lights;  // indices into PhongFrame::lights: directional, point, spot, unlit spot
+    uint32_t pointBegin = 0, spotBegin = 0, unlitBegin = 0;
 };
-void cullLightsForTile(const PhongFrame& frame, const TileInfo& tile, bool cull, PhongTileLights& out);
+// Off: every light, none unlit (the generic baseline and the light-loop benchmarks); Reach: lights out of
+// reach dropped (the reference, which evaluates every cone); ReachAndCones: unlit spots separated too.
+enum class TileCulling { Off, Reach, ReachAndCones };
+void cullLightsForTile(const PhongFrame& frame, const TileInfo& tile, TileCulling culling, PhongTileLights& out);
 
 void preparePhongFrame(const Scene& scene, const Camera& camera, int width, int height, float cullEpsilon, PhongFrame& out);
 
@@ -192,6 +197,43 @@ TESSERA_INLINE void addSpecular(const DeferredSpecular<V>* item, const SpecularP
     }
 }
 
+// The distance to a point or spot light from d^2 = |d|^2: 0 at the light, d^2 itself where d^2 overflowed.
+template <class V>
+TESSERA_INLINE V lightDistance(V d2, V inv) {
+    const V dist = d2 * inv;  // inv = rsqrt(d2)
+    const auto atLight = d2 <= 0.0f, huge = d2 >= std::numeric_limits<float>::infinity();
+    if (anyTrue(atLight | huge)) [[unlikely]]
+        return select(huge, d2, select(atLight, broadcast<V>(0.0f), dist));
+    return dist;
+}
+
+// The attenuation 1/(c + l d + q d^2) of a point or spot light, times its range window if it has a
+// range. Finite: at most 1e30.
+template <RsqrtMode R, class V>
+TESSERA_INLINE V attenuation(const PhongLight& li, V dist, V d2) {
+    V att = vrcp<R>(vmax(li.constant + li.linear * dist + li.quadratic * d2, broadcast<V>(1e-30f)));
+    if (li.invRange > 0) {
+        const V r = dist * li.invRange, r2 = r * r;
+        const V window = vmin(vmax(1.0f - r2 * r2, broadcast<V>(0.0f)), broadcast<V>(1.0f));
+        att = att * (window * window);
+    }
+    return att;
+}
+
+// The ambient terms att * La of the tile's unlit spot lights (PhongTileLights), as addLights computes them.
+template <RsqrtMode R, class V>
+TESSERA_INLINE void addUnlitLights(const PhongFrame& frame, const PhongTileLights& tile, const Vec3<V>& pos, Vec3<V>& ambient) {
+    for (size_t i = tile.unlitBegin; i < tile.lights.size(); ++i) {
+        const PhongLight& li = frame.lights[tile.lights[i]];
+        const Vec3<V> d{li.position[0] - pos.x, li.position[1] - pos.y, li.position[2] - pos.z};
+        const V d2 = dot(d, d);
+        const V att = attenuation<R>(li, lightDistance(d2, vrsqrt<R>(d2)), d2);
+        ambient.x += att * li.ambient[0];
+        ambient.y += att * li.ambient[1];
+        ambient.z += att * li.ambient[2];
+    }
+}
+
 // The first pass over kCount lights (the contract's loop body): ambient and diffuse sums, and the
 // specular term where a lane needs it, queued for the second pass (kQueue) or added at once. Each
 // statement runs for all kCount lights before the next, so that their independent dependency chains
@@ -227,25 +269,18 @@ TESSERA_INLINE void addLights(const PhongLight* const* light, const LightInputs<
         for (int k = 0; k < kCount; ++k) {
             if (directional(k)) continue;
             const V inv = vrsqrt<R>(d2[k]);
-            dist[k] = d2[k] * inv;
+            dist[k] = lightDistance(d2[k], inv);
             l[k] = {d[k].x * inv, d[k].y * inv, d[k].z * inv};
             const auto atLight = d2[k] <= 0.0f;                                   // d == 0: L = N
             const auto huge = d2[k] >= std::numeric_limits<float>::infinity();  // d^2 overflowed: L -> 0, att -> 0
-            if (anyTrue(atLight | huge)) [[unlikely]] {
-                dist[k] = select(huge, d2[k], select(atLight, zero, dist[k]));
+            if (anyTrue(atLight | huge)) [[unlikely]]
                 l[k] = {select(atLight, n.x, select(huge, zero, l[k].x)), select(atLight, n.y, select(huge, zero, l[k].y)),
                         select(atLight, n.z, select(huge, zero, l[k].z))};
-            }
         }
         for (int k = 0; k < kCount; ++k) {
             if (directional(k)) continue;
             const PhongLight& li = *light[k];
-            att[k] = vrcp<R>(vmax(li.constant + li.linear * dist[k] + li.quadratic * d2[k], broadcast<V>(1e-30f)));
-            if (li.invRange > 0) {
-                const V r = dist[k] * li.invRange, r2 = r * r;
-                const V window = vmin(vmax(1.0f - r2 * r2, zero), one);
-                att[k] = att[k] * (window * window);
-            }
+            att[k] = attenuation<R>(li, dist[k], d2[k]);
             if (isSpot(k)) {
                 const V cd = -(l[k].x * li.spotAxis[0] + l[k].y * li.spotAxis[1] + l[k].z * li.spotAxis[2]);
                 const V s = vmin(vmax((cd - li.cosOuter) * li.spotScale, zero), one);
@@ -318,7 +353,8 @@ TESSERA_INLINE void addTileLights(const PhongFrame& frame, const PhongTileLights
     if constexpr (kSpecialized) {
         loop.template operator()<LoopKind::Directional>(0, tile.pointBegin);
         loop.template operator()<LoopKind::Point>(tile.pointBegin, tile.spotBegin);
-        loop.template operator()<LoopKind::Spot>(tile.spotBegin, uint32_t(list.size()));
+        loop.template operator()<LoopKind::Spot>(tile.spotBegin, tile.unlitBegin);
+        addUnlitLights<R>(frame, tile, in.pos, s.ambient);
     } else {
         loop.template operator()<LoopKind::Generic>(0, uint32_t(list.size()));
     }
@@ -361,41 +397,10 @@ TESSERA_INLINE Vec3<V> normalizeOr(const Vec3<V>& v, Fallback&& fallback, float 
 // Threshold below which an interpolated normal counts as (near) zero: |n| < 1e-6.
 inline constexpr float kTinyNormal2 = 1e-12f;
 
-// Shades lanes of type V (VFloat: all 16 lanes at once; double: one lane). Inputs per lane.
-template <bool kSpecialized, PowMode P, RsqrtMode R, class V>
-TESSERA_INLINE Vec3<V> shadePhong(const PhongFrame& frame, const Material& material, const PhongTileLights& tile,
-                          const Vec3<V>& pos, Vec3<V> n, const Vec3<V>& face, LaneMask<V> flipNormal, const Vec3<V>& texture) {
-    using S = LaneScalar<V>;
-    const Vec3<V> toEye{S(frame.eye.x) - pos.x, S(frame.eye.y) - pos.y, S(frame.eye.z) - pos.z};
-    // A drawn back face of a double-sided material shades with the normal reversed.
-    if (anyTrue(flipNormal)) n = negateWhere<V>(flipNormal, n);
-    n = normalizeOr<R>(n, [&] {  // the geometric normal, on the drawn side, turned toward the viewer
-        const Vec3<V> f = negateWhere<V>(flipNormal, face);
-        return negateWhere<V>(dot(f, toEye) < 0.0f, f);
-    }, kTinyNormal2);
-    const Vec3<V> view = normalizeOr<R>(toEye, [&] { return n; }, 0.0f);
-    // Libm is the exact path (the reference's); the generic loop is the unspecialized baseline.
-    const SpecularPower<V> power{broadcast<V>(material.shininess),
-                                 kSpecialized && P != PowMode::Libm ? integerExponent(material.shininess) : kNotInteger,
-                                 material.shininess > 0.0f ? 0.0f : -1.0f};  // pow(0, 0) = 1: every lit lane needs it
-    const LightInputs<V> in{pos, n, view, 2.0f * dot(n, view)};
-    const V zero = broadcast<V>(0.0f);  // (not sum{}: GCC zeroes that with a slow rep stos)
-    LightSums<V> sum{{zero, zero, zero}, {zero, zero, zero}, {zero, zero, zero}};
-    if (kSpecialized && material.specular == glm::vec3(0.0f)) {
-        addTileLights<kSpecialized, false, false, P, R>(frame, tile, in, power, sum);
-    } else if (kQueued<kSpecialized, P, R> && tile.lights.size() >= kQueueFrom) {
-        if constexpr (kQueued<kSpecialized, P, R>) {
-            // Copies go out of line and come back: were the address of `in` or `sum` taken (as the
-            // call's argument or its return slot), they would live in memory on every path.
-            const LightInputs<V> inCopy = in;
-            const SpecularPower<V> powerCopy = power;
-            const LightSums<V> queued = addTileLightsQueued<P, R>(frame, tile, inCopy, powerCopy);
-            sum = queued;
-        }
-    } else {
-        addTileLights<kSpecialized, true, false, P, R>(frame, tile, in, power, sum);
-    }
-
+// The fragment's colour from its light sums (the contract's E + Ma T sum(att La) + Md T sum(att spot Ld
+// N.L) + Ms sum(att spot Ls pow), T the texture's colour). No NaN or Inf leaves here.
+template <class V>
+TESSERA_INLINE Vec3<V> combinePhong(const Material& material, LightSums<V> sum, const Vec3<V>& texture) {
     auto combine = [&] {
         Vec3<V> c;
         c.x = material.emissive.x + (material.ambient.x * texture.x) * sum.ambient.x + (material.diffuse.x * texture.x) * sum.diffuse.x +
@@ -411,7 +416,7 @@ TESSERA_INLINE Vec3<V> shadePhong(const PhongFrame& frame, const Material& mater
         // Not finite somewhere. A sum beyond float range (huge light colours times att up to 1e30)
         // saturates, so that a zero material coefficient gives 0 as in double precision, not
         // 0 * inf = NaN; then the colour saturates too (the contract's "saturate before the clamp"),
-        // and NaN (none is expected; the last line of defence) becomes 0. No NaN or Inf leaves here.
+        // and NaN (none is expected; the last line of defence) becomes 0.
         const V big = broadcast<V>(std::numeric_limits<float>::max());
         auto saturate = [&](V& v) { v = select(v == v, vmin(vmax(v, -big), big), broadcast<V>(0.0f)); };
         auto saturate3 = [&](Vec3<V>& v) {
@@ -428,6 +433,49 @@ TESSERA_INLINE Vec3<V> shadePhong(const PhongFrame& frame, const Material& mater
     return c;
 }
 
+// Shades lanes of type V (VFloat: all 16 lanes at once; double: one lane). Inputs per lane.
+template <bool kSpecialized, PowMode P, RsqrtMode R, class V>
+TESSERA_INLINE Vec3<V> shadePhong(const PhongFrame& frame, const Material& material, const PhongTileLights& tile,
+                          const Vec3<V>& pos, Vec3<V> n, const Vec3<V>& face, LaneMask<V> flipNormal, const Vec3<V>& texture) {
+    using S = LaneScalar<V>;
+    const V zero = broadcast<V>(0.0f);  // (not sum{}: GCC zeroes that with a slow rep stos)
+    LightSums<V> sum{{zero, zero, zero}, {zero, zero, zero}, {zero, zero, zero}};
+    if (kSpecialized && tile.unlitBegin == 0) {
+        // No light can light the tile (its lights, if any, are unlit spots): the diffuse and specular sums
+        // are 0, and neither the normal nor the view vector is needed.
+        addUnlitLights<R>(frame, tile, pos, sum.ambient);
+        return combinePhong(material, sum, texture);
+    }
+    const Vec3<V> toEye{S(frame.eye.x) - pos.x, S(frame.eye.y) - pos.y, S(frame.eye.z) - pos.z};
+    // A drawn back face of a double-sided material shades with the normal reversed.
+    if (anyTrue(flipNormal)) n = negateWhere<V>(flipNormal, n);
+    n = normalizeOr<R>(n, [&] {  // the geometric normal, on the drawn side, turned toward the viewer
+        const Vec3<V> f = negateWhere<V>(flipNormal, face);
+        return negateWhere<V>(dot(f, toEye) < 0.0f, f);
+    }, kTinyNormal2);
+    const Vec3<V> view = normalizeOr<R>(toEye, [&] { return n; }, 0.0f);
+    // Libm is the exact path (the reference's); the generic loop is the unspecialized baseline.
+    const SpecularPower<V> power{broadcast<V>(material.shininess),
+                                 kSpecialized && P != PowMode::Libm ? integerExponent(material.shininess) : kNotInteger,
+                                 material.shininess > 0.0f ? 0.0f : -1.0f};  // pow(0, 0) = 1: every lit lane needs it
+    const LightInputs<V> in{pos, n, view, 2.0f * dot(n, view)};
+    if (kSpecialized && material.specular == glm::vec3(0.0f)) {
+        addTileLights<kSpecialized, false, false, P, R>(frame, tile, in, power, sum);
+    } else if (kQueued<kSpecialized, P, R> && tile.lights.size() >= kQueueFrom) {
+        if constexpr (kQueued<kSpecialized, P, R>) {
+            // Copies go out of line and come back: were the address of `in` or `sum` taken (as the
+            // call's argument or its return slot), they would live in memory on every path.
+            const LightInputs<V> inCopy = in;
+            const SpecularPower<V> powerCopy = power;
+            const LightSums<V> queued = addTileLightsQueued<P, R>(frame, tile, inCopy, powerCopy);
+            sum = queued;
+        }
+    } else {
+        addTileLights<kSpecialized, true, false, P, R>(frame, tile, in, power, sum);
+    }
+
+    return combinePhong(material, sum, texture);
+}
 // The shader functor. Scalar float: 16-lane SIMD; Scalar double: the reference, lane by lane.
 template <class ScalarT, bool kTextured, bool kSpecialized = true, PowMode P = kDefaultPow, RsqrtMode R = kDefaultRsqrt>
 struct PhongShader {
@@ -439,7 +487,9 @@ struct PhongShader {
     const PhongFrame* frame = nullptr;
     bool cullLights = true;
 
-    void beginTile(const TileInfo& tile, TileState& state) const { cullLightsForTile(*frame, tile, cullLights, state); }
+    // The cone test is the specialized fast path's; the reference and the generic baseline evaluate every cone.
+    static constexpr TileCulling kCulling = kSpecialized && std::is_same_v<Scalar, float> ? TileCulling::ReachAndCones : TileCulling::Reach;
+    void beginTile(const TileInfo& tile, TileState& state) const { cullLightsForTile(*frame, tile, cullLights ? kCulling : TileCulling::Off, state); }
 
     void shade(const Fragments<Scalar>& f, const TileState& tile, ColorBatch& out) const {
         const Material& material = frame->scene->materials[f.material];
