@@ -121,3 +121,11 @@ TEST_CASE("simd: encodeUnorm8 on lanes is framebuffer.h's encodeUnorm8 (clamp, N
         CHECK(m.errors.encodeMismatches == 0);
     }
 }
+
+TEST_CASE("simd: greaterBits, lessBits and equalBits are the ordered compares, one bit per lane", "[simd]") {
+    for (const Measured& m : measured()) {
+        INFO(m.isa << ": " << m.errors.compareMismatches << " bits differ");
+        CHECK(m.errors.compareMismatches == 0);
+        CHECK(m.errors.allLanesMask);
+    }
+}

@@ -197,13 +197,21 @@ TESSERA_INLINE void addSpecular(const DeferredSpecular<V>* item, const SpecularP
     }
 }
 
+// Whether every lane's squared distance d^2 to the light is in (0, inf): no fragment at the light, none
+// so far away that d^2 overflowed (the common case, tested without a vector of masks).
+template <class V>
+TESSERA_INLINE bool awayFromLight(V d2) {
+    return (greaterBits(d2, broadcast<V>(0.0f)) & lessBits(d2, broadcast<V>(std::numeric_limits<float>::infinity()))) == kAllLanes<V>;
+}
+
 // The distance to a point or spot light from d^2 = |d|^2: 0 at the light, d^2 itself where d^2 overflowed.
 template <class V>
 TESSERA_INLINE V lightDistance(V d2, V inv) {
     const V dist = d2 * inv;  // inv = rsqrt(d2)
-    const auto atLight = d2 <= 0.0f, huge = d2 >= std::numeric_limits<float>::infinity();
-    if (anyTrue(atLight | huge)) [[unlikely]]
+    if (!awayFromLight(d2)) [[unlikely]] {
+        const auto atLight = d2 <= 0.0f, huge = d2 >= std::numeric_limits<float>::infinity();
         return select(huge, d2, select(atLight, broadcast<V>(0.0f), dist));
+    }
     return dist;
 }
 
@@ -271,11 +279,12 @@ TESSERA_INLINE void addLights(const PhongLight* const* light, const LightInputs<
             const V inv = vrsqrt<R>(d2[k]);
             dist[k] = lightDistance(d2[k], inv);
             l[k] = {d[k].x * inv, d[k].y * inv, d[k].z * inv};
-            const auto atLight = d2[k] <= 0.0f;                                   // d == 0: L = N
-            const auto huge = d2[k] >= std::numeric_limits<float>::infinity();  // d^2 overflowed: L -> 0, att -> 0
-            if (anyTrue(atLight | huge)) [[unlikely]]
+            if (!awayFromLight(d2[k])) [[unlikely]] {
+                const auto atLight = d2[k] <= 0.0f;                                   // d == 0: L = N
+                const auto huge = d2[k] >= std::numeric_limits<float>::infinity();  // d^2 overflowed: L -> 0, att -> 0
                 l[k] = {select(atLight, n.x, select(huge, zero, l[k].x)), select(atLight, n.y, select(huge, zero, l[k].y)),
                         select(atLight, n.z, select(huge, zero, l[k].z))};
+            }
         }
         for (int k = 0; k < kCount; ++k) {
             if (directional(k)) continue;
@@ -298,7 +307,7 @@ TESSERA_INLINE void addLights(const PhongLight* const* light, const LightInputs<
         if constexpr (kKind == LoopKind::Spot) lit = lit & (spot[k] > 0.0f);  // outside the cone both terms are exactly 0
         // Added at once, a light skips the rest where no lane is lit (in a spot light's cone, often);
         // queued, it runs without branches.
-        if (!kQueue && !anyTrue(lit)) continue;
+        if (!kQueue && !(greaterBits(nDotL, zero) & (kKind == LoopKind::Spot ? greaterBits(spot[k], zero) : kAllLanes<V>))) continue;
         // att is finite (<= 1e30) and so is every factor: a product may overflow to inf, never be 0 * inf.
         const V attSpot = spot[k] * att[k];
         const V diffuseWeight = vmax(nDotL, zero) * attSpot;  // 0 outside the cone and where N.L <= 0
@@ -384,11 +393,12 @@ TESSERA_INLINE Vec3<V> negateWhere(LaneMask<V> m, const Vec3<V>& v) {
 template <RsqrtMode R, class V, class Fallback>
 TESSERA_INLINE Vec3<V> normalizeOr(const Vec3<V>& v, Fallback&& fallback, float tiny) {
     const V len2 = dot(v, v);
-    const auto ok = len2 > tiny, finite = len2 < std::numeric_limits<float>::infinity();
-    if (allTrue(ok & finite)) [[likely]] {
+    const V inf = broadcast<V>(std::numeric_limits<float>::infinity());
+    if ((greaterBits(len2, broadcast<V>(tiny)) & lessBits(len2, inf)) == kAllLanes<V>) [[likely]] {
         const V inv = vrsqrt<R>(len2);
         return {v.x * inv, v.y * inv, v.z * inv};
     }
+    const auto ok = len2 > tiny, finite = len2 < inf;
     const Vec3<V> f = fallback();
     const V inv = select(finite, vrsqrt<R>(select(ok & finite, len2, broadcast<V>(1.0f))), broadcast<V>(0.0f));
     return {select(ok, v.x * inv, f.x), select(ok, v.y * inv, f.y), select(ok, v.z * inv, f.z)};
@@ -412,7 +422,7 @@ TESSERA_INLINE Vec3<V> combinePhong(const Material& material, LightSums<V> sum, 
         return c;
     };
     Vec3<V> c = combine();
-    if (!allTrue((c.x - c.x) + (c.y - c.y) + (c.z - c.z) == 0.0f)) [[unlikely]] {
+    if (equalBits((c.x - c.x) + (c.y - c.y) + (c.z - c.z), broadcast<V>(0.0f)) != kAllLanes<V>) [[unlikely]] {
         // Not finite somewhere. A sum beyond float range (huge light colours times att up to 1e30)
         // saturates, so that a zero material coefficient gives 0 as in double precision, not
         // 0 * inf = NaN; then the colour saturates too (the contract's "saturate before the clamp"),

@@ -77,6 +77,9 @@ template <PowMode>
 inline double vpow(double x, double y) { return std::pow(x, y); }  // pow(0, 0) = 1, pow(0, y > 0) = 0
 inline bool anyTrue(bool m) { return m; }
 inline bool allTrue(bool m) { return m; }
+inline uint32_t greaterBits(double a, double b) { return a > b; }
+inline uint32_t lessBits(double a, double b) { return a < b; }
+inline uint32_t equalBits(double a, double b) { return a == b; }
 
 // --- VFloat overloads ------------------------------------------------------------------------
 TESSERA_INLINE VFloat splat(float v) { return VFloat{} + v; }
@@ -146,6 +149,21 @@ TESSERA_INLINE uint32_t bitmask(VInt m) {
 // For compare results (lanes 0 or all-ones): a mask test (kortest, movmsk), not a memory compare.
 TESSERA_INLINE bool anyTrue(VInt m) { return bitmask(m) != 0; }
 TESSERA_INLINE bool allTrue(VInt m) { return bitmask(m) == (uint32_t(1) << kSimdLanes) - 1; }
+
+// The bits (bit i = lane i) of a > b, a < b, a == b (false for NaN), for branches that need no vector
+// of the result: with AVX-512 the compare writes a mask register that is tested as it is, where GCC 12
+// turns bitmask(a > b) into a vector of the mask and back (vpmovm2d, vpmovd2m).
+template <class V>
+inline constexpr uint32_t kAllLanes = std::is_same_v<V, double> ? 1u : (uint32_t(1) << kSimdLanes) - 1;
+#if defined(__AVX512F__)
+TESSERA_INLINE uint32_t greaterBits(VFloat a, VFloat b) { return _mm512_cmp_ps_mask((__m512)a, (__m512)b, _CMP_GT_OQ); }
+TESSERA_INLINE uint32_t lessBits(VFloat a, VFloat b) { return _mm512_cmp_ps_mask((__m512)a, (__m512)b, _CMP_LT_OQ); }
+TESSERA_INLINE uint32_t equalBits(VFloat a, VFloat b) { return _mm512_cmp_ps_mask((__m512)a, (__m512)b, _CMP_EQ_OQ); }
+#else
+TESSERA_INLINE uint32_t greaterBits(VFloat a, VFloat b) { return bitmask(a > b); }
+TESSERA_INLINE uint32_t lessBits(VFloat a, VFloat b) { return bitmask(a < b); }
+TESSERA_INLINE uint32_t equalBits(VFloat a, VFloat b) { return bitmask(a == b); }
+#endif
 
 // The smallest lane (for finite lanes; callers pass no NaN). GCC 12 warns inside _mm512_reduce_min_ps
 // as in vsqrt below (PR 105593).

@@ -136,6 +136,24 @@ SimdErrors measureSimd() {
         const VInt r = encodeUnorm8(x);
         for (int k = 0; k < kSimdLanes; ++k) out.encodeMismatches += r[k] != int32_t(tessera::encodeUnorm8(x[k]));
     }
+    // The compares straight to bits: every pair of special values, NaN and signed zeros included.
+    const float special[] = {std::numeric_limits<float>::quiet_NaN(), -std::numeric_limits<float>::infinity(), -1.0f, -0.0f, 0.0f,
+                             std::numeric_limits<float>::denorm_min(), 1e-12f, 1.0f, std::numeric_limits<float>::max(),
+                             std::numeric_limits<float>::infinity()};
+    constexpr int kSpecial = sizeof special / sizeof special[0];
+    for (int base = 0; base < kSpecial * kSpecial; base += kSimdLanes) {
+        const auto pick = [&](int lane, bool second) {
+            const int pair = std::min(base + lane, kSpecial * kSpecial - 1);
+            return special[second ? pair % kSpecial : pair / kSpecial];
+        };
+        const VFloat a = lanes([&](int k) { return pick(k, false); }), b = lanes([&](int k) { return pick(k, true); });
+        const uint32_t gt = greaterBits(a, b), lt = lessBits(a, b), eq = equalBits(a, b);
+        for (int k = 0; k < kSimdLanes; ++k)
+            out.compareMismatches += int((gt >> k & 1) != uint32_t(a[k] > b[k])) + int((lt >> k & 1) != uint32_t(a[k] < b[k])) +
+                                     int((eq >> k & 1) != uint32_t(a[k] == b[k]));
+        out.compareMismatches += int((gt | lt | eq) >> kSimdLanes != 0);  // no bit beyond the lanes
+    }
+    out.allLanesMask = kAllLanes<VFloat> == (uint64_t(1) << kSimdLanes) - 1;
     return out;
 }
 

@@ -33,6 +33,8 @@ struct SimdErrors {
     bool rcpOfInfinity = true; // vrcp(inf) in [0, 3e-39] in every mode
     double rsqrtNewtonFtz = 0; // vrsqrt<Newton> near FLT_MIN under FTZ/DAZ
     int encodeMismatches = 0;  // lanes where encodeUnorm8 differs from framebuffer.h's (double) encodeUnorm8
+    int compareMismatches = 0; // bits where greaterBits, lessBits, equalBits differ from the scalar compares
+    bool allLanesMask = true;  // kAllLanes<VFloat> has one bit per lane
 };
 
 namespace isa_default { SimdErrors measureSimd(); }
