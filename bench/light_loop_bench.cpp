@@ -104,7 +104,7 @@ void run(benchmark::State& state, const lightloop::Fixture& fx) {
         for (int b = 0; b < kBatches; ++b) {
             for (int s = 0; s < kSteps; ++s) {
                 Vec3<VFloat> c = tessera::shadePhong<kSpecialized, P, R>(*fx.frame, *fx.material, *fx.tile, pos[b][s],
-                                                                         nrm[b][s], face[b], tessera::VInt{}, tex);
+                                                                         nrm[b][s], [&] { return face[b]; }, tessera::VInt{}, tex);
                 benchmark::DoNotOptimize(c);
             }
         }

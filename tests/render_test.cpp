@@ -25,9 +25,11 @@ struct BusyShader {
     static constexpr uint32_t kVaryings = kVaryPosition | kVaryNormal | kVaryUV;
     void shade(const Fragments<float>& f, ColorBatch& out) const {
         for (int lane = 0; lane < kBatchLanes; ++lane) {
-            out.rgba[0][lane] = float(f.primitive[lane]) + 100000.0f * float(f.draw[lane]);
+            if (!(f.mask >> lane & 1)) continue;
+            const SlotVaryings<float>& t = f.triangleOf(lane);
+            out.rgba[0][lane] = float(t.primitive) + 100000.0f * float(t.draw);
             out.rgba[1][lane] = f.uv[0][lane] + f.duvdx[1][lane];
-            out.rgba[2][lane] = f.normal[0][lane] + f.faceNormal[1][lane];
+            out.rgba[2][lane] = f.normal[0][lane] + t.faceNormal[1];
             out.rgba[3][lane] = f.position[2][lane] + ((f.backFacing >> lane & 1) ? 1000.0f : 0.0f);
         }
     }
@@ -39,10 +41,12 @@ struct FacingShader {
     static constexpr uint32_t kVaryings = kVaryPosition | kVaryNormal;
     void shade(const Fragments<float>& f, ColorBatch& out) const {
         for (int lane = 0; lane < kBatchLanes; ++lane) {
+            if (!(f.mask >> lane & 1)) continue;
             // Sign of faceNormal . (eye - position), eye at the origin.
-            const float d = -(f.faceNormal[0][lane] * f.position[0][lane] + f.faceNormal[1][lane] * f.position[1][lane] +
-                              f.faceNormal[2][lane] * f.position[2][lane]);
-            out.rgba[0][lane] = float(f.primitive[lane] + 1);
+            const SlotVaryings<float>& t = f.triangleOf(lane);
+            const float d = -(t.faceNormal[0] * f.position[0][lane] + t.faceNormal[1] * f.position[1][lane] +
+                              t.faceNormal[2] * f.position[2][lane]);
+            out.rgba[0][lane] = float(t.primitive + 1);
             out.rgba[1][lane] = d > 0 ? 1.0f : -1.0f;
             out.rgba[2][lane] = (f.backFacing >> lane & 1) ? 1.0f : 0.0f;
             out.rgba[3][lane] = 0.5f;

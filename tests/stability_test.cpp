@@ -452,7 +452,7 @@ LaneResult shadeLanes(const Scene& scene, const std::vector<Lane>& lanes, const 
             n.x[k] = float(l.N.x), n.y[k] = float(l.N.y), n.z[k] = float(l.N.z);
             f.x[k] = float(l.face.x), f.y[k] = float(l.face.y), f.z[k] = float(l.face.z);
         }
-        const Vec3<VFloat> c = shadePhong<true, kDefaultPow, kDefaultRsqrt>(frame, m, tile, p, n, f, VInt{}, one);
+        const Vec3<VFloat> c = shadePhong<true, kDefaultPow, kDefaultRsqrt>(frame, m, tile, p, n, [&] { return f; }, VInt{}, one);
         for (size_t k = 0; k < size_t(kSimdLanes); ++k) fast[base + k] = {c.x[k], c.y[k], c.z[k]};
     }
     LaneResult r;
@@ -461,7 +461,7 @@ LaneResult shadeLanes(const Scene& scene, const std::vector<Lane>& lanes, const 
         const Lane& l = lanes[i];
         const Vec3<double> d = shadePhong<true, PowMode::Libm, RsqrtMode::Exact>(
             frame, m, tile, Vec3<double>{l.P.x, l.P.y, l.P.z}, Vec3<double>{l.N.x, l.N.y, l.N.z},
-            Vec3<double>{l.face.x, l.face.y, l.face.z}, false, Vec3<double>{1, 1, 1});
+            [&] { return Vec3<double>{l.face.x, l.face.y, l.face.z}; }, false, Vec3<double>{1, 1, 1});
         r.reference.push_back({d.x, d.y, d.z});
     }
     return r;

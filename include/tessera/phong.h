@@ -443,10 +443,11 @@ TESSERA_INLINE Vec3<V> combinePhong(const Material& material, LightSums<V> sum, 
     return c;
 }
 
-// Shades lanes of type V (VFloat: all 16 lanes at once; double: one lane). Inputs per lane.
-template <bool kSpecialized, PowMode P, RsqrtMode R, class V>
+// Shades lanes of type V (VFloat: all 16 lanes at once; double: one lane). Inputs per lane; faceNormal()
+// gives the unit geometric normals (front side), called only where an interpolated normal is (near) zero.
+template <bool kSpecialized, PowMode P, RsqrtMode R, class V, class FaceNormal>
 TESSERA_INLINE Vec3<V> shadePhong(const PhongFrame& frame, const Material& material, const PhongTileLights& tile,
-                          const Vec3<V>& pos, Vec3<V> n, const Vec3<V>& face, LaneMask<V> flipNormal, const Vec3<V>& texture) {
+                          const Vec3<V>& pos, Vec3<V> n, FaceNormal&& faceNormal, LaneMask<V> flipNormal, const Vec3<V>& texture) {
     using S = LaneScalar<V>;
     const V zero = broadcast<V>(0.0f);  // (not sum{}: GCC zeroes that with a slow rep stos)
     LightSums<V> sum{{zero, zero, zero}, {zero, zero, zero}, {zero, zero, zero}};
@@ -460,7 +461,7 @@ TESSERA_INLINE Vec3<V> shadePhong(const PhongFrame& frame, const Material& mater
     // A drawn back face of a double-sided material shades with the normal reversed.
     if (anyTrue(flipNormal)) n = negateWhere<V>(flipNormal, n);
     n = normalizeOr<R>(n, [&] {  // the geometric normal, on the drawn side, turned toward the viewer
-        const Vec3<V> f = negateWhere<V>(flipNormal, face);
+        const Vec3<V> f = negateWhere<V>(flipNormal, faceNormal());
         return negateWhere<V>(dot(f, toEye) < 0.0f, f);
     }, kTinyNormal2);
     const Vec3<V> view = normalizeOr<R>(toEye, [&] { return n; }, 0.0f);
@@ -514,10 +515,13 @@ struct PhongShader {
                                                          f.duvdy[0][lane], f.duvdy[1][lane]);
                     tex = {t.x, t.y, t.z};
                 }
+                const auto faceNormal = [&] {
+                    const auto& t = f.triangleOf(lane);
+                    return Vec3<double>{t.faceNormal[0], t.faceNormal[1], t.faceNormal[2]};
+                };
                 const Vec3<double> c = shadePhong<kSpecialized, P, R>(
                     *frame, material, tile, Vec3<double>{f.position[0][lane], f.position[1][lane], f.position[2][lane]},
-                    Vec3<double>{f.normal[0][lane], f.normal[1][lane], f.normal[2][lane]},
-                    Vec3<double>{f.faceNormal[0][lane], f.faceNormal[1][lane], f.faceNormal[2][lane]}, (flip >> lane & 1) != 0, tex);
+                    Vec3<double>{f.normal[0][lane], f.normal[1][lane], f.normal[2][lane]}, faceNormal, (flip >> lane & 1) != 0, tex);
                 store(out, lane, toFloat(c.x), toFloat(c.y), toFloat(c.z));
             }
         } else {
@@ -541,8 +545,19 @@ struct PhongShader {
                 auto lanes = [&](const float (&v)[3][kBatchLanes]) {
                     return Vec3<VFloat>{loadFloats(v[0] + base), loadFloats(v[1] + base), loadFloats(v[2] + base)};
                 };
+                const auto faceNormal = [&] {  // lanes outside the mask: any finite value
+                    Vec3<VFloat> v{splat(0.0f), splat(0.0f), splat(1.0f)};
+                    for (int i = 0; i < kSimdLanes; ++i) {
+                        if (!(stepMask >> i & 1)) continue;
+                        const auto& t = f.triangleOf(base + i);
+                        v.x[i] = t.faceNormal[0];
+                        v.y[i] = t.faceNormal[1];
+                        v.z[i] = t.faceNormal[2];
+                    }
+                    return v;
+                };
                 const Vec3<VFloat> c = shadePhong<kSpecialized, P, R>(*frame, material, tile, lanes(f.position), lanes(f.normal),
-                                                                      lanes(f.faceNormal), lanesOf(flip, base), tex);
+                                                                      faceNormal, lanesOf(flip, base), tex);
                 storeFloats(out.rgba[0] + base, c.x);  // finite: shadePhong saturates
                 storeFloats(out.rgba[1] + base, c.y);
                 storeFloats(out.rgba[2] + base, c.z);

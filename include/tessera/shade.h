@@ -35,6 +35,20 @@ enum Varying : uint32_t {
     kVaryUV = 4,        // TEXCOORD_0 and its screen-space derivatives
 };
 
+// One triangle visible in a tile, prepared at its first visible block: what interpolation needs, and
+// what a fragment shader may read of the triangle (draw, primitive, material, face normal).
+template <class T>
+struct SlotVaryings {
+    // q = 1/w, q1, q2 (trianglePlanes) as {value at the tile's first pixel centre, d/dx, d/dy}.
+    double q[3], q1[3], q2[3];
+    // Each varying component as {value at vertex 0 of the screen triangle, change to vertex 1, to vertex 2}
+    // (the screen triangle is the source triangle, or a piece of it cut by clipping).
+    T position[3][3], normal[3][3], uv[2][3];
+    T faceNormal[3];                    // kVaryNormal: unit geometric normal, front side
+    uint32_t draw, primitive, material; // index of the Draw, triangle index within the draw, Draw::material
+    bool backFacing;
+};
+
 // A batch of up to 16 fragments of one material: the pixels of one 4x4 block, structure of arrays.
 // The lanes may come from different triangles (everything but the material is per lane).
 template <class T>
@@ -43,14 +57,16 @@ struct Fragments {
     int x0 = 0, y0 = 0;         // pixel of lane 0; lane i is pixel (x0 + i % 4, y0 + i / 4)
     uint32_t material = 0;      // Draw::material of every lane
     uint32_t backFacing = 0;    // bit i set: lane i's triangle is back-facing
-    alignas(64) uint32_t draw[kBatchLanes];       // index of the Draw
-    alignas(64) uint32_t primitive[kBatchLanes];  // triangle index within the draw
+    const SlotVaryings<T>* triangles = nullptr;   // the tile's visible triangles, indexed by `triangle`
+    alignas(64) uint32_t triangle[kBatchLanes];   // lane i's triangle: triangles[triangle[i]] (lanes in mask only)
     alignas(64) T position[3][kBatchLanes];       // kVaryPosition: world-space position
     alignas(64) T normal[3][kBatchLanes];         // kVaryNormal: interpolated, not normalized
-    alignas(64) T faceNormal[3][kBatchLanes];     // kVaryNormal: unit geometric normal, front side
     alignas(64) T uv[2][kBatchLanes];             // kVaryUV
     alignas(64) T duvdx[2][kBatchLanes];          // kVaryUV: d(uv)/dx per pixel
     alignas(64) T duvdy[2][kBatchLanes];
+
+    // The triangle of lane i, which must be in mask: its draw, primitive and face normal.
+    const SlotVaryings<T>& triangleOf(int lane) const { return triangles[triangle[lane]]; }
 };
 
 struct alignas(64) ColorBatch {
@@ -63,19 +79,6 @@ struct TileInfo {
     float nearDepth, farDepth;     // reversed-Z: nearDepth >= farDepth; both 0 when nothing is visible
     int visiblePixels;             // pixels with a visible fragment
     bool empty;
-};
-
-// What interpolation needs of one triangle in one tile, prepared at its first visible block.
-template <class T>
-struct SlotVaryings {
-    // q = 1/w, q1, q2 (trianglePlanes) as {value at the tile's first pixel centre, d/dx, d/dy}.
-    double q[3], q1[3], q2[3];
-    // Each varying component as {value at vertex 0 of the screen triangle, change to vertex 1, to vertex 2}
-    // (the screen triangle is the source triangle, or a piece of it cut by clipping).
-    T position[3][3], normal[3][3], uv[2][3];
-    T faceNormal[3];
-    uint32_t draw, primitive, material;
-    bool backFacing;
 };
 
 // The shade stage's per-tile storage, reused from tile to tile.
@@ -162,8 +165,8 @@ void prepareSlot(const FrameView& frame, const SetupTriangle& tri, const TileTri
 // block (bx, by) (pixels from the tile's first pixel); kWhole: take is every lane of the step, so plain
 // stores do. V is VFloat (T = float) or double.
 template <bool kWhole, class V, class T>
-TESSERA_INLINE void interpolateStep(const SlotVaryings<T>& s, const Plane<T>& pq, const Plane<T>& pq1, const Plane<T>& pq2,
-                                    uint32_t varyings, int base, LaneMask<V> take, Fragments<T>& f) {
+TESSERA_INLINE void interpolateStep(const SlotVaryings<T>& s, uint32_t index, const Plane<T>& pq, const Plane<T>& pq1,
+                                    const Plane<T>& pq2, uint32_t varyings, int base, LaneMask<V> take, Fragments<T>& f) {
     auto put = [&](auto* dst, auto v) {
         if constexpr (kWhole && std::is_same_v<V, VFloat>) {
             if constexpr (std::is_same_v<decltype(v), VFloat>) storeFloats(dst, v);
@@ -181,10 +184,8 @@ TESSERA_INLINE void interpolateStep(const SlotVaryings<T>& s, const Plane<T>& pq
     auto lerp = [&](const T (&a)[3]) { return a[0] + l1 * a[1] + l2 * a[2]; };
     if (varyings & kVaryPosition)
         for (int c = 0; c < 3; ++c) put(f.position[c] + base, lerp(s.position[c]));
-    if (varyings & kVaryNormal) {
+    if (varyings & kVaryNormal)
         for (int c = 0; c < 3; ++c) put(f.normal[c] + base, lerp(s.normal[c]));
-        for (int c = 0; c < 3; ++c) put(f.faceNormal[c] + base, broadcast<V>(s.faceNormal[c]));
-    }
     if (varyings & kVaryUV) {
         // d(lk)/dx = (dqk/dx - lk * dq/dx) / q
         const V dl1dx = (pq1.dx - l1 * pq.dx) * w, dl1dy = (pq1.dy - l1 * pq.dy) * w;
@@ -196,13 +197,13 @@ TESSERA_INLINE void interpolateStep(const SlotVaryings<T>& s, const Plane<T>& pq
             put(f.duvdy[c] + base, dl1dy * a[1] + dl2dy * a[2]);
         }
     }
-    put(f.draw + base, s.draw);
-    put(f.primitive + base, s.primitive);
+    put(f.triangle + base, index);
 }
 
-// Adds the lanes `lanes` of block (bx, by) (pixels from the tile's first pixel), all of slot s, to f.
+// Adds the lanes `lanes` of block (bx, by) (pixels from the tile's first pixel), all of slot s (the
+// tile's visible triangle `index`), to f.
 template <class T>
-void interpolate(const SlotVaryings<T>& s, int bx, int by, uint32_t varyings, uint32_t lanes, Fragments<T>& f) {
+void interpolate(const SlotVaryings<T>& s, uint32_t index, int bx, int by, uint32_t varyings, uint32_t lanes, Fragments<T>& f) {
     using V = Lanes<T>;
     // The planes at the block's first pixel centre, from the tile's in double; lanes add at most 3
     // pixel steps in T. (Evaluating in float from vertex 0, possibly thousands of pixels away in the
@@ -213,8 +214,8 @@ void interpolate(const SlotVaryings<T>& s, int bx, int by, uint32_t varyings, ui
     for (int base = 0; base < kBatchLanes; base += kStep) {
         constexpr uint32_t kStepLanes = (1u << kStep) - 1;
         const uint32_t stepLanes = (lanes >> base) & kStepLanes;
-        if (stepLanes == kStepLanes) interpolateStep<true, V>(s, pq, pq1, pq2, varyings, base, laneMaskOf<V>(lanes, base), f);
-        else if (stepLanes) interpolateStep<false, V>(s, pq, pq1, pq2, varyings, base, laneMaskOf<V>(lanes, base), f);
+        if (stepLanes == kStepLanes) interpolateStep<true, V>(s, index, pq, pq1, pq2, varyings, base, laneMaskOf<V>(lanes, base), f);
+        else if (stepLanes) interpolateStep<false, V>(s, index, pq, pq1, pq2, varyings, base, laneMaskOf<V>(lanes, base), f);
     }
     f.mask |= lanes;
     f.material = s.material;
@@ -261,6 +262,7 @@ uint64_t shadeTile(const FrameView& frame, const TileInfo& info, std::span<const
     // empty, so resolveTile ignores them, or overwritten by the block's later batches); later batches merge.
     auto flush = [&](ColorBatch& dst, bool first) {
         ColorBatch& target = first ? dst : out;
+        fragments.triangles = scratch.slots.data();  // (slots grows during the tile)
         if constexpr (TileStateShader<Shader>)
             shader.shade(fragments, *static_cast<const typename Shader::TileState*>(tileState), target);
         else
@@ -295,12 +297,13 @@ uint64_t shadeTile(const FrameView& frame, const TileInfo& info, std::span<const
                     scratch.slotOf[id] = uint32_t(scratch.slots.size());
                     prepareSlot(frame, *triangles[id], prepared[id], info.x0, info.y0, Shader::kVaryings, scratch.slots.emplace_back());
                 }
-                const SlotVaryings<T>& slot = scratch.slots[scratch.slotOf[id]];
+                const uint32_t index = scratch.slotOf[id];
+                const SlotVaryings<T>& slot = scratch.slots[index];
                 if (fragments.mask && slot.material != fragments.material) {
                     flush(colors[blockIndex], firstBatch);
                     firstBatch = false;
                 }
-                interpolate(slot, bx * kBlockSize, by * kBlockSize, Shader::kVaryings, lanes, fragments);
+                interpolate(slot, index, bx * kBlockSize, by * kBlockSize, Shader::kVaryings, lanes, fragments);
             }
             flush(colors[blockIndex], firstBatch);
         }

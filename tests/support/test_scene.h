@@ -51,8 +51,9 @@ struct IdShader {
     static constexpr uint32_t kVaryings = 0;
     void shade(const Fragments<float>& f, ColorBatch& out) const {
         for (int lane = 0; lane < kBatchLanes; ++lane) {
-            out.rgba[0][lane] = float(f.primitive[lane] + 1);
-            out.rgba[1][lane] = float(f.draw[lane] + 1);
+            if (!(f.mask >> lane & 1)) continue;
+            out.rgba[0][lane] = float(f.triangleOf(lane).primitive + 1);
+            out.rgba[1][lane] = float(f.triangleOf(lane).draw + 1);
             out.rgba[2][lane] = (f.backFacing >> lane & 1) ? 1.0f : 0.0f;
             out.rgba[3][lane] = 0.5f;
         }
