@@ -5,7 +5,7 @@
 namespace tessera {
 namespace {
 
-constexpr size_t kVerticesPerJob = 4096;
+constexpr size_t kVerticesPerJob = 1024;  // small enough to split a draw of a few thousand vertices between threads
 
 double since(std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
@@ -49,7 +49,10 @@ void prepareFrame(Renderer& r, const Camera& camera, std::span<const Draw> draws
     r.stats.vertexMs = since(start);
 
     start = Clock::now();
-    const std::vector<Range> chunkJobs = split(draws, kTrianglesPerChunk, [](const Draw& d) { return triangleCount(d.mesh); });
+    size_t frameTriangles = 0;
+    for (const Draw& d : draws) frameTriangles += triangleCount(d.mesh);
+    r.trianglesPerChunk = trianglesPerChunk(frameTriangles);
+    const std::vector<Range> chunkJobs = split(draws, r.trianglesPerChunk, [](const Draw& d) { return triangleCount(d.mesh); });
     if (r.chunks.size() < chunkJobs.size()) r.chunks.resize(chunkJobs.size());
     r.firstChunk.assign(draws.size(), 0);
     for (size_t c = chunkJobs.size(); c-- > 0;) r.firstChunk[chunkJobs[c].draw] = uint32_t(c);
@@ -63,12 +66,12 @@ void prepareFrame(Renderer& r, const Camera& camera, std::span<const Draw> draws
     });
     for (size_t c = chunkJobs.size(); c < r.chunks.size(); ++c) r.chunks[c].clear(r.grid.count());
     r.stats.setupBinMs = since(start);
-    for (const Draw& d : draws) r.stats.triangles += triangleCount(d.mesh);
+    r.stats.triangles = frameTriangles;
     for (const Chunk& c : r.chunks) r.stats.setupTriangles += c.triangles.size();
 }
 
 FrameView frameView(const Renderer& r, std::span<const Draw> draws) {
-    return {draws, r.vertices, r.projected, r.chunks, r.firstChunk};
+    return {draws, r.vertices, r.projected, r.chunks, r.firstChunk, r.trianglesPerChunk};
 }
 
 TileInfo rasterizeTile(Renderer& r, const FrameView& frame, int tile, TileScratch& scratch) {

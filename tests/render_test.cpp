@@ -226,6 +226,40 @@ TEST_CASE("two parallel planes 1e-3 apart at distance 100 resolve correctly with
     }
 }
 
+TEST_CASE("a draw of several chunks clipped by the near plane renders as the same triangles drawn one chunk per draw",
+          "[render][clip]") {
+    // A 40 x 40 quad floor (3200 triangles: chunks of 1024, bin.h) under a low camera: the cells at its
+    // foot, in the draw's second chunk, cross the near plane. A clipped triangle finds its new vertices'
+    // depths in its own chunk; split into four draws of 800, every chunk is a draw's first.
+    constexpr int kCells = 40;
+    std::vector<glm::vec3> positions;
+    for (int j = 0; j <= kCells; ++j)
+        for (int i = 0; i <= kCells; ++i) positions.push_back({-100.0f + 5.0f * float(i), 0.0f, -100.0f + 5.0f * float(j)});
+    std::vector<uint32_t> indices;
+    for (int j = 0; j < kCells; ++j)
+        for (int i = 0; i < kCells; ++i) {
+            const uint32_t v = uint32_t(j * (kCells + 1) + i);
+            for (uint32_t k : {v, v + kCells + 1, v + 1, v + 1, v + kCells + 1, v + kCells + 2}) indices.push_back(k);
+        }
+    REQUIRE(trianglesPerChunk(indices.size() / 3) == 1024);
+    Draw whole;
+    whole.mesh = Mesh{positions, {}, {}, indices};
+    whole.cull = CullMode::None;
+    std::vector<Draw> parts(4, whole);
+    const size_t quarter = indices.size() / 4;
+    for (size_t k = 0; k < parts.size(); ++k) parts[k].mesh.indices = std::span<const uint32_t>(indices).subspan(k * quarter, quarter);
+    const Camera camera = lookAt({0.3, 1.0, 1.7}, {0.0, 0.0, -10.0}, {0, 1, 0}, 1.2, 0.5, kInfinity);
+    Renderer renderer(2);
+    Framebuffer one = makeTarget(160, 120), split = makeTarget(160, 120);
+    render(renderer, camera, std::span<const Draw>(&whole, 1), PositionShader{}, one);
+    REQUIRE(renderer.chunks.size() >= 4);
+    CHECK(renderer.chunks[0].clipped.empty());
+    CHECK(!renderer.chunks[1].clipped.empty());
+    render(renderer, camera, parts, PositionShader{}, split);
+    CHECK(sameBits(one.rgba32f, split.rgba32f));
+    CHECK(sameBits(one.depth, split.depth));
+}
+
 TEST_CASE("a layer 1e-3 above a huge ground plane stays in front out to the horizon, znear = 1e-4",
           "[render][depth]") {
     // Both planes reach from behind the camera to 2e3 away: their setup triangles have vertices on the

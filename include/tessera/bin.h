@@ -22,10 +22,17 @@ struct TileGrid {
 };
 TileGrid makeTileGrid(int width, int height);
 
-// Source triangles per chunk: fixed, so bins never depend on the thread count.
-inline constexpr size_t kTrianglesPerChunk = 8192;
+// Source triangles per chunk, from the frame's triangle count alone (so bins never depend on the thread
+// count): at least 8 chunks where chunks of 1024 allow it, so that a scene of a few thousand triangles
+// is set up in parallel too, and at most 8192, so that the per-chunk bins of a million triangles stay small.
+inline constexpr size_t kMinTrianglesPerChunk = 1024, kMaxTrianglesPerChunk = 8192;
+inline size_t trianglesPerChunk(size_t frameTriangles) {
+    size_t per = kMinTrianglesPerChunk;
+    while (per < kMaxTrianglesPerChunk && per * 8 < frameTriangles) per *= 2;
+    return per;
+}
 // A source triangle clips to at most kMaxClipVertices - 2 screen triangles: chunk indices fit 16 bits.
-static_assert(kTrianglesPerChunk * (kMaxClipVertices - 2) <= 65536);
+static_assert(kMaxTrianglesPerChunk * (kMaxClipVertices - 2) <= 65536);
 
 // Setup output and bins of one chunk of source triangles.
 struct Chunk {
@@ -41,7 +48,7 @@ struct Chunk {
     void clear(int tileCount);
 };
 
-// Bins chunk.triangles (at most kTrianglesPerChunk source triangles' worth).
+// Bins chunk.triangles (at most kMaxTrianglesPerChunk source triangles' worth).
 void binTriangles(const TileGrid& grid, Chunk& chunk);
 
 // The per-frame data the tile stages read.
@@ -49,8 +56,9 @@ struct FrameView {
     std::span<const Draw> draws;
     std::span<const VertexOutput> vertices;                   // one per draw
     std::span<const std::vector<ProjectedVertex>> projected;  // one per draw
-    std::span<const Chunk> chunks;                            // each draw's, in draw order, kTrianglesPerChunk source triangles each
+    std::span<const Chunk> chunks;                            // each draw's, in draw order, trianglesPerChunk source triangles each
     std::span<const uint32_t> firstChunk;                     // per draw: the index of its first chunk
+    size_t trianglesPerChunk = kMaxTrianglesPerChunk;
 };
 
 inline namespace TESSERA_ISA_NAMESPACE {
@@ -58,7 +66,7 @@ inline namespace TESSERA_ISA_NAMESPACE {
 // 1/w and depth at the vertices of t, a triangle of frame's chunks.
 inline VertexDepths vertexDepths(const FrameView& frame, const SetupTriangle& t) {
     std::span<const VertexDepths> clipped;
-    if (t.flags & kClipped) clipped = frame.chunks[frame.firstChunk[t.draw] + t.primitive / kTrianglesPerChunk].clipped;
+    if (t.flags & kClipped) clipped = frame.chunks[frame.firstChunk[t.draw] + t.primitive / frame.trianglesPerChunk].clipped;
     return vertexDepths(frame.draws[t.draw].mesh, frame.projected[t.draw], clipped, t);
 }
 

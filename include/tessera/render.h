@@ -51,6 +51,7 @@ struct Renderer {
     std::vector<std::vector<ProjectedVertex>> projected;  // per draw, per vertex
     std::vector<Chunk> chunks;
     std::vector<uint32_t> firstChunk;  // per draw
+    size_t trianglesPerChunk = kMaxTrianglesPerChunk;  // this frame's (trianglesPerChunk(), bin.h)
     TileGrid grid;
     std::vector<std::unique_ptr<TileScratch>> scratch;
     RenderStats stats;
