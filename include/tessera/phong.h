@@ -112,16 +112,24 @@ enum class LoopKind { Directional, Point, Spot, Generic };
 // Shininess as an integer exponent for powInteger, or kNotInteger.
 inline constexpr uint32_t kNotInteger = ~0u;
 
-// x[k]^n by repeated squaring (at most 2 log2(n) roundings: closer than the pow polynomials); x^0 = 1.
-// In place, for kCount values at once: their multiplications interleave.
+// x[k]^n by repeated squaring; x^0 = 1. Within n ulps (each squaring doubles the base's relative error):
+// 1.1e-6 at n = 32, closer than Poly6, up to 1e-5 at n = 256 (tests/simd_test.cpp).
+// In place, for kCount values at once: their multiplications interleave. The product starts at the
+// lowest set bit's power and no square follows the highest: x^32 is 5 multiplications, x^48 six.
 template <int kCount, class V>
 TESSERA_INLINE void powInteger(V (&x)[kCount], uint32_t n) {
+    if (n == 0) {
+        for (int k = 0; k < kCount; ++k) x[k] = broadcast<V>(1.0f);
+        return;
+    }
+    for (; !(n & 1); n >>= 1)
+        for (int k = 0; k < kCount; ++k) x[k] = x[k] * x[k];
     V result[kCount];
-    for (int k = 0; k < kCount; ++k) result[k] = broadcast<V>(1.0f);
-    for (; n; n >>= 1) {
+    for (int k = 0; k < kCount; ++k) result[k] = x[k];
+    for (n >>= 1; n; n >>= 1) {
         for (int k = 0; k < kCount; ++k) {
-            if (n & 1) result[k] = result[k] * x[k];
             x[k] = x[k] * x[k];
+            if (n & 1) result[k] = result[k] * x[k];
         }
     }
     for (int k = 0; k < kCount; ++k) x[k] = result[k];

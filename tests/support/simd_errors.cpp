@@ -8,6 +8,7 @@
 
 #include "support/phong_reference.h"
 #include "tessera/framebuffer.h"
+#include "tessera/phong.h"
 #include "tessera/scheduler.h"
 #include "tessera/simd.h"
 
@@ -154,6 +155,24 @@ SimdErrors measureSimd() {
         out.compareMismatches += int((gt | lt | eq) >> kSimdLanes != 0);  // no bit beyond the lanes
     }
     out.allLanesMask = kAllLanes<VFloat> == (uint64_t(1) << kSimdLanes) - 1;
+    // powInteger on bases whose n-th power lies in [0.01, 1], and its exact ends.
+    for (uint32_t n : {1u, 2u, 3u, 5u, 8u, 31u, 32u, 33u, 48u, 100u, 255u, 256u}) {
+        for (int i = 0; i < 1024; i += kSimdLanes) {
+            VFloat x[1] = {lanes([&](int k) { return float(std::pow(0.01, double(i + k) / 1023.0 / n)); })};
+            const VFloat base = x[0];
+            powInteger(x, n);
+            for (int k = 0; k < kSimdLanes; ++k) {
+                const double want = std::pow(double(base[k]), double(n));
+                out.powIntegerRel = std::max(out.powIntegerRel, std::abs(x[0][k] - want) / want / (n * 0x1p-24));
+                if (n == 32) out.powInteger32Rel = std::max(out.powInteger32Rel, std::abs(x[0][k] - want) / want);
+            }
+        }
+        VFloat ends[3] = {splat(0.0f), splat(1.0f), splat(0.5f)};
+        powInteger<1>(reinterpret_cast<VFloat(&)[1]>(ends[0]), n);
+        powInteger<1>(reinterpret_cast<VFloat(&)[1]>(ends[1]), n);
+        powInteger<1>(reinterpret_cast<VFloat(&)[1]>(ends[2]), 0);
+        for (int k = 0; k < kSimdLanes; ++k) out.powIntegerEnds = out.powIntegerEnds && ends[0][k] == 0.0f && ends[1][k] == 1.0f && ends[2][k] == 1.0f;
+    }
     return out;
 }
 

@@ -34,6 +34,9 @@ struct SimdErrors {
     double rsqrtNewtonFtz = 0; // vrsqrt<Newton> near FLT_MIN under FTZ/DAZ
     int encodeMismatches = 0;  // lanes where encodeUnorm8 differs from framebuffer.h's (double) encodeUnorm8
     int compareMismatches = 0; // bits where greaterBits, lessBits, equalBits differ from the scalar compares
+    double powIntegerRel = 0;  // powInteger (phong.h), n <= 256, x^n in [0.01, 1]: relative error against double pow, in n ulps (2^-24)
+    double powInteger32Rel = 0;// the same for n = 32, as a relative error
+    bool powIntegerEnds = true;// x^0 = 1, 0^n = 0 (n > 0), 1^n = 1 exactly
     bool allLanesMask = true;  // kAllLanes<VFloat> has one bit per lane
 };
 
