@@ -213,10 +213,11 @@ TESSERA_INLINE bool awayFromLight(V d2) {
 }
 
 // The distance to a point or spot light from d^2 = |d|^2: 0 at the light, d^2 itself where d^2 overflowed.
+// away: awayFromLight(d2), which the caller may need as well.
 template <class V>
-TESSERA_INLINE V lightDistance(V d2, V inv) {
+TESSERA_INLINE V lightDistance(V d2, V inv, bool away) {
     const V dist = d2 * inv;  // inv = rsqrt(d2)
-    if (!awayFromLight(d2)) [[unlikely]] {
+    if (!away) [[unlikely]] {
         const auto atLight = d2 <= 0.0f, huge = d2 >= std::numeric_limits<float>::infinity();
         return select(huge, d2, select(atLight, broadcast<V>(0.0f), dist));
     }
@@ -243,7 +244,7 @@ TESSERA_INLINE void addUnlitLights(const PhongFrame& frame, const PhongTileLight
         const PhongLight& li = frame.lights[tile.lights[i]];
         const Vec3<V> d{li.position[0] - pos.x, li.position[1] - pos.y, li.position[2] - pos.z};
         const V d2 = dot(d, d);
-        const V att = attenuation<R>(li, lightDistance(d2, vrsqrt<R>(d2)), d2);
+        const V att = attenuation<R>(li, lightDistance(d2, vrsqrt<R>(d2), awayFromLight(d2)), d2);
         ambient.x += att * li.ambient[0];
         ambient.y += att * li.ambient[1];
         ambient.z += att * li.ambient[2];
@@ -285,9 +286,10 @@ TESSERA_INLINE void addLights(const PhongLight* const* light, const LightInputs<
         for (int k = 0; k < kCount; ++k) {
             if (directional(k)) continue;
             const V inv = vrsqrt<R>(d2[k]);
-            dist[k] = lightDistance(d2[k], inv);
+            const bool away = awayFromLight(d2[k]);
+            dist[k] = lightDistance(d2[k], inv, away);
             l[k] = {d[k].x * inv, d[k].y * inv, d[k].z * inv};
-            if (!awayFromLight(d2[k])) [[unlikely]] {
+            if (!away) [[unlikely]] {
                 const auto atLight = d2[k] <= 0.0f;                                   // d == 0: L = N
                 const auto huge = d2[k] >= std::numeric_limits<float>::infinity();  // d^2 overflowed: L -> 0, att -> 0
                 l[k] = {select(atLight, n.x, select(huge, zero, l[k].x)), select(atLight, n.y, select(huge, zero, l[k].y)),
