@@ -33,11 +33,11 @@ struct TriangleInTile {
 
 // The per-lane terms of a triangle's in-tile edges, computed once per triangle: a*lx + b*ly for the
 // pixel lanes of a 4x4 block (step by step), and for the 16 blocks of a 16x16 region the same at each
-// block's first pixel plus the edge's largest and smallest change within the block (classifyBlocks).
+// block's first pixel plus the edge's largest change within the block (blocksOutside).
 constexpr int kSteps = 16 / kSimdLanes;
 struct EdgeLanes {
     VInt pixel[3][kSteps];
-    VInt blockMax[3][kSteps], blockMin[3][kSteps];
+    VInt blockMax[3][kSteps];
 };
 TESSERA_INLINE EdgeLanes edgeLanes(const TileEdge (&edges)[3]) {
     EdgeLanes l;
@@ -48,7 +48,6 @@ TESSERA_INLINE EdgeLanes edgeLanes(const TileEdge (&edges)[3]) {
             l.pixel[k][s] = e.a * (lane & 3) + e.b * (lane >> 2);
             const VInt corner = 4 * l.pixel[k][s];  // block (bx, by) = lane starts at pixel (4 bx, 4 by)
             l.blockMax[k][s] = corner + (std::max(e.a, 0) + std::max(e.b, 0)) * 3;
-            l.blockMin[k][s] = corner + (std::min(e.a, 0) + std::min(e.b, 0)) * 3;
         }
     }
     return l;
@@ -65,27 +64,25 @@ struct HierarchicalZ {
 };
 
 // Coverage, depth test and write of the 4x4 block at tile pixel (i, j), kSimdLanes pixels at a time.
-// full: every pixel centre of the block is inside all three edges; clip: the block crosses the
-// framebuffer's edge, at tile pixel (lastX, lastY). (Pixels inside the edges are inside the triangle's
-// bounds: only the framebuffer needs a test of its own.)
-TESSERA_INLINE void rasterBlock(const TriangleInTile& t, const EdgeLanes& lanes, int i, int j, bool full, bool clip, int lastX,
-                                int lastY, TileVisibility& vis, HierarchicalZ& hiZ) {
+// clip: the block crosses the framebuffer's edge, at tile pixel (lastX, lastY). (Pixels inside the
+// edges are inside the triangle's bounds: only the framebuffer needs a test of its own.) No branch on
+// whether the block is inside all edges: which blocks are varies too irregularly to predict, and the
+// edge test costs less than a mispredicted branch.
+TESSERA_INLINE void rasterBlock(const TriangleInTile& t, const EdgeLanes& lanes, int i, int j, bool clip, int lastX, int lastY,
+                                TileVisibility& vis, HierarchicalZ& hiZ) {
     const int block = (j >> 2) * kBlocksPerTileRow + (i >> 2);
     if (t.nearest < hiZ.block[block]) return;
     const int first = tileOffset(i, j);
     const float z0 = t.depth(float(i), float(j));
     const VInt slot = VInt{} + int32_t(t.slot);
+    const TileEdge (&e)[3] = t.edges;
+    const int32_t at0 = e[0].at(i, j), at1 = e[1].at(i, j), at2 = e[2].at(i, j);
     VFloat farthest = splat(1.0f);
     for (int step = 0; step < kSteps; ++step) {
         const int base = step * kSimdLanes;
         const VInt lane = laneIndex() + base;
         const VInt lx = lane & 3, ly = lane >> 2;
-        VInt inside = VInt{} - 1;
-        if (!full) {
-            const TileEdge (&e)[3] = t.edges;
-            inside = ((e[0].at(i, j) + lanes.pixel[0][step]) | (e[1].at(i, j) + lanes.pixel[1][step]) |
-                      (e[2].at(i, j) + lanes.pixel[2][step])) >= 0;
-        }
+        VInt inside = ((at0 + lanes.pixel[0][step]) | (at1 + lanes.pixel[1][step]) | (at2 + lanes.pixel[2][step])) >= 0;
         if (clip) inside &= (lx + i <= lastX) & (ly + j <= lastY);
         // Clamped to the depth range like GL's window depth: a vertex clamped into the guard band
         // (setup.cpp) can make the plane extrapolate slightly beyond [0, 1].
@@ -106,9 +103,9 @@ TESSERA_INLINE void rasterBlock(const TriangleInTile& t, const EdgeLanes& lanes,
         storeInts(slots, newSlot);
         farthest = vmin(farthest, newDepth);
     }
-    // A fully covered block is now covered everywhere; elsewhere the old bound stays valid, since
-    // depths only ever grow.
-    if (full && !clip) hiZ.block[block] = horizontalMin(farthest);
+    // The block's farthest depth now: a bound that only grows (depths only grow), and 0 while a pixel
+    // is empty (depth 0), so it needs no test of whether the block is covered.
+    hiZ.block[block] = horizontalMin(farthest);
 }
 
 // 16-bit sort key of a triangle's nearest depth, ascending from near to far: clamped to [0, 1] (NaN to
@@ -120,24 +117,16 @@ TESSERA_INLINE uint32_t nearFirstKey(float nearest) {
     return (0x3f800000u - bits) >> 14;  // < 2^16
 }
 
-// The 16 4x4 blocks of the 16x16 region at tile pixel (i16, j16), bit 4 * by + bx for the block at
-// (i16 + 4 bx, j16 + 4 by): those outside an edge, and those inside all three (kSimdLanes at a time).
-struct BlockClasses {
-    uint32_t outside = 0, inside = 0;
-};
-TESSERA_INLINE BlockClasses classifyBlocks(const TileEdge (&edges)[3], const EdgeLanes& lanes, int i16, int j16) {
-    BlockClasses c;
+// The 16 4x4 blocks of the 16x16 region at tile pixel (i16, j16) that lie outside an edge, bit
+// 4 * by + bx for the block at (i16 + 4 bx, j16 + 4 by) (kSimdLanes at a time).
+TESSERA_INLINE uint32_t blocksOutside(const TileEdge (&edges)[3], const EdgeLanes& lanes, int i16, int j16) {
+    uint32_t bits = 0;
     for (int step = 0; step < kSteps; ++step) {
-        VInt outside{}, inside = VInt{} - 1;
-        for (int k = 0; k < 3; ++k) {
-            const int32_t at = edges[k].at(i16, j16);
-            outside |= at + lanes.blockMax[k][step] < 0;
-            inside &= at + lanes.blockMin[k][step] >= 0;
-        }
-        c.outside |= bitmask(outside) << (step * kSimdLanes);
-        c.inside |= bitmask(inside) << (step * kSimdLanes);
+        VInt outside{};
+        for (int k = 0; k < 3; ++k) outside |= edges[k].at(i16, j16) + lanes.blockMax[k][step] < 0;
+        bits |= bitmask(outside) << (step * kSimdLanes);
     }
-    return c;
+    return bits;
 }
 
 TESSERA_INLINE bool blockOutside(const TileEdge (&edges)[3], int i, int j, int size) {
@@ -238,7 +227,7 @@ TileCoverage rasterTileKernel(const TileGrid& grid, const FrameView& frame, int 
         if (t.nearest < hiZ.tile) continue;
         const EdgeLanes lanes = edgeLanes(t.edges);
         bool regionsChanged = false;
-        // 16x16 regions, then 4x4 blocks; fully covered blocks skip the edge tests.
+        // 16x16 regions, then their 4x4 blocks that are not outside an edge.
         for (int j16 = t.loY & ~15; j16 <= t.hiY; j16 += 16) {
             for (int i16 = t.loX & ~15; i16 <= t.hiX; i16 += 16) {
                 const int region = (j16 >> 4) * kRegionsPerTileRow + (i16 >> 4);
@@ -251,16 +240,11 @@ TileCoverage rasterTileKernel(const TileGrid& grid, const FrameView& frame, int 
                     rows |= uint32_t(j16 + 4 * k + 3 >= t.loY && j16 + 4 * k <= t.hiY) << (4 * k);
                 }
                 uint32_t todo = rows * columns;  // bit 4 * by + bx: columns repeated in every row in bounds
-                BlockClasses classes;
-                if (!full16) {
-                    classes = classifyBlocks(t.edges, lanes, i16, j16);
-                    todo &= ~classes.outside;
-                }
+                if (!full16) todo &= ~blocksOutside(t.edges, lanes, i16, j16);
                 for (; todo; todo &= todo - 1) {
                     const int b = __builtin_ctz(todo), i = i16 + 4 * (b & 3), j = j16 + 4 * (b >> 2);
-                    const bool full4 = full16 || (classes.inside >> b & 1);
                     const bool clip = i + 3 >= tileW || j + 3 >= tileH;
-                    rasterBlock(t, lanes, i, j, full4, clip, tileW - 1, tileH - 1, vis, hiZ);
+                    rasterBlock(t, lanes, i, j, clip, tileW - 1, tileH - 1, vis, hiZ);
                 }
                 if (full16) {  // the region's blocks may all be bounded now
                     float far = 1.0f;
