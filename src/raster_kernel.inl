@@ -67,9 +67,11 @@ struct HierarchicalZ {
 // clip: the block crosses the framebuffer's edge, at tile pixel (lastX, lastY). (Pixels inside the
 // edges are inside the triangle's bounds: only the framebuffer needs a test of its own.) No branch on
 // whether the block is inside all edges: which blocks are varies too irregularly to predict, and the
-// edge test costs less than a mispredicted branch.
-TESSERA_INLINE void rasterBlock(const TriangleInTile& t, const EdgeLanes& lanes, int i, int j, bool clip, int lastX, int lastY,
-                                TileVisibility& vis, HierarchicalZ& hiZ) {
+// edge test costs less than a mispredicted branch. updateBound: the block's 16x16 region is inside the
+// triangle (the same for all the region's blocks, so the branch predicts well), which is where the
+// block's hierarchical-Z bound is worth its reduction over the lanes.
+TESSERA_INLINE void rasterBlock(const TriangleInTile& t, const EdgeLanes& lanes, int i, int j, bool clip, bool updateBound, int lastX,
+                                int lastY, TileVisibility& vis, HierarchicalZ& hiZ) {
     const int block = (j >> 2) * kBlocksPerTileRow + (i >> 2);
     if (t.nearest < hiZ.block[block]) return;
     const int first = tileOffset(i, j);
@@ -104,8 +106,8 @@ TESSERA_INLINE void rasterBlock(const TriangleInTile& t, const EdgeLanes& lanes,
         farthest = vmin(farthest, newDepth);
     }
     // The block's farthest depth now: a bound that only grows (depths only grow), and 0 while a pixel
-    // is empty (depth 0), so it needs no test of whether the block is covered.
-    hiZ.block[block] = horizontalMin(farthest);
+    // is empty (depth 0).
+    if (updateBound) hiZ.block[block] = horizontalMin(farthest);
 }
 
 // 16-bit sort key of a triangle's nearest depth, ascending from near to far: clamped to [0, 1] (NaN to
@@ -244,7 +246,7 @@ TileCoverage rasterTileKernel(const TileGrid& grid, const FrameView& frame, int 
                 for (; todo; todo &= todo - 1) {
                     const int b = __builtin_ctz(todo), i = i16 + 4 * (b & 3), j = j16 + 4 * (b >> 2);
                     const bool clip = i + 3 >= tileW || j + 3 >= tileH;
-                    rasterBlock(t, lanes, i, j, clip, tileW - 1, tileH - 1, vis, hiZ);
+                    rasterBlock(t, lanes, i, j, clip, full16, tileW - 1, tileH - 1, vis, hiZ);
                 }
                 if (full16) {  // the region's blocks may all be bounded now
                     float far = 1.0f;
