@@ -342,12 +342,12 @@ TESSERA_INLINE VFloat exp2Poly(VFloat z) {
     };
 #if defined(__AVX512F__)
     // scalef (p * 2^n) saturates to 0 and inf by itself; z beyond float range needs no clamp.
-    const VFloat n = (VFloat)_mm512_roundscale_ps((NativeFloat)z, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+    const VFloat n = (VFloat)_mm512_roundscale_ps((NativeFloat)z, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
 #else
     // Clamped to [-127, 127]: n = -127 makes the scale's exponent field 0, so the result is 0.
     z = vmin(vmax(z, splat(-127.0f)), splat(127.0f));
 #if defined(__SSE4_1__)
-    const VFloat n = (VFloat)TESSERA_NATIVE(round_ps)((NativeFloat)z, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+    const VFloat n = (VFloat)TESSERA_NATIVE(round_ps)((NativeFloat)z, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
 #else
     const VFloat n = (z + 12582912.0f) - 12582912.0f;  // round to nearest (1.5 * 2^23 trick)
 #endif
@@ -373,12 +373,18 @@ TESSERA_INLINE VFloat exp2Poly(VFloat z) {
 #pragma GCC diagnostic pop
 
 // encodeUnorm8 (framebuffer.h) on lanes: clamp to [0, 1] (NaN -> 0), then floor(c * 255 + 1/2) of the
-// exact product (ties up). With FMA, y = c * 255 + 1/2 is rounded once; its floor k is the answer or
-// one above it (when y rounded up onto the integer k), and the sign of c * 255 + (1/2 - k), again one
-// rounding of an exact value, tells which. Without FMA, lane by lane in double.
+// exact product (ties up). AVX-512 rounds the FMA y = c * 255 + 1/2 toward -inf, which keeps the exact
+// value's floor (that integer is a float <= the exact value). With FMA only, y is rounded to nearest;
+// its floor k is the answer or one above it (when y rounded up onto the integer k), and the sign of
+// c * 255 + (1/2 - k), again one rounding of an exact value, tells which. Without FMA, lane by lane
+// in double.
 TESSERA_INLINE VInt encodeUnorm8(VFloat value) {
     const VFloat c = vmin(vmax(value, splat(0.0f)), splat(1.0f));
-#if defined(__FMA__) && (defined(__AVX512F__) || defined(__AVX__))
+#if defined(__AVX512F__)
+    const VFloat y = (VFloat)_mm512_fmadd_round_ps((__m512)c, _mm512_set1_ps(255.0f), _mm512_set1_ps(0.5f),
+                                                   _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+    return __builtin_convertvector(y, VInt);  // y >= 1/2: truncation is floor
+#elif defined(__FMA__) && defined(__AVX__)
     const auto fma = [](VFloat a, VFloat b, VFloat d) { return (VFloat)TESSERA_NATIVE(fmadd_ps)((NativeFloat)a, (NativeFloat)b, (NativeFloat)d); };
     const VInt k = __builtin_convertvector(fma(c, splat(255.0f), splat(0.5f)), VInt);  // y >= 1/2: truncation is floor
     const VInt over = fma(c, splat(255.0f), 0.5f - __builtin_convertvector(k, VFloat)) < 0.0f;
