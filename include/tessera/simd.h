@@ -342,12 +342,12 @@ TESSERA_INLINE VFloat exp2Poly(VFloat z) {
     };
 #if defined(__AVX512F__)
     // scalef (p * 2^n) saturates to 0 and inf by itself; z beyond float range needs no clamp.
-    const VFloat n = (VFloat)_mm512_roundscale_ps((NativeFloat)z, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+    const VFloat n = (VFloat)_mm512_roundscale_ps((NativeFloat)z, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
 #else
     // Clamped to [-127, 127]: n = -127 makes the scale's exponent field 0, so the result is 0.
     z = vmin(vmax(z, splat(-127.0f)), splat(127.0f));
 #if defined(__SSE4_1__)
-    const VFloat n = (VFloat)TESSERA_NATIVE(round_ps)((NativeFloat)z, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+    const VFloat n = (VFloat)TESSERA_NATIVE(round_ps)((NativeFloat)z, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
 #else
     const VFloat n = (z + 12582912.0f) - 12582912.0f;  // round to nearest (1.5 * 2^23 trick)
 #endif
