@@ -112,6 +112,14 @@ inline void resolveTile(const TileGrid& grid, const TileInfo& info, const TileSc
     }
     // One 4x4 block at a time; a block row is 4 pixels contiguous in the framebuffer.
     for (int y0 = info.y0; y0 < info.y1; y0 += kBlockSize) {
+        // The next block row's framebuffer lines, for writing: the stores would otherwise wait for each
+        // line's read for ownership (the framebuffer is larger than the core's caches).
+        if (target.format == ColorFormat::RGBA8) {
+            for (int y = y0 + kBlockSize; y < std::min(y0 + 2 * kBlockSize, info.y1); ++y) {
+                const char* row = reinterpret_cast<const char*>(rgba8 + size_t(y) * pitch + size_t(info.x0));
+                for (int b = 0; b < (info.x1 - info.x0) * 4; b += 64) __builtin_prefetch(row + b, 1);
+            }
+        }
         for (int x0 = info.x0; x0 < info.x1; x0 += kBlockSize) {
             const int block = ((y0 - info.y0) >> 2) * kBlocksPerTileRow + ((x0 - info.x0) >> 2);
             const int columns = std::min(kBlockSize, info.x1 - x0), rows = std::min(kBlockSize, info.y1 - y0);
