@@ -1,6 +1,6 @@
 // Raster stage: for one tile, resolves visibility of all its triangles before any shading
 // (a tile-local visibility buffer: depth + triangle slot per pixel), so each visible pixel is
-// shaded once whatever the draw order. Descends 64 -> 16 -> 4: fully covered blocks skip edge tests.
+// shaded once whatever the draw order. Descends 64 -> 16 -> 4, skipping what lies outside an edge.
 #pragma once
 #include <cstdint>
 #include <span>
