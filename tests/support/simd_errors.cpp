@@ -167,11 +167,11 @@ SimdErrors measureSimd() {
                 if (n == 32) out.powInteger32Rel = std::max(out.powInteger32Rel, std::abs(x[0][k] - want) / want);
             }
         }
-        VFloat ends[3] = {splat(0.0f), splat(1.0f), splat(0.5f)};
-        powInteger<1>(reinterpret_cast<VFloat(&)[1]>(ends[0]), n);
-        powInteger<1>(reinterpret_cast<VFloat(&)[1]>(ends[1]), n);
-        powInteger<1>(reinterpret_cast<VFloat(&)[1]>(ends[2]), 0);
-        for (int k = 0; k < kSimdLanes; ++k) out.powIntegerEnds = out.powIntegerEnds && ends[0][k] == 0.0f && ends[1][k] == 1.0f && ends[2][k] == 1.0f;
+        VFloat zero[1] = {splat(0.0f)}, one[1] = {splat(1.0f)}, half[1] = {splat(0.5f)};
+        powInteger(zero, n);
+        powInteger(one, n);
+        powInteger(half, 0);
+        for (int k = 0; k < kSimdLanes; ++k) out.powIntegerEnds = out.powIntegerEnds && zero[0][k] == 0.0f && one[0][k] == 1.0f && half[0][k] == 1.0f;
     }
     return out;
 }
