@@ -32,25 +32,39 @@ struct TriangleInTile {
 };
 
 // The per-lane terms of a triangle's in-tile edges, computed once per triangle: a*lx + b*ly for the
-// pixel lanes of a 4x4 block (step by step), and for the 16 blocks of a 16x16 region the same at each
-// block's first pixel plus the edge's largest change within the block (blocksOutside).
+// pixel lanes of a 4x4 block (step by step); four times that is the same at the first pixels of the 16
+// blocks of a 16x16 region (lane 4 * by + bx for block (bx, by)).
 constexpr int kSteps = 16 / kSimdLanes;
 struct EdgeLanes {
     VInt pixel[3][kSteps];
-    VInt blockMax[3][kSteps];
 };
 TESSERA_INLINE EdgeLanes edgeLanes(const TileEdge (&edges)[3]) {
     EdgeLanes l;
     for (int k = 0; k < 3; ++k) {
-        const TileEdge& e = edges[k];
         for (int s = 0; s < kSteps; ++s) {
             const VInt lane = laneIndex() + s * kSimdLanes;
-            l.pixel[k][s] = e.a * (lane & 3) + e.b * (lane >> 2);
-            const VInt corner = 4 * l.pixel[k][s];  // block (bx, by) = lane starts at pixel (4 bx, 4 by)
-            l.blockMax[k][s] = corner + (std::max(e.a, 0) + std::max(e.b, 0)) * 3;
+            l.pixel[k][s] = edges[k].a * (lane & 3) + edges[k].b * (lane >> 2);
         }
     }
     return l;
+}
+
+// What a 16x16 region's blocks start from, computed once per region with the blocks side by side in
+// lanes: each edge's value and the depth plane at each block's first pixel (block 4 * by + bx).
+struct RegionBlocks {
+    alignas(64) int32_t edge[3][16];
+    alignas(64) float depth[16];
+};
+TESSERA_INLINE void regionBlocks(const TriangleInTile& t, const EdgeLanes& lanes, int i16, int j16, RegionBlocks& out) {
+    for (int step = 0; step < kSteps; ++step) {
+        const int base = step * kSimdLanes;
+        for (int k = 0; k < 3; ++k)
+            storeInts(reinterpret_cast<uint32_t*>(out.edge[k] + base), t.edges[k].at(i16, j16) + 4 * lanes.pixel[k][step]);
+        const VInt lane = laneIndex() + base;
+        // (As t.depth(i, j) computes it, lane by lane: the same roundings.)
+        const VFloat x = __builtin_convertvector(i16 + 4 * (lane & 3), VFloat), y = __builtin_convertvector(j16 + 4 * (lane >> 2), VFloat);
+        storeFloats(out.depth + base, t.depth.at0 + t.depth.dx * x + t.depth.dy * y);
+    }
 }
 
 // Hierarchical Z: for each 4x4 block, 16x16 region and the tile, the farthest depth where all pixels
@@ -63,22 +77,22 @@ struct HierarchicalZ {
     float tile;
 };
 
-// Coverage, depth test and write of the 4x4 block at tile pixel (i, j), kSimdLanes pixels at a time.
+// Coverage, depth test and write of the 4x4 block at tile pixel (i, j), block b of its region, kSimdLanes
+// pixels at a time.
 // clip: the block crosses the framebuffer's edge, at tile pixel (lastX, lastY). (Pixels inside the
 // edges are inside the triangle's bounds: only the framebuffer needs a test of its own.) No branch on
 // whether the block is inside all edges: which blocks are varies too irregularly to predict, and the
 // edge test costs less than a mispredicted branch. updateBound: the block's 16x16 region is inside the
 // triangle (the same for all the region's blocks, so the branch predicts well), which is where the
 // block's hierarchical-Z bound is worth its reduction over the lanes.
-TESSERA_INLINE void rasterBlock(const TriangleInTile& t, const EdgeLanes& lanes, int i, int j, bool clip, bool updateBound, int lastX,
-                                int lastY, TileVisibility& vis, HierarchicalZ& hiZ) {
+TESSERA_INLINE void rasterBlock(const TriangleInTile& t, const EdgeLanes& lanes, const RegionBlocks& region, int b, int i, int j, bool clip,
+                                bool updateBound, int lastX, int lastY, TileVisibility& vis, HierarchicalZ& hiZ) {
     const int block = (j >> 2) * kBlocksPerTileRow + (i >> 2);
     if (t.nearest < hiZ.block[block]) return;
     const int first = tileOffset(i, j);
-    const float z0 = t.depth(float(i), float(j));
+    const float z0 = region.depth[b];
     const VInt slot = VInt{} + int32_t(t.slot);
-    const TileEdge (&e)[3] = t.edges;
-    const int32_t at0 = e[0].at(i, j), at1 = e[1].at(i, j), at2 = e[2].at(i, j);
+    const int32_t at0 = region.edge[0][b], at1 = region.edge[1][b], at2 = region.edge[2][b];
     VFloat farthest = splat(1.0f);
     for (int step = 0; step < kSteps; ++step) {
         const int base = step * kSimdLanes;
@@ -119,13 +133,15 @@ TESSERA_INLINE uint32_t nearFirstKey(float nearest) {
     return (0x3f800000u - bits) >> 14;  // < 2^16
 }
 
-// The 16 4x4 blocks of the 16x16 region at tile pixel (i16, j16) that lie outside an edge, bit
-// 4 * by + bx for the block at (i16 + 4 bx, j16 + 4 by) (kSimdLanes at a time).
-TESSERA_INLINE uint32_t blocksOutside(const TileEdge (&edges)[3], const EdgeLanes& lanes, int i16, int j16) {
+// The region's 16 4x4 blocks that lie outside an edge, bit 4 * by + bx for block (bx, by) (kSimdLanes
+// at a time): where the edge's largest value over the block is negative.
+TESSERA_INLINE uint32_t blocksOutside(const TileEdge (&edges)[3], const RegionBlocks& region) {
     uint32_t bits = 0;
     for (int step = 0; step < kSteps; ++step) {
         VInt outside{};
-        for (int k = 0; k < 3; ++k) outside |= edges[k].at(i16, j16) + lanes.blockMax[k][step] < 0;
+        for (int k = 0; k < 3; ++k)
+            outside |= loadInts(reinterpret_cast<const uint32_t*>(region.edge[k]) + step * kSimdLanes) +
+                           (std::max(edges[k].a, 0) + std::max(edges[k].b, 0)) * 3 < 0;
         bits |= bitmask(outside) << (step * kSimdLanes);
     }
     return bits;
@@ -242,11 +258,13 @@ TileCoverage rasterTileKernel(const TileGrid& grid, const FrameView& frame, int 
                     rows |= uint32_t(j16 + 4 * k + 3 >= t.loY && j16 + 4 * k <= t.hiY) << (4 * k);
                 }
                 uint32_t todo = rows * columns;  // bit 4 * by + bx: columns repeated in every row in bounds
-                if (!full16) todo &= ~blocksOutside(t.edges, lanes, i16, j16);
+                RegionBlocks blocks;
+                regionBlocks(t, lanes, i16, j16, blocks);
+                if (!full16) todo &= ~blocksOutside(t.edges, blocks);
                 for (; todo; todo &= todo - 1) {
                     const int b = __builtin_ctz(todo), i = i16 + 4 * (b & 3), j = j16 + 4 * (b >> 2);
                     const bool clip = i + 3 >= tileW || j + 3 >= tileH;
-                    rasterBlock(t, lanes, i, j, clip, full16, tileW - 1, tileH - 1, vis, hiZ);
+                    rasterBlock(t, lanes, blocks, b, i, j, clip, full16, tileW - 1, tileH - 1, vis, hiZ);
                 }
                 if (full16) {  // the region's blocks may all be bounded now
                     float far = 1.0f;
