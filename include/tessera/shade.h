@@ -255,12 +255,18 @@ uint64_t shadeTile(const FrameView& frame, const TileInfo& info, std::span<const
     scratch.slots.clear();
     scratch.slotOf.assign(triangles.size(), kNoTriangle);
     // (No prefetch of the index triples slots read: the raster stage has just read them, vertexDepths.)
-    alignas(64) Fragments<T> fragments{};  // lanes outside the mask keep finite values of earlier batches
+    // Two batches: a block's last batch waits in `pending` until the next block's interpolation has
+    // been issued, so that the interpolation's divisions overlap with the shader instead of delaying it.
+    alignas(64) Fragments<T> batches[2]{};  // lanes outside the mask keep finite values of earlier batches
     alignas(64) ColorBatch out{};
+    Fragments<T>* filling = &batches[0];
+    Fragments<T>* pending = nullptr;
+    ColorBatch* pendingColors = nullptr;
+    bool pendingFirst = false;
     uint64_t shaded = 0;
     // The first batch of a block is shaded straight into its colours (lanes outside the mask are either
     // empty, so resolveTile ignores them, or overwritten by the block's later batches); later batches merge.
-    auto flush = [&](ColorBatch& dst, bool first) {
+    auto flush = [&](Fragments<T>& fragments, ColorBatch& dst, bool first) {
         ColorBatch& target = first ? dst : out;
         fragments.triangles = scratch.slots.data();  // (slots grows during the tile)
         if constexpr (TileStateShader<Shader>)
@@ -286,6 +292,7 @@ uint64_t shadeTile(const FrameView& frame, const TileInfo& info, std::span<const
             const uint32_t* ids = vis.triangle + blockIndex * kBatchLanes;
             uint32_t remaining = ~lanesEqual(ids, kNoTriangle) & ((1u << kBatchLanes) - 1);
             if (!remaining) continue;
+            Fragments<T>& fragments = *filling;
             fragments.x0 = info.x0 + bx * kBlockSize;
             fragments.y0 = info.y0 + by * kBlockSize;
             bool firstBatch = true;
@@ -300,14 +307,19 @@ uint64_t shadeTile(const FrameView& frame, const TileInfo& info, std::span<const
                 const uint32_t index = scratch.slotOf[id];
                 const SlotVaryings<T>& slot = scratch.slots[index];
                 if (fragments.mask && slot.material != fragments.material) {
-                    flush(colors[blockIndex], firstBatch);
+                    flush(fragments, colors[blockIndex], firstBatch);
                     firstBatch = false;
                 }
                 interpolate(slot, index, bx * kBlockSize, by * kBlockSize, Shader::kVaryings, lanes, fragments);
             }
-            flush(colors[blockIndex], firstBatch);
+            if (pending) flush(*pending, *pendingColors, pendingFirst);
+            pending = filling;
+            pendingColors = &colors[blockIndex];
+            pendingFirst = firstBatch;
+            filling = filling == &batches[0] ? &batches[1] : &batches[0];
         }
     }
+    if (pending) flush(*pending, *pendingColors, pendingFirst);
     return shaded;
 }
 
