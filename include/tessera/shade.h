@@ -162,19 +162,13 @@ void prepareSlot(const FrameView& frame, const SetupTriangle& tri, const TileTri
 }
 
 // Interpolates the varyings of slot s into the lanes `take` of step [base, base + lanes of V) of
-// block (bx, by) (pixels from the tile's first pixel); kWhole: take is every lane of the step, so plain
-// stores do. V is VFloat (T = float) or double.
-template <bool kWhole, class V, class T>
+// block (bx, by) (pixels from the tile's first pixel). V is VFloat (T = float) or double. Masked
+// stores even where the step is whole: which steps are whole (inside the triangle) varies too
+// irregularly for a branch on it to pay.
+template <class V, class T>
 TESSERA_INLINE void interpolateStep(const SlotVaryings<T>& s, uint32_t index, const Plane<T>& pq, const Plane<T>& pq1,
                                     const Plane<T>& pq2, uint32_t varyings, int base, LaneMask<V> take, Fragments<T>& f) {
-    auto put = [&](auto* dst, auto v) {
-        if constexpr (kWhole && std::is_same_v<V, VFloat>) {
-            if constexpr (std::is_same_v<decltype(v), VFloat>) storeFloats(dst, v);
-            else storeInts(dst, VInt{} + int32_t(v));
-        } else {
-            storeLanes(dst, take, v);
-        }
-    };
+    auto put = [&](auto* dst, auto v) { storeLanes(dst, take, v); };
     const V ox = blockLaneX<V>(base), oy = blockLaneY<V>(base);
     const V q = pq.at0 + pq.dx * ox + pq.dy * oy;
     const V w = T(1) / q;
@@ -214,8 +208,7 @@ void interpolate(const SlotVaryings<T>& s, uint32_t index, int bx, int by, uint3
     for (int base = 0; base < kBatchLanes; base += kStep) {
         constexpr uint32_t kStepLanes = (1u << kStep) - 1;
         const uint32_t stepLanes = (lanes >> base) & kStepLanes;
-        if (stepLanes == kStepLanes) interpolateStep<true, V>(s, index, pq, pq1, pq2, varyings, base, laneMaskOf<V>(lanes, base), f);
-        else if (stepLanes) interpolateStep<false, V>(s, index, pq, pq1, pq2, varyings, base, laneMaskOf<V>(lanes, base), f);
+        if (stepLanes) interpolateStep<V>(s, index, pq, pq1, pq2, varyings, base, laneMaskOf<V>(lanes, base), f);
     }
     f.mask |= lanes;
     f.material = s.material;
