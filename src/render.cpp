@@ -65,6 +65,14 @@ void prepareFrame(Renderer& r, const Camera& camera, std::span<const Draw> draws
         binTriangles(r.grid, chunk);
     });
     for (size_t c = chunkJobs.size(); c < r.chunks.size(); ++c) r.chunks[c].clear(r.grid.count());
+    const size_t tiles = size_t(r.grid.count());
+    if (r.tileCost.size() != tiles) r.tileCost.assign(tiles, 0.0f);  // a new size: row order
+    r.tileOrder.resize(tiles);
+    for (size_t t = 0; t < tiles; ++t) r.tileOrder[t] = int(t);
+    std::sort(r.tileOrder.begin(), r.tileOrder.end(), [&](int a, int b) {  // (ties in row order; std::sort does not allocate)
+        const float ca = r.tileCost[size_t(a)], cb = r.tileCost[size_t(b)];
+        return ca > cb || (ca == cb && a < b);
+    });
     r.stats.setupBinMs = since(start);
     r.stats.triangles = frameTriangles;
     for (const Chunk& c : r.chunks) r.stats.setupTriangles += c.triangles.size();

@@ -53,6 +53,10 @@ struct Renderer {
     std::vector<uint32_t> firstChunk;  // per draw
     size_t trianglesPerChunk = kMaxTrianglesPerChunk;  // this frame's (trianglesPerChunk(), bin.h)
     TileGrid grid;
+    // The order the tile stages take tiles in: the costliest first (as the previous frame of the same
+    // size measured them, tileCost), so that the threads' last tiles are short and end together.
+    std::vector<int> tileOrder;
+    std::vector<float> tileCost;  // per tile: the previous frame's raster + shade time, ms
     std::vector<std::unique_ptr<TileScratch>> scratch;
     RenderStats stats;
 };
@@ -164,7 +168,8 @@ void render(Renderer& renderer, const Camera& camera, std::span<const Draw> draw
     };
     std::vector<WorkerState> states(size_t(renderer.pool.threadCount()));
     const auto start = Clock::now();
-    renderer.pool.parallelFor(renderer.grid.count(), [&](int tile, int worker) {
+    renderer.pool.parallelFor(renderer.grid.count(), [&](int item, int worker) {
+        const int tile = renderer.tileOrder[size_t(item)];
         DenormalsAreZero ftz;
         TileScratch& scratch = *renderer.scratch[size_t(worker)];
         const auto t0 = Clock::now();
@@ -181,6 +186,7 @@ void render(Renderer& renderer, const Camera& camera, std::span<const Draw> draw
         }
         resolveTile<OpaqueShader<Shader>>(renderer.grid, info, scratch, target);
         const auto t2 = Clock::now();
+        renderer.tileCost[size_t(tile)] = float(std::chrono::duration<double, std::milli>(t2 - t0).count());
         scratch.rasterMs += std::chrono::duration<double, std::milli>(t1 - t0).count();
         scratch.shadeMs += std::chrono::duration<double, std::milli>(t2 - t1).count();
     });
