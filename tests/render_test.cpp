@@ -102,9 +102,15 @@ TEST_CASE("1 and 2 threads give bit-identical images of a busy scene", "[render]
     CHECK(r1.stats.fragmentsShaded == r2.stats.fragmentsShaded);
     CHECK(sameBits(one.rgba32f, two.rgba32f));
     CHECK(sameBits(one.depth, two.depth));
-    // The same renderer again, and a 3-thread one.
+    // The same renderer again, taking its tiles in reverse row order (as if the last had cost most:
+    // Renderer::tileCost orders a frame's tiles by the previous frame's times), and a 3-thread one.
+    for (size_t t = 0; t < r2.tileCost.size(); ++t) r2.tileCost[t] = float(t);
     render(r2, camera, scene.draws, BusyShader{}, again);
+    REQUIRE(r2.tileOrder.size() == r2.tileCost.size());
+    CHECK(r2.tileOrder.front() == int(r2.tileOrder.size()) - 1);
+    CHECK(r2.tileOrder.back() == 0);
     CHECK(sameBits(one.rgba32f, again.rgba32f));
+    CHECK(sameBits(one.depth, again.depth));
     Renderer r3(3);
     render(r3, camera, scene.draws, BusyShader{}, again);
     CHECK(sameBits(one.rgba32f, again.rgba32f));
