@@ -20,7 +20,8 @@ struct TileEdge {
     int32_t a, b, m0;
     int32_t at(int i, int j) const { return m0 + a * i + b * j; }
     int32_t minOver(int i, int j, int size) const { return at(i, j) + (std::min(a, 0) + std::min(b, 0)) * (size - 1); }
-    int32_t maxOver(int i, int j, int size) const { return at(i, j) + (std::max(a, 0) + std::max(b, 0)) * (size - 1); }
+    int32_t maxOver(int i, int j, int size) const { return at(i, j) + rise(size); }
+    int32_t rise(int size) const { return (std::max(a, 0) + std::max(b, 0)) * (size - 1); }  // largest change over a size x size block
 };
 
 struct TriangleInTile {
@@ -140,8 +141,7 @@ TESSERA_INLINE uint32_t blocksOutside(const TileEdge (&edges)[3], const RegionBl
     for (int step = 0; step < kSteps; ++step) {
         VInt outside{};
         for (int k = 0; k < 3; ++k)
-            outside |= loadInts(reinterpret_cast<const uint32_t*>(region.edge[k]) + step * kSimdLanes) +
-                           (std::max(edges[k].a, 0) + std::max(edges[k].b, 0)) * 3 < 0;
+            outside |= loadInts(reinterpret_cast<const uint32_t*>(region.edge[k]) + step * kSimdLanes) + edges[k].rise(kBlockSize) < 0;
         bits |= bitmask(outside) << (step * kSimdLanes);
     }
     return bits;
