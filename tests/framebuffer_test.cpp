@@ -140,7 +140,10 @@ struct ConstantShader {
 
 TEST_CASE("an RGBA8 target receives the clamped, rounded shader colour and the background elsewhere",
           "[framebuffer][render]") {
-    const int w = 70, h = 66;  // partial tiles on both axes
+    // Width 70: partial tiles on both axes, rows off the 64-byte lines (ordinary stores). Width 144: rows
+    // of whole lines, written with streaming stores, with a 16-pixel partial tile and empty tiles.
+    const int w = GENERATE(70, 144), h = 66;
+    INFO("width " << w);
     Framebuffer fb;
     REQUIRE(resizeFramebuffer(fb, w, h, ColorFormat::RGBA8));
     // A rectangle [10, 50) x [20, 60) from two triangles on exact pixel positions.

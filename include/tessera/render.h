@@ -85,6 +85,23 @@ TESSERA_INLINE void copyBlockRows(Pixel* dst, size_t pitch, const Pixel* block, 
     }
 }
 
+// 16 bytes to dst (16-byte aligned) with a streaming store, which writes around the caches: a
+// framebuffer line whose 64 bytes are all streamed in a row is never read for ownership.
+TESSERA_INLINE void streamStore16(void* dst, const void* src) {
+#if defined(__SSE2__)
+    _mm_stream_si128(static_cast<__m128i*>(dst), _mm_load_si128(static_cast<const __m128i*>(src)));
+#else
+    std::memcpy(dst, src, 16);
+#endif
+}
+// Streaming stores are weakly ordered: this one makes them visible before whatever follows (the
+// scheduler's handing back of the tile).
+TESSERA_INLINE void streamFence() {
+#if defined(__SSE2__)
+    _mm_sfence();
+#endif
+}
+
 // Writes a shaded tile into the framebuffer (background (0, 0, 0, 1) where nothing is visible).
 // Inline: it runs per pixel, so it is compiled with the shader's instruction set. kOpaque: the shader
 // writes alpha 1 everywhere (OpaqueShader), so 8-bit alpha is 255 without encoding it.
@@ -98,6 +115,12 @@ inline void resolveTile(const TileGrid& grid, const TileInfo& info, const TileSc
     uint32_t* const rgba8 = reinterpret_cast<uint32_t*>(target.rgba8.data());
     float* const rgba32f = target.rgba32f.data();
     const bool keepDepth = !target.depth.empty();
+    // An RGBA8 tile whose rows are whole 64-byte lines (16 pixels) is written with streaming stores, a row
+    // at a time: the framebuffer is written once per frame and is larger than the caches, so ordinary
+    // stores would first read each line, and evict what the next tiles need.
+    constexpr size_t kLinePixels = 64 / sizeof(uint32_t);
+    const bool stream = target.format == ColorFormat::RGBA8 && pitch % kLinePixels == 0 && size_t(info.x1 - info.x0) % kLinePixels == 0 &&
+                        (reinterpret_cast<uintptr_t>(rgba8 + size_t(info.x0)) & 63) == 0;
     if (info.empty) {
         static const auto kRow8 = [] { std::array<uint32_t, kTileSize> row; row.fill(kBackground8); return row; }();
         static const auto kRow32f = [] {
@@ -109,16 +132,23 @@ inline void resolveTile(const TileGrid& grid, const TileInfo& info, const TileSc
         for (int y = info.y0; y < info.y1; ++y) {
             const size_t first = size_t(y) * pitch + size_t(info.x0);
             if (keepDepth) std::fill_n(target.depth.data() + first, n, 0.0f);
-            if (target.format == ColorFormat::RGBA8) std::memcpy(rgba8 + first, kRow8.data(), n * sizeof(uint32_t));
-            else std::memcpy(rgba32f + first * 4, kRow32f.data(), n * 4 * sizeof(float));
+            if (stream) {
+                for (size_t p = 0; p < n; p += 4) streamStore16(rgba8 + first + p, kRow8.data() + p);
+            } else if (target.format == ColorFormat::RGBA8) {
+                std::memcpy(rgba8 + first, kRow8.data(), n * sizeof(uint32_t));
+            } else {
+                std::memcpy(rgba32f + first * 4, kRow32f.data(), n * 4 * sizeof(float));
+            }
         }
+        if (stream) streamFence();
         return;
     }
     // One 4x4 block at a time; a block row is 4 pixels contiguous in the framebuffer.
+    alignas(64) uint32_t packedRow[kBlocksPerTileRow][kBatchLanes];  // a block row's pixels, when streaming
     for (int y0 = info.y0; y0 < info.y1; y0 += kBlockSize) {
         // The next block row's framebuffer lines, for writing: the stores would otherwise wait for each
-        // line's read for ownership (the framebuffer is larger than the core's caches).
-        if (target.format == ColorFormat::RGBA8) {
+        // line's read for ownership.
+        if (target.format == ColorFormat::RGBA8 && !stream) {
             for (int y = y0 + kBlockSize; y < std::min(y0 + 2 * kBlockSize, info.y1); ++y) {
                 const char* row = reinterpret_cast<const char*>(rgba8 + size_t(y) * pitch + size_t(info.x0));
                 for (int b = 0; b < (info.x1 - info.x0) * 4; b += 64) __builtin_prefetch(row + b, 1);
@@ -132,7 +162,8 @@ inline void resolveTile(const TileGrid& grid, const TileInfo& info, const TileSc
             const uint32_t* ids = vis.triangle + block * kBatchLanes;
             if (keepDepth) copyBlockRows(target.depth.data() + first, pitch, vis.depth + block * kBatchLanes, rows, columns);  // 0 where nothing is visible
             if (target.format == ColorFormat::RGBA8) {
-                alignas(64) uint32_t packed[kBatchLanes];
+                alignas(64) uint32_t blockPixels[kBatchLanes];
+                uint32_t* const packed = stream ? packedRow[(x0 - info.x0) >> 2] : blockPixels;
                 for (int base = 0; base < kBatchLanes; base += kSimdLanes) {
                     const VInt visible = loadInts(ids + base) != int32_t(kNoTriangle);
                     VInt rgba = kOpaque ? VInt{} + int32_t(0xff000000u) : VInt{};
@@ -140,7 +171,7 @@ inline void resolveTile(const TileGrid& grid, const TileInfo& info, const TileSc
                     // Empty lanes hold whatever the shader left there (encodeUnorm8 takes any float, NaN too).
                     storeInts(packed + base, visible ? rgba : VInt{} + int32_t(kBackground8));
                 }
-                copyBlockRows(rgba8 + first, pitch, packed, rows, columns);
+                if (!stream) copyBlockRows(rgba8 + first, pitch, packed, rows, columns);
             } else {
                 for (int r = 0; r < rows; ++r) {
                     float* dst = rgba32f + (first + size_t(r) * pitch) * 4;
@@ -151,7 +182,15 @@ inline void resolveTile(const TileGrid& grid, const TileInfo& info, const TileSc
                 }
             }
         }
+        if (stream) {  // each framebuffer row: its lines in order, each line's 4 block rows in a row
+            const int rows = std::min(kBlockSize, info.y1 - y0), blocks = (info.x1 - info.x0) / kBlockSize;
+            for (int r = 0; r < rows; ++r) {
+                uint32_t* dst = rgba8 + size_t(y0 + r) * pitch + size_t(info.x0);
+                for (int b = 0; b < blocks; ++b) streamStore16(dst + b * kBlockSize, packedRow[b] + r * kBlockSize);
+            }
+        }
     }
+    if (stream) streamFence();
 }
 
 // Renders draws seen by camera into target (already sized by resizeFramebuffer), with shader.
