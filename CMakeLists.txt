@@ -92,6 +92,7 @@ if(TESSERA_BUILD_CLI)
   target_compile_definitions(tessera_cli PRIVATE TESSERA_SCENES_DIRS="${PROJECT_SOURCE_DIR}/scenes:${PROJECT_BINARY_DIR}/scenes")
   set_target_properties(tessera_cli PROPERTIES OUTPUT_NAME tessera)
   target_link_libraries(tessera_cli PRIVATE tessera OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
+  target_include_directories(tessera_cli PRIVATE ${PROJECT_SOURCE_DIR}/src)  # median.h
   install(TARGETS tessera_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 

@@ -55,6 +55,7 @@ if(OSMESA_FOUND)
   add_executable(tessera_llvmpipe_peer llvmpipe_peer.cpp)
   target_link_libraries(tessera_llvmpipe_peer PRIVATE tessera PkgConfig::OSMESA)
   target_compile_options(tessera_llvmpipe_peer PRIVATE ${TESSERA_BENCH_WARNINGS})
+  target_include_directories(tessera_llvmpipe_peer PRIVATE ${PROJECT_SOURCE_DIR}/src)  # median.h
 else()
   message(STATUS "OSMesa not found (apt-get install libosmesa6-dev): the llvmpipe peer benchmark is not built")
 endif()

@@ -18,6 +18,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
+#include "median.h"
 #include "tessera/gltf.h"
 #include "tessera/image.h"
 #include "tessera/phong.h"
@@ -127,11 +128,6 @@ struct GpuGeometry {
     GLsizei count = 0;
     bool indexed = false;
 };
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
 
 }  // namespace
 
@@ -275,7 +271,7 @@ int main(int argc, char** argv) {
             drawTessera();
             tesseraFrames.push_back(timeMs(drawTessera));
         }
-        const double glMs = median(glFrames), tesseraMs = median(tesseraFrames);
+        const double glMs = tessera::median(glFrames), tesseraMs = tessera::median(tesseraFrames);
         const tessera::ImageDifference d = tessera::compareImages(fb, gl);
         std::printf("| %s | %d | %.2f | %.2f | %.1fx | %.0f | %.3f | %.3f%% |\n", std::filesystem::path(path).stem().c_str(), threads,
                     tesseraMs, glMs, glMs / tesseraMs, d.maxAbs, d.rmse, 100 * d.fractionAbove1);

@@ -23,6 +23,7 @@
 #include "tessera/image.h"
 #include "tessera/phong.h"
 #include "cli.h"
+#include "median.h"
 
 namespace tessera::cli {
 
@@ -163,9 +164,7 @@ int renderCommand(int argc, const char** argv) {
     }
     tessera::writeImage(output, fb);
 
-    std::vector<double> sorted = times;
-    std::sort(sorted.begin(), sorted.end());
-    const double median = sorted.size() % 2 ? sorted[sorted.size() / 2] : 0.5 * (sorted[sorted.size() / 2 - 1] + sorted[sorted.size() / 2]);
+    const double median = tessera::median(times), fastest = *std::min_element(times.begin(), times.end());
     const tessera::RenderStats& s = renderer.stats;
     if (stats == "json") {
         nlohmann::json j;
@@ -175,7 +174,7 @@ int renderCommand(int argc, const char** argv) {
         j["threads"] = renderer.pool.threadCount();
         j["frames"] = times.size();
         j["median_ms"] = median;
-        j["min_ms"] = sorted.front();
+        j["min_ms"] = fastest;
         j["triangles"] = s.triangles;
         j["setup_triangles"] = s.setupTriangles;
         j["fragments_shaded"] = s.fragmentsShaded;
@@ -186,7 +185,7 @@ int renderCommand(int argc, const char** argv) {
         std::cout << j.dump(2) << "\n";
     } else if (frames > 0) {
         std::printf("%d frames at %dx%d on %d threads: median %.3f ms, min %.3f ms per frame\n", int(times.size()), width,
-                    height, renderer.pool.threadCount(), median, sorted.front());
+                    height, renderer.pool.threadCount(), median, fastest);
     }
     return 0;
 }

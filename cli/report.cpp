@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "cli.h"
+#include "median.h"
 #include "tessera/gltf.h"
 #include "tessera/image.h"
 
@@ -101,9 +102,7 @@ Timing timeRenders(Renderer& renderer, const Scene& scene, const std::vector<Dra
         stats = renderPhong(renderer, scene, draws, camera, options, fb);
         ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
     }
-    std::sort(ms.begin(), ms.end());
-    const double median = ms.size() % 2 ? ms[ms.size() / 2] : 0.5 * (ms[ms.size() / 2 - 1] + ms[ms.size() / 2]);
-    return {median, ms.front(), stats};
+    return {median(ms), *std::min_element(ms.begin(), ms.end()), stats};
 }
 
 std::string escapeXml(const std::string& s) {
