@@ -66,7 +66,10 @@ void prepareFrame(Renderer& r, const Camera& camera, std::span<const Draw> draws
     });
     for (size_t c = chunkJobs.size(); c < r.chunks.size(); ++c) r.chunks[c].clear(r.grid.count());
     const size_t tiles = size_t(r.grid.count());
-    if (r.tileCost.size() != tiles) r.tileCost.assign(tiles, 0.0f);  // a new size: row order
+    if (r.tileCost.size() != tiles || r.tileCostColumns != r.grid.tilesX) {  // a new tile layout: row order
+        r.tileCost.assign(tiles, 0.0f);
+        r.tileCostColumns = r.grid.tilesX;
+    }
     r.tileOrder.resize(tiles);
     for (size_t t = 0; t < tiles; ++t) r.tileOrder[t] = int(t);
     std::sort(r.tileOrder.begin(), r.tileOrder.end(), [&](int a, int b) {  // (ties in row order; std::sort does not allocate)

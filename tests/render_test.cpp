@@ -115,6 +115,14 @@ TEST_CASE("1 and 2 threads give bit-identical images of a busy scene", "[render]
     render(r3, camera, scene.draws, BusyShader{}, again);
     CHECK(sameBits(one.rgba32f, again.rgba32f));
     CHECK(sameBits(one.depth, again.depth));
+    // Costs measured on one tile layout say nothing of another with as many tiles (201 x 333: 4 x 6
+    // tiles where 333 x 201 has 6 x 4): that frame takes its tiles in row order.
+    for (size_t t = 0; t < r2.tileCost.size(); ++t) r2.tileCost[t] = float(t);
+    Framebuffer turned = makeTarget(height, width);
+    render(r2, camera, scene.draws, BusyShader{}, turned);
+    REQUIRE(r2.tileOrder.size() == r2.tileCost.size());
+    CHECK(r2.tileOrder.front() == 0);
+    CHECK(r2.tileOrder.back() == int(r2.tileOrder.size()) - 1);
     // The scene really is busy: most pixels covered, much overdraw.
     int coveredPixels = 0;
     for (float d : one.depth) coveredPixels += d > 0;

@@ -40,7 +40,9 @@ struct PhongFrame {
     glm::dmat4 worldFromClip{1.0};    // for per-tile frusta
     int width = 0, height = 0;
     float cullEpsilon = 0;            // contribution bound for culling lights without range
-    mutable std::atomic<uint64_t> fragmentLights{0};  // sum over tiles of visible pixels x tile lights
+    // Sum over tiles of visible pixels x tile lights. On a line of its own: every tile adds to it, from
+    // either thread, and the fields above are read per tile.
+    alignas(64) mutable std::atomic<uint64_t> fragmentLights{0};
 };
 
 // The fast path's default math: its largest error against the double reference is exact float math's

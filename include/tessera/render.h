@@ -57,6 +57,7 @@ struct Renderer {
     // size measured them, tileCost), so that the threads' last tiles are short and end together.
     std::vector<int> tileOrder;
     std::vector<float> tileCost;  // per tile: the previous frame's raster + shade time, ms
+    int tileCostColumns = 0;      // the tilesX tileCost was measured with (a new layout starts from row order)
     std::vector<std::unique_ptr<TileScratch>> scratch;
     RenderStats stats;
 };
