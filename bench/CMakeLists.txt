@@ -37,7 +37,7 @@ target_link_libraries(tessera_light_loop_bench PRIVATE tessera benchmark::benchm
 # the shipped scenes/*.gltf|*.glb and the generated large meshes in the build tree.
 add_executable(tessera_frame_bench frame_bench.cpp)
 target_link_libraries(tessera_frame_bench PRIVATE tessera benchmark::benchmark TinyGLTF::TinyGLTF)
-target_include_directories(tessera_frame_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)  # demo_scene.h: overdraw_1
+target_include_directories(tessera_frame_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)  # demo_scene.h: overdraw_1; median.h
 target_compile_definitions(tessera_frame_bench PRIVATE
   TESSERA_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
   TESSERA_GENERATED_SCENES_DIR="${PROJECT_BINARY_DIR}/scenes")

@@ -12,10 +12,24 @@
 //   Mpix_per_s, tris_per_s (source triangles), frag_lights_per_s (light evaluations),
 //   vertex_ms, setup_bin_ms (clip + setup + bin), tiles_ms (raster + shade, wall-clock),
 //   raster_ms, shade_ms (both summed over threads, so up to threads x wall-clock), per frame.
+// Scaling/<scene>: issue 4's scaling figure, robust to a shared VM. 1-thread frames pinned to the first
+//   CPU, then to the second, then 2-thread frames, in alternating runs of kScalingRun (the first of each
+//   untimed), so that all see the same phases of the machine. Run one after the other, as Frame/ runs
+//   them, the ratio moved by 20 % and more between runs here; and one vCPU of this VM was at times 30-45 %
+//   slower than the other, so a 1-thread time depends on where the thread runs. Counters (medians):
+//   ms_1_thread_cpu0, ms_1_thread_cpu1, ms_2_threads; speedup = the faster 1-thread time / the 2-thread
+//   time; efficiency = the 2-thread frame rate / the sum of the two CPUs' 1-thread rates (1 = both CPUs
+//   fully used, whatever their speeds). Alternating single frames instead makes each frame start on the
+//   other renderer's caches (a 1-thread frame then ran up to 30 % slower).
 // TESSERA_ISA=avx2 (or sse4, baseline) forces renderPhong's kernel, as in the CLI.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
+#if defined(__linux__)
+#include <pthread.h>
+#include <sched.h>
+#endif
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -25,6 +39,7 @@
 #include <vector>
 
 #include "demo_scene.h"
+#include "median.h"
 #include "tessera/gltf.h"
 #include "tessera/phong.h"
 #include "tessera/render.h"
@@ -63,24 +78,28 @@ struct FrameConfig {
     std::shared_ptr<std::unique_ptr<FrameContext>> context = std::make_shared<std::unique_ptr<FrameContext>>();
 };
 
+// A renderer and target for `threads`, warmed up on the scene (its storage grown to the scene's needs);
+// null, with the benchmark skipped, on failure.
+std::unique_ptr<FrameContext> makeContext(benchmark::State& state, const LoadedScene& s, const tessera::PhongOptions& options,
+                                          int threads) {
+    auto fresh = std::make_unique<FrameContext>(threads);
+    if (!tessera::resizeFramebuffer(fresh->fb, kWidth, kHeight, tessera::ColorFormat::RGBA8, tessera::DepthOutput::Discard)) {  // as the CLI
+        state.SkipWithError("resizeFramebuffer failed");
+        return nullptr;
+    }
+    try {
+        tessera::renderPhong(fresh->renderer, s.scene, s.draws, s.camera, options, fresh->fb);
+    } catch (const std::exception& e) {
+        state.SkipWithError(e.what());
+        return nullptr;
+    }
+    return fresh;
+}
+
 void renderFrames(benchmark::State& state, const FrameConfig& config) {
     const LoadedScene& s = *config.scene;
     std::unique_ptr<FrameContext>& context = *config.context;
-    if (!context) {
-        auto fresh = std::make_unique<FrameContext>(config.threads);
-        if (!tessera::resizeFramebuffer(fresh->fb, kWidth, kHeight, tessera::ColorFormat::RGBA8, tessera::DepthOutput::Discard)) {  // as the CLI
-            state.SkipWithError("resizeFramebuffer failed");
-            return;
-        }
-        try {
-            // Warm-up: grows the renderer's storage to this scene's needs.
-            tessera::renderPhong(fresh->renderer, s.scene, s.draws, s.camera, config.options, fresh->fb);
-        } catch (const std::exception& e) {
-            state.SkipWithError(e.what());
-            return;
-        }
-        context = std::move(fresh);
-    }
+    if (!context && !(context = makeContext(state, s, config.options, config.threads))) return;
     tessera::Renderer& renderer = context->renderer;
     tessera::Framebuffer& fb = context->fb;
     double vertex = 0, setupBin = 0, tiles = 0, raster = 0, shade = 0, fragmentLights = 0;
@@ -112,6 +131,72 @@ void renderFrames(benchmark::State& state, const FrameConfig& config) {
     state.counters["setup_tris"] = C(double(setupTriangles));
     state.counters["fragments"] = C(double(fragments));
     state.counters["lights"] = C(double(s.scene.lights.size()));
+}
+
+struct ScalingContext {
+    std::unique_ptr<FrameContext> one, two;
+};
+constexpr int kScalingRun = 8;
+
+// Pins the calling thread to one CPU of its original set (cpu >= 0), or gives that set back (cpu < 0).
+// False where that is not possible (not Linux, or fewer than two CPUs).
+bool pinToCpu(int cpu) {
+#if defined(__linux__)
+    static cpu_set_t original = [] {
+        cpu_set_t set;
+        CPU_ZERO(&set);
+        pthread_getaffinity_np(pthread_self(), sizeof set, &set);
+        return set;
+    }();
+    if (CPU_COUNT(&original) < 2) return false;
+    if (cpu < 0) return pthread_setaffinity_np(pthread_self(), sizeof original, &original) == 0;
+    for (int c = 0, seen = 0; c < CPU_SETSIZE; ++c) {
+        if (!CPU_ISSET(c, &original) || seen++ != cpu) continue;
+        cpu_set_t one;
+        CPU_ZERO(&one);
+        CPU_SET(c, &one);
+        return pthread_setaffinity_np(pthread_self(), sizeof one, &one) == 0;
+    }
+    return false;
+#else
+    (void)cpu;
+    return false;
+#endif
+}
+
+// One iteration: a run of kScalingRun frames on 1 thread on each CPU, then one on 2 threads.
+void renderScaling(benchmark::State& state, const LoadedScene& s, std::unique_ptr<ScalingContext>& context) {
+    if (!context) {
+        auto fresh = std::make_unique<ScalingContext>();
+        if (!(fresh->one = makeContext(state, s, {}, 1)) || !(fresh->two = makeContext(state, s, {}, 2))) return;
+        context = std::move(fresh);
+    }
+    if (!pinToCpu(0) || !pinToCpu(-1)) {
+        state.SkipWithError("cannot pin the benchmark thread to one of two CPUs");
+        return;
+    }
+    std::vector<double> ms[3];  // 1 thread on the first CPU, on the second; 2 threads
+    auto run = [&](FrameContext& c, std::vector<double>& out) {
+        for (int f = 0; f < kScalingRun; ++f) {
+            const auto start = std::chrono::steady_clock::now();
+            tessera::renderPhong(c.renderer, s.scene, s.draws, s.camera, {}, c.fb);
+            if (f > 0) out.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+        }
+    };
+    for (auto _ : state) {
+        for (int cpu = 0; cpu < 2; ++cpu) {
+            pinToCpu(cpu);
+            run(*context->one, ms[cpu]);
+        }
+        pinToCpu(-1);
+        run(*context->two, ms[2]);
+    }
+    const double first = tessera::median(ms[0]), second = tessera::median(ms[1]), two = tessera::median(ms[2]);
+    state.counters["ms_1_thread_cpu0"] = first;
+    state.counters["ms_1_thread_cpu1"] = second;
+    state.counters["ms_2_threads"] = two;
+    state.counters["speedup"] = std::min(first, second) / two;
+    state.counters["efficiency"] = (1 / two) / (1 / first + 1 / second);
 }
 
 bool isSceneFile(const std::filesystem::path& p, bool glbOnly) {
@@ -197,6 +282,14 @@ int main(int argc, char** argv) {
 
     const tessera::PhongOptions defaults;
     for (const auto& s : scenes) registerFrame(s.get(), "default", defaults);
+    for (const auto& s : scenes) {
+        const LoadedScene* scene = s.get();
+        auto context = std::make_shared<std::unique_ptr<ScalingContext>>();
+        benchmark::RegisterBenchmark(("Scaling/" + scene->name).c_str(),
+                                     [scene, context](benchmark::State& st) { renderScaling(st, *scene, *context); })
+            ->Unit(benchmark::kMillisecond)
+            ->UseRealTime();
+    }
     if (demo) {
         tessera::PhongOptions epsilon = defaults;
         epsilon.cullEpsilon = 1.0f / 256.0f;

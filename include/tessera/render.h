@@ -90,7 +90,7 @@ TESSERA_INLINE void copyBlockRows(Pixel* dst, size_t pitch, const Pixel* block, 
 // framebuffer line whose 64 bytes are all streamed in a row is never read for ownership.
 TESSERA_INLINE void streamStore16(void* dst, const void* src) {
 #if defined(__SSE2__)
-    _mm_stream_si128(static_cast<__m128i*>(dst), _mm_load_si128(static_cast<const __m128i*>(src)));
+    _mm_stream_si128(static_cast<__m128i*>(dst), _mm_loadu_si128(static_cast<const __m128i*>(src)));  // (src: any alignment)
 #else
     std::memcpy(dst, src, 16);
 #endif
