@@ -54,7 +54,7 @@ struct Renderer {
     size_t trianglesPerChunk = kMaxTrianglesPerChunk;  // this frame's (trianglesPerChunk(), bin.h)
     TileGrid grid;
     // The order the tile stages take tiles in: the costliest first (as the previous frame of the same
-    // size measured them, tileCost), so that the threads' last tiles are short and end together.
+    // tile layout measured them, tileCost), so that the threads' last tiles are short and end together.
     std::vector<int> tileOrder;
     std::vector<float> tileCost;  // per tile: the previous frame's raster + shade time, ms
     int tileCostColumns = 0;      // the tilesX tileCost was measured with (a new layout starts from row order)
@@ -118,10 +118,11 @@ inline void resolveTile(const TileGrid& grid, const TileInfo& info, const TileSc
     const bool keepDepth = !target.depth.empty();
     // An RGBA8 tile whose rows are whole 64-byte lines (16 pixels) is written with streaming stores, a row
     // at a time: the framebuffer is written once per frame and is larger than the caches, so ordinary
-    // stores would first read each line, and evict what the next tiles need.
+    // stores would first read each line, and evict what the next tiles need. Rows are whole lines when
+    // the pitch is: the framebuffer starts on a line (CacheLineAllocator) and tiles on multiples of 16 pixels.
     constexpr size_t kLinePixels = 64 / sizeof(uint32_t);
-    const bool stream = target.format == ColorFormat::RGBA8 && pitch % kLinePixels == 0 && size_t(info.x1 - info.x0) % kLinePixels == 0 &&
-                        (reinterpret_cast<uintptr_t>(rgba8 + size_t(info.x0)) & 63) == 0;
+    static_assert(kTileSize % kLinePixels == 0);
+    const bool stream = target.format == ColorFormat::RGBA8 && pitch % kLinePixels == 0;
     if (info.empty) {
         static const auto kRow8 = [] { std::array<uint32_t, kTileSize> row; row.fill(kBackground8); return row; }();
         static const auto kRow32f = [] {
