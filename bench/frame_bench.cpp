@@ -20,7 +20,11 @@
 //   ms_1_thread_cpu0, ms_1_thread_cpu1, ms_2_threads; speedup = the faster 1-thread time / the 2-thread
 //   time; efficiency = the 2-thread frame rate / the sum of the two CPUs' 1-thread rates (1 = both CPUs
 //   fully used, whatever their speeds). Alternating single frames instead makes each frame start on the
-//   other renderer's caches (a 1-thread frame then ran up to 30 % slower).
+//   other renderer's caches (a 1-thread frame then ran up to 30 % slower). Where the 2-thread frame loses:
+//   front_end_ms_1 (mean of the two CPUs') and front_end_ms_2 (vertex + clip/setup/bin), tile_work_ratio
+//   (raster + shade summed over threads, 2 threads over 1), tile_idle_ms (2 x the tile stage's wall-clock
+//   minus that work: the wait at its end and the hand-offs). cross_cpu_ns: what a cache line costs to
+//   move from one CPU to the other (crossCpuLineNs), which the host changed within a session.
 // TESSERA_ISA=avx2 (or sse4, baseline) forces renderPhong's kernel, as in the CLI.
 #include <benchmark/benchmark.h>
 
@@ -36,6 +40,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "demo_scene.h"
@@ -164,6 +169,38 @@ bool pinToCpu(int cpu) {
 #endif
 }
 
+// Nanoseconds for the second CPU to read a cache line the first wrote last (a random walk over 256 KB,
+// within either CPU's L2). It tells where the host put the two vCPUs: we saw ~20 ns (a shared L3) and,
+// an hour later in the same session, 110-120 ns (as far as memory); every line the threads hand over
+// costs that much.
+double crossCpuLineNs() {
+    constexpr uint32_t kLines = 4096;
+    struct alignas(64) Line {
+        uint32_t next;
+    };
+    static std::vector<Line> lines(kLines);
+    static const std::vector<uint32_t> walk = [] {
+        std::vector<uint32_t> w(kLines);
+        for (uint32_t i = 0; i < kLines; ++i) w[i] = i;
+        for (uint32_t i = kLines - 1, seed = 1; i > 1; --i) {  // Fisher-Yates, w[0] = 0 stays first
+            seed = seed * 1664525u + 1013904223u;
+            std::swap(w[i], w[1 + seed % i]);
+        }
+        return w;
+    }();
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));  // until the pool's workers stop polling (~0.1 ms)
+    pinToCpu(0);
+    for (uint32_t i = 0; i < kLines; ++i) lines[walk[i]].next = walk[(i + 1) % kLines];
+    pinToCpu(1);
+    const auto start = std::chrono::steady_clock::now();
+    uint32_t at = 0;
+    for (uint32_t i = 0; i < kLines; ++i) at = lines[at].next;  // each load waits for the previous one
+    const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - start).count();
+    benchmark::DoNotOptimize(at);
+    pinToCpu(-1);
+    return ns / kLines;
+}
+
 // One iteration: a run of kScalingRun frames on 1 thread on each CPU, then one on 2 threads.
 void renderScaling(benchmark::State& state, const LoadedScene& s, std::unique_ptr<ScalingContext>& context) {
     if (!context) {
@@ -175,28 +212,46 @@ void renderScaling(benchmark::State& state, const LoadedScene& s, std::unique_pt
         state.SkipWithError("cannot pin the benchmark thread to one of two CPUs");
         return;
     }
-    std::vector<double> ms[3];  // 1 thread on the first CPU, on the second; 2 threads
-    auto run = [&](FrameContext& c, std::vector<double>& out) {
+    // Per frame: wall-clock, front end, tile work summed over threads, tile stage idle time.
+    struct Times {
+        std::vector<double> ms, frontEnd, tileWork, tileIdle;
+    } times[3];  // 1 thread on the first CPU, on the second; 2 threads
+    std::vector<double> lineNs;
+    auto run = [&](FrameContext& c, Times& out) {
         for (int f = 0; f < kScalingRun; ++f) {
             const auto start = std::chrono::steady_clock::now();
             tessera::renderPhong(c.renderer, s.scene, s.draws, s.camera, {}, c.fb);
-            if (f > 0) out.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+            if (f == 0) continue;
+            const tessera::RenderStats& stats = c.renderer.stats;
+            const double work = stats.rasterMs + stats.shadeMs;
+            out.ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+            out.frontEnd.push_back(stats.vertexMs + stats.setupBinMs);
+            out.tileWork.push_back(work);
+            out.tileIdle.push_back(c.renderer.pool.threadCount() * stats.tilesMs - work);
         }
     };
     for (auto _ : state) {
         for (int cpu = 0; cpu < 2; ++cpu) {
             pinToCpu(cpu);
-            run(*context->one, ms[cpu]);
+            run(*context->one, times[cpu]);
         }
         pinToCpu(-1);
-        run(*context->two, ms[2]);
+        run(*context->two, times[2]);
+        lineNs.push_back(crossCpuLineNs());
     }
-    const double first = tessera::median(ms[0]), second = tessera::median(ms[1]), two = tessera::median(ms[2]);
+    using tessera::median;
+    const double first = median(times[0].ms), second = median(times[1].ms), two = median(times[2].ms);
     state.counters["ms_1_thread_cpu0"] = first;
     state.counters["ms_1_thread_cpu1"] = second;
     state.counters["ms_2_threads"] = two;
     state.counters["speedup"] = std::min(first, second) / two;
     state.counters["efficiency"] = (1 / two) / (1 / first + 1 / second);
+    // Where the 2-thread frame loses (see the top of this file).
+    state.counters["front_end_ms_1"] = (median(times[0].frontEnd) + median(times[1].frontEnd)) / 2;
+    state.counters["front_end_ms_2"] = median(times[2].frontEnd);
+    state.counters["tile_work_ratio"] = median(times[2].tileWork) / ((median(times[0].tileWork) + median(times[1].tileWork)) / 2);
+    state.counters["tile_idle_ms"] = median(times[2].tileIdle);
+    state.counters["cross_cpu_ns"] = median(lineNs);
 }
 
 bool isSceneFile(const std::filesystem::path& p, bool glbOnly) {
