@@ -170,9 +170,9 @@ bool pinToCpu(int cpu) {
 }
 
 // Nanoseconds for the second CPU to read a cache line the first wrote last (a random walk over 256 KB,
-// within either CPU's L2). It tells where the host put the two vCPUs: we saw ~20 ns (a shared L3) and,
-// an hour later in the same session, 110-120 ns (as far as memory); every line the threads hand over
-// costs that much.
+// within either CPU's L2). It tells where the host put the two vCPUs: ~20 ns (a shared L3) or 100-120 ns
+// (as far as memory), switching within seconds in one session; every line the threads hand over costs
+// that much.
 double crossCpuLineNs() {
     constexpr uint32_t kLines = 4096;
     struct alignas(64) Line {
