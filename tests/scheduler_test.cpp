@@ -11,7 +11,7 @@
 
 using tessera::ThreadPool;
 
-TEST_CASE("parallelFor runs each item once, on a worker in [0, threadCount())", "[scheduler]") {
+TEST_CASE("parallelFor runs each item once, on a worker from 0 to threadCount() - 1", "[scheduler]") {
     for (int threads : {1, 2, 3, 4}) {
         ThreadPool pool(threads);
         REQUIRE(pool.threadCount() == threads);
