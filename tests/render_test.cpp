@@ -132,6 +132,31 @@ TEST_CASE("1 and 2 threads give bit-identical images of a busy scene", "[render]
     CHECK(r1.stats.fragmentsShaded == uint64_t(coveredPixels));
 }
 
+TEST_CASE("the tile stage's timings add up: per-tile times within the stage's wall-clock", "[render][threads]") {
+    // Tiles are timed with tileTicks() and converted to ms against steady_clock over the whole stage:
+    // each thread's tiles lie within the stage, so their sum is at most threads x its wall-clock.
+    const BusyScene scene(7);
+    const Camera camera = lookAt({1, 2, 6}, {0, 0, -10}, {0, 1, 0}, 1.1, 0.1, kInfinity);
+    Framebuffer fb = makeTarget(333, 201);
+    for (int threads : {1, 2}) {
+        Renderer renderer(threads);
+        render(renderer, camera, scene.draws, BusyShader{}, fb);
+        render(renderer, camera, scene.draws, BusyShader{}, fb);  // (the second frame's figures)
+        const RenderStats& stats = renderer.stats;
+        INFO("threads " << threads << ": raster " << stats.rasterMs << " + shade " << stats.shadeMs << " ms, stage "
+                        << stats.tilesMs << " ms");
+        CHECK(stats.rasterMs > 0);
+        CHECK(stats.shadeMs > 0);
+        CHECK(stats.rasterMs + stats.shadeMs <= threads * stats.tilesMs * 1.001);
+        float costs = 0;
+        for (float cost : renderer.tileCost) {
+            CHECK((cost >= 0 && cost <= stats.tilesMs * 1.001));
+            costs += cost;
+        }
+        CHECK(costs == Approx(stats.rasterMs + stats.shadeMs).epsilon(1e-3));  // the same ticks, per tile
+    }
+}
+
 TEST_CASE("a target without depth output receives the same colours", "[render][framebuffer]") {
     const BusyScene scene(102);
     const Camera camera = lookAt({1, 2, 6}, {0, 0, -10}, {0, 1, 0}, 1.1, 0.1, kInfinity);

@@ -9,6 +9,9 @@
 #include <memory>
 #include <span>
 #include <vector>
+#if defined(__x86_64__) || defined(__i386__)
+#include <x86intrin.h>
+#endif
 
 #include "tessera/camera.h"
 #include "tessera/framebuffer.h"
@@ -39,8 +42,21 @@ struct TileScratch {
     ShadeScratch<float> shade;
     ShadeScratch<double> referenceShade;  // for shaders with Scalar = double
     uint64_t fragments = 0;
-    double rasterMs = 0, shadeMs = 0;
+    uint64_t rasterTicks = 0, shadeTicks = 0;  // tileTicks(), summed over this frame's tiles
 };
+
+// The tile stages time each tile (three reads a tile) with the CPU's time-stamp counter, which ticks at
+// a fixed rate (the x86 TSC: constant_tsc). steady_clock's kvm-clock read took 100-150 ns a call on two
+// threads of this VM, against 10-20 for rdtsc; render() turns ticks into ms against steady_clock over
+// the whole tile stage. Where a thread moves to a CPU whose counter is behind, a tile counts 0.
+inline uint64_t tileTicks() {
+#if defined(__x86_64__) || defined(__i386__)
+    return __rdtsc();
+#else
+    return uint64_t(std::chrono::steady_clock::now().time_since_epoch().count());
+#endif
+}
+inline uint64_t ticksBetween(uint64_t from, uint64_t to) { return to > from ? to - from : 0; }
 
 // Worker threads and per-frame storage reused from frame to frame (nothing is allocated per
 // triangle or per fragment once capacities have grown).
@@ -209,13 +225,14 @@ void render(Renderer& renderer, const Camera& camera, std::span<const Draw> draw
     };
     std::vector<WorkerState> states(size_t(renderer.pool.threadCount()));
     const auto start = Clock::now();
+    const uint64_t startTicks = tileTicks();
     renderer.pool.parallelFor(renderer.grid.count(), [&](int item, int worker) {
         const int tile = renderer.tileOrder[size_t(item)];
         DenormalsAreZero ftz;
         TileScratch& scratch = *renderer.scratch[size_t(worker)];
-        const auto t0 = Clock::now();
+        const uint64_t t0 = tileTicks();
         const TileInfo info = rasterizeTile(renderer, frame, tile, scratch);
-        const auto t1 = Clock::now();
+        const uint64_t t1 = tileTicks();
         if (!info.empty) {
             if constexpr (TileStateShader<Shader>) shader.beginTile(info, states[size_t(worker)].state);
             auto& shadeScratch = [&]() -> ShadeScratch<typename Shader::Scalar>& {
@@ -226,19 +243,22 @@ void render(Renderer& renderer, const Camera& camera, std::span<const Draw> draw
                                            &states[size_t(worker)].state, shadeScratch, scratch.colors);
         }
         resolveTile<OpaqueShader<Shader>>(renderer.grid, info, scratch, target);
-        const auto t2 = Clock::now();
-        renderer.tileCost[size_t(tile)] = float(std::chrono::duration<double, std::milli>(t2 - t0).count());
-        scratch.rasterMs += std::chrono::duration<double, std::milli>(t1 - t0).count();
-        scratch.shadeMs += std::chrono::duration<double, std::milli>(t2 - t1).count();
+        const uint64_t t2 = tileTicks();
+        renderer.tileCost[size_t(tile)] = float(ticksBetween(t0, t2));  // in ms below
+        scratch.rasterTicks += ticksBetween(t0, t1);
+        scratch.shadeTicks += ticksBetween(t1, t2);
     });
     RenderStats& stats = renderer.stats;
     stats.tilesMs = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+    const uint64_t stageTicks = ticksBetween(startTicks, tileTicks());
+    const double msPerTick = stageTicks > 0 ? stats.tilesMs / double(stageTicks) : 0.0;
+    for (float& cost : renderer.tileCost) cost = float(cost * msPerTick);  // every tile ran this frame
     for (auto& s : renderer.scratch) {
         stats.fragmentsShaded += s->fragments;
-        stats.rasterMs += s->rasterMs;
-        stats.shadeMs += s->shadeMs;
+        stats.rasterMs += double(s->rasterTicks) * msPerTick;
+        stats.shadeMs += double(s->shadeTicks) * msPerTick;
         s->fragments = 0;
-        s->rasterMs = s->shadeMs = 0;
+        s->rasterTicks = s->shadeTicks = 0;
     }
 }
 
