@@ -32,6 +32,7 @@ bool spinUntil(Done&& done) {
 
 ThreadPool::ThreadPool(int threads) {
     if (threads <= 0) threads = int(std::max(1u, std::thread::hardware_concurrency()));
+    shares_ = std::make_unique<Share[]>(size_t(threads));
     for (int w = 1; w < threads; ++w) workers_.emplace_back([this, w] { workerLoop(w); });
 }
 
@@ -44,11 +45,29 @@ ThreadPool::~ThreadPool() {
     for (auto& t : workers_) t.join();
 }
 
-void ThreadPool::drain(int worker) {
-    for (int item = next_.fetch_add(1); item < count_; item = next_.fetch_add(1)) job_(context_, item, worker);
+bool ThreadPool::claim(int share, bool fromFront, int& item) {
+    std::atomic<uint64_t>& range = shares_[size_t(share)].range;
+    uint64_t seen = range.load();
+    for (;;) {
+        const uint32_t first = uint32_t(seen), end = uint32_t(seen >> 32);
+        if (first >= end) return false;
+        const uint64_t claimed = fromFront ? seen + 1 : seen - (uint64_t(1) << 32);
+        if (range.compare_exchange_weak(seen, claimed)) {
+            item = int(fromFront ? first : end - 1);
+            return true;
+        }
+    }
 }
 
-void ThreadPool::run(int count, Job job, void* context) {
+void ThreadPool::drain(int worker) {
+    const int threads = threadCount();
+    int item;
+    while (claim(worker, true, item)) job_(context_, item, worker);
+    for (int other = 1; other < threads; ++other)  // the others' last items (their cheapest, where ordered by cost)
+        while (claim((worker + other) % threads, false, item)) job_(context_, item, worker);
+}
+
+void ThreadPool::run(int count, Job job, void* context, std::span<const int> firsts) {
     if (count <= 0) return;
     if (workers_.empty() || count == 1) {
         for (int item = 0; item < count; ++item) job(context, item, 0);
@@ -58,8 +77,12 @@ void ThreadPool::run(int count, Job job, void* context) {
         std::lock_guard lock(mutex_);
         job_ = job;
         context_ = context;
-        count_ = count;
-        next_.store(0);
+        const int threads = threadCount();
+        for (int w = 0; w < threads; ++w) {  // parallelFor: equal contiguous shares
+            const uint32_t first = uint32_t(firsts.empty() ? int64_t(count) * w / threads : firsts[size_t(w)]);
+            const uint32_t end = uint32_t(firsts.empty() ? int64_t(count) * (w + 1) / threads : firsts[size_t(w) + 1]);
+            shares_[size_t(w)].range.store(uint64_t(first) | uint64_t(end) << 32);
+        }
         busy_ = int(workers_.size());
         ++generation_;
     }

@@ -1,5 +1,7 @@
-// Scheduler: ThreadPool::parallelFor runs every item exactly once, on a worker in range, and no item
-// waits for a busy worker while another is idle (items are not dealt to workers in advance).
+// Scheduler: ThreadPool::parallelFor and parallelForPreferring run every item exactly once, on a worker
+// in range, and no item waits for a busy worker while another is idle (a worker done with its share
+// takes the others' items); parallelForPreferring's shares are run by their workers first, in order,
+// and taken by the others from their ends.
 #include <catch2/catch.hpp>
 
 #include <atomic>
@@ -42,6 +44,82 @@ TEST_CASE("while one item blocks its worker, the other workers run all the rest"
         std::atomic<int> done{0};
         std::atomic<bool> timedOut{false};
         pool.parallelFor(kCount, [&](int item, int) {
+            if (item != 0) {
+                done.fetch_add(1);
+                return;
+            }
+            const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+            while (done.load() < kCount - 1 && !timedOut.load()) {
+                if (std::chrono::steady_clock::now() > deadline) timedOut = true;
+                std::this_thread::yield();
+            }
+        });
+        INFO("threads " << threads);
+        CHECK_FALSE(timedOut.load());
+        CHECK(done.load() == kCount - 1);
+    }
+}
+
+TEST_CASE("parallelForPreferring runs each item once; a worker runs its own share first, in order", "[scheduler]") {
+    for (int threads : {1, 2, 3, 4}) {
+        ThreadPool pool(threads);
+        // Shares of different sizes, an empty one among them where there are three or more workers.
+        for (int count : {0, 1, 7, 1000}) {
+            std::vector<int> firsts(size_t(threads) + 1, count);
+            for (int w = 0; w < threads; ++w) firsts[size_t(w)] = (w == 1 && threads > 2) ? firsts[size_t(w) - 1] : count * w / threads;
+            std::vector<std::atomic<int>> runs(static_cast<size_t>(count));
+            std::vector<int> ranBy(size_t(count), -1);
+            std::vector<std::vector<int>> order(static_cast<size_t>(threads));  // the items each worker ran, in the order it ran them
+            std::atomic<int> badWorker{0};
+            pool.parallelForPreferring(firsts, [&](int item, int worker) {
+                runs[size_t(item)].fetch_add(1);
+                if (worker < 0 || worker >= threads) {
+                    badWorker.fetch_add(1);
+                    return;
+                }
+                ranBy[size_t(item)] = worker;
+                order[size_t(worker)].push_back(item);
+            });
+            INFO("threads " << threads << ", count " << count);
+            int once = 0;
+            for (int i = 0; i < count; ++i) once += runs[size_t(i)].load() == 1;
+            CHECK(once == count);
+            CHECK(badWorker.load() == 0);
+            for (int w = 0; w < threads; ++w) {
+                // The items a worker ran of its own share are a prefix of it, in order; of the others', the
+                // items each took from a share are a suffix of it, last first.
+                const int first = firsts[size_t(w)], end = firsts[size_t(w) + 1];
+                int own = first;
+                while (own < end && ranBy[size_t(own)] == w) ++own;
+                for (int i = own; i < end; ++i) CHECK(ranBy[size_t(i)] != w);
+                const std::vector<int>& ran = order[size_t(w)];
+                for (int i = first; i < own; ++i) CHECK(ran[size_t(i - first)] == i);
+                for (int v = 0; v < threads; ++v) {  // what it took of share v came from the end, last first
+                    if (v == w) continue;
+                    int previous = firsts[size_t(v) + 1];
+                    for (int item : ran)
+                        if (item >= firsts[size_t(v)] && item < firsts[size_t(v) + 1]) {
+                            CHECK(item < previous);
+                            previous = item;
+                        }
+                }
+            }
+        }
+    }
+}
+
+TEST_CASE("while one worker is blocked in its share, the others run the rest of it", "[scheduler]") {
+    // Item 0 (the first of worker 0's share) waits for every other item, all but one of them in worker
+    // 0's share: a scheduler without taking from others' shares would wait out the timeout.
+    for (int threads : {2, 3}) {
+        ThreadPool pool(threads);
+        constexpr int kCount = 40;
+        std::vector<int> firsts(size_t(threads) + 1, kCount);
+        firsts[0] = 0;
+        for (int w = 1; w < threads; ++w) firsts[size_t(w)] = kCount - threads + w;  // one item each
+        std::atomic<int> done{0};
+        std::atomic<bool> timedOut{false};
+        pool.parallelForPreferring(firsts, [&](int item, int) {
             if (item != 0) {
                 done.fetch_add(1);
                 return;
