@@ -5,8 +5,6 @@
 namespace tessera {
 namespace {
 
-constexpr size_t kVerticesPerJob = 1024;  // small enough to split a draw of a few thousand vertices between threads
-
 double since(std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
 }
@@ -23,13 +21,43 @@ std::vector<Range> split(std::span<const Draw> draws, size_t per, size_t (*count
     return ranges;
 }
 
+// A chunk's vertices: the share of its draw's vertices that its share of the triangles is (triangles
+// mostly use vertices near their own place in the buffers), so the chunk's worker transforms most of
+// what it sets up. Vertex ranges of a draw's chunks follow each other and cover all its vertices.
+Range chunkVertices(const Draw& draw, const Range& chunk) {
+    const size_t vertices = draw.mesh.positions.size(), triangles = triangleCount(draw.mesh);
+    return {chunk.draw, chunk.begin * vertices / triangles, chunk.end * vertices / triangles};
+}
+
+constexpr size_t kMaxVerticesPerJob = 8192;  // a chunk's vertex range is split further where it is longer
+
 }  // namespace
 
 void prepareFrame(Renderer& r, const Camera& camera, std::span<const Draw> draws, uint32_t varyings, Framebuffer& target) {
     using Clock = std::chrono::steady_clock;
     r.stats = RenderStats{};
     r.grid = makeTileGrid(target.width, target.height);
-    while (r.scratch.size() < size_t(r.pool.threadCount())) r.scratch.push_back(std::make_unique<TileScratch>());
+    const int threads = r.pool.threadCount();
+    while (r.scratch.size() < size_t(threads)) r.scratch.push_back(std::make_unique<TileScratch>());
+
+    // Each chunk's vertices, setup and bins, and the tiles most of its triangles land in, go to one worker
+    // first (contiguous runs of chunks, by count), which then finds them in its cache: where the two CPUs
+    // shared no cache, every line one wrote and the other read cost 100 ns or more. A worker with nothing
+    // left takes the others' last items, so the stages stay balanced.
+    size_t frameTriangles = 0;
+    for (const Draw& d : draws) frameTriangles += triangleCount(d.mesh);
+    r.trianglesPerChunk = trianglesPerChunk(frameTriangles);
+    const std::vector<Range> chunkJobs = split(draws, r.trianglesPerChunk, [](const Draw& d) { return triangleCount(d.mesh); });
+    const size_t chunkCount = chunkJobs.size();
+    auto chunkWorker = [&](size_t c) { return int(c * size_t(threads) / chunkCount); };
+    std::vector<Range> vertexJobs;
+    std::vector<int> vertexFirsts(size_t(threads) + 1, 0);
+    for (size_t c = 0; c < chunkCount; ++c) {
+        const Range v = chunkVertices(draws[chunkJobs[c].draw], chunkJobs[c]);
+        for (size_t b = v.begin; b < v.end; b += kMaxVerticesPerJob) vertexJobs.push_back({v.draw, b, std::min(v.end, b + kMaxVerticesPerJob)});
+        vertexFirsts[size_t(chunkWorker(c)) + 1] = int(vertexJobs.size());
+    }
+    for (size_t w = 1; w < vertexFirsts.size(); ++w) vertexFirsts[w] = std::max(vertexFirsts[w], vertexFirsts[w - 1]);
 
     auto start = Clock::now();
     const glm::dmat4 clipFromWorldMatrix = clipFromWorld(camera, double(target.width) / target.height);
@@ -40,8 +68,7 @@ void prepareFrame(Renderer& r, const Camera& camera, std::span<const Draw> draws
         prepareVertexOutput(draws[d], (varyings & kVaryNormal) != 0, clipFromWorldMatrix, params.volume, r.vertices[d]);
         r.projected[d].resize(draws[d].mesh.positions.size());
     }
-    const std::vector<Range> vertexJobs = split(draws, kVerticesPerJob, [](const Draw& d) { return d.mesh.positions.size(); });
-    r.pool.parallelFor(int(vertexJobs.size()), [&](int job, int) {
+    r.pool.parallelForPreferring(vertexFirsts, [&](int job, int) {
         const Range& v = vertexJobs[size_t(job)];
         runVertexStage(draws[v.draw], v.begin, v.end, r.vertices[v.draw]);
         projectVertices(draws[v.draw], r.vertices[v.draw], v.begin, v.end, params, r.projected[v.draw].data());
@@ -49,22 +76,23 @@ void prepareFrame(Renderer& r, const Camera& camera, std::span<const Draw> draws
     r.stats.vertexMs = since(start);
 
     start = Clock::now();
-    size_t frameTriangles = 0;
-    for (const Draw& d : draws) frameTriangles += triangleCount(d.mesh);
-    r.trianglesPerChunk = trianglesPerChunk(frameTriangles);
-    const std::vector<Range> chunkJobs = split(draws, r.trianglesPerChunk, [](const Draw& d) { return triangleCount(d.mesh); });
-    if (r.chunks.size() < chunkJobs.size()) r.chunks.resize(chunkJobs.size());
+    if (r.chunks.size() < chunkCount) r.chunks.resize(chunkCount);
     r.firstChunk.assign(draws.size(), 0);
-    for (size_t c = chunkJobs.size(); c-- > 0;) r.firstChunk[chunkJobs[c].draw] = uint32_t(c);
+    for (size_t c = chunkCount; c-- > 0;) r.firstChunk[chunkJobs[c].draw] = uint32_t(c);
     const size_t tiles = size_t(r.grid.count());
     if (r.tileCost.size() != tiles || r.tileCostColumns != r.grid.tilesX) {  // a new tile layout: row order
         r.tileCost.assign(tiles, 0.0f);
         r.tileCostColumns = r.grid.tilesX;
     }
     r.tileOrder.resize(tiles);
-    // Job 0 orders the tiles, which needs only the previous frame's costs, while the other jobs set up
-    // and bin the chunks (sorting a 1080p frame's 510 tiles took 0.03 ms, an eighth of setup and bin).
-    r.pool.parallelFor(int(chunkJobs.size()) + 1, [&](int job, int) {
+    for (int w = 0; w < threads; ++w) r.scratch[size_t(w)]->binnedHere.assign(tiles, 0);
+    // Item 0 orders the tiles, which needs only the previous frame's costs, while the others set up and
+    // bin the chunks (sorting a 1080p frame's 510 tiles took 0.03 ms, an eighth of setup and bin).
+    std::vector<int> setupFirsts(size_t(threads) + 1, 0);
+    for (size_t c = 0; c < chunkCount; ++c) setupFirsts[size_t(chunkWorker(c)) + 1] = int(c) + 2;
+    for (size_t w = 1; w < setupFirsts.size(); ++w) setupFirsts[w] = std::max(setupFirsts[w], setupFirsts[w - 1]);
+    setupFirsts.back() = int(chunkCount) + 1;
+    r.pool.parallelForPreferring(setupFirsts, [&](int job, int worker) {
         if (job == 0) {
             for (size_t t = 0; t < tiles; ++t) r.tileOrder[t] = int(t);
             std::sort(r.tileOrder.begin(), r.tileOrder.end(), [&](int a, int b) {  // (ties in row order; std::sort does not allocate)
@@ -79,11 +107,60 @@ void prepareFrame(Renderer& r, const Camera& camera, std::span<const Draw> draws
         setupTriangles(draws[c.draw], c.draw, r.vertices[c.draw], r.projected[c.draw], c.begin, c.end, params, chunk.triangles,
                        chunk.clipped);
         binTriangles(r.grid, chunk);
+        std::vector<uint32_t>& here = r.scratch[size_t(worker)]->binnedHere;
+        for (size_t t = 0; t < tiles; ++t) here[t] += chunk.binStart[t + 1] - chunk.binStart[t];
     });
-    for (size_t c = chunkJobs.size(); c < r.chunks.size(); ++c) r.chunks[c].clear(r.grid.count());
+    for (size_t c = chunkCount; c < r.chunks.size(); ++c) r.chunks[c].clear(r.grid.count());
+    shareTiles(r);
     r.stats.setupBinMs = since(start);
     r.stats.triangles = frameTriangles;
     for (const Chunk& c : r.chunks) r.stats.setupTriangles += c.triangles.size();
+}
+
+// Each tile goes to the worker that binned most of its triangles, unless that worker already holds its
+// part of the cost (1 / threads), then to the worker with the most room; the most one-sided tiles first.
+void shareTiles(Renderer& r) {
+    const size_t tiles = size_t(r.grid.count()), threads = size_t(r.pool.threadCount());
+    if (threads == 1) {
+        r.tileFirsts = {0, int(tiles)};
+        return;
+    }
+    double measured = 0;
+    for (float c : r.tileCost) measured += c;
+    auto cost = [&](size_t t) { return measured > 0 ? double(r.tileCost[t]) : 1.0; };
+    const double total = measured > 0 ? measured : double(tiles);
+    // Per tile: its preferred worker, and how one-sided (0-63: the share of its triangles that worker binned).
+    constexpr int kLevels = 64;
+    r.tileOwner.resize(tiles);
+    std::vector<uint8_t> level(tiles);
+    std::array<int, kLevels + 1> levelStart{};
+    for (size_t t = 0; t < tiles; ++t) {
+        uint32_t binned = 0, most = 0;
+        int preferred = 0;
+        for (size_t w = 0; w < threads; ++w) {
+            const uint32_t here = r.scratch[w]->binnedHere[t];
+            binned += here;
+            if (here > most) most = here, preferred = int(w);
+        }
+        r.tileOwner[t] = preferred;
+        level[t] = uint8_t(binned > 0 ? (uint64_t(most) * (kLevels - 1) + binned / 2) / binned : 0);
+        ++levelStart[size_t(kLevels - 1 - level[t]) + 1];
+    }
+    for (int l = 0; l < kLevels; ++l) levelStart[size_t(l) + 1] += levelStart[size_t(l)];
+    r.tileShares.resize(tiles);  // the tiles, most one-sided first
+    for (size_t t = 0; t < tiles; ++t) r.tileShares[size_t(levelStart[size_t(kLevels - 1 - level[t])]++)] = int(t);
+    std::vector<double> room(threads, total / double(threads));
+    for (int t : r.tileShares) {
+        int& owner = r.tileOwner[size_t(t)];
+        if (room[size_t(owner)] < cost(size_t(t)) / 2) owner = int(std::max_element(room.begin(), room.end()) - room.begin());
+        room[size_t(owner)] -= cost(size_t(t));
+    }
+    r.tileFirsts.assign(threads + 1, 0);
+    for (size_t t = 0; t < tiles; ++t) ++r.tileFirsts[size_t(r.tileOwner[t]) + 1];
+    for (size_t w = 0; w < threads; ++w) r.tileFirsts[w + 1] += r.tileFirsts[w];
+    std::vector<int> next(r.tileFirsts.begin(), r.tileFirsts.end() - 1);
+    for (int t : r.tileOrder) r.tileShares[size_t(next[size_t(r.tileOwner[size_t(t)])]++)] = t;
+    r.tileOrder.swap(r.tileShares);
 }
 
 FrameView frameView(const Renderer& r, std::span<const Draw> draws) {

@@ -2,6 +2,7 @@
 // robustness against non-finite and extreme vertices, renderer reuse.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <iomanip>
@@ -53,6 +54,47 @@ struct FacingShader {
         }
     }
 };
+
+// The tile order of the frame r rendered: shares that cover every tile once, each share in descending
+// tile number (order +1: the costs were the tile numbers) or ascending (-1: row order, no costs). The
+// bins' counts per worker add up; a tile sits with another worker than the one that binned most of its
+// triangles only where that one's share holds its part of the cost (the tile numbers, or 1 each).
+void checkTileShares(const Renderer& r, int order) {
+    const size_t tiles = size_t(r.grid.count()), threads = size_t(r.pool.threadCount());
+    REQUIRE(r.tileOrder.size() == tiles);
+    REQUIRE(r.tileFirsts.size() == threads + 1);
+    CHECK(r.tileFirsts.front() == 0);
+    CHECK(r.tileFirsts.back() == int(tiles));
+    auto cost = [&](int tile) { return order > 0 ? double(tile) : 1.0; };
+    double total = 0;
+    for (size_t t = 0; t < tiles; ++t) total += cost(int(t));
+    std::vector<double> shareCost(threads, 0.0);
+    std::vector<int> seen(tiles, 0);
+    for (size_t w = 0; w < threads; ++w)
+        for (int i = r.tileFirsts[w]; i < r.tileFirsts[w + 1]; ++i) {
+            const int tile = r.tileOrder[size_t(i)];
+            ++seen[size_t(tile)];
+            shareCost[w] += cost(tile);
+            if (i > r.tileFirsts[w]) CHECK((tile - r.tileOrder[size_t(i) - 1]) * order < 0);
+        }
+    CHECK(std::count(seen.begin(), seen.end(), 1) == int(tiles));
+    for (size_t w = 0; w < threads; ++w) {
+        INFO("worker " << w);
+        CHECK(shareCost[w] <= total / double(threads) + cost(int(tiles) - 1));  // within a tile of its part
+        for (int i = r.tileFirsts[w]; i < r.tileFirsts[w + 1]; ++i) {
+            const int tile = r.tileOrder[size_t(i)];
+            size_t binned = 0;
+            for (const Chunk& c : r.chunks) binned += c.bin(tile).size();
+            size_t preferred = 0;  // the (first) worker that binned most
+            for (size_t v = 0; v < threads; ++v) {
+                binned -= r.scratch[v]->binnedHere[size_t(tile)];
+                if (r.scratch[v]->binnedHere[size_t(tile)] > r.scratch[preferred]->binnedHere[size_t(tile)]) preferred = v;
+            }
+            CHECK(binned == 0);
+            if (preferred != w) CHECK(shareCost[preferred] > total / double(threads) - cost(tile) / 2);
+        }
+    }
+}
 
 struct BusyScene {
     std::vector<glm::vec3> positions, normals;
@@ -106,9 +148,7 @@ TEST_CASE("1 and 2 threads give bit-identical images of a busy scene", "[render]
     // Renderer::tileCost orders a frame's tiles by the previous frame's times), and a 3-thread one.
     for (size_t t = 0; t < r2.tileCost.size(); ++t) r2.tileCost[t] = float(t);
     render(r2, camera, scene.draws, BusyShader{}, again);
-    REQUIRE(r2.tileOrder.size() == r2.tileCost.size());
-    CHECK(r2.tileOrder.front() == int(r2.tileOrder.size()) - 1);
-    CHECK(r2.tileOrder.back() == 0);
+    checkTileShares(r2, +1);
     CHECK(sameBits(one.rgba32f, again.rgba32f));
     CHECK(sameBits(one.depth, again.depth));
     Renderer r3(3);
@@ -120,9 +160,7 @@ TEST_CASE("1 and 2 threads give bit-identical images of a busy scene", "[render]
     for (size_t t = 0; t < r2.tileCost.size(); ++t) r2.tileCost[t] = float(t);
     Framebuffer turned = makeTarget(height, width);
     render(r2, camera, scene.draws, BusyShader{}, turned);
-    REQUIRE(r2.tileOrder.size() == r2.tileCost.size());
-    CHECK(r2.tileOrder.front() == 0);
-    CHECK(r2.tileOrder.back() == int(r2.tileOrder.size()) - 1);
+    checkTileShares(r2, -1);
     // The scene really is busy: most pixels covered, much overdraw.
     int coveredPixels = 0;
     for (float d : one.depth) coveredPixels += d > 0;
@@ -130,6 +168,64 @@ TEST_CASE("1 and 2 threads give bit-identical images of a busy scene", "[render]
     CHECK(r1.stats.setupTriangles > 10000);
     // Each visible pixel is shaded exactly once.
     CHECK(r1.stats.fragmentsShaded == uint64_t(coveredPixels));
+}
+
+TEST_CASE("shareTiles gives each worker the tiles it binned, within its part of the cost, in cost order", "[render][threads]") {
+    // 20 tiles in a row: worker 0 binned the left 10 (and worker 1 some triangles of tile i, 10 i per 100,
+    // fewer further left), worker 1 all of the right 10.
+    Renderer r(2);
+    r.grid = makeTileGrid(20 * kTileSize, kTileSize);
+    for (int w = 0; w < 2; ++w) r.scratch.push_back(std::make_unique<TileScratch>());
+    for (auto& s : r.scratch) s->binnedHere.assign(20, 0);
+    for (int t = 0; t < 10; ++t) r.scratch[0]->binnedHere[size_t(t)] = 100, r.scratch[1]->binnedHere[size_t(t)] = uint32_t(10 * t);
+    for (int t = 10; t < 20; ++t) r.scratch[1]->binnedHere[size_t(t)] = 100;
+    auto shareWithCosts = [&](float left, float right) {
+        r.tileCost.assign(20, right);
+        std::fill_n(r.tileCost.begin(), 10, left);
+        r.tileOrder.resize(20);  // prepareFrame's cost order: costliest first, ties in row order
+        for (int t = 0; t < 20; ++t) r.tileOrder[size_t(t)] = t;
+        std::stable_sort(r.tileOrder.begin(), r.tileOrder.end(), [&](int a, int b) { return r.tileCost[size_t(a)] > r.tileCost[size_t(b)]; });
+        shareTiles(r);
+        REQUIRE(r.tileFirsts.size() == 3);
+        return std::pair(std::vector<int>(r.tileOrder.begin(), r.tileOrder.begin() + r.tileFirsts[1]),
+                         std::vector<int>(r.tileOrder.begin() + r.tileFirsts[1], r.tileOrder.end()));
+    };
+    auto range = [](int first, int end) {
+        std::vector<int> v;
+        for (int t = first; t < end; ++t) v.push_back(t);
+        return v;
+    };
+    SECTION("equal costs: each worker its own half") {
+        const auto [first, second] = shareWithCosts(1, 1);
+        CHECK(first == range(0, 10));
+        CHECK(second == range(10, 20));
+    }
+    SECTION("no costs yet: tiles count alike") {
+        const auto [first, second] = shareWithCosts(0, 0);
+        CHECK(first == range(0, 10));
+        CHECK(second == range(10, 20));
+    }
+    SECTION("the left costs three times the right: worker 0 keeps its most one-sided tiles, up to half the cost") {
+        // Half the cost is 20: tiles 0-6 (21; tile 6 went with 2 left, more than half its cost).
+        const auto [first, second] = shareWithCosts(3, 1);
+        CHECK(first == range(0, 7));
+        std::vector<int> rest = range(7, 20);  // in cost order: 7-9 (3 each), then the right half
+        CHECK(second == rest);
+    }
+    SECTION("one thread: every tile, in cost order") {
+        Renderer one(1);
+        one.grid = r.grid;
+        one.scratch.push_back(std::make_unique<TileScratch>());
+        one.scratch[0]->binnedHere.assign(20, 1);
+        one.tileCost.assign(20, 0.0f);
+        one.tileOrder = range(0, 20);
+        std::reverse(one.tileOrder.begin(), one.tileOrder.end());
+        shareTiles(one);
+        CHECK(one.tileFirsts == std::vector<int>{0, 20});
+        std::vector<int> reversed = range(0, 20);
+        std::reverse(reversed.begin(), reversed.end());
+        CHECK(one.tileOrder == reversed);
+    }
 }
 
 TEST_CASE("the tile stage's timings add up: per-tile times within the stage's wall-clock", "[render][threads]") {

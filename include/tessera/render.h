@@ -43,6 +43,7 @@ struct TileScratch {
     ShadeScratch<double> referenceShade;  // for shaders with Scalar = double
     uint64_t fragments = 0;
     uint64_t rasterTicks = 0, shadeTicks = 0;  // tileTicks(), summed over this frame's tiles
+    std::vector<uint32_t> binnedHere;  // per tile: triangles this worker set up and binned there, this frame
 };
 
 // The tile stages time each tile (three reads a tile) with the CPU's time-stamp counter, which ticks at
@@ -69,9 +70,12 @@ struct Renderer {
     std::vector<uint32_t> firstChunk;  // per draw
     size_t trianglesPerChunk = kMaxTrianglesPerChunk;  // this frame's (trianglesPerChunk(), bin.h)
     TileGrid grid;
-    // The order the tile stages take tiles in: the costliest first (as the previous frame of the same
-    // tile layout measured them, tileCost), so that the threads' last tiles are short and end together.
+    // The order the tile stages take tiles in: each worker's share (tileFirsts) the costliest first (as the
+    // previous frame of the same tile layout measured them, tileCost), so that the threads' last tiles,
+    // taken from the ends of the shares, are short and end together.
     std::vector<int> tileOrder;
+    std::vector<int> tileFirsts;  // worker w's share of tileOrder: [tileFirsts[w], tileFirsts[w + 1])
+    std::vector<int> tileOwner, tileShares;  // per tile, reused: the worker that binned most of its triangles; tileOrder's next order
     std::vector<float> tileCost;  // per tile: the previous frame's raster + shade time, ms
     int tileCostColumns = 0;      // the tilesX tileCost was measured with (a new layout starts from row order)
     std::vector<std::unique_ptr<TileScratch>> scratch;
@@ -81,6 +85,12 @@ struct Renderer {
 // Front end: vertex, clip, setup and bin for all draws. `varyings` says which vertex outputs to keep.
 void prepareFrame(Renderer& renderer, const Camera& camera, std::span<const Draw> draws, uint32_t varyings,
                   Framebuffer& target);
+
+// Shares the tiles out among the workers, from tileOrder in cost order: each worker gets first the tiles
+// where it binned most triangles (TileScratch::binnedHere), about its part of the previous frame's cost
+// (tileCost; tiles count alike where there are no costs yet), in that order (tileOrder, tileFirsts).
+// Part of prepareFrame.
+void shareTiles(Renderer& renderer);
 
 // What the tile stages read of draws and of the front end's output (prepareFrame).
 FrameView frameView(const Renderer& renderer, std::span<const Draw> draws);
@@ -226,7 +236,7 @@ void render(Renderer& renderer, const Camera& camera, std::span<const Draw> draw
     std::vector<WorkerState> states(size_t(renderer.pool.threadCount()));
     const auto start = Clock::now();
     const uint64_t startTicks = tileTicks();
-    renderer.pool.parallelFor(renderer.grid.count(), [&](int item, int worker) {
+    auto tileJob = [&](int item, int worker) {
         const int tile = renderer.tileOrder[size_t(item)];
         DenormalsAreZero ftz;
         TileScratch& scratch = *renderer.scratch[size_t(worker)];
@@ -247,7 +257,8 @@ void render(Renderer& renderer, const Camera& camera, std::span<const Draw> draw
         renderer.tileCost[size_t(tile)] = float(ticksBetween(t0, t2));  // in ms below
         scratch.rasterTicks += ticksBetween(t0, t1);
         scratch.shadeTicks += ticksBetween(t1, t2);
-    });
+    };
+    renderer.pool.parallelForPreferring(renderer.tileFirsts, tileJob);
     RenderStats& stats = renderer.stats;
     stats.tilesMs = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
     const uint64_t stageTicks = ticksBetween(startTicks, tileTicks());
