@@ -35,28 +35,37 @@ TEST_CASE("parallelFor runs each item once, on a worker from 0 to threadCount() 
     }
 }
 
+namespace {
+
+// Runs items 0..count-1 through runItems (parallelFor or parallelForPreferring), item 0 waiting until
+// all the others have run (for at most 20 s). True if they did: no item waited behind a busy worker.
+template <class RunItems>
+bool othersRunWhileItemZeroWaits(int count, RunItems&& runItems) {
+    std::atomic<int> done{0};
+    std::atomic<bool> timedOut{false};
+    runItems([&](int item, int) {
+        if (item != 0) {
+            done.fetch_add(1);
+            return;
+        }
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+        while (done.load() < count - 1 && !timedOut.load()) {
+            if (std::chrono::steady_clock::now() > deadline) timedOut = true;
+            std::this_thread::yield();
+        }
+    });
+    return !timedOut.load() && done.load() == count - 1;
+}
+
+}  // namespace
+
 TEST_CASE("while one item blocks its worker, the other workers run all the rest", "[scheduler]") {
-    // Item 0 waits for every other item: a scheduler that dealt items to workers in advance (stripes,
-    // ranges) would leave some of them behind it and wait out the timeout.
+    // A scheduler that dealt items to workers in advance and never took them back would leave some of
+    // them behind item 0 and wait out the timeout.
     for (int threads : {2, 3}) {
         ThreadPool pool(threads);
-        constexpr int kCount = 40;
-        std::atomic<int> done{0};
-        std::atomic<bool> timedOut{false};
-        pool.parallelFor(kCount, [&](int item, int) {
-            if (item != 0) {
-                done.fetch_add(1);
-                return;
-            }
-            const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-            while (done.load() < kCount - 1 && !timedOut.load()) {
-                if (std::chrono::steady_clock::now() > deadline) timedOut = true;
-                std::this_thread::yield();
-            }
-        });
         INFO("threads " << threads);
-        CHECK_FALSE(timedOut.load());
-        CHECK(done.load() == kCount - 1);
+        CHECK(othersRunWhileItemZeroWaits(40, [&](auto&& f) { pool.parallelFor(40, f); }));
     }
 }
 
@@ -109,29 +118,15 @@ TEST_CASE("parallelForPreferring runs each item once; a worker runs its own shar
 }
 
 TEST_CASE("while one worker is blocked in its share, the others run the rest of it", "[scheduler]") {
-    // Item 0 (the first of worker 0's share) waits for every other item, all but one of them in worker
-    // 0's share: a scheduler without taking from others' shares would wait out the timeout.
+    // Item 0, the first of worker 0's share, waits for every other item, all but one of them in that
+    // share: a scheduler that did not take from others' shares would wait out the timeout.
     for (int threads : {2, 3}) {
         ThreadPool pool(threads);
         constexpr int kCount = 40;
         std::vector<int> firsts(size_t(threads) + 1, kCount);
         firsts[0] = 0;
         for (int w = 1; w < threads; ++w) firsts[size_t(w)] = kCount - threads + w;  // one item each
-        std::atomic<int> done{0};
-        std::atomic<bool> timedOut{false};
-        pool.parallelForPreferring(firsts, [&](int item, int) {
-            if (item != 0) {
-                done.fetch_add(1);
-                return;
-            }
-            const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-            while (done.load() < kCount - 1 && !timedOut.load()) {
-                if (std::chrono::steady_clock::now() > deadline) timedOut = true;
-                std::this_thread::yield();
-            }
-        });
         INFO("threads " << threads);
-        CHECK_FALSE(timedOut.load());
-        CHECK(done.load() == kCount - 1);
+        CHECK(othersRunWhileItemZeroWaits(kCount, [&](auto&& f) { pool.parallelForPreferring(firsts, f); }));
     }
 }
