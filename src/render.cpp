@@ -49,15 +49,18 @@ void prepareFrame(Renderer& r, const Camera& camera, std::span<const Draw> draws
     r.trianglesPerChunk = trianglesPerChunk(frameTriangles);
     const std::vector<Range> chunkJobs = split(draws, r.trianglesPerChunk, [](const Draw& d) { return triangleCount(d.mesh); });
     const size_t chunkCount = chunkJobs.size();
-    auto chunkWorker = [&](size_t c) { return int(c * size_t(threads) / chunkCount); };
+    std::vector<size_t> chunkFirsts(size_t(threads) + 1);  // worker w's chunks: [chunkFirsts[w], chunkFirsts[w + 1])
+    for (size_t w = 0; w <= size_t(threads); ++w) chunkFirsts[w] = w * chunkCount / size_t(threads);
     std::vector<Range> vertexJobs;
-    std::vector<int> vertexFirsts(size_t(threads) + 1, 0);
+    std::vector<int> firstVertexJob(chunkCount + 1);  // per chunk
     for (size_t c = 0; c < chunkCount; ++c) {
+        firstVertexJob[c] = int(vertexJobs.size());
         const Range v = chunkVertices(draws[chunkJobs[c].draw], chunkJobs[c]);
         for (size_t b = v.begin; b < v.end; b += kMaxVerticesPerJob) vertexJobs.push_back({v.draw, b, std::min(v.end, b + kMaxVerticesPerJob)});
-        vertexFirsts[size_t(chunkWorker(c)) + 1] = int(vertexJobs.size());
     }
-    for (size_t w = 1; w < vertexFirsts.size(); ++w) vertexFirsts[w] = std::max(vertexFirsts[w], vertexFirsts[w - 1]);
+    firstVertexJob[chunkCount] = int(vertexJobs.size());
+    std::vector<int> vertexFirsts(size_t(threads) + 1);
+    for (size_t w = 0; w <= size_t(threads); ++w) vertexFirsts[w] = firstVertexJob[chunkFirsts[w]];
 
     auto start = Clock::now();
     const glm::dmat4 clipFromWorldMatrix = clipFromWorld(camera, double(target.width) / target.height);
@@ -88,10 +91,8 @@ void prepareFrame(Renderer& r, const Camera& camera, std::span<const Draw> draws
     for (int w = 0; w < threads; ++w) r.scratch[size_t(w)]->binnedHere.assign(tiles, 0);
     // Item 0 orders the tiles, which needs only the previous frame's costs, while the others set up and
     // bin the chunks (sorting a 1080p frame's 510 tiles took 0.03 ms, an eighth of setup and bin).
-    std::vector<int> setupFirsts(size_t(threads) + 1, 0);
-    for (size_t c = 0; c < chunkCount; ++c) setupFirsts[size_t(chunkWorker(c)) + 1] = int(c) + 2;
-    for (size_t w = 1; w < setupFirsts.size(); ++w) setupFirsts[w] = std::max(setupFirsts[w], setupFirsts[w - 1]);
-    setupFirsts.back() = int(chunkCount) + 1;
+    std::vector<int> setupFirsts(size_t(threads) + 1, 0);  // item c + 1 is chunk c
+    for (size_t w = 1; w <= size_t(threads); ++w) setupFirsts[w] = int(chunkFirsts[w]) + 1;
     r.pool.parallelForPreferring(setupFirsts, [&](int job, int worker) {
         if (job == 0) {
             for (size_t t = 0; t < tiles; ++t) r.tileOrder[t] = int(t);

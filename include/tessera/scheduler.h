@@ -28,8 +28,7 @@ public:
     // Shares: equal contiguous runs of items.
     template <class F>
     void parallelFor(int count, F&& f) {
-        auto thunk = [](void* context, int item, int worker) { (*static_cast<std::remove_reference_t<F>*>(context))(item, worker); };
-        run(count, thunk, &f);
+        run(count, &call<std::remove_reference_t<F>>, &f);
     }
 
     // Like parallelFor, but worker w first runs its own items, [firsts[w], firsts[w + 1]) in order (say,
@@ -37,12 +36,13 @@ public:
     // firsts: threadCount() + 1 ascending entries, from 0 to the item count.
     template <class F>
     void parallelForPreferring(std::span<const int> firsts, F&& f) {
-        auto thunk = [](void* context, int item, int worker) { (*static_cast<std::remove_reference_t<F>*>(context))(item, worker); };
-        run(firsts.back(), thunk, &f, firsts);
+        run(firsts.back(), &call<std::remove_reference_t<F>>, &f, firsts);
     }
 
 private:
     using Job = void (*)(void* context, int item, int worker);
+    template <class F>
+    static void call(void* f, int item, int worker) { (*static_cast<F*>(f))(item, worker); }
     void run(int count, Job job, void* context, std::span<const int> firsts = {});
     void workerLoop(int worker);
     void drain(int worker);
