@@ -220,11 +220,10 @@ TEST_CASE("shareTiles gives each worker the tiles it binned, within its part of 
         one.tileCost.assign(20, 0.0f);
         one.tileOrder = range(0, 20);
         std::reverse(one.tileOrder.begin(), one.tileOrder.end());
+        const std::vector<int> costOrder = one.tileOrder;
         shareTiles(one);
         CHECK(one.tileFirsts == std::vector<int>{0, 20});
-        std::vector<int> reversed = range(0, 20);
-        std::reverse(reversed.begin(), reversed.end());
-        CHECK(one.tileOrder == reversed);
+        CHECK(one.tileOrder == costOrder);
     }
 }
 

@@ -236,7 +236,7 @@ void render(Renderer& renderer, const Camera& camera, std::span<const Draw> draw
     std::vector<WorkerState> states(size_t(renderer.pool.threadCount()));
     const auto start = Clock::now();
     const uint64_t startTicks = tileTicks();
-    auto tileJob = [&](int item, int worker) {
+    renderer.pool.parallelForPreferring(renderer.tileFirsts, [&](int item, int worker) {
         const int tile = renderer.tileOrder[size_t(item)];
         DenormalsAreZero ftz;
         TileScratch& scratch = *renderer.scratch[size_t(worker)];
@@ -257,8 +257,7 @@ void render(Renderer& renderer, const Camera& camera, std::span<const Draw> draw
         renderer.tileCost[size_t(tile)] = float(ticksBetween(t0, t2));  // in ms below
         scratch.rasterTicks += ticksBetween(t0, t1);
         scratch.shadeTicks += ticksBetween(t1, t2);
-    };
-    renderer.pool.parallelForPreferring(renderer.tileFirsts, tileJob);
+    });
     RenderStats& stats = renderer.stats;
     stats.tilesMs = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
     const uint64_t stageTicks = ticksBetween(startTicks, tileTicks());
