@@ -25,6 +25,11 @@ elseif(NOT TESSERA_SANITIZE STREQUAL "" AND NOT TESSERA_SANITIZE STREQUAL "OFF")
 endif()
 
 include(GNUInstallDirs)
+include(cmake/tesseraIsa.cmake)
+if(TESSERA_BUILD_TESTS)
+  enable_testing()
+  set(TESSERA_ISA_TESTS ON)  # each per-ISA object's symbol check is also a test
+endif()
 find_package(glm REQUIRED)
 find_package(TinyGLTF REQUIRED)
 include(cmake/tesseraOpenImageIO.cmake)
@@ -44,10 +49,6 @@ add_library(tessera
   src/render.cpp
   src/phong.cpp
   src/dispatch.cpp
-  src/kernels_avx512.cpp
-  src/kernels_avx2.cpp
-  src/kernels_sse4.cpp
-  src/kernels_baseline.cpp
   src/scene.cpp
   src/gltf.cpp
   src/demo_scene.cpp
@@ -63,9 +64,7 @@ target_compile_options(tessera PRIVATE -Wall -Wextra -fno-math-errno)
 set_target_properties(tessera PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # The raster and shading kernels, once per instruction set; dispatch.cpp picks one at run time. No fast-math flags:
 # the kernels guard NaN/Inf and need IEEE semantics. -fno-math-errno only lets sqrt vectorize.
-set_source_files_properties(src/kernels_avx512.cpp PROPERTIES COMPILE_OPTIONS "-march=x86-64-v4;-mprefer-vector-width=512")
-set_source_files_properties(src/kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-march=x86-64-v3")
-set_source_files_properties(src/kernels_sse4.cpp PROPERTIES COMPILE_OPTIONS "-march=x86-64-v2")
+tessera_add_isa_objects(tessera SOURCE src/kernels.cpp NAMESPACE isa)
 target_compile_options(tessera PRIVATE -Wno-psabi)
 target_compile_options(tessera PUBLIC $<$<COMPILE_LANGUAGE:CXX>:-Wno-psabi>)
 target_compile_definitions(tessera PUBLIC GLM_FORCE_XYZW_ONLY)
@@ -97,7 +96,6 @@ if(TESSERA_BUILD_CLI)
 endif()
 
 if(TESSERA_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
 

@@ -4,33 +4,15 @@ set(TESSERA_BENCH_WARNINGS -Wall -Wextra -Wno-psabi)
 
 # --- Light-loop micro-benchmarks -------------------------------------------------------------------
 # The Phong kernels are templates: they are compiled with the flags of the translation unit that
-# instantiates them. light_loop_bench.cpp is therefore compiled once per instruction set, like
-# src/kernels_<isa>.cpp, each copy in its own TESSERA_ISA_NAMESPACE; a third copy (default flags)
-# holds main, which registers an ISA's benchmarks only when the CPU supports it.
-# No fast-math flags (the kernels rely on IEEE semantics); -fno-math-errno as in the library.
-set(TESSERA_BENCH_ISAS avx512 avx2)
-set(TESSERA_BENCH_FLAGS_avx512 -march=x86-64-v4 -mprefer-vector-width=512)
-set(TESSERA_BENCH_FLAGS_avx2 -march=x86-64-v3)
-set(TESSERA_LIGHT_LOOP_OBJECTS)
-foreach(isa IN LISTS TESSERA_BENCH_ISAS)
-  add_library(tessera_light_loop_${isa} OBJECT light_loop_bench.cpp)
-  target_link_libraries(tessera_light_loop_${isa} PRIVATE tessera benchmark::benchmark)
-  target_compile_definitions(tessera_light_loop_${isa} PRIVATE
-    TESSERA_LIGHT_LOOP_KERNELS TESSERA_ISA_NAMESPACE=bench_${isa})
-  target_compile_options(tessera_light_loop_${isa} PRIVATE
-    ${TESSERA_BENCH_WARNINGS} -fno-math-errno ${TESSERA_BENCH_FLAGS_${isa}})
-  list(APPEND TESSERA_LIGHT_LOOP_OBJECTS $<TARGET_OBJECTS:tessera_light_loop_${isa}>)
-endforeach()
-
-# main's object is linked first so that, for inline functions and templates shared with the ISA
-# objects (std::vector members and the like), the linker keeps the default-ISA copy.
-add_library(tessera_light_loop_main OBJECT light_loop_bench.cpp)
-target_link_libraries(tessera_light_loop_main PRIVATE tessera benchmark::benchmark)
-target_compile_definitions(tessera_light_loop_main PRIVATE TESSERA_LIGHT_LOOP_MAIN)
-target_include_directories(tessera_light_loop_main PRIVATE ${PROJECT_SOURCE_DIR}/src)  # dispatch.h: cpuHas
-target_compile_options(tessera_light_loop_main PRIVATE ${TESSERA_BENCH_WARNINGS} -fno-math-errno)
-add_executable(tessera_light_loop_bench $<TARGET_OBJECTS:tessera_light_loop_main> ${TESSERA_LIGHT_LOOP_OBJECTS})
+# instantiates them. light_loop_bench.cpp is therefore compiled once more per instruction set, like
+# src/kernels.cpp, each copy in its own namespace (bench_<isa>) with its other symbols local; the
+# default-flag copy holds main, which registers an ISA's benchmarks only when the CPU supports it.
+add_executable(tessera_light_loop_bench light_loop_bench.cpp)
 target_link_libraries(tessera_light_loop_bench PRIVATE tessera benchmark::benchmark)
+target_include_directories(tessera_light_loop_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)  # dispatch.h: cpuHas
+# No fast-math flags (the kernels rely on IEEE semantics); -fno-math-errno as in the library.
+target_compile_options(tessera_light_loop_bench PRIVATE ${TESSERA_BENCH_WARNINGS} -fno-math-errno)
+tessera_add_isa_objects(tessera_light_loop_bench SOURCE light_loop_bench.cpp NAMESPACE bench ISAS avx512 avx2)
 
 # --- Whole-frame benchmarks ------------------------------------------------------------------------
 # Scenes are globbed at run time (the scene generator may still be filling the folders):

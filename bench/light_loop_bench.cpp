@@ -2,13 +2,12 @@
 // one 4x4 block) of synthetic fragments, one core, no rasterization.
 //
 // This file is compiled three times (bench/CMakeLists.txt):
-//   - TESSERA_LIGHT_LOOP_KERNELS with TESSERA_ISA_NAMESPACE=bench_avx512 and -march=x86-64-v4
-//     -mprefer-vector-width=512, and again with bench_avx2 and -march=x86-64-v3: the kernels are
-//     templates, so they take the instruction set of the translation unit that instantiates them.
-//     These objects hold only the timed loops (one function per variant); nothing in them runs
-//     unless main has checked the CPU.
-//   - TESSERA_LIGHT_LOOP_MAIN with the default flags: scenes, lights, fragments, counters,
-//     registration (only for instruction sets the CPU has) and main.
+//   - for AVX-512 and for AVX2 by tessera_add_isa_objects, which defines TESSERA_ISA_NAMESPACE
+//     (bench_avx512, bench_avx2): the kernels are templates, so they take the instruction set of the
+//     translation unit that instantiates them. These objects hold only the timed loops (one function
+//     per variant); nothing in them runs unless main has checked the CPU.
+//   - with the default flags: scenes, lights, fragments, counters, registration (only for
+//     instruction sets the CPU has) and main.
 //
 // Benchmark names: LightLoop/<isa>/<lights>/<variant>/lights:<N>
 //   lights:  directional | point | spot | mix (round-robin directional, point, spot)
@@ -17,6 +16,9 @@
 // Counters: time_per_frag_light (seconds per fragment and light, shown as e.g. "2.4ns"; it includes
 //           the per-fragment work, normalizations and final sum, divided by N) and frag_light_rate
 //           (fragment-lights per second). Both use CPU time, which a busy machine inflates less.
+#ifdef TESSERA_ISA_NAMESPACE  // before any header defines a default: only the per-ISA copies set it
+#define TESSERA_LIGHT_LOOP_KERNELS 1
+#endif
 #include <benchmark/benchmark.h>
 
 #include <cstdint>
@@ -138,7 +140,7 @@ const lightloop::Variant* lightLoopVariants() {
 
 }  // namespace TESSERA_ISA_NAMESPACE
 
-#elif defined(TESSERA_LIGHT_LOOP_MAIN)
+#else  // the main copy
 
 #include <cmath>
 #include <cstdio>
@@ -342,6 +344,4 @@ int main(int argc, char** argv) {
     return 0;
 }
 
-#else
-#error "compile with TESSERA_LIGHT_LOOP_KERNELS (and TESSERA_ISA_NAMESPACE) or TESSERA_LIGHT_LOOP_MAIN"
 #endif

@@ -1,4 +1,4 @@
-// Run-time choice of the instruction set for the kernels compiled once per set (kernels_<isa>.cpp).
+// Run-time choice of the instruction set for the kernels compiled once per set (kernels.cpp).
 #pragma once
 
 namespace tessera {

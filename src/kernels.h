@@ -1,5 +1,5 @@
-// The kernels compiled once per instruction set (kernels_<isa>.cpp), each inside its own inline
-// namespace so that no template instantiation is shared between them.
+// The kernels compiled once per instruction set (kernels.cpp), each inside its own namespace and with
+// every other symbol local to its object (cmake/tesseraIsa.cmake), so that no code is shared between them.
 #pragma once
 #include "tessera/phong.h"
 #include "tessera/raster.h"

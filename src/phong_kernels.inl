@@ -1,4 +1,4 @@
-// Included by phong_<isa>.cpp after defining TESSERA_ISA_NAMESPACE; compiled with that ISA's flags.
+// Included by kernels.cpp, compiled once per instruction set with TESSERA_ISA_NAMESPACE naming it.
 #include "kernels.h"
 
 #include <stdexcept>

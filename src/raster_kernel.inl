@@ -1,5 +1,5 @@
-// The raster stage's tile kernel (raster.h), included by kernels_<isa>.cpp after defining
-// TESSERA_ISA_NAMESPACE; compiled with that instruction set's flags.
+// The raster stage's tile kernel (raster.h), included by kernels.cpp, compiled once per instruction
+// set with TESSERA_ISA_NAMESPACE naming it.
 #include <algorithm>
 #include <cstring>
 #include <vector>

@@ -3,20 +3,7 @@ include(Catch)
 
 # One test binary; each *_test.cpp is the specification of one stage or module.
 file(GLOB TESSERA_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-# support/simd_errors.cpp measures simd.h's lane math; it is compiled again for AVX2 and AVX-512, each
-# copy in its own namespace (simd_test.cpp checks the copies the CPU can run). The default-flag objects
-# come first so that, for inline functions the copies share, the linker keeps the default-ISA code.
-set(TESSERA_SIMD_TEST_OBJECTS)
-foreach(isa avx2 avx512)
-  add_library(tessera_simd_errors_${isa} OBJECT support/simd_errors.cpp)
-  target_link_libraries(tessera_simd_errors_${isa} PRIVATE tessera)
-  target_include_directories(tessera_simd_errors_${isa} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(tessera_simd_errors_${isa} PRIVATE TESSERA_ISA_NAMESPACE=simdtest_${isa})
-  list(APPEND TESSERA_SIMD_TEST_OBJECTS $<TARGET_OBJECTS:tessera_simd_errors_${isa}>)
-endforeach()
-target_compile_options(tessera_simd_errors_avx2 PRIVATE -Wall -Wextra -march=x86-64-v3)
-target_compile_options(tessera_simd_errors_avx512 PRIVATE -Wall -Wextra -march=x86-64-v4 -mprefer-vector-width=512)
-add_executable(tessera_tests main.cpp ${TESSERA_TEST_SOURCES} support/simd_errors.cpp ${TESSERA_SIMD_TEST_OBJECTS})
+add_executable(tessera_tests main.cpp ${TESSERA_TEST_SOURCES} support/simd_errors.cpp)
 target_link_libraries(tessera_tests PRIVATE tessera Catch2::Catch2 TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO
                                             nlohmann_json::nlohmann_json)
 target_compile_options(tessera_tests PRIVATE -Wall -Wextra)
@@ -25,6 +12,10 @@ target_compile_definitions(tessera_tests PRIVATE
   TESSERA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TESSERA_BINARY_DIR="${PROJECT_BINARY_DIR}"
   TESSERA_CLI="$<TARGET_FILE:tessera_cli>")
+# support/simd_errors.cpp measures simd.h's lane math; it is compiled again for AVX2 and AVX-512, each
+# copy in its own namespace (simdtest_<isa>), and simd_test.cpp checks the copies the CPU can run.
+tessera_add_isa_objects(tessera_tests SOURCE support/simd_errors.cpp NAMESPACE simdtest ISAS avx2 avx512
+                        ENCLOSING tessera::test)
 catch_discover_tests(tessera_tests)
 # The kernels of the narrower instruction sets (the default run uses the widest this CPU has).
 foreach(isa avx2 sse4 baseline)
@@ -33,6 +24,32 @@ foreach(isa avx2 sse4 baseline)
 endforeach()
 if(TARGET tessera_cli)
   add_dependencies(tessera_tests tessera_cli)
+endif()
+
+# The same on emulated CPUs of each level below AVX-512 (qemu-user executes nothing the model lacks, so
+# an AVX-512 instruction reached from AVX2 code is SIGILL there): the kernel tests without the [slow]
+# ones, and the CLI on every shipped scene against native runs forced to the model's level
+# (tests/isa/emulated_cpu.sh). Not under sanitizers, whose shadow memory qemu does not run well.
+find_program(TESSERA_QEMU_X86_64 qemu-x86_64)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64)$" AND (NOT TESSERA_SANITIZE OR TESSERA_SANITIZE STREQUAL "OFF"))
+  if(TESSERA_QEMU_X86_64)
+    file(GLOB shipped_scenes ${PROJECT_SOURCE_DIR}/scenes/*.gltf)
+    set(fast_kernel_tests "[isa]~[slow],[simd]~[slow],[phong]~[slow],[raster]~[slow],[render]~[slow],[stability]~[slow]")
+    foreach(model_isa Haswell:avx2 Nehalem:sse4 qemu64:baseline)
+      string(REPLACE ":" ";" model_isa ${model_isa})
+      list(GET model_isa 0 model)
+      list(GET model_isa 1 isa)
+      add_test(NAME "kernels on emulated ${model} (${isa})"
+               COMMAND ${TESSERA_QEMU_X86_64} -cpu ${model} $<TARGET_FILE:tessera_tests> ${fast_kernel_tests})
+      add_test(NAME "cli on emulated ${model} (${isa})"
+               COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/isa/emulated_cpu.sh ${TESSERA_QEMU_X86_64} ${model} ${isa}
+                       $<TARGET_FILE:tessera_cli> ${CMAKE_CURRENT_BINARY_DIR}/emulated_cpu/${model} "" ${shipped_scenes})
+      set_tests_properties("kernels on emulated ${model} (${isa})" "cli on emulated ${model} (${isa})"
+                           PROPERTIES LABELS "isa;qemu" TIMEOUT 900)
+    endforeach()
+  else()
+    message(STATUS "qemu-x86_64 not found (apt-get install qemu-user): the emulated-CPU tests are not built")
+  endif()
 endif()
 
 # Packaging test (tests/consumer/): install this build into a fresh prefix under the build tree,

@@ -132,7 +132,7 @@ int checkReferencePixels(const Scene& scene, const Camera& camera, const Framebu
 
 }  // namespace
 
-TEST_CASE("Phong fast path matches the reference path within one 8-bit unit", "[phong]") {
+TEST_CASE("Phong fast path matches the reference path within one 8-bit unit", "[phong][slow]") {
     for (Lights lights : {Lights::Directional, Lights::Point, Lights::Spot, Lights::Mix1024}) {
         for (bool plane : {false, true}) {
             const int size = kSize;

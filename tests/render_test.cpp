@@ -297,7 +297,7 @@ TEST_CASE("a renderer reused across target sizes renders like a fresh one", "[re
     }
 }
 
-TEST_CASE("two parallel planes 1e-3 apart at distance 100 resolve correctly with znear = 1e-4", "[render][depth]") {
+TEST_CASE("two parallel planes 1e-3 apart at distance 100 resolve correctly with znear = 1e-4", "[render][depth][slow]") {
     const int width = 128, height = 96;
     Renderer renderer(2);
     Framebuffer fb = makeTarget(width, height);

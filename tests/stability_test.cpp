@@ -346,7 +346,7 @@ TEST_CASE("Stability: a light 1e-6 from the surface", "[stability]") {
 
 // --- many lights ---------------------------------------------------------------------------------
 
-TEST_CASE("Stability: 1024 lights summing far beyond 1 saturate, never NaN", "[stability]") {
+TEST_CASE("Stability: 1024 lights summing far beyond 1 saturate, never NaN", "[stability][slow]") {
     Scene s = flatScene(grey(8));
     std::mt19937 rng(9);
     std::uniform_real_distribution<float> u(-1, 1);
@@ -361,7 +361,7 @@ TEST_CASE("Stability: 1024 lights summing far beyond 1 saturate, never NaN", "[s
     for (size_t i = 0; i < fb.rgba8.size(); ++i) REQUIRE(fb.rgba8[i] == 255);
 }
 
-TEST_CASE("Stability: 1024 lights summing far below 1/255 stay accurate", "[stability]") {
+TEST_CASE("Stability: 1024 lights summing far below 1/255 stay accurate", "[stability][slow]") {
     Scene s = flatScene(grey(8));
     std::mt19937 rng(10);
     std::uniform_real_distribution<float> u(-1, 1), c(0.5f, 1.5f);

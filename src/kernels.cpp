@@ -1,0 +1,8 @@
+// The per-pixel kernels of the raster and shade stages, compiled once per instruction set by
+// tessera_add_isa_objects (cmake/tesseraIsa.cmake), which defines TESSERA_ISA_NAMESPACE as isa_<level>
+// and keeps every other symbol local to the object; dispatch.cpp picks one set at run time.
+#ifndef TESSERA_ISA_NAMESPACE
+#error "src/kernels.cpp is compiled only through tessera_add_isa_objects"
+#endif
+#include "raster_kernel.inl"
+#include "phong_kernels.inl"

@@ -1,5 +1,0 @@
-// The per-pixel kernels of the raster and shade stages for the avx512 instruction set (flags set per
-// file in CMakeLists.txt); dispatch.cpp picks one set at run time.
-#define TESSERA_ISA_NAMESPACE isa_avx512
-#include "raster_kernel.inl"
-#include "phong_kernels.inl"
