@@ -38,23 +38,24 @@ find_package(Threads REQUIRED)
 
 # The library: public headers in include/tessera/, one source per pipeline stage in src/.
 add_library(tessera
-  src/vertex.cpp
-  src/clip.cpp
-  src/setup.cpp
-  src/bin.cpp
-  src/raster.cpp
-  src/framebuffer.cpp
-  src/scheduler.cpp
-  src/camera.cpp
-  src/render.cpp
-  src/phong.cpp
-  src/dispatch.cpp
-  src/scene.cpp
-  src/gltf.cpp
-  src/demo_scene.cpp
-  src/image.cpp
+  src/pipeline/camera.cpp
+  src/pipeline/vertex.cpp
+  src/pipeline/clip.cpp
+  src/pipeline/setup.cpp
+  src/pipeline/bin.cpp
+  src/tile/raster.cpp
+  src/tile/framebuffer.cpp
+  src/tile/render.cpp
+  src/threads/scheduler.cpp
+  src/simd/dispatch.cpp
+  src/shading/phong.cpp
+  src/io/scene.cpp
+  src/io/gltf.cpp
+  src/io/demo_scene.cpp
+  src/io/image.cpp
 )
 add_library(tessera::tessera ALIAS tessera)
+target_include_directories(tessera PRIVATE src)  # the internal headers: src/<folder>/*.h
 target_include_directories(tessera PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
@@ -64,7 +65,7 @@ target_compile_options(tessera PRIVATE -Wall -Wextra -fno-math-errno)
 set_target_properties(tessera PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # The raster and shading kernels, once per instruction set; dispatch.cpp picks one at run time. No fast-math flags:
 # the kernels guard NaN/Inf and need IEEE semantics. -fno-math-errno only lets sqrt vectorize.
-tessera_add_isa_objects(tessera SOURCE src/kernels.cpp NAMESPACE isa)
+tessera_add_isa_objects(tessera SOURCE src/simd/kernels.cpp NAMESPACE isa)
 target_compile_options(tessera PRIVATE -Wno-psabi)
 target_compile_options(tessera PUBLIC $<$<COMPILE_LANGUAGE:CXX>:-Wno-psabi>)
 target_compile_definitions(tessera PUBLIC GLM_FORCE_XYZW_ONLY)
@@ -107,11 +108,11 @@ if(TESSERA_FUZZ)
   add_subdirectory(fuzz)
 endif()
 
-# The scene generator (tools/make_scenes.cpp, builders in src/demo_scene.cpp): writes the shipped
+# The scene generator (tools/make_scenes.cpp, builders in src/io/demo_scene.cpp): writes the shipped
 # scenes/. It is built on tinygltf alone (without the loader half of demo_scene.cpp), so scenes can
 # be generated before and independently of the renderer.
 if(TESSERA_BUILD_CLI)
-  add_executable(tessera_make_scenes tools/make_scenes.cpp src/demo_scene.cpp)
+  add_executable(tessera_make_scenes tools/make_scenes.cpp src/io/demo_scene.cpp)
   set_target_properties(tessera_make_scenes PROPERTIES OUTPUT_NAME tessera-make-scenes)
   target_link_libraries(tessera_make_scenes PRIVATE TinyGLTF::TinyGLTF glm::glm)
   target_include_directories(tessera_make_scenes PRIVATE src include)

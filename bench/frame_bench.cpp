@@ -43,7 +43,7 @@
 #include <thread>
 #include <vector>
 
-#include "demo_scene.h"
+#include "io/demo_scene.h"
 #include "median.h"
 #include "tessera/gltf.h"
 #include "tessera/phong.h"
@@ -111,7 +111,7 @@ void renderFrames(benchmark::State& state, const FrameConfig& config) {
     uint64_t triangles = 0, setupTriangles = 0, fragments = 0;
     for (auto _ : state) {
         const tessera::PhongStats ps = tessera::renderPhong(renderer, s.scene, s.draws, s.camera, config.options, fb);
-        const tessera::RenderStats& r = renderer.stats;
+        const tessera::RenderStats& r = renderer.stats();
         vertex += r.vertexMs;
         setupBin += r.setupBinMs;
         tiles += r.tilesMs;
@@ -222,12 +222,12 @@ void renderScaling(benchmark::State& state, const LoadedScene& s, std::unique_pt
             const auto start = std::chrono::steady_clock::now();
             tessera::renderPhong(c.renderer, s.scene, s.draws, s.camera, {}, c.fb);
             if (f == 0) continue;
-            const tessera::RenderStats& stats = c.renderer.stats;
+            const tessera::RenderStats& stats = c.renderer.stats();
             const double work = stats.rasterMs + stats.shadeMs;
             out.ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
             out.frontEnd.push_back(stats.vertexMs + stats.setupBinMs);
             out.tileWork.push_back(work);
-            out.tileIdle.push_back(c.renderer.pool.threadCount() * stats.tilesMs - work);
+            out.tileIdle.push_back(c.renderer.threads() * stats.tilesMs - work);
         }
     };
     for (auto _ : state) {

@@ -24,7 +24,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "tessera/phong.h"
+#include "shading/phong_shader.h"
 
 namespace lightloop {
 
@@ -147,7 +147,7 @@ const lightloop::Variant* lightLoopVariants() {
 #include <memory>
 #include <string>
 
-#include "dispatch.h"
+#include "simd/dispatch.h"
 
 #include "tessera/scene.h"
 

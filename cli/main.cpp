@@ -165,13 +165,13 @@ int renderCommand(int argc, const char** argv) {
     tessera::writeImage(output, fb);
 
     const double median = tessera::median(times), fastest = *std::min_element(times.begin(), times.end());
-    const tessera::RenderStats& s = renderer.stats;
+    const tessera::RenderStats& s = renderer.stats();
     if (stats == "json") {
         nlohmann::json j;
         j["scene"] = positional.empty() ? "demo_spot (built-in)" : positional[0];
         j["width"] = width;
         j["height"] = height;
-        j["threads"] = renderer.pool.threadCount();
+        j["threads"] = renderer.threads();
         j["frames"] = times.size();
         j["median_ms"] = median;
         j["min_ms"] = fastest;
@@ -185,7 +185,7 @@ int renderCommand(int argc, const char** argv) {
         std::cout << j.dump(2) << "\n";
     } else if (frames > 0) {
         std::printf("%d frames at %dx%d on %d threads: median %.3f ms, min %.3f ms per frame\n", int(times.size()), width,
-                    height, renderer.pool.threadCount(), median, fastest);
+                    height, renderer.threads(), median, fastest);
     }
     return 0;
 }

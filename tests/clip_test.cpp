@@ -10,7 +10,7 @@
 
 #include "support/reference_raster.h"
 #include "support/test_scene.h"
-#include "tessera/clip.h"
+#include "tessera/detail/clip.h"
 
 using namespace tessera;
 using namespace tessera::test;

@@ -18,6 +18,7 @@
 #include "support/gltf_builder.h"
 #include "tessera/gltf.h"
 #include "tessera/scene.h"
+#include "tessera/detail/vertex.h"  // triangleCount
 
 using namespace tessera;
 using namespace tessera::gltf_builder;

@@ -15,7 +15,7 @@
 #include "support/scenes.h"
 #include "support/test_scene.h"
 #include "tessera/image.h"
-#include "tessera/phong.h"
+#include "shading/phong_shader.h"
 
 using namespace tessera;
 using namespace tessera::test;

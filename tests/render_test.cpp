@@ -59,32 +59,33 @@ struct FacingShader {
 // tile number (order +1: the costs were the tile numbers) or ascending (-1: row order, no costs). The
 // bins' counts per worker add up; a tile sits with another worker than the one that binned most of its
 // triangles only where that one's share holds its part of the cost (the tile numbers, or 1 each).
-void checkTileShares(const Renderer& r, int order) {
-    const size_t tiles = size_t(r.grid.count()), threads = size_t(r.pool.threadCount());
-    REQUIRE(r.tileOrder.size() == tiles);
-    REQUIRE(r.tileFirsts.size() == threads + 1);
-    CHECK(r.tileFirsts.front() == 0);
-    CHECK(r.tileFirsts.back() == int(tiles));
+void checkTileShares(Renderer& renderer, int order) {
+    const RendererState& r = renderer.state();
+    const size_t tiles = size_t(r.bins.grid.count()), threads = size_t(r.pool.threadCount());
+    REQUIRE(r.schedule.order.size() == tiles);
+    REQUIRE(r.schedule.firsts.size() == threads + 1);
+    CHECK(r.schedule.firsts.front() == 0);
+    CHECK(r.schedule.firsts.back() == int(tiles));
     auto cost = [&](int tile) { return order > 0 ? double(tile) : 1.0; };
     double total = 0;
     for (size_t t = 0; t < tiles; ++t) total += cost(int(t));
     std::vector<double> shareCost(threads, 0.0);
     std::vector<int> seen(tiles, 0);
     for (size_t w = 0; w < threads; ++w)
-        for (int i = r.tileFirsts[w]; i < r.tileFirsts[w + 1]; ++i) {
-            const int tile = r.tileOrder[size_t(i)];
+        for (int i = r.schedule.firsts[w]; i < r.schedule.firsts[w + 1]; ++i) {
+            const int tile = r.schedule.order[size_t(i)];
             ++seen[size_t(tile)];
             shareCost[w] += cost(tile);
-            if (i > r.tileFirsts[w]) CHECK((tile - r.tileOrder[size_t(i) - 1]) * order < 0);
+            if (i > r.schedule.firsts[w]) CHECK((tile - r.schedule.order[size_t(i) - 1]) * order < 0);
         }
     CHECK(std::count(seen.begin(), seen.end(), 1) == int(tiles));
     for (size_t w = 0; w < threads; ++w) {
         INFO("worker " << w);
         CHECK(shareCost[w] <= total / double(threads) + cost(int(tiles) - 1));  // within a tile of its part
-        for (int i = r.tileFirsts[w]; i < r.tileFirsts[w + 1]; ++i) {
-            const int tile = r.tileOrder[size_t(i)];
+        for (int i = r.schedule.firsts[w]; i < r.schedule.firsts[w + 1]; ++i) {
+            const int tile = r.schedule.order[size_t(i)];
             size_t binned = 0;
-            for (const Chunk& c : r.chunks) binned += c.bin(tile).size();
+            for (const Chunk& c : r.bins.chunks) binned += c.bin(tile).size();
             size_t preferred = 0;  // the (first) worker that binned most
             for (size_t v = 0; v < threads; ++v) {
                 binned -= r.scratch[v]->binnedHere[size_t(tile)];
@@ -139,14 +140,14 @@ TEST_CASE("1 and 2 threads give bit-identical images of a busy scene", "[render]
     Renderer r1(1), r2(2);
     render(r1, camera, scene.draws, BusyShader{}, one);
     render(r2, camera, scene.draws, BusyShader{}, two);
-    CHECK(r1.stats.triangles == 20000);
-    CHECK(r1.stats.setupTriangles == r2.stats.setupTriangles);
-    CHECK(r1.stats.fragmentsShaded == r2.stats.fragmentsShaded);
+    CHECK(r1.stats().triangles == 20000);
+    CHECK(r1.stats().setupTriangles == r2.stats().setupTriangles);
+    CHECK(r1.stats().fragmentsShaded == r2.stats().fragmentsShaded);
     CHECK(sameBits(one.rgba32f, two.rgba32f));
     CHECK(sameBits(one.depth, two.depth));
     // The same renderer again, taking its tiles in reverse row order (as if the last had cost most:
-    // Renderer::tileCost orders a frame's tiles by the previous frame's times), and a 3-thread one.
-    for (size_t t = 0; t < r2.tileCost.size(); ++t) r2.tileCost[t] = float(t);
+    // TileSchedule::cost orders a frame's tiles by the previous frame's times), and a 3-thread one.
+    for (size_t t = 0; t < r2.state().schedule.cost.size(); ++t) r2.state().schedule.cost[t] = float(t);
     render(r2, camera, scene.draws, BusyShader{}, again);
     checkTileShares(r2, +1);
     CHECK(sameBits(one.rgba32f, again.rgba32f));
@@ -157,7 +158,7 @@ TEST_CASE("1 and 2 threads give bit-identical images of a busy scene", "[render]
     CHECK(sameBits(one.depth, again.depth));
     // Costs measured on one tile layout say nothing of another with as many tiles (201 x 333: 4 x 6
     // tiles where 333 x 201 has 6 x 4): that frame takes its tiles in row order.
-    for (size_t t = 0; t < r2.tileCost.size(); ++t) r2.tileCost[t] = float(t);
+    for (size_t t = 0; t < r2.state().schedule.cost.size(); ++t) r2.state().schedule.cost[t] = float(t);
     Framebuffer turned = makeTarget(height, width);
     render(r2, camera, scene.draws, BusyShader{}, turned);
     checkTileShares(r2, -1);
@@ -165,30 +166,31 @@ TEST_CASE("1 and 2 threads give bit-identical images of a busy scene", "[render]
     int coveredPixels = 0;
     for (float d : one.depth) coveredPixels += d > 0;
     CHECK(coveredPixels > width * height * 3 / 4);
-    CHECK(r1.stats.setupTriangles > 10000);
+    CHECK(r1.stats().setupTriangles > 10000);
     // Each visible pixel is shaded exactly once.
-    CHECK(r1.stats.fragmentsShaded == uint64_t(coveredPixels));
+    CHECK(r1.stats().fragmentsShaded == uint64_t(coveredPixels));
 }
 
 TEST_CASE("shareTiles gives each worker the tiles it binned, within its part of the cost, in cost order", "[render][threads]") {
     // 20 tiles in a row: worker 0 binned the left 10 (and worker 1 some triangles of tile i, 10 i per 100,
     // fewer further left), worker 1 all of the right 10.
-    Renderer r(2);
-    r.grid = makeTileGrid(20 * kTileSize, kTileSize);
+    Renderer renderer(2);
+    RendererState& r = renderer.state();
+    r.bins.grid = makeTileGrid(20 * kTileSize, kTileSize);
     for (int w = 0; w < 2; ++w) r.scratch.push_back(std::make_unique<TileScratch>());
     for (auto& s : r.scratch) s->binnedHere.assign(20, 0);
     for (int t = 0; t < 10; ++t) r.scratch[0]->binnedHere[size_t(t)] = 100, r.scratch[1]->binnedHere[size_t(t)] = uint32_t(10 * t);
     for (int t = 10; t < 20; ++t) r.scratch[1]->binnedHere[size_t(t)] = 100;
     auto shareWithCosts = [&](float left, float right) {
-        r.tileCost.assign(20, right);
-        std::fill_n(r.tileCost.begin(), 10, left);
-        r.tileOrder.resize(20);  // prepareFrame's cost order: costliest first, ties in row order
-        for (int t = 0; t < 20; ++t) r.tileOrder[size_t(t)] = t;
-        std::stable_sort(r.tileOrder.begin(), r.tileOrder.end(), [&](int a, int b) { return r.tileCost[size_t(a)] > r.tileCost[size_t(b)]; });
+        r.schedule.cost.assign(20, right);
+        std::fill_n(r.schedule.cost.begin(), 10, left);
+        r.schedule.order.resize(20);  // prepareFrame's cost order: costliest first, ties in row order
+        for (int t = 0; t < 20; ++t) r.schedule.order[size_t(t)] = t;
+        std::stable_sort(r.schedule.order.begin(), r.schedule.order.end(), [&](int a, int b) { return r.schedule.cost[size_t(a)] > r.schedule.cost[size_t(b)]; });
         shareTiles(r);
-        REQUIRE(r.tileFirsts.size() == 3);
-        return std::pair(std::vector<int>(r.tileOrder.begin(), r.tileOrder.begin() + r.tileFirsts[1]),
-                         std::vector<int>(r.tileOrder.begin() + r.tileFirsts[1], r.tileOrder.end()));
+        REQUIRE(r.schedule.firsts.size() == 3);
+        return std::pair(std::vector<int>(r.schedule.order.begin(), r.schedule.order.begin() + r.schedule.firsts[1]),
+                         std::vector<int>(r.schedule.order.begin() + r.schedule.firsts[1], r.schedule.order.end()));
     };
     auto range = [](int first, int end) {
         std::vector<int> v;
@@ -213,17 +215,18 @@ TEST_CASE("shareTiles gives each worker the tiles it binned, within its part of 
         CHECK(second == rest);
     }
     SECTION("one thread: every tile, in cost order") {
-        Renderer one(1);
-        one.grid = r.grid;
+        Renderer oneThread(1);
+        RendererState& one = oneThread.state();
+        one.bins.grid = r.bins.grid;
         one.scratch.push_back(std::make_unique<TileScratch>());
         one.scratch[0]->binnedHere.assign(20, 1);
-        one.tileCost.assign(20, 0.0f);
-        one.tileOrder = range(0, 20);
-        std::reverse(one.tileOrder.begin(), one.tileOrder.end());
-        const std::vector<int> costOrder = one.tileOrder;
+        one.schedule.cost.assign(20, 0.0f);
+        one.schedule.order = range(0, 20);
+        std::reverse(one.schedule.order.begin(), one.schedule.order.end());
+        const std::vector<int> costOrder = one.schedule.order;
         shareTiles(one);
-        CHECK(one.tileFirsts == std::vector<int>{0, 20});
-        CHECK(one.tileOrder == costOrder);
+        CHECK(one.schedule.firsts == std::vector<int>{0, 20});
+        CHECK(one.schedule.order == costOrder);
     }
 }
 
@@ -237,14 +240,14 @@ TEST_CASE("the tile stage's timings add up: per-tile times within the stage's wa
         Renderer renderer(threads);
         render(renderer, camera, scene.draws, BusyShader{}, fb);
         render(renderer, camera, scene.draws, BusyShader{}, fb);  // (the second frame's figures)
-        const RenderStats& stats = renderer.stats;
+        const RenderStats& stats = renderer.stats();
         INFO("threads " << threads << ": raster " << stats.rasterMs << " + shade " << stats.shadeMs << " ms, stage "
                         << stats.tilesMs << " ms");
         CHECK(stats.rasterMs > 0);
         CHECK(stats.shadeMs > 0);
         CHECK(stats.rasterMs + stats.shadeMs <= threads * stats.tilesMs * 1.001);
         float costs = 0;
-        for (float cost : renderer.tileCost) {
+        for (float cost : renderer.state().schedule.cost) {
             CHECK((cost >= 0 && cost <= stats.tilesMs * 1.001));
             costs += cost;
         }
@@ -386,9 +389,9 @@ TEST_CASE("a draw of several chunks clipped by the near plane renders as the sam
     Renderer renderer(2);
     Framebuffer one = makeTarget(160, 120), split = makeTarget(160, 120);
     render(renderer, camera, std::span<const Draw>(&whole, 1), PositionShader{}, one);
-    REQUIRE(renderer.chunks.size() >= 4);
-    CHECK(renderer.chunks[0].clipped.empty());
-    CHECK(!renderer.chunks[1].clipped.empty());
+    REQUIRE(renderer.state().bins.chunks.size() >= 4);
+    CHECK(renderer.state().bins.chunks[0].clipped.empty());
+    CHECK(!renderer.state().bins.chunks[1].clipped.empty());
     render(renderer, camera, parts, PositionShader{}, split);
     CHECK(sameBits(one.rgba32f, split.rgba32f));
     CHECK(sameBits(one.depth, split.depth));
@@ -619,7 +622,7 @@ TEST_CASE("vertices at 1e7 and w near 1e-7 neither crash nor overflow", "[render
                 for (int c = 0; c < 4; ++c) REQUIRE(std::isfinite(fb.rgba32f[4 * i + size_t(c)]));
             }
             CHECK(drawn > 0);
-            CHECK(renderer.stats.triangles == 1000);
+            CHECK(renderer.stats().triangles == 1000);
         }
     }
 }

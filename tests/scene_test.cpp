@@ -9,6 +9,7 @@
 
 #include "tessera/gltf.h"
 #include "tessera/scene.h"
+#include "tessera/detail/vertex.h"  // triangleCount
 
 using namespace tessera;
 

@@ -9,7 +9,7 @@
 #include <thread>
 #include <vector>
 
-#include "tessera/scheduler.h"
+#include "tessera/detail/scheduler.h"
 
 using tessera::ThreadPool;
 

@@ -9,7 +9,7 @@
 
 #include "support/reference_raster.h"
 #include "support/test_scene.h"
-#include "tessera/setup.h"
+#include "tessera/detail/setup.h"
 
 using namespace tessera;
 

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "dispatch.h"
+#include "simd/dispatch.h"
 #include "support/simd_errors.h"
-#include "tessera/simd.h"
+#include "tessera/detail/simd.h"
 
 using namespace tessera;
 using namespace tessera::test;

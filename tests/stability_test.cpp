@@ -17,9 +17,9 @@
 
 #include "support/phong_reference.h"
 #include "support/scenes.h"
-#include "tessera/phong.h"
-#include "tessera/scheduler.h"
-#include "tessera/simd.h"
+#include "shading/phong_shader.h"
+#include "tessera/detail/scheduler.h"
+#include "tessera/detail/simd.h"
 
 using namespace tessera;
 using namespace tessera::test;

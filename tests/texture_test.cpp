@@ -14,7 +14,7 @@
 #include "support/phong_reference.h"
 #include "support/scenes.h"
 #include "tessera/image.h"
-#include "tessera/phong.h"
+#include "shading/phong_shader.h"
 
 using namespace tessera;
 using namespace tessera::test;

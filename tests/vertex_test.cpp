@@ -10,7 +10,7 @@
 #include "support/reference_raster.h"
 #include "support/test_scene.h"
 #include "tessera/camera.h"
-#include "tessera/vertex.h"
+#include "tessera/detail/vertex.h"
 
 using namespace tessera;
 

@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "demo_scene.h"
+#include "io/demo_scene.h"
 
 namespace {
 

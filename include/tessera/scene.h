@@ -11,7 +11,7 @@
 #include <glm/glm.hpp>
 
 #include "tessera/camera.h"
-#include "tessera/vertex.h"
+#include "tessera/draw.h"
 
 namespace tessera {
 

@@ -51,6 +51,6 @@ int main() {
         }
     }
     std::printf("tessera consumer: %d pixels inside, %d wrong, %llu fragments shaded\n", inside, wrong,
-                static_cast<unsigned long long>(renderer.stats.fragmentsShaded));
+                static_cast<unsigned long long>(renderer.stats().fragmentsShaded));
     return inside > 300 && wrong == 0 ? 0 : 1;
 }

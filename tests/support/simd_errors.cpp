@@ -8,9 +8,9 @@
 
 #include "support/phong_reference.h"
 #include "tessera/framebuffer.h"
-#include "tessera/phong.h"
-#include "tessera/scheduler.h"
-#include "tessera/simd.h"
+#include "shading/phong_shader.h"
+#include "tessera/detail/scheduler.h"
+#include "tessera/detail/simd.h"
 
 namespace tessera::test::TESSERA_ISA_NAMESPACE {
 

@@ -13,9 +13,9 @@
 #include "tessera/camera.h"
 #include "tessera/framebuffer.h"
 #include "tessera/render.h"
-#include "tessera/setup.h"
-#include "tessera/shade.h"
-#include "tessera/vertex.h"
+#include "tessera/detail/setup.h"
+#include "tessera/detail/shade.h"
+#include "tessera/detail/vertex.h"
 
 namespace tessera::test {
 

@@ -7,8 +7,8 @@
 #include <span>
 #include <vector>
 
-#include "tessera/setup.h"
-#include "tessera/isa.h"
+#include "tessera/detail/setup.h"
+#include "tessera/detail/isa.h"
 
 namespace tessera {
 

@@ -11,9 +11,9 @@
 #include <span>
 #include <vector>
 
-#include "tessera/clip.h"
-#include "tessera/vertex.h"
-#include "tessera/isa.h"
+#include "tessera/detail/clip.h"
+#include "tessera/detail/vertex.h"
+#include "tessera/detail/isa.h"
 
 namespace tessera {
 

@@ -1,4 +1,4 @@
-#include "dispatch.h"
+#include "simd/dispatch.h"
 
 #include <cstdlib>
 #include <cstring>

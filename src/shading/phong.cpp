@@ -1,9 +1,9 @@
-#include "tessera/phong.h"
+#include "shading/phong_shader.h"
 
 #include <stdexcept>
 
-#include "dispatch.h"
-#include "kernels.h"
+#include "simd/dispatch.h"
+#include "simd/kernels.h"
 
 namespace tessera {
 

@@ -4,8 +4,8 @@
 #include <cstring>
 #include <vector>
 
-#include "kernels.h"
-#include "tessera/simd.h"
+#include "simd/kernels.h"
+#include "tessera/detail/simd.h"
 
 namespace tessera {
 namespace TESSERA_ISA_NAMESPACE {

@@ -4,5 +4,5 @@
 #ifndef TESSERA_ISA_NAMESPACE
 #error "src/kernels.cpp is compiled only through tessera_add_isa_objects"
 #endif
-#include "raster_kernel.inl"
-#include "phong_kernels.inl"
+#include "tile/raster_kernel.inl"
+#include "shading/phong_kernels.inl"

@@ -6,30 +6,11 @@
 #include <vector>
 
 #include <glm/glm.hpp>
-#include "tessera/clip.h"
-#include "tessera/isa.h"
+#include "tessera/detail/clip.h"
+#include "tessera/draw.h"
+#include "tessera/detail/isa.h"
 
 namespace tessera {
-
-enum class CullMode : uint8_t {
-    Back,  // draw only front faces (counter-clockwise as seen in the image)
-    None,  // draw both; back faces are flagged so the shader can flip the normal
-};
-
-// Vertex data of one draw, owned by the caller.
-struct Mesh {
-    std::span<const glm::vec3> positions;  // model space
-    std::span<const glm::vec3> normals;    // model space; empty = flat face normals
-    std::span<const glm::vec2> uvs;        // TEXCOORD_0; empty = none
-    std::span<const uint32_t> indices;     // triangle list; empty = positions taken in threes
-};
-
-struct Draw {
-    Mesh mesh;
-    glm::mat4 worldFromModel{1.0f};
-    CullMode cull = CullMode::Back;
-    uint32_t material = 0;  // handed to the shader untouched
-};
 
 inline namespace TESSERA_ISA_NAMESPACE {
 

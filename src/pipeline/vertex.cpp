@@ -1,4 +1,4 @@
-#include "tessera/vertex.h"
+#include "tessera/detail/vertex.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,9 +1,9 @@
 // The raster stage's entry point: the tile kernel itself is in raster_kernel.inl, compiled once per
 // instruction set.
-#include "tessera/raster.h"
+#include "tessera/detail/raster.h"
 
-#include "dispatch.h"
-#include "kernels.h"
+#include "simd/dispatch.h"
+#include "simd/kernels.h"
 
 namespace tessera {
 

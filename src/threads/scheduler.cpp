@@ -1,4 +1,4 @@
-#include "tessera/scheduler.h"
+#include "tessera/detail/scheduler.h"
 
 #if defined(__SSE__)
 #include <xmmintrin.h>

@@ -33,10 +33,10 @@ constexpr size_t kMaxVerticesPerJob = 8192;  // a chunk's vertex range is split 
 
 }  // namespace
 
-void prepareFrame(Renderer& r, const Camera& camera, std::span<const Draw> draws, uint32_t varyings, Framebuffer& target) {
+void prepareFrame(RendererState& r, const Camera& camera, std::span<const Draw> draws, uint32_t varyings, Framebuffer& target) {
     using Clock = std::chrono::steady_clock;
     r.stats = RenderStats{};
-    r.grid = makeTileGrid(target.width, target.height);
+    r.bins.grid = makeTileGrid(target.width, target.height);
     const int threads = r.pool.threadCount();
     while (r.scratch.size() < size_t(threads)) r.scratch.push_back(std::make_unique<TileScratch>());
 
@@ -46,8 +46,8 @@ void prepareFrame(Renderer& r, const Camera& camera, std::span<const Draw> draws
     // left takes the others' last items, so the stages stay balanced.
     size_t frameTriangles = 0;
     for (const Draw& d : draws) frameTriangles += triangleCount(d.mesh);
-    r.trianglesPerChunk = trianglesPerChunk(frameTriangles);
-    const std::vector<Range> chunkJobs = split(draws, r.trianglesPerChunk, [](const Draw& d) { return triangleCount(d.mesh); });
+    r.bins.trianglesPerChunk = trianglesPerChunk(frameTriangles);
+    const std::vector<Range> chunkJobs = split(draws, r.bins.trianglesPerChunk, [](const Draw& d) { return triangleCount(d.mesh); });
     const size_t chunkCount = chunkJobs.size();
     std::vector<size_t> chunkFirsts(size_t(threads) + 1);  // worker w's chunks: [chunkFirsts[w], chunkFirsts[w + 1])
     for (size_t w = 0; w <= size_t(threads); ++w) chunkFirsts[w] = w * chunkCount / size_t(threads);
@@ -65,29 +65,29 @@ void prepareFrame(Renderer& r, const Camera& camera, std::span<const Draw> draws
     auto start = Clock::now();
     const glm::dmat4 clipFromWorldMatrix = clipFromWorld(camera, double(target.width) / target.height);
     const SetupParams params = makeSetupParams(target.width, target.height, !std::isinf(camera.zfar));
-    r.vertices.resize(draws.size());
-    r.projected.resize(draws.size());
+    r.bins.vertices.resize(draws.size());
+    r.bins.projected.resize(draws.size());
     for (size_t d = 0; d < draws.size(); ++d) {
-        prepareVertexOutput(draws[d], (varyings & kVaryNormal) != 0, clipFromWorldMatrix, params.volume, r.vertices[d]);
-        r.projected[d].resize(draws[d].mesh.positions.size());
+        prepareVertexOutput(draws[d], (varyings & kVaryNormal) != 0, clipFromWorldMatrix, params.volume, r.bins.vertices[d]);
+        r.bins.projected[d].resize(draws[d].mesh.positions.size());
     }
     r.pool.parallelForPreferring(vertexFirsts, [&](int job, int) {
         const Range& v = vertexJobs[size_t(job)];
-        runVertexStage(draws[v.draw], v.begin, v.end, r.vertices[v.draw]);
-        projectVertices(draws[v.draw], r.vertices[v.draw], v.begin, v.end, params, r.projected[v.draw].data());
+        runVertexStage(draws[v.draw], v.begin, v.end, r.bins.vertices[v.draw]);
+        projectVertices(draws[v.draw], r.bins.vertices[v.draw], v.begin, v.end, params, r.bins.projected[v.draw].data());
     });
     r.stats.vertexMs = since(start);
 
     start = Clock::now();
-    if (r.chunks.size() < chunkCount) r.chunks.resize(chunkCount);
-    r.firstChunk.assign(draws.size(), 0);
-    for (size_t c = chunkCount; c-- > 0;) r.firstChunk[chunkJobs[c].draw] = uint32_t(c);
-    const size_t tiles = size_t(r.grid.count());
-    if (r.tileCost.size() != tiles || r.tileCostColumns != r.grid.tilesX) {  // a new tile layout: row order
-        r.tileCost.assign(tiles, 0.0f);
-        r.tileCostColumns = r.grid.tilesX;
+    if (r.bins.chunks.size() < chunkCount) r.bins.chunks.resize(chunkCount);
+    r.bins.firstChunk.assign(draws.size(), 0);
+    for (size_t c = chunkCount; c-- > 0;) r.bins.firstChunk[chunkJobs[c].draw] = uint32_t(c);
+    const size_t tiles = size_t(r.bins.grid.count());
+    if (r.schedule.cost.size() != tiles || r.schedule.costColumns != r.bins.grid.tilesX) {  // a new tile layout: row order
+        r.schedule.cost.assign(tiles, 0.0f);
+        r.schedule.costColumns = r.bins.grid.tilesX;
     }
-    r.tileOrder.resize(tiles);
+    r.schedule.order.resize(tiles);
     for (int w = 0; w < threads; ++w) r.scratch[size_t(w)]->binnedHere.assign(tiles, 0);
     // Item 0 orders the tiles, which needs only the previous frame's costs, while the others set up and
     // bin the chunks (sorting a 1080p frame's 510 tiles took 0.03 ms, an eighth of setup and bin).
@@ -95,44 +95,44 @@ void prepareFrame(Renderer& r, const Camera& camera, std::span<const Draw> draws
     for (size_t w = 1; w <= size_t(threads); ++w) setupFirsts[w] = int(chunkFirsts[w]) + 1;
     r.pool.parallelForPreferring(setupFirsts, [&](int job, int worker) {
         if (job == 0) {
-            for (size_t t = 0; t < tiles; ++t) r.tileOrder[t] = int(t);
-            std::sort(r.tileOrder.begin(), r.tileOrder.end(), [&](int a, int b) {  // (ties in row order; std::sort does not allocate)
-                const float ca = r.tileCost[size_t(a)], cb = r.tileCost[size_t(b)];
+            for (size_t t = 0; t < tiles; ++t) r.schedule.order[t] = int(t);
+            std::sort(r.schedule.order.begin(), r.schedule.order.end(), [&](int a, int b) {  // (ties in row order; std::sort does not allocate)
+                const float ca = r.schedule.cost[size_t(a)], cb = r.schedule.cost[size_t(b)];
                 return ca > cb || (ca == cb && a < b);
             });
             return;
         }
         const Range& c = chunkJobs[size_t(job - 1)];
-        Chunk& chunk = r.chunks[size_t(job - 1)];
-        chunk.clear(r.grid.count());
-        setupTriangles(draws[c.draw], c.draw, r.vertices[c.draw], r.projected[c.draw], c.begin, c.end, params, chunk.triangles,
+        Chunk& chunk = r.bins.chunks[size_t(job - 1)];
+        chunk.clear(r.bins.grid.count());
+        setupTriangles(draws[c.draw], c.draw, r.bins.vertices[c.draw], r.bins.projected[c.draw], c.begin, c.end, params, chunk.triangles,
                        chunk.clipped);
-        binTriangles(r.grid, chunk);
+        binTriangles(r.bins.grid, chunk);
         std::vector<uint32_t>& here = r.scratch[size_t(worker)]->binnedHere;
         for (size_t t = 0; t < tiles; ++t) here[t] += chunk.binStart[t + 1] - chunk.binStart[t];
     });
-    for (size_t c = chunkCount; c < r.chunks.size(); ++c) r.chunks[c].clear(r.grid.count());
+    for (size_t c = chunkCount; c < r.bins.chunks.size(); ++c) r.bins.chunks[c].clear(r.bins.grid.count());
     shareTiles(r);
     r.stats.setupBinMs = since(start);
     r.stats.triangles = frameTriangles;
-    for (const Chunk& c : r.chunks) r.stats.setupTriangles += c.triangles.size();
+    for (const Chunk& c : r.bins.chunks) r.stats.setupTriangles += c.triangles.size();
 }
 
 // Each tile goes to the worker that binned most of its triangles, unless that worker already holds its
 // part of the cost (1 / threads), then to the worker with the most room; the most one-sided tiles first.
-void shareTiles(Renderer& r) {
-    const size_t tiles = size_t(r.grid.count()), threads = size_t(r.pool.threadCount());
+void shareTiles(RendererState& r) {
+    const size_t tiles = size_t(r.bins.grid.count()), threads = size_t(r.pool.threadCount());
     if (threads == 1) {
-        r.tileFirsts = {0, int(tiles)};
+        r.schedule.firsts = {0, int(tiles)};
         return;
     }
     double measured = 0;
-    for (float c : r.tileCost) measured += c;
-    auto cost = [&](size_t t) { return measured > 0 ? double(r.tileCost[t]) : 1.0; };
+    for (float c : r.schedule.cost) measured += c;
+    auto cost = [&](size_t t) { return measured > 0 ? double(r.schedule.cost[t]) : 1.0; };
     const double total = measured > 0 ? measured : double(tiles);
     // Per tile: its preferred worker, and how one-sided (0-63: the share of its triangles that worker binned).
     constexpr int kLevels = 64;
-    r.tileOwner.resize(tiles);
+    r.schedule.owner.resize(tiles);
     std::vector<uint8_t> level(tiles);
     std::array<int, kLevels + 1> levelStart{};
     for (size_t t = 0; t < tiles; ++t) {
@@ -143,32 +143,32 @@ void shareTiles(Renderer& r) {
             binned += here;
             if (here > most) most = here, preferred = int(w);
         }
-        r.tileOwner[t] = preferred;
+        r.schedule.owner[t] = preferred;
         level[t] = uint8_t(binned > 0 ? (uint64_t(most) * (kLevels - 1) + binned / 2) / binned : 0);
         ++levelStart[size_t(kLevels - 1 - level[t]) + 1];
     }
     for (int l = 0; l < kLevels; ++l) levelStart[size_t(l) + 1] += levelStart[size_t(l)];
-    r.tileShares.resize(tiles);  // the tiles, most one-sided first
-    for (size_t t = 0; t < tiles; ++t) r.tileShares[size_t(levelStart[size_t(kLevels - 1 - level[t])]++)] = int(t);
+    r.schedule.shares.resize(tiles);  // the tiles, most one-sided first
+    for (size_t t = 0; t < tiles; ++t) r.schedule.shares[size_t(levelStart[size_t(kLevels - 1 - level[t])]++)] = int(t);
     std::vector<double> room(threads, total / double(threads));
-    for (int t : r.tileShares) {
-        int& owner = r.tileOwner[size_t(t)];
+    for (int t : r.schedule.shares) {
+        int& owner = r.schedule.owner[size_t(t)];
         if (room[size_t(owner)] < cost(size_t(t)) / 2) owner = int(std::max_element(room.begin(), room.end()) - room.begin());
         room[size_t(owner)] -= cost(size_t(t));
     }
-    r.tileFirsts.assign(threads + 1, 0);
-    for (size_t t = 0; t < tiles; ++t) ++r.tileFirsts[size_t(r.tileOwner[t]) + 1];
-    for (size_t w = 0; w < threads; ++w) r.tileFirsts[w + 1] += r.tileFirsts[w];
-    std::vector<int> next(r.tileFirsts.begin(), r.tileFirsts.end() - 1);
-    for (int t : r.tileOrder) r.tileShares[size_t(next[size_t(r.tileOwner[size_t(t)])]++)] = t;
-    r.tileOrder.swap(r.tileShares);
+    r.schedule.firsts.assign(threads + 1, 0);
+    for (size_t t = 0; t < tiles; ++t) ++r.schedule.firsts[size_t(r.schedule.owner[t]) + 1];
+    for (size_t w = 0; w < threads; ++w) r.schedule.firsts[w + 1] += r.schedule.firsts[w];
+    std::vector<int> next(r.schedule.firsts.begin(), r.schedule.firsts.end() - 1);
+    for (int t : r.schedule.order) r.schedule.shares[size_t(next[size_t(r.schedule.owner[size_t(t)])]++)] = t;
+    r.schedule.order.swap(r.schedule.shares);
 }
 
-FrameView frameView(const Renderer& r, std::span<const Draw> draws) {
-    return {draws, r.vertices, r.projected, r.chunks, r.firstChunk, r.trianglesPerChunk};
+FrameView frameView(const FrameBins& bins, std::span<const Draw> draws) {
+    return {draws, bins.vertices, bins.projected, bins.chunks, bins.firstChunk, bins.trianglesPerChunk};
 }
 
-TileInfo rasterizeTile(Renderer& r, const FrameView& frame, int tile, TileScratch& scratch) {
+TileInfo rasterizeTile(const FrameBins& r, const FrameView& frame, int tile, TileScratch& scratch) {
     const int tileX = tile % r.grid.tilesX, tileY = tile / r.grid.tilesX;
     scratch.triangles.clear();
     for (const Chunk& chunk : r.chunks)
@@ -184,5 +184,12 @@ TileInfo rasterizeTile(Renderer& r, const FrameView& frame, int tile, TileScratc
     info.empty = coverage.visiblePixels == 0;
     return info;
 }
+
+Renderer::Renderer(int threads) : state_(std::make_unique<RendererState>(threads)) {}
+Renderer::~Renderer() = default;
+Renderer::Renderer(Renderer&&) noexcept = default;
+Renderer& Renderer::operator=(Renderer&&) noexcept = default;
+int Renderer::threads() const { return state_->pool.threadCount(); }
+const RenderStats& Renderer::stats() const { return state_->stats; }
 
 }  // namespace tessera

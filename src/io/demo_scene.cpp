@@ -3,7 +3,7 @@
 // The layout scenes follow the classic shadow-mapping demo (Sascha Willems' Vulkan "shadowmapping",
 // LearnOpenGL's shadow-mapping chapter): coloured boxes on a floor under one light. glTF is y-up and
 // right-handed; a camera or light node looks down its local -Z.
-#include "demo_scene.h"
+#include "io/demo_scene.h"
 
 #include <algorithm>
 #include <cmath>

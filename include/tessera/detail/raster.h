@@ -5,13 +5,12 @@
 #include <cstdint>
 #include <span>
 
-#include "tessera/bin.h"
-#include "tessera/isa.h"
+#include "tessera/detail/bin.h"
+#include "tessera/detail/isa.h"
+#include "tessera/shader.h"
 
 namespace tessera {
 
-inline constexpr int kBlockSize = 4;                        // fragments are shaded in 4x4 blocks
-inline constexpr int kBatchLanes = kBlockSize * kBlockSize;  // 16 fragments per batch
 inline constexpr int kBlocksPerTileRow = kTileSize / kBlockSize;
 inline constexpr uint32_t kNoTriangle = ~0u;
 

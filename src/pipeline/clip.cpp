@@ -1,4 +1,4 @@
-#include "tessera/clip.h"
+#include "tessera/detail/clip.h"
 
 namespace tessera {
 namespace {

@@ -1,4 +1,4 @@
-#include "tessera/bin.h"
+#include "tessera/detail/bin.h"
 
 #include <algorithm>
 #include <utility>

@@ -1,8 +1,8 @@
 // The kernels compiled once per instruction set (kernels.cpp), each inside its own namespace and with
 // every other symbol local to its object (cmake/tesseraIsa.cmake), so that no code is shared between them.
 #pragma once
-#include "tessera/phong.h"
-#include "tessera/raster.h"
+#include "shading/phong_shader.h"
+#include "tessera/detail/raster.h"
 
 namespace tessera {
 

@@ -1,7 +1,7 @@
-#include "tessera/setup.h"
+#include "tessera/detail/setup.h"
 
-#include "tessera/scheduler.h"
-#include "tessera/simd.h"
+#include "tessera/detail/scheduler.h"
+#include "tessera/detail/simd.h"
 
 #include <algorithm>
 #include <cmath>

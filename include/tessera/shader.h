@@ -1,0 +1,77 @@
+// The fragment shader interface: what render<Shader> (render.h) hands a user's shader, and what it writes.
+//
+// A fragment shader is a functor given as a template parameter and inlined into the tile loop:
+//
+//   struct MyShader {
+//       using Scalar = float;                         // float: fast path; double: reference
+//       static constexpr uint32_t kVaryings = kVaryNormal;   // what it reads, nothing else is interpolated
+//       void shade(const Fragments<float>& f, ColorBatch& out) const;  // fill the lanes in f.mask
+//   };
+//
+// It may declare `static constexpr bool kOpaque = true;` when it writes alpha 1 in every lane (the
+// resolve then skips encoding alpha). Optionally it keeps per-tile state (for example the lights that
+// can reach the tile):
+//       struct TileState { ... };
+//       void beginTile(const TileInfo& tile, TileState& state) const;
+//       void shade(const Fragments<float>& f, const TileState& state, ColorBatch& out) const;
+#pragma once
+#include <cstdint>
+
+namespace tessera {
+
+inline constexpr int kBlockSize = 4;                        // fragments are shaded in 4x4 blocks
+inline constexpr int kBatchLanes = kBlockSize * kBlockSize;  // 16 fragments per batch
+
+enum Varying : uint32_t {
+    kVaryPosition = 1,  // world-space position
+    kVaryNormal = 2,    // world-space normal (and the face normal)
+    kVaryUV = 4,        // TEXCOORD_0 and its screen-space derivatives
+};
+
+// One triangle visible in a tile, prepared at its first visible block: what interpolation needs, and
+// what a fragment shader may read of the triangle (draw, primitive, material, face normal).
+template <class T>
+struct SlotVaryings {
+    // q = 1/w, q1, q2 (trianglePlanes) as {value at the tile's first pixel centre, d/dx, d/dy}.
+    double q[3], q1[3], q2[3];
+    // Each varying component as {value at vertex 0 of the screen triangle, change to vertex 1, to vertex 2}
+    // (the screen triangle is the source triangle, or a piece of it cut by clipping).
+    T position[3][3], normal[3][3], uv[2][3];
+    T faceNormal[3];                    // kVaryNormal: unit geometric normal, front side
+    uint32_t draw, primitive, material; // index of the Draw, triangle index within the draw, Draw::material
+    bool backFacing;
+};
+
+// A batch of up to 16 fragments of one material: the pixels of one 4x4 block, structure of arrays.
+// The lanes may come from different triangles (everything but the material is per lane).
+template <class T>
+struct Fragments {
+    uint32_t mask = 0;          // bit i set: lane i is covered and visible
+    int x0 = 0, y0 = 0;         // pixel of lane 0; lane i is pixel (x0 + i % 4, y0 + i / 4)
+    uint32_t material = 0;      // Draw::material of every lane
+    uint32_t backFacing = 0;    // bit i set: lane i's triangle is back-facing
+    const SlotVaryings<T>* triangles = nullptr;   // the tile's visible triangles, indexed by `triangle`
+    alignas(64) uint32_t triangle[kBatchLanes];   // lane i's triangle: triangles[triangle[i]] (lanes in mask only)
+    alignas(64) T position[3][kBatchLanes];       // kVaryPosition: world-space position
+    alignas(64) T normal[3][kBatchLanes];         // kVaryNormal: interpolated, not normalized
+    alignas(64) T uv[2][kBatchLanes];             // kVaryUV
+    alignas(64) T duvdx[2][kBatchLanes];          // kVaryUV: d(uv)/dx per pixel
+    alignas(64) T duvdy[2][kBatchLanes];
+
+    // The triangle of lane i, which must be in mask: its draw, primitive and face normal.
+    const SlotVaryings<T>& triangleOf(int lane) const { return triangles[triangle[lane]]; }
+};
+
+struct alignas(64) ColorBatch {
+    float rgba[4][kBatchLanes];
+};
+
+// The pixel rectangle of a tile and the depth range of what is visible in it.
+struct TileInfo {
+    int x0, y0, x1, y1;            // pixels [x0, x1) x [y0, y1)
+    float nearDepth, farDepth;     // reversed-Z: nearDepth >= farDepth; both 0 when nothing is visible
+    int visiblePixels;             // pixels with a visible fragment
+    bool empty;
+};
+
+}  // namespace tessera
