@@ -18,8 +18,8 @@ tessera_add_isa_objects(tessera_light_loop_bench SOURCE light_loop_bench.cpp NAM
 # Scenes are globbed at run time (the scene generator may still be filling the folders):
 # the shipped scenes/*.gltf|*.glb and the generated large meshes in the build tree.
 add_executable(tessera_frame_bench frame_bench.cpp)
-target_link_libraries(tessera_frame_bench PRIVATE tessera benchmark::benchmark TinyGLTF::TinyGLTF)
-target_include_directories(tessera_frame_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)  # demo_scene.h: overdraw_1; median.h
+target_link_libraries(tessera_frame_bench PRIVATE tessera tessera_scene_builders benchmark::benchmark)
+target_include_directories(tessera_frame_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)  # median.h
 target_compile_definitions(tessera_frame_bench PRIVATE
   TESSERA_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
   TESSERA_GENERATED_SCENES_DIR="${PROJECT_BINARY_DIR}/scenes")

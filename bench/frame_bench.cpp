@@ -43,7 +43,7 @@
 #include <thread>
 #include <vector>
 
-#include "io/demo_scene.h"
+#include "scenes/scene_builders.h"
 #include "median.h"
 #include "tessera/gltf.h"
 #include "tessera/phong.h"

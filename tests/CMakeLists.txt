@@ -26,6 +26,12 @@ if(TARGET tessera_cli)
   add_dependencies(tessera_tests tessera_cli)
 endif()
 
+if(TARGET tessera_make_scenes)
+  add_test(NAME "shipped scenes are what the generator writes"
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/shipped_scenes.sh $<TARGET_FILE:tessera_make_scenes>
+                   ${PROJECT_SOURCE_DIR}/scenes ${CMAKE_CURRENT_BINARY_DIR}/shipped_scenes)
+endif()
+
 # The same on emulated CPUs of each level below AVX-512 (qemu-user executes nothing the model lacks, so
 # an AVX-512 instruction reached from AVX2 code is SIGILL there): the kernel tests without the [slow]
 # ones, and the CLI on every shipped scene against native runs forced to the model's level

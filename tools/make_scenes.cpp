@@ -1,4 +1,4 @@
-// tessera-make-scenes: writes the shipped scenes (src/demo_scene.h) as glTF files.
+// tessera-make-scenes: writes the shipped scenes (tools/scenes/scene_builders.h) as glTF files.
 //
 //   tessera-make-scenes [--large] [--only NAME]... [--check] OUTDIR
 //
@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "io/demo_scene.h"
+#include "scenes/scene_builders.h"
 
 namespace {
 

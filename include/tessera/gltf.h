@@ -1,4 +1,4 @@
-// glTF 2.0 loading (.gltf and .glb) into a Scene, following ../shared/spec/scene-and-lighting.md.
+// glTF 2.0 loading (.gltf and .glb) into a Scene, following docs/scene-and-lighting.md.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -25,8 +25,7 @@ Scene loadGltf(const std::string& path, const LoadLimits& limits = {});
 Scene loadGltfFromMemory(const std::string& name, const unsigned char* data, size_t size, const std::string& baseDir,
                          const LoadLimits& limits = {});
 
-// The built-in default scene (the spotlight demo layout), as loaded from glTF.
-enum class DemoLight { Spot, Point, Directional };
-Scene demoScene(DemoLight light = DemoLight::Spot);
+// The built-in default scene: the spotlight demo layout, scenes/demo_spot.gltf.
+Scene demoScene();
 
 }  // namespace tessera

@@ -2,7 +2,6 @@
 // renderPhong (phong.h).
 #pragma once
 #include <cstdint>
-#include <memory>
 
 namespace tessera {
 
@@ -33,7 +32,7 @@ public:
     RendererState& state() { return *state_; }  // for the tile loop; not API
 
 private:
-    std::unique_ptr<RendererState> state_;
+    RendererState* state_;  // owned (no <memory> here: this header is on every user's include path)
 };
 
 }  // namespace tessera

@@ -1,6 +1,7 @@
 #include "tessera/render.h"
 
 #include <algorithm>
+#include <utility>
 
 namespace tessera {
 namespace {
@@ -185,10 +186,13 @@ TileInfo rasterizeTile(const FrameBins& r, const FrameView& frame, int tile, Til
     return info;
 }
 
-Renderer::Renderer(int threads) : state_(std::make_unique<RendererState>(threads)) {}
-Renderer::~Renderer() = default;
-Renderer::Renderer(Renderer&&) noexcept = default;
-Renderer& Renderer::operator=(Renderer&&) noexcept = default;
+Renderer::Renderer(int threads) : state_(new RendererState(threads)) {}
+Renderer::~Renderer() { delete state_; }
+Renderer::Renderer(Renderer&& other) noexcept : state_(std::exchange(other.state_, nullptr)) {}
+Renderer& Renderer::operator=(Renderer&& other) noexcept {
+    std::swap(state_, other.state_);
+    return *this;
+}
 int Renderer::threads() const { return state_->pool.threadCount(); }
 const RenderStats& Renderer::stats() const { return state_->stats; }
 

@@ -1,10 +1,10 @@
-// The scenes the project ships (scenes/, written by tools/make_scenes.cpp) and the built-in default
-// scene, built as glTF models so that they go through the same loader as any scene file.
-// Internal: used by the library (demoScene), the generator, tests and benchmarks.
+// The builders of the scenes the project ships (scenes/, written by tools/make_scenes.cpp), as glTF
+// models, so that they go through the same loader as any scene file. Not part of the library: used by
+// the generator and the benchmarks. (The built-in default scene is scenes/demo_spot.gltf, embedded.)
 //
 // Every scene is plain glTF 2.0: triangle primitives with POSITION, NORMAL and indices, Phong
 // overrides in material.extras.phong / light.extras.phong, KHR_lights_punctual lights and one
-// perspective camera node framed for a 16:9 image (../shared/spec/scene-and-lighting.md).
+// perspective camera node framed for a 16:9 image (docs/scene-and-lighting.md).
 // All builders are deterministic: the same program writes bit-identical files.
 #pragma once
 #include <span>
@@ -13,13 +13,12 @@
 
 #include <tiny_gltf.h>
 
-#include "tessera/gltf.h"
-
 namespace tessera::demo {
 
 // The shadow-mapping demo layout: a 40x40-cell floor and six coloured cuboids (~7.8k triangles),
 // lit by one light of the given type (demo_spot, demo_point, demo_directional).
-tinygltf::Model buildLayoutScene(DemoLight light);
+enum class LayoutLight { Spot, Point, Directional };
+tinygltf::Model buildLayoutScene(LayoutLight light);
 
 // An 8x8 grid of UV spheres (1520 triangles each) on a floor, lit by lightCount point lights with a
 // `range`, so that each reaches only a few spheres (spheres_64, spheres_256).
@@ -56,10 +55,5 @@ std::string serializeModel(const tinygltf::Model& model, bool binary);
 
 // Triangles drawn by the default scene of model (every node instance of every triangle primitive).
 size_t countTriangles(const tinygltf::Model& model);
-
-#ifndef TESSERA_SCENE_BUILDERS_ONLY
-// Builds, serializes and loads the scene with loadGltfFromMemory, exactly as its file would load.
-Scene loadCatalogScene(const SceneInfo& info);
-#endif
 
 }  // namespace tessera::demo
