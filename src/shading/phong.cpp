@@ -206,20 +206,6 @@ void cullLightsForTile(const PhongFrame& frame, const TileInfo& tile, TileCullin
     frame.fragmentLights.fetch_add(uint64_t(tile.visiblePixels) * out.lights.size(), std::memory_order_relaxed);
 }
 
-namespace {
-
-PhongKernel pickKernel() {
-    switch (selectedIsa()) {
-        case Isa::Avx512: return isa_avx512::renderPhongKernel;
-        case Isa::Avx2: return isa_avx2::renderPhongKernel;
-        case Isa::Sse4: return isa_sse4::renderPhongKernel;
-        case Isa::Baseline: break;
-    }
-    return isa_baseline::renderPhongKernel;
-}
-
-}  // namespace
-
 const char* phongIsaName() { return isaName(selectedIsa()); }
 
 PhongStats renderPhong(Renderer& renderer, const Scene& scene, std::span<const Draw> draws, const Camera& camera,
@@ -239,8 +225,7 @@ PhongStats renderPhong(Renderer& renderer, const Scene& scene, std::span<const D
         if (textured) run.template operator()<true>();
         else run.template operator()<false>();
     } else {
-        static const PhongKernel kernel = pickKernel();
-        kernel(renderer, frame, draws, camera, options, textured, target);
+        kernels().renderPhong(renderer, frame, draws, camera, options, textured, target);
     }
     return {frame.fragmentLights.load()};
 }

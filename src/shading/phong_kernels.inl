@@ -1,4 +1,5 @@
 // Included by kernels.cpp, compiled once per instruction set with TESSERA_ISA_NAMESPACE naming it.
+#include "shading/phong_shader.h"
 #include "simd/kernels.h"
 
 #include <stdexcept>

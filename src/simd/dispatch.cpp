@@ -1,5 +1,7 @@
 #include "simd/dispatch.h"
 
+#include "simd/kernels.h"
+
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
@@ -40,6 +42,19 @@ const char* isaName(Isa isa) {
         case Isa::Baseline: break;
     }
     return "baseline";
+}
+
+const Kernels& kernels() {
+    static const Kernels& table = [&]() -> const Kernels& {
+        switch (selectedIsa()) {
+            case Isa::Avx512: return isa_avx512::kKernels;
+            case Isa::Avx2: return isa_avx2::kKernels;
+            case Isa::Sse4: return isa_sse4::kKernels;
+            case Isa::Baseline: break;
+        }
+        return isa_baseline::kKernels;
+    }();
+    return table;
 }
 
 }  // namespace tessera

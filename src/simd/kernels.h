@@ -1,27 +1,35 @@
-// The kernels compiled once per instruction set (kernels.cpp), each inside its own namespace and with
-// every other symbol local to its object (cmake/tesseraIsa.cmake), so that no code is shared between them.
+// The per-pixel kernels, compiled once per instruction set (kernels.cpp), each inside its own namespace
+// and with every other symbol local to its object (cmake/tesseraIsa.cmake), so that no code is shared
+// between them; and the one table of them that runs, picked once.
 #pragma once
-#include "shading/phong_shader.h"
+#include <span>
+
 #include "tessera/detail/raster.h"
 
 namespace tessera {
 
-using PhongKernel = void (*)(Renderer&, const PhongFrame&, std::span<const Draw>, const Camera&, const PhongOptions&,
-                             bool textured, Framebuffer&);
-using RasterKernel = TileCoverage (*)(const TileGrid&, const FrameView&, int, int, std::span<const SetupTriangle* const>, TileTriangle*,
-                                     TileVisibility&);
+class Renderer;
+struct Camera;
+struct Framebuffer;
+struct PhongFrame;    // shading/phong_shader.h
+struct PhongOptions;  // tessera/phong.h
 
-#define TESSERA_DECLARE_KERNELS(ns)                                                                                   \
-    namespace ns {                                                                                                    \
-    void renderPhongKernel(Renderer&, const PhongFrame&, std::span<const Draw>, const Camera&, const PhongOptions&,   \
-                           bool, Framebuffer&);                                                                       \
-    TileCoverage rasterTileKernel(const TileGrid&, const FrameView&, int, int, std::span<const SetupTriangle* const>,        \
-                                  TileTriangle*, TileVisibility&);                                                \
-    }
-TESSERA_DECLARE_KERNELS(isa_avx512)
-TESSERA_DECLARE_KERNELS(isa_avx2)
-TESSERA_DECLARE_KERNELS(isa_sse4)
-TESSERA_DECLARE_KERNELS(isa_baseline)
-#undef TESSERA_DECLARE_KERNELS
+// One instruction set's entry points.
+struct Kernels {
+    // The raster stage's tile (raster.h: rasterTile).
+    TileCoverage (*rasterTile)(const TileGrid&, const FrameView&, int tileX, int tileY, std::span<const SetupTriangle* const>,
+                               TileTriangle* prepared, TileVisibility&);
+    // A whole frame of the Phong shader's fast path (phong.h: renderPhong).
+    void (*renderPhong)(Renderer&, const PhongFrame&, std::span<const Draw>, const Camera&, const PhongOptions&, bool textured,
+                        Framebuffer&);
+};
+
+// The kernels of selectedIsa() (dispatch.h), chosen on the first call.
+const Kernels& kernels();
+
+namespace isa_avx512 { extern const Kernels kKernels; }
+namespace isa_avx2 { extern const Kernels kKernels; }
+namespace isa_sse4 { extern const Kernels kKernels; }
+namespace isa_baseline { extern const Kernels kKernels; }
 
 }  // namespace tessera
