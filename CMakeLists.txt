@@ -102,7 +102,7 @@ configure_package_config_file(cmake/tesseraConfig.cmake.in
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/tesseraConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/tesseraConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/tesseraConfigVersion.cmake
-  cmake/tesseraOpenImageIO.cmake
+  cmake/tesseraOpenImageIO.cmake cmake/tesseraIsa.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tessera)
 
 if(TESSERA_BUILD_CLI)

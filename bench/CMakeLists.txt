@@ -9,7 +9,7 @@ set(TESSERA_BENCH_WARNINGS -Wall -Wextra -Wno-psabi)
 # default-flag copy holds main, which registers an ISA's benchmarks only when the CPU supports it.
 add_executable(tessera_light_loop_bench light_loop_bench.cpp)
 target_link_libraries(tessera_light_loop_bench PRIVATE tessera benchmark::benchmark)
-target_include_directories(tessera_light_loop_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)  # dispatch.h: cpuHas
+target_include_directories(tessera_light_loop_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)  # shading/phong_shader.h
 # No fast-math flags (the kernels rely on IEEE semantics); -fno-math-errno as in the library.
 target_compile_options(tessera_light_loop_bench PRIVATE ${TESSERA_BENCH_WARNINGS} -fno-math-errno)
 tessera_add_isa_objects(tessera_light_loop_bench SOURCE light_loop_bench.cpp NAMESPACE bench ISAS avx512 avx2)

@@ -147,7 +147,7 @@ const lightloop::Variant* lightLoopVariants() {
 #include <memory>
 #include <string>
 
-#include "simd/dispatch.h"
+#include "tessera/cpu.h"
 
 #include "tessera/scene.h"
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "simd/dispatch.h"
+#include "tessera/cpu.h"
 #include "support/simd_errors.h"
 #include "tessera/detail/simd.h"
 

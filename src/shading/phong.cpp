@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "simd/dispatch.h"
+#include "tessera/cpu.h"
 #include "simd/kernels.h"
 
 namespace tessera {

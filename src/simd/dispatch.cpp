@@ -1,4 +1,4 @@
-#include "simd/dispatch.h"
+#include "tessera/cpu.h"
 
 #include "simd/kernels.h"
 

@@ -24,7 +24,7 @@ struct Kernels {
                         Framebuffer&);
 };
 
-// The kernels of selectedIsa() (dispatch.h), chosen on the first call.
+// The kernels of selectedIsa() (tessera/cpu.h), chosen on the first call.
 const Kernels& kernels();
 
 namespace isa_avx512 { extern const Kernels kKernels; }

@@ -11,3 +11,5 @@ message(STATUS "tessera ${tessera_VERSION} from ${tessera_DIR}")
 add_executable(tessera_consumer main.cpp)
 target_link_libraries(tessera_consumer PRIVATE tessera::tessera)
 target_compile_options(tessera_consumer PRIVATE -Wall -Wextra)
+# A shader of its own, once per instruction set (namespaces consumer_avx512 ... consumer_baseline).
+tessera_add_isa_objects(tessera_consumer SOURCE normal_shader.cpp NAMESPACE consumer)

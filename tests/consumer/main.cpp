@@ -1,13 +1,24 @@
-// Renders one triangle through the installed tessera package with a shader of its own.
-// Exit code 0 when the pixels inside the triangle carry the shader's colour and the others the
+// Renders one triangle through the installed tessera package with shaders of its own: one compiled with
+// the consumer's flags, and one compiled per instruction set (normal_shader.cpp) and run on this CPU's.
+// Exit code 0 when the pixels inside the triangle carry the shaders' colours and the others the
 // background, 1 otherwise.
 #include <cstdio>
 #include <span>
 #include <vector>
 
 #include <tessera/camera.h>
+#include <tessera/cpu.h>
 #include <tessera/framebuffer.h>
 #include <tessera/render.h>
+
+#define DECLARE_RENDER_NORMALS(ns)                                                                                   \
+    namespace ns {                                                                                                   \
+    void renderNormals(tessera::Renderer&, const tessera::Camera&, std::span<const tessera::Draw>, tessera::Framebuffer&); \
+    }
+DECLARE_RENDER_NORMALS(consumer_avx512)
+DECLARE_RENDER_NORMALS(consumer_avx2)
+DECLARE_RENDER_NORMALS(consumer_sse4)
+DECLARE_RENDER_NORMALS(consumer_baseline)
 
 namespace {
 
@@ -24,6 +35,26 @@ struct FlatShader {
     }
 };
 
+// Pixels well inside the triangle (below the diagonal) that carry colour, and pixels that carry
+// neither it nor, well outside, the background.
+struct Check {
+    int inside = 0, wrong = 0;
+};
+Check check(const tessera::Framebuffer& fb, const uint8_t (&colour)[4]) {
+    Check c;
+    for (int y = 0; y < fb.height; ++y) {
+        for (int x = 0; x < fb.width; ++x) {
+            const uint8_t* p = &fb.rgba8[(size_t(y) * size_t(fb.width) + size_t(x)) * 4];
+            const bool shaded = p[0] == colour[0] && p[1] == colour[1] && p[2] == colour[2] && p[3] == colour[3];
+            const bool background = p[0] == 0 && p[1] == 0 && p[2] == 0 && p[3] == 255;
+            if (x + 2 < y) c.inside += shaded, c.wrong += !shaded;
+            if (x > y + 2) c.wrong += !background;
+            if (!shaded && !background) ++c.wrong;
+        }
+    }
+    return c;
+}
+
 }  // namespace
 
 int main() {
@@ -35,22 +66,23 @@ int main() {
     const std::vector<glm::vec3> positions = {{-3, 3, -2}, {-3, -3, -2}, {3, -3, -2}};  // counter-clockwise
     tessera::Draw draw;
     draw.mesh.positions = positions;
+    const std::span<const tessera::Draw> draws(&draw, 1);
     tessera::Renderer renderer(2);
-    tessera::render(renderer, camera, std::span<const tessera::Draw>(&draw, 1), FlatShader{}, fb);
-
-    int inside = 0, wrong = 0;
-    for (int y = 0; y < size; ++y) {
-        for (int x = 0; x < size; ++x) {
-            const uint8_t* p = &fb.rgba8[(size_t(y) * size + size_t(x)) * 4];
-            const bool shaded = p[0] == 255 && p[1] == 128 && p[2] == 0 && p[3] == 255;
-            const bool background = p[0] == 0 && p[1] == 0 && p[2] == 0 && p[3] == 255;
-            // Well inside (below the diagonal) or well outside (above it).
-            if (x + 2 < y) inside += shaded, wrong += !shaded;
-            if (x > y + 2) wrong += !background;
-            if (!shaded && !background) ++wrong;
-        }
-    }
-    std::printf("tessera consumer: %d pixels inside, %d wrong, %llu fragments shaded\n", inside, wrong,
+    tessera::render(renderer, camera, draws, FlatShader{}, fb);
+    const Check flat = check(fb, {255, 128, 0, 255});
+    std::printf("tessera consumer: flat shader: %d pixels inside, %d wrong, %llu fragments shaded\n", flat.inside, flat.wrong,
                 static_cast<unsigned long long>(renderer.stats().fragmentsShaded));
-    return inside > 300 && wrong == 0 ? 0 : 1;
+
+    // The per-ISA normal shader on this CPU's level. The face normal is +Z: colour (0.5, 0.5, 1).
+    const tessera::Isa isa = tessera::selectedIsa();
+    switch (isa) {
+        case tessera::Isa::Avx512: consumer_avx512::renderNormals(renderer, camera, draws, fb); break;
+        case tessera::Isa::Avx2: consumer_avx2::renderNormals(renderer, camera, draws, fb); break;
+        case tessera::Isa::Sse4: consumer_sse4::renderNormals(renderer, camera, draws, fb); break;
+        case tessera::Isa::Baseline: consumer_baseline::renderNormals(renderer, camera, draws, fb); break;
+    }
+    const Check normal = check(fb, {128, 128, 255, 255});
+    std::printf("tessera consumer: normal shader (%s): %d pixels inside, %d wrong\n", tessera::isaName(isa), normal.inside,
+                normal.wrong);
+    return flat.inside > 300 && flat.wrong == 0 && normal.inside > 300 && normal.wrong == 0 ? 0 : 1;
 }
