@@ -79,6 +79,7 @@ target_include_directories(tessera PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(tessera PUBLIC glm::glm Threads::Threads
                               PRIVATE TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
+target_compile_features(tessera PUBLIC cxx_std_20)  # the API uses std::span: consumers need C++20 too
 target_compile_options(tessera PRIVATE -Wall -Wextra -fno-math-errno)
 set_target_properties(tessera PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # The raster and shading kernels, once per instruction set; dispatch.cpp picks one at run time. No fast-math flags:

@@ -4,9 +4,10 @@
 #                           [ISAS <isa>...] [ENCLOSING <namespace>...] [COMPILE_OPTIONS <option>...])
 #
 # compiles <file> once per ISA (default: all of TESSERA_ISAS), with that level's flags
-# (tessera_isa_flags) and -DTESSERA_ISA_NAMESPACE=<name>_<isa>, as <target>'s own sources are compiled,
-# and adds the objects to <target>. The file puts its code in namespace TESSERA_ISA_NAMESPACE, and
-# Tessera's headers put their inline code in tessera::TESSERA_ISA_NAMESPACE.
+# (tessera_isa_flags) and -DTESSERA_ISA_NAMESPACE=<name>_<isa>, as <target>'s own sources are compiled
+# (call it after target_link_libraries(<target> ...)), and adds the objects to <target>. The file puts
+# its code in namespace TESSERA_ISA_NAMESPACE; Tessera's headers put their inline code in
+# tessera::TESSERA_ISA_NAMESPACE.
 #
 # Each object keeps global only the symbols of that namespace, at global scope, in tessera:: or in one
 # of the ENCLOSING namespaces (for example tessera::test); every other symbol it defines is made local,
@@ -109,14 +110,18 @@ function(tessera_add_isa_objects target)
   get_filename_component(source "${arg_SOURCE}" ABSOLUTE)
   get_filename_component(stem "${arg_SOURCE}" NAME_WE)
   get_target_property(pic ${target} POSITION_INDEPENDENT_CODE)
+  get_target_property(libraries ${target} LINK_LIBRARIES)
 
   foreach(isa IN LISTS arg_ISAS)
     tessera_isa_flags(${isa} flags)
     set(ns "${arg_NAMESPACE}_${isa}")
     set(raw "${target}_${stem}_${isa}_unlocalized")
-    # Compiled like <target>'s own sources: its include directories, definitions and options, with
-    # those of the libraries it links.
+    # Compiled like <target>'s own sources: its include directories, definitions and options, and the
+    # usage requirements (C++20 among them) of the libraries it links so far.
     add_library(${raw} OBJECT "${source}")
+    if(libraries)
+      target_link_libraries(${raw} PRIVATE ${libraries})
+    endif()
     target_include_directories(${raw} PRIVATE $<TARGET_PROPERTY:${target},INCLUDE_DIRECTORIES>)
     target_compile_definitions(${raw} PRIVATE $<TARGET_PROPERTY:${target},COMPILE_DEFINITIONS>
                                               TESSERA_ISA_NAMESPACE=${ns})

@@ -2,9 +2,7 @@
 cmake_minimum_required(VERSION 3.25)
 project(tessera_consumer LANGUAGES CXX)
 
-set(CMAKE_CXX_STANDARD 20)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
-
+# No CMAKE_CXX_STANDARD: the exported target brings its C++20 requirement.
 find_package(tessera REQUIRED)
 message(STATUS "tessera ${tessera_VERSION} from ${tessera_DIR}")
 
