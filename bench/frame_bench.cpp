@@ -12,11 +12,11 @@
 //   Mpix_per_s, tris_per_s (source triangles), frag_lights_per_s (light evaluations),
 //   vertex_ms, setup_bin_ms (clip + setup + bin), tiles_ms (raster + shade, wall-clock),
 //   raster_ms, shade_ms (both summed over threads, so up to threads x wall-clock), per frame.
-// Scaling/<scene>: issue 4's scaling figure, robust to a shared VM. 1-thread frames pinned to the first
+// Scaling/<scene>: the two-thread scaling, robust to a shared VM. 1-thread frames pinned to the first
 //   CPU, then to the second, then 2-thread frames, in alternating runs of kScalingRun (the first of each
-//   untimed), so that all see the same phases of the machine. Run one after the other, as Frame/ runs
-//   them, the ratio moved by 20 % and more between runs here; and one vCPU of this VM was at times 30-45 %
-//   slower than the other, so a 1-thread time depends on where the thread runs. Counters (medians):
+//   untimed), so that all see the same phases of the machine. (Run one after the other, as Frame/ runs
+//   them, the ratio can move by 20 % between runs on a shared VM, and one vCPU can be much slower than
+//   the other, so a 1-thread time depends on where the thread runs.) Counters (medians):
 //   ms_1_thread_cpu0, ms_1_thread_cpu1, ms_2_threads; speedup = the faster 1-thread time / the 2-thread
 //   time; efficiency = the 2-thread frame rate / the sum of the two CPUs' 1-thread rates (1 = both CPUs
 //   fully used, whatever their speeds). Alternating single frames instead makes each frame start on the
@@ -24,7 +24,7 @@
 //   front_end_ms_1 (mean of the two CPUs') and front_end_ms_2 (vertex + clip/setup/bin), tile_work_ratio
 //   (raster + shade summed over threads, 2 threads over 1), tile_idle_ms (2 x the tile stage's wall-clock
 //   minus that work: the wait at its end and the hand-offs). cross_cpu_ns: what a cache line costs to
-//   move from one CPU to the other (crossCpuLineNs), which the host changed within a session.
+//   move from one CPU to the other (crossCpuLineNs), which a VM's host may change at any time.
 // TESSERA_ISA=avx2 (or sse4, baseline) forces renderPhong's kernel, as in the CLI.
 #include <benchmark/benchmark.h>
 
@@ -171,8 +171,8 @@ bool pinToCpu(int cpu) {
 
 // Nanoseconds for the second CPU to read a cache line the first wrote last (a random walk over 256 KB,
 // within either CPU's L2). It tells where the host put the two vCPUs: ~20 ns (a shared L3) or 100-120 ns
-// (as far as memory), switching within seconds in one session; every line the threads hand over costs
-// that much.
+// (as far as memory), and a VM's host may switch between the two within seconds; every line the threads
+// hand over costs that much.
 double crossCpuLineNs() {
     constexpr uint32_t kLines = 4096;
     struct alignas(64) Line {

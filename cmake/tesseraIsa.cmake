@@ -63,7 +63,7 @@ endif()
 include_guard(GLOBAL)
 set(TESSERA_ISA_CHECK_SCRIPT "${CMAKE_CURRENT_LIST_FILE}")
 
-# The levels, widest first, and their flags; src/dispatch.cpp tests the same CPU features at run time.
+# The levels, widest first, and their flags; src/simd/dispatch.cpp tests the same CPU features at run time.
 set(TESSERA_ISAS avx512 avx2 sse4 baseline)
 set(TESSERA_ISA_FLAGS_avx512 -march=x86-64-v4 -mprefer-vector-width=512)
 set(TESSERA_ISA_FLAGS_avx2 -march=x86-64-v3)

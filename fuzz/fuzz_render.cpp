@@ -1,6 +1,6 @@
 // libFuzzer target: load (as fuzz_load does), then render a 64x48 RGBA32F frame with the Phong
-// shader and require every colour and depth value to be finite (../shared/spec: "No NaN or Inf
-// ever reaches a pixel"). The input's size modulo 4 picks the shading options, so that the
+// shader and require every colour and depth value to be finite (docs/scene-and-lighting.md: "No NaN or
+// Inf ever reaches a pixel"). The input's size modulo 4 picks the shading options, so that the
 // reference, generic and uncalled paths are fuzzed as well as the default one.
 #include <cmath>
 #include <cstddef>

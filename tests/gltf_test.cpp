@@ -1,5 +1,5 @@
 // glTF loader: every expectation is derived by hand from the glTF spec and
-// ../shared/spec/scene-and-lighting.md, never from saved loader output.
+// docs/scene-and-lighting.md, never from saved loader output.
 #include <catch2/catch.hpp>
 
 #include <array>

@@ -1,4 +1,4 @@
-// Phong shading ("One fragment" of ../shared/spec/scene-and-lighting.md): the fast path against
+// Phong shading ("One fragment" of docs/scene-and-lighting.md): the fast path against
 // the double-precision reference path, and the reference path (and the fast path) against an
 // independent evaluation of the contract (support/phong_reference.h) at the world point
 // reconstructed from the pixel centre by ray casting in double.

@@ -1,5 +1,5 @@
 // Scene helpers: bounds, the contract's default camera and the draw list, checked against values
-// worked out by hand from ../shared/spec/scene-and-lighting.md.
+// worked out by hand from docs/scene-and-lighting.md.
 #include <catch2/catch.hpp>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// A scene as ../shared/spec/scene-and-lighting.md defines it: geometry instances, Phong materials,
+// A scene as docs/scene-and-lighting.md defines it: geometry instances, Phong materials,
 // textures, punctual lights and an optional camera, all resolved to world space.
 #pragma once
 #include <cstdint>

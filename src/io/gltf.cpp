@@ -1,7 +1,7 @@
 // glTF 2.0 loader: tinygltf parses, this file validates everything it uses (a file is untrusted) and
-// resolves the default scene into tessera::Scene as ../shared/spec/scene-and-lighting.md defines it.
+// resolves the default scene into tessera::Scene as docs/scene-and-lighting.md defines it.
 //
-// Hardening beyond tinygltf 2.7.0 (see ../shared/guides/robustness-anchors.md, section 5):
+// Hardening beyond tinygltf 2.7.0 (its known loader bugs):
 //  - the JSON nesting depth is capped before any recursive parser sees the text;
 //  - URIs are checked before tinygltf touches them: absolute paths, schemes and '..' are refused,
 //    and custom filesystem callbacks (no wordexp, reads confined to the scene's folder) back this up;

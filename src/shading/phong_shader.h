@@ -124,11 +124,11 @@ struct LightInputs {
     V twoNdotV;
 };
 
-// The shape of the queued light loop (addTileLights), measured on Zen 4 with bench/light_loop_bench.cpp.
-// The first pass takes lights kLightGroup at a time (four spot lights' vectors spill registers), the
-// second takes the queued specular terms kSpecularGroup at a time. Queueing starts at kQueueFrom
-// lights in a tile's list: with AVX-512 it then gains 7-21 % (64 to 1024 lights), while from 8
-// lights on it lost up to 15 % (16 mixed lights) to the one-by-one loop.
+// The shape of the queued light loop (addTileLights), chosen with bench/light_loop_bench.cpp (figures in
+// docs/performance-log.md). The first pass takes lights kLightGroup at a time (four spot lights' vectors
+// spill registers), the second takes the queued specular terms kSpecularGroup at a time. Queueing
+// starts at kQueueFrom lights in a tile's list: from there on it gains, while with fewer lights the
+// one-by-one loop with its early outs is faster.
 template <LoopKind kKind>
 inline constexpr int kLightGroup = kKind == LoopKind::Spot ? 2 : 4;
 inline constexpr int kSpecularGroup = 4;

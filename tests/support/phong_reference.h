@@ -1,5 +1,5 @@
 // An independent double-precision evaluation of the "One fragment" equations of
-// ../shared/spec/scene-and-lighting.md, written from the contract text (not from phong.h), for the
+// docs/scene-and-lighting.md, written from the contract text (not from phong.h), for the
 // Phong, texture and stability tests. Everything is in double; inputs are taken from the scene's
 // float data (tessera::Light / tessera::Material), which is what both renderers read.
 #pragma once

@@ -37,9 +37,9 @@ struct TileScratch {
 };
 
 // The tile stages time each tile (three reads a tile) with the CPU's time-stamp counter, which ticks at
-// a fixed rate (the x86 TSC: constant_tsc). steady_clock's kvm-clock read took 100-150 ns a call on two
-// threads of this VM, against 10-20 for rdtsc; render() turns ticks into ms against steady_clock over
-// the whole tile stage. Where a thread moves to a CPU whose counter is behind, a tile counts 0.
+// a fixed rate (the x86 TSC: constant_tsc). A steady_clock read can cost 100 ns or more under a VM's
+// kvm-clock, against 10-20 for rdtsc (docs/performance-log.md); render() turns ticks into ms against
+// steady_clock over the whole tile stage. Where a thread moves to a CPU whose counter is behind, a tile counts 0.
 inline uint64_t tileTicks() {
 #if defined(__x86_64__) || defined(__i386__)
     return __rdtsc();

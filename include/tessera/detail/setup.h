@@ -4,7 +4,7 @@
 // Fixed point: vertex positions are 24.8 (kSubpixelBits = 8) in pixels from the top-left corner of
 // the framebuffer, y down. Vertices are clipped to the guard band [-kGuardBand, size + kGuardBand],
 // so |coordinate| < 2^14 px = 2^22 subpixels: edge functions are exact in int64 and the in-tile
-// stepping of raster.cpp fits int32. Fill rule: top-left.
+// stepping of the raster kernel (src/tile/raster_kernel.inl) fits int32. Fill rule: top-left.
 #pragma once
 #include <algorithm>
 #include <cstdint>

@@ -318,8 +318,8 @@ TESSERA_INLINE VFloat log2Poly(VFloat x) {
 // kDegree with ln(2)^k / k! as coefficients. Results below 2^-126 are denormal or 0 (0 under the
 // render threads' flush-to-zero). The light loop is bound by this chain's latency with AVX2 and
 // narrower (so Estrin's scheme in powers of f^2, a shorter chain), by FMA throughput with AVX-512 (so
-// Horner's, one multiply fewer). On Zen 4, per fragment-light: Horner 6 % faster with AVX-512,
-// Estrin 1-8 % faster with AVX2.
+// Horner's, one multiply fewer): bench/light_loop_bench.cpp shows each scheme's cost per fragment-light
+// (docs/performance-log.md has the figures).
 template <int kDegree>
 TESSERA_INLINE VFloat exp2Poly(VFloat z) {
     constexpr auto coefficient = [](int k) {
