@@ -85,10 +85,11 @@ struct FrameConfig {
 
 // A renderer and target for `threads`, warmed up on the scene (its storage grown to the scene's needs);
 // null, with the benchmark skipped, on failure.
-std::unique_ptr<FrameContext> makeContext(benchmark::State& state, const LoadedScene& s, const tessera::PhongOptions& options,
-                                          int threads) {
+std::unique_ptr<FrameContext> makeContext(benchmark::State& state, const LoadedScene& s,
+                                          const tessera::PhongOptions& options, int threads) {
     auto fresh = std::make_unique<FrameContext>(threads);
-    if (!tessera::resizeFramebuffer(fresh->fb, kWidth, kHeight, tessera::ColorFormat::RGBA8, tessera::DepthOutput::Discard)) {  // as the CLI
+    if (!tessera::resizeFramebuffer(fresh->fb, kWidth, kHeight, tessera::ColorFormat::RGBA8,
+                                    tessera::DepthOutput::Discard)) {  // as the CLI
         state.SkipWithError("resizeFramebuffer failed");
         return nullptr;
     }
@@ -224,7 +225,8 @@ void renderScaling(benchmark::State& state, const LoadedScene& s, std::unique_pt
             if (f == 0) continue;
             const tessera::RenderStats& stats = c.renderer.stats();
             const double work = stats.rasterMs + stats.shadeMs;
-            out.ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+            out.ms.push_back(
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
             out.frontEnd.push_back(stats.vertexMs + stats.setupBinMs);
             out.tileWork.push_back(work);
             out.tileIdle.push_back(c.renderer.threads() * stats.tilesMs - work);
@@ -249,7 +251,8 @@ void renderScaling(benchmark::State& state, const LoadedScene& s, std::unique_pt
     // Where the 2-thread frame loses (see the top of this file).
     state.counters["front_end_ms_1"] = (median(times[0].frontEnd) + median(times[1].frontEnd)) / 2;
     state.counters["front_end_ms_2"] = median(times[2].frontEnd);
-    state.counters["tile_work_ratio"] = median(times[2].tileWork) / ((median(times[0].tileWork) + median(times[1].tileWork)) / 2);
+    state.counters["tile_work_ratio"] =
+        median(times[2].tileWork) / ((median(times[0].tileWork) + median(times[1].tileWork)) / 2);
     state.counters["tile_idle_ms"] = median(times[2].tileIdle);
     state.counters["cross_cpu_ns"] = median(lineNs);
 }
@@ -321,9 +324,10 @@ int main(int argc, char** argv) {
     // One layer of the overdraw stack: overdraw_32 against it is issue 4's growth figure (<= 1.3x).
     try {
         const std::string data = tessera::demo::serializeModel(tessera::demo::buildOverdrawScene(1), false);
-        scenes.push_back(prepare("overdraw_1", tessera::loadGltfFromMemory("overdraw_1.gltf",
-                                                                           reinterpret_cast<const unsigned char*>(data.data()),
-                                                                           data.size(), "")));
+        scenes.push_back(
+            prepare("overdraw_1",
+                    tessera::loadGltfFromMemory("overdraw_1.gltf", reinterpret_cast<const unsigned char*>(data.data()),
+                                                data.size(), "")));
     } catch (const std::exception& e) {
         std::fprintf(stderr, "frame_bench: skipping overdraw_1: %s\n", e.what());
     }

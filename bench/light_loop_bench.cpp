@@ -35,7 +35,7 @@ inline constexpr int kLanes = tessera::kBatchLanes;
 struct Fragments {
     alignas(64) float position[kBatches][3][kLanes];
     alignas(64) float normal[kBatches][3][kLanes];  // not normalized, lengths vary
-    float face[kBatches][3];                         // unit geometric normal per batch
+    float face[kBatches][3];                        // unit geometric normal per batch
 };
 
 // One light setup: a scene, its prepared frame and the (unculled) tile light list.
@@ -105,8 +105,9 @@ void run(benchmark::State& state, const lightloop::Fixture& fx) {
     for (auto _ : state) {
         for (int b = 0; b < kBatches; ++b) {
             for (int s = 0; s < kSteps; ++s) {
-                Vec3<VFloat> c = tessera::shadePhong<kSpecialized, P, R>(*fx.frame, *fx.material, *fx.tile, pos[b][s],
-                                                                         nrm[b][s], [&] { return face[b]; }, tessera::VInt{}, tex);
+                Vec3<VFloat> c = tessera::shadePhong<kSpecialized, P, R>(
+                    *fx.frame, *fx.material, *fx.tile, pos[b][s], nrm[b][s], [&] { return face[b]; }, tessera::VInt{},
+                    tex);
                 benchmark::DoNotOptimize(c);
             }
         }
@@ -151,8 +152,12 @@ const lightloop::Variant* lightLoopVariants() {
 
 #include "tessera/scene.h"
 
-namespace bench_avx512 { const lightloop::Variant* lightLoopVariants(); }
-namespace bench_avx2 { const lightloop::Variant* lightLoopVariants(); }
+namespace bench_avx512 {
+const lightloop::Variant* lightLoopVariants();
+}
+namespace bench_avx2 {
+const lightloop::Variant* lightLoopVariants();
+}
 
 namespace lightloop {
 
@@ -179,10 +184,14 @@ struct Random {
 enum class Kind { Directional, Point, Spot, Mix };
 const char* kindName(Kind k) {
     switch (k) {
-        case Kind::Directional: return "directional";
-        case Kind::Point: return "point";
-        case Kind::Spot: return "spot";
-        case Kind::Mix: return "mix";
+        case Kind::Directional:
+            return "directional";
+        case Kind::Point:
+            return "point";
+        case Kind::Spot:
+            return "spot";
+        case Kind::Mix:
+            return "mix";
     }
     return "?";
 }
@@ -254,14 +263,14 @@ std::unique_ptr<Setup> makeSetup(Kind kind, int count, const Fragments& fragment
     s->scene.materials.push_back(m);
     for (int i = 0; i < count; ++i) {
         const tessera::LightType type = kind == Kind::Directional ? tessera::LightType::Directional
-                                      : kind == Kind::Point       ? tessera::LightType::Point
-                                      : kind == Kind::Spot        ? tessera::LightType::Spot
+                                        : kind == Kind::Point     ? tessera::LightType::Point
+                                        : kind == Kind::Spot      ? tessera::LightType::Spot
                                                                   : tessera::LightType(i % 3);
         s->scene.lights.push_back(makeLight(type, rnd));
     }
     const int width = 1920, height = 1080;
-    const tessera::Camera camera = tessera::lookAt({0.0, 0.0, 5.0}, {0.0, 0.0, 0.0}, {0.0, 1.0, 0.0},
-                                                   0.7853981633974483, 0.1, tessera::kInfinity);
+    const tessera::Camera camera =
+        tessera::lookAt({0.0, 0.0, 5.0}, {0.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, 0.7853981633974483, 0.1, tessera::kInfinity);
     tessera::preparePhongFrame(s->scene, camera, width, height, 0.0f, s->frame);
     tessera::TileInfo info{};
     info.x0 = 0;
@@ -300,8 +309,8 @@ void registerIsa(const char* isa, const Variant* variants, const Fragments& frag
         const Fixture* fx = &setups.back()->fixture;
         for (const Variant* v = variants; v->name; ++v) {
             if (std::string(v->name) != "spec_poly6_newton") continue;
-            const std::string name = std::string("IntegerShininess/") + isa + "/point/" + v->name + "/shininess:32/lights:" +
-                                     std::to_string(count);
+            const std::string name = std::string("IntegerShininess/") + isa + "/point/" + v->name +
+                                     "/shininess:32/lights:" + std::to_string(count);
             const RunFn run = v->run;
             benchmark::RegisterBenchmark(name.c_str(), [run, fx](benchmark::State& st) { run(st, *fx); });
         }
@@ -315,8 +324,9 @@ void registerIsa(const char* isa, const Variant* variants, const Fragments& frag
             const Fixture* fx = &setups.back()->fixture;
             for (const Variant* v = variants; v->name; ++v) {
                 if (std::string(v->name) != "spec_poly6_newton" && std::string(v->name) != "spec_libm_exact") continue;
-                const std::string name = std::string("Denormals/") + isa + "/point/" + v->name + "/shininess:" +
-                                         (shininess > 100 ? "1e4" : "32.5") + "/ftz:" + (ftz ? "on" : "off") + "/lights:64";
+                const std::string name = std::string("Denormals/") + isa + "/point/" + v->name +
+                                         "/shininess:" + (shininess > 100 ? "1e4" : "32.5") +
+                                         "/ftz:" + (ftz ? "on" : "off") + "/lights:64";
                 const RunFn run = v->run;
                 benchmark::RegisterBenchmark(name.c_str(), [run, fx](benchmark::State& st) { run(st, *fx); });
             }
@@ -331,12 +341,16 @@ int main(int argc, char** argv) {
     const bool avx512 = tessera::cpuHas(tessera::Isa::Avx512), avx2 = tessera::cpuHas(tessera::Isa::Avx2);
     static const lightloop::Fragments fragments = lightloop::makeFragments();
     std::vector<std::unique_ptr<lightloop::Setup>> setups;
-    if (avx512) lightloop::registerIsa("avx512", bench_avx512::lightLoopVariants(), fragments, setups);
-    else std::fprintf(stderr, "light_loop_bench: this CPU has no AVX-512 (F/BW/DQ/VL): avx512 benchmarks skipped\n");
-    if (avx2) lightloop::registerIsa("avx2", bench_avx2::lightLoopVariants(), fragments, setups);
-    else std::fprintf(stderr, "light_loop_bench: this CPU has no AVX2+FMA: avx2 benchmarks skipped\n");
-    benchmark::AddCustomContext("batch", std::to_string(lightloop::kBatches) + " x " + std::to_string(lightloop::kLanes) +
-                                             " fragments per iteration");
+    if (avx512)
+        lightloop::registerIsa("avx512", bench_avx512::lightLoopVariants(), fragments, setups);
+    else
+        std::fprintf(stderr, "light_loop_bench: this CPU has no AVX-512 (F/BW/DQ/VL): avx512 benchmarks skipped\n");
+    if (avx2)
+        lightloop::registerIsa("avx2", bench_avx2::lightLoopVariants(), fragments, setups);
+    else
+        std::fprintf(stderr, "light_loop_bench: this CPU has no AVX2+FMA: avx2 benchmarks skipped\n");
+    benchmark::AddCustomContext("batch", std::to_string(lightloop::kBatches) + " x " +
+                                             std::to_string(lightloop::kLanes) + " fragments per iteration");
     benchmark::Initialize(&argc, argv);
     if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
     benchmark::RunSpecifiedBenchmarks();

@@ -137,27 +137,51 @@ int main(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         auto next = [&]() -> int {
-            if (i + 1 >= argc) { std::fprintf(stderr, "%s needs a value\n", a.c_str()); std::exit(2); }
+            if (i + 1 >= argc) {
+                std::fprintf(stderr, "%s needs a value\n", a.c_str());
+                std::exit(2);
+            }
             return std::atoi(argv[++i]);
         };
-        if (a == "--threads") threads = next();
-        else if (a == "--width") width = next();
-        else if (a == "--height") height = next();
-        else if (a == "--frames") frames = next();
-        else scenes.push_back(a);
+        if (a == "--threads")
+            threads = next();
+        else if (a == "--width")
+            width = next();
+        else if (a == "--height")
+            height = next();
+        else if (a == "--frames")
+            frames = next();
+        else
+            scenes.push_back(a);
     }
     if (scenes.empty()) {
-        std::fprintf(stderr, "usage: tessera_llvmpipe_peer [--threads N] [--width W] [--height H] [--frames N] SCENE...\n");
+        std::fprintf(stderr,
+                     "usage: tessera_llvmpipe_peer [--threads N] [--width W] [--height H] [--frames N] SCENE...\n");
         return 2;
     }
     setenv("LP_NUM_THREADS", std::to_string(threads).c_str(), 1);  // before the first context
-    const int attributes[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
-                              OSMESA_CONTEXT_MAJOR_VERSION, 4, OSMESA_CONTEXT_MINOR_VERSION, 5, 0};
+    const int attributes[] = {OSMESA_FORMAT,
+                              OSMESA_RGBA,
+                              OSMESA_DEPTH_BITS,
+                              24,
+                              OSMESA_PROFILE,
+                              OSMESA_CORE_PROFILE,
+                              OSMESA_CONTEXT_MAJOR_VERSION,
+                              4,
+                              OSMESA_CONTEXT_MINOR_VERSION,
+                              5,
+                              0};
     OSMesaContext context = OSMesaCreateContextAttribs(attributes, nullptr);
-    if (!context) { std::fprintf(stderr, "OSMesa: cannot create a GL 4.5 core context\n"); return 1; }
+    if (!context) {
+        std::fprintf(stderr, "OSMesa: cannot create a GL 4.5 core context\n");
+        return 1;
+    }
     tessera::Framebuffer gl;
     tessera::resizeFramebuffer(gl, width, height, tessera::ColorFormat::RGBA8);
-    if (!OSMesaMakeCurrent(context, gl.rgba8.data(), GL_UNSIGNED_BYTE, width, height)) { std::fprintf(stderr, "OSMesaMakeCurrent failed\n"); return 1; }
+    if (!OSMesaMakeCurrent(context, gl.rgba8.data(), GL_UNSIGNED_BYTE, width, height)) {
+        std::fprintf(stderr, "OSMesaMakeCurrent failed\n");
+        return 1;
+    }
     OSMesaPixelStore(OSMESA_Y_UP, 0);  // row 0 at the top, as Tessera's framebuffer
     std::fprintf(stderr, "GL: %s, %s, LP_NUM_THREADS=%d\n", glGetString(GL_RENDERER), glGetString(GL_VERSION), threads);
 
@@ -168,7 +192,9 @@ int main(int argc, char** argv) {
     glUseProgram(program);
     auto uniform = [&](const char* name) { return glGetUniformLocation(program, name); };
 
-    std::printf("| scene | threads | Tessera ms | llvmpipe ms | llvmpipe / Tessera | max diff | RMSE | > 1 unit |\n|---|---:|---:|---:|---:|---:|---:|---:|\n");
+    std::printf(
+        "| scene | threads | Tessera ms | llvmpipe ms | llvmpipe / Tessera | max diff | RMSE | > 1 unit "
+        "|\n|---|---:|---:|---:|---:|---:|---:|---:|\n");
     tessera::Renderer renderer(threads);
     for (const std::string& path : scenes) {
         std::fprintf(stderr, "%s ...\n", path.c_str());
@@ -185,42 +211,74 @@ int main(int argc, char** argv) {
             glBindVertexArray(out.vao);
             glGenBuffers(3, out.buffers);
             glBindBuffer(GL_ARRAY_BUFFER, out.buffers[0]);
-            glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(geo.positions.size() * sizeof(glm::vec3)), geo.positions.data(), GL_STATIC_DRAW);
+            glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(geo.positions.size() * sizeof(glm::vec3)), geo.positions.data(),
+                         GL_STATIC_DRAW);
             glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
             glEnableVertexAttribArray(0);
             std::vector<glm::vec3> normals = geo.normals;
-            if (normals.empty()) normals.assign(geo.positions.size(), glm::vec3(0.0f));  // flat: face normal in the shader
+            if (normals.empty())
+                normals.assign(geo.positions.size(), glm::vec3(0.0f));  // flat: face normal in the shader
             glBindBuffer(GL_ARRAY_BUFFER, out.buffers[1]);
-            glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(normals.size() * sizeof(glm::vec3)), normals.data(), GL_STATIC_DRAW);
+            glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(normals.size() * sizeof(glm::vec3)), normals.data(),
+                         GL_STATIC_DRAW);
             glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
             glEnableVertexAttribArray(1);
             out.indexed = !geo.indices.empty();
             out.count = GLsizei(out.indexed ? geo.indices.size() : geo.positions.size());
             if (out.indexed) {
                 glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, out.buffers[2]);
-                glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(geo.indices.size() * 4), geo.indices.data(), GL_STATIC_DRAW);
+                glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(geo.indices.size() * 4), geo.indices.data(),
+                             GL_STATIC_DRAW);
             }
         }
         std::vector<float> lightData;
         for (const tessera::Light& l : scene.lights) {
             const glm::vec3 dir = glm::normalize(l.direction);
             const double cosInner = std::cos(double(l.innerConeAngle)), cosOuter = std::cos(double(l.outerConeAngle));
-            const float type = l.type == tessera::LightType::Directional ? 0.f : l.type == tessera::LightType::Point ? 1.f : 2.f;
-            const float values[28] = {l.position.x, l.position.y, l.position.z, type, dir.x, dir.y, dir.z, 0,
-                                      l.ambient.x, l.ambient.y, l.ambient.z, 0, l.diffuse.x, l.diffuse.y, l.diffuse.z, 0,
-                                      l.specular.x, l.specular.y, l.specular.z, 0, l.constant, l.linear, l.quadratic, l.range,
-                                      float(cosOuter), float(1.0 / std::max(0.001, cosInner - cosOuter)), 0, 0};
+            const float type = l.type == tessera::LightType::Directional ? 0.f
+                               : l.type == tessera::LightType::Point     ? 1.f
+                                                                         : 2.f;
+            const float values[28] = {l.position.x,
+                                      l.position.y,
+                                      l.position.z,
+                                      type,
+                                      dir.x,
+                                      dir.y,
+                                      dir.z,
+                                      0,
+                                      l.ambient.x,
+                                      l.ambient.y,
+                                      l.ambient.z,
+                                      0,
+                                      l.diffuse.x,
+                                      l.diffuse.y,
+                                      l.diffuse.z,
+                                      0,
+                                      l.specular.x,
+                                      l.specular.y,
+                                      l.specular.z,
+                                      0,
+                                      l.constant,
+                                      l.linear,
+                                      l.quadratic,
+                                      l.range,
+                                      float(cosOuter),
+                                      float(1.0 / std::max(0.001, cosInner - cosOuter)),
+                                      0,
+                                      0};
             lightData.insert(lightData.end(), values, values + 28);
         }
         GLuint ssbo = 0;
         glGenBuffers(1, &ssbo);
         glBindBuffer(GL_SHADER_STORAGE_BUFFER, ssbo);
-        glBufferData(GL_SHADER_STORAGE_BUFFER, GLsizeiptr(std::max<size_t>(lightData.size(), 28) * 4), lightData.data(), GL_STATIC_DRAW);
+        glBufferData(GL_SHADER_STORAGE_BUFFER, GLsizeiptr(std::max<size_t>(lightData.size(), 28) * 4), lightData.data(),
+                     GL_STATIC_DRAW);
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, ssbo);
 
         const double aspect = double(width) / height;
-        const glm::dmat4 projection = std::isinf(camera.zfar) ? glm::infinitePerspective(camera.yfov, aspect, camera.znear)
-                                                              : glm::perspective(camera.yfov, aspect, camera.znear, camera.zfar);
+        const glm::dmat4 projection = std::isinf(camera.zfar)
+                                          ? glm::infinitePerspective(camera.yfov, aspect, camera.znear)
+                                          : glm::perspective(camera.yfov, aspect, camera.znear, camera.zfar);
         const glm::mat4 clipFromWorld(projection * tessera::viewFromWorld(camera));
         const glm::vec3 eye(tessera::cameraPosition(camera));
         auto drawGl = [&]() {
@@ -243,18 +301,23 @@ int main(int argc, char** argv) {
                 glUniform3fv(uniform("emissive"), 1, glm::value_ptr(m.emissive));
                 glUniform1f(uniform("shininess"), m.shininess);
                 glUniform1i(uniform("doubleSided"), m.doubleSided);
-                if (m.doubleSided) glDisable(GL_CULL_FACE);
-                else glEnable(GL_CULL_FACE);
+                if (m.doubleSided)
+                    glDisable(GL_CULL_FACE);
+                else
+                    glEnable(GL_CULL_FACE);
                 glFrontFace(glm::determinant(glm::mat3(inst.worldFromModel)) < 0 ? GL_CW : GL_CCW);
                 const GpuGeometry& g = gpu[inst.geometry];
                 glBindVertexArray(g.vao);
-                if (g.indexed) glDrawElements(GL_TRIANGLES, g.count, GL_UNSIGNED_INT, nullptr);
-                else glDrawArrays(GL_TRIANGLES, 0, g.count);
+                if (g.indexed)
+                    glDrawElements(GL_TRIANGLES, g.count, GL_UNSIGNED_INT, nullptr);
+                else
+                    glDrawArrays(GL_TRIANGLES, 0, g.count);
             }
             glFinish();
         };
         tessera::Framebuffer fb;
-        tessera::resizeFramebuffer(fb, width, height, tessera::ColorFormat::RGBA8, tessera::DepthOutput::Discard);  // as the CLI
+        tessera::resizeFramebuffer(fb, width, height, tessera::ColorFormat::RGBA8,
+                                   tessera::DepthOutput::Discard);  // as the CLI
         auto drawTessera = [&] { tessera::renderPhong(renderer, scene, draws, camera, {}, fb); };
         auto timeMs = [](auto&& fn) {
             const auto start = std::chrono::steady_clock::now();
@@ -273,8 +336,9 @@ int main(int argc, char** argv) {
         }
         const double glMs = tessera::median(glFrames), tesseraMs = tessera::median(tesseraFrames);
         const tessera::ImageDifference d = tessera::compareImages(fb, gl);
-        std::printf("| %s | %d | %.2f | %.2f | %.1fx | %.0f | %.3f | %.3f%% |\n", std::filesystem::path(path).stem().c_str(), threads,
-                    tesseraMs, glMs, glMs / tesseraMs, d.maxAbs, d.rmse, 100 * d.fractionAbove1);
+        std::printf("| %s | %d | %.2f | %.2f | %.1fx | %.0f | %.3f | %.3f%% |\n",
+                    std::filesystem::path(path).stem().c_str(), threads, tesseraMs, glMs, glMs / tesseraMs, d.maxAbs,
+                    d.rmse, 100 * d.fractionAbove1);
         std::fflush(stdout);
         for (GpuGeometry& g : gpu) {
             glDeleteBuffers(3, g.buffers);

@@ -27,7 +27,6 @@
 
 namespace tessera::cli {
 
-
 std::vector<double> parseNumbers(const std::string& text, const char* what) {
     std::vector<double> values;
     std::stringstream in(text);
@@ -105,13 +104,15 @@ int renderCommand(int argc, const char** argv) {
     ap.arg("--width %s:W", &widthText).help("image width in pixels (default 1280)");
     ap.arg("--height %s:H", &heightText).help("image height in pixels (default 720)");
     ap.arg("--threads %s:N", &threadsText).help("render threads (default: all hardware threads)");
-    ap.arg("--frames %s:N", &framesText).help("render 1 warm-up and N timed frames; print median and minimum ms per frame");
+    ap.arg("--frames %s:N", &framesText)
+        .help("render 1 warm-up and N timed frames; print median and minimum ms per frame");
     ap.arg("--stats %s:FORMAT", &stats).help("'json': print one JSON object with the frame statistics on stdout");
     ap.arg("--camera %s:EYE,TARGET[,UP[,YFOV]]", &camera)
         .help("override the camera: ex,ey,ez,tx,ty,tz[,ux,uy,uz[,yfov_degrees]]");
     ap.arg("--reference", &reference).help("evaluate every shading term in double precision");
     ap.arg("--pow %s:MODE", &powName).help("specular pow: libm, poly6 (default), poly4, poly2");
-    ap.arg("--rsqrt %s:MODE", &rsqrtName).help("1/sqrt and 1/x: exact (IEEE), newton (default: estimate + Newton step), fast (estimate)");
+    ap.arg("--rsqrt %s:MODE", &rsqrtName)
+        .help("1/sqrt and 1/x: exact (IEEE), newton (default: estimate + Newton step), fast (estimate)");
     ap.arg("--generic", &generic).help("use the generic light loop instead of the specialized one");
     ap.arg("--no-cull", &noCull).help("evaluate every light at every pixel (no per-tile light lists)");
     ap.arg("--epsilon %f:E", &epsilon).help("per-tile culling tolerance for lights without range (default 0: exact)");
@@ -121,7 +122,8 @@ int renderCommand(int argc, const char** argv) {
     const int width = parseInteger(widthText, "--width"), height = parseInteger(heightText, "--height");
     const int threads = parseInteger(threadsText, "--threads"), frames = parseInteger(framesText, "--frames");
     checkImageSize(width, height);  // before the scene is loaded or the frame allocated
-    if (threads < 0 || threads > 1024) throw UsageError("--threads must be in [0, 1024]");  // each thread gets ~100 KB of tile scratch
+    if (threads < 0 || threads > 1024)
+        throw UsageError("--threads must be in [0, 1024]");  // each thread gets ~100 KB of tile scratch
     if (frames < 0) throw UsageError("--frames must be >= 0");
     if (!stats.empty() && stats != "json") throw UsageError("--stats supports only 'json'");
     if (!(epsilon >= 0 && epsilon < 1)) throw UsageError("--epsilon must be in [0, 1)");
@@ -180,12 +182,15 @@ int renderCommand(int argc, const char** argv) {
         j["fragments_shaded"] = s.fragmentsShaded;
         j["lights"] = scene.lights.size();
         j["isa"] = reference ? "double reference" : tessera::phongIsaName();
-        j["stage_ms"] = {{"vertex", s.vertexMs}, {"clip_setup_bin", s.setupBinMs}, {"tiles_wall", s.tilesMs},
-                         {"raster_thread_sum", s.rasterMs}, {"shade_thread_sum", s.shadeMs}};
+        j["stage_ms"] = {{"vertex", s.vertexMs},
+                         {"clip_setup_bin", s.setupBinMs},
+                         {"tiles_wall", s.tilesMs},
+                         {"raster_thread_sum", s.rasterMs},
+                         {"shade_thread_sum", s.shadeMs}};
         std::cout << j.dump(2) << "\n";
     } else if (frames > 0) {
-        std::printf("%d frames at %dx%d on %d threads: median %.3f ms, min %.3f ms per frame\n", int(times.size()), width,
-                    height, renderer.threads(), median, fastest);
+        std::printf("%d frames at %dx%d on %d threads: median %.3f ms, min %.3f ms per frame\n", int(times.size()),
+                    width, height, renderer.threads(), median, fastest);
     }
     return 0;
 }

@@ -39,27 +39,38 @@ std::vector<Variant> variants() {
     };
     // Every variant differs from the default (poly6 pow, Newton reciprocals) in what its name says.
     std::vector<Variant> list = {
-        make("float-exact", "float shading with std::pow per lane and IEEE sqrt and divide: the exact float path, pow runs scalar",
+        make("float-exact",
+             "float shading with std::pow per lane and IEEE sqrt and divide: the exact float path, pow runs scalar",
              PowMode::Libm, RsqrtMode::Exact),
-        make("poly6", "the default: exp2/log2 polynomials (pow within 2.5e-6 relative, 1.5e-7 absolute), vectorized, and "
-                      "reciprocals as estimate + one Newton step (~2e-7)", kDefaultPow, kDefaultRsqrt),
-        make("poly6-1thread", "the default on one thread: same image, the 2-thread speed-up is the ratio", kDefaultPow, kDefaultRsqrt, 1),
+        make("poly6",
+             "the default: exp2/log2 polynomials (pow within 2.5e-6 relative, 1.5e-7 absolute), vectorized, and "
+             "reciprocals as estimate + one Newton step (~2e-7)",
+             kDefaultPow, kDefaultRsqrt),
+        make("poly6-1thread", "the default on one thread: same image, the 2-thread speed-up is the ratio", kDefaultPow,
+             kDefaultRsqrt, 1),
         make("poly6+exact-div", "IEEE sqrt and divide instead of Newton reciprocals", PowMode::Poly6, RsqrtMode::Exact),
         make("poly4", "shorter polynomials (pow within 9e-5 relative, 4e-5 absolute)", PowMode::Poly4, kDefaultRsqrt),
-        make("poly2", "shortest polynomials (pow within 1e-2 relative, 6.4e-3 absolute)", PowMode::Poly2, kDefaultRsqrt),
-        make("poly4+fast-rcp", "poly4 pow with the bare reciprocal estimates (2^-14 on AVX-512, 3.7e-4 elsewhere)", PowMode::Poly4, RsqrtMode::Fast),
-        make("poly2+fast-rcp", "the cheapest math: poly2 pow and bare reciprocal estimates", PowMode::Poly2, RsqrtMode::Fast),
+        make("poly2", "shortest polynomials (pow within 1e-2 relative, 6.4e-3 absolute)", PowMode::Poly2,
+             kDefaultRsqrt),
+        make("poly4+fast-rcp", "poly4 pow with the bare reciprocal estimates (2^-14 on AVX-512, 3.7e-4 elsewhere)",
+             PowMode::Poly4, RsqrtMode::Fast),
+        make("poly2+fast-rcp", "the cheapest math: poly2 pow and bare reciprocal estimates", PowMode::Poly2,
+             RsqrtMode::Fast),
     };
-    Variant generic = make("generic-loop", "one loop over all lights deciding each light's type at run time, no per-material shortcuts", kDefaultPow, kDefaultRsqrt);
+    Variant generic = make("generic-loop",
+                           "one loop over all lights deciding each light's type at run time, no per-material shortcuts",
+                           kDefaultPow, kDefaultRsqrt);
     generic.options.specialized = false;
     list.push_back(generic);
-    Variant noCull = make("no-culling", "every light at every pixel: no per-tile light lists", kDefaultPow, kDefaultRsqrt);
+    Variant noCull =
+        make("no-culling", "every light at every pixel: no per-tile light lists", kDefaultPow, kDefaultRsqrt);
     noCull.options.cullLights = false;
     list.push_back(noCull);
     for (int denominator : {1024, 256, 64}) {
-        Variant v = make("cull-eps-1/" + std::to_string(denominator),
-                         "drops lights without range where they add less than 1/" + std::to_string(denominator) + " of full scale",
-                         kDefaultPow, kDefaultRsqrt);
+        Variant v = make(
+            "cull-eps-1/" + std::to_string(denominator),
+            "drops lights without range where they add less than 1/" + std::to_string(denominator) + " of full scale",
+            kDefaultPow, kDefaultRsqrt);
         v.options.cullEpsilon = 1.0f / float(denominator);
         list.push_back(v);
     }
@@ -108,10 +119,14 @@ Timing timeRenders(Renderer& renderer, const Scene& scene, const std::vector<Dra
 std::string escapeXml(const std::string& s) {
     std::string out;
     for (char c : s) {
-        if (c == '<') out += "&lt;";
-        else if (c == '>') out += "&gt;";
-        else if (c == '&') out += "&amp;";
-        else out += c;
+        if (c == '<')
+            out += "&lt;";
+        else if (c == '>')
+            out += "&gt;";
+        else if (c == '&')
+            out += "&amp;";
+        else
+            out += c;
     }
     return out;
 }
@@ -121,7 +136,8 @@ std::vector<size_t> paretoFront(const std::vector<Row>& rows) {
     std::vector<size_t> order(rows.size());
     for (size_t i = 0; i < rows.size(); ++i) order[i] = i;
     std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-        return rows[a].medianMs != rows[b].medianMs ? rows[a].medianMs < rows[b].medianMs : rows[a].error.rmse < rows[b].error.rmse;
+        return rows[a].medianMs != rows[b].medianMs ? rows[a].medianMs < rows[b].medianMs
+                                                    : rows[a].error.rmse < rows[b].error.rmse;
     });
     std::vector<size_t> front;
     double best = std::numeric_limits<double>::infinity();
@@ -151,16 +167,22 @@ void writePlot(const std::string& path, const std::string& scene, const std::vec
         return kH - kBottom - (kH - kTop - kBottom) * (l - logLo) / (logHi - logLo);
     };
     std::ofstream svg(path);
-    svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << kW << "' height='" << kH << "' font-family='sans-serif' font-size='12'>\n"
+    svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << kW << "' height='" << kH
+        << "' font-family='sans-serif' font-size='12'>\n"
         << "<rect width='100%' height='100%' fill='white'/>\n"
-        << "<text x='" << kLeft << "' y='24' font-size='16'>" << escapeXml(scene) << ": error against time per variant</text>\n";
+        << "<text x='" << kLeft << "' y='24' font-size='16'>" << escapeXml(scene)
+        << ": error against time per variant</text>\n";
     // Axes and grid.
-    svg << "<line x1='" << kLeft << "' y1='" << kH - kBottom << "' x2='" << kW - kRight << "' y2='" << kH - kBottom << "' stroke='black'/>\n"
-        << "<line x1='" << kLeft << "' y1='" << kTop << "' x2='" << kLeft << "' y2='" << kH - kBottom << "' stroke='black'/>\n";
+    svg << "<line x1='" << kLeft << "' y1='" << kH - kBottom << "' x2='" << kW - kRight << "' y2='" << kH - kBottom
+        << "' stroke='black'/>\n"
+        << "<line x1='" << kLeft << "' y1='" << kTop << "' x2='" << kLeft << "' y2='" << kH - kBottom
+        << "' stroke='black'/>\n";
     for (double l = logLo; l <= logHi + 1e-9; l += 1) {
         const double y = py(std::pow(10.0, l));
-        svg << "<line x1='" << kLeft << "' y1='" << y << "' x2='" << kW - kRight << "' y2='" << y << "' stroke='#ddd'/>\n"
-            << "<text x='" << kLeft - 8 << "' y='" << y + 4 << "' text-anchor='end'>" << (l == logLo ? "≤1e" : "1e") << int(l) << "</text>\n";
+        svg << "<line x1='" << kLeft << "' y1='" << y << "' x2='" << kW - kRight << "' y2='" << y
+            << "' stroke='#ddd'/>\n"
+            << "<text x='" << kLeft - 8 << "' y='" << y + 4 << "' text-anchor='end'>" << (l == logLo ? "≤1e" : "1e")
+            << int(l) << "</text>\n";
     }
     for (int i = 0; i <= 5; ++i) {
         const double ms = maxMs * i / 5, x = px(ms);
@@ -168,8 +190,10 @@ void writePlot(const std::string& path, const std::string& scene, const std::vec
         std::snprintf(label, sizeof label, "%.3g", ms);
         svg << "<text x='" << x << "' y='" << kH - kBottom + 18 << "' text-anchor='middle'>" << label << "</text>\n";
     }
-    svg << "<text x='" << (kLeft + kW - kRight) / 2 << "' y='" << kH - 16 << "' text-anchor='middle'>median ms per frame</text>\n"
-        << "<text transform='translate(20," << (kTop + kH - kBottom) / 2 << ") rotate(-90)' text-anchor='middle'>RMSE vs double reference (8-bit units)</text>\n";
+    svg << "<text x='" << (kLeft + kW - kRight) / 2 << "' y='" << kH - 16
+        << "' text-anchor='middle'>median ms per frame</text>\n"
+        << "<text transform='translate(20," << (kTop + kH - kBottom) / 2
+        << ") rotate(-90)' text-anchor='middle'>RMSE vs double reference (8-bit units)</text>\n";
     const std::vector<size_t> front = paretoFront(rows);
     svg << "<polyline fill='none' stroke='#d22' stroke-width='1.5' points='";
     for (size_t i : front) svg << px(rows[i].medianMs) << "," << py(rows[i].error.rmse) << " ";
@@ -178,11 +202,12 @@ void writePlot(const std::string& path, const std::string& scene, const std::vec
         const bool onFront = std::find(front.begin(), front.end(), i) != front.end();
         const double x = px(rows[i].medianMs), y = py(rows[i].error.rmse);
         svg << "<circle cx='" << x << "' cy='" << y << "' r='4' fill='" << (onFront ? "#d22" : "#36c") << "'/>\n";
-        svg << "<text x='" << kW - kRight + 12 << "' y='" << kTop + 16 * double(i) << "' fill='" << (onFront ? "#d22" : "#36c") << "'>"
-            << i + 1 << ". " << escapeXml(rows[i].variant) << "</text>\n"
+        svg << "<text x='" << kW - kRight + 12 << "' y='" << kTop + 16 * double(i) << "' fill='"
+            << (onFront ? "#d22" : "#36c") << "'>" << i + 1 << ". " << escapeXml(rows[i].variant) << "</text>\n"
             << "<text x='" << x + 6 << "' y='" << y - 6 << "' font-size='10'>" << i + 1 << "</text>\n";
     }
-    svg << "<text x='" << kW - kRight + 12 << "' y='" << kTop + 16 * double(rows.size()) + 12 << "' fill='#d22'>red: Pareto front</text>\n";
+    svg << "<text x='" << kW - kRight + 12 << "' y='" << kTop + 16 * double(rows.size()) + 12
+        << "' fill='#d22'>red: Pareto front</text>\n";
     svg << "</svg>\n";
 }
 
@@ -200,7 +225,9 @@ int reportCommand(int argc, const char** argv) {
     std::string out;
     std::string widthText = "960", heightText = "540", framesText = "5";  // text: see renderCommand
     OIIO::ArgParse ap;
-    ap.intro("tessera report: error against run time of every renderer variant, measured against the double-precision reference")
+    ap.intro(
+          "tessera report: error against run time of every renderer variant, measured against the double-precision "
+          "reference")
         .usage("tessera report [SCENE...] --out DIR [--width W] [--height H] [--frames N]")
         .exit_on_error(false)
         .add_help(false);
@@ -232,17 +259,20 @@ int reportCommand(int argc, const char** argv) {
         Framebuffer reference, image;
         resizeFramebuffer(reference, width, height, ColorFormat::RGBA8);
         resizeFramebuffer(image, width, height, ColorFormat::RGBA8);
-        std::fprintf(stderr, "[scene %zu/%zu %s] reference (double precision)...\n", s + 1, scenes.size(), name.c_str());
+        std::fprintf(stderr, "[scene %zu/%zu %s] reference (double precision)...\n", s + 1, scenes.size(),
+                     name.c_str());
         PhongOptions referenceOptions;
         referenceOptions.reference = true;
         const Timing ref = timeRenders(two, scene, draws, camera, referenceOptions, 1, reference);
         std::vector<Row> rows;
-        rows.push_back({name, "double-reference", ref.medianMs, ref.minMs, ref.stats.fragmentLights / (ref.medianMs * 1e-3), {}});
+        rows.push_back(
+            {name, "double-reference", ref.medianMs, ref.minMs, ref.stats.fragmentLights / (ref.medianMs * 1e-3), {}});
         rows.back().error.psnr = std::numeric_limits<double>::infinity();
         for (size_t v = 0; v < list.size(); ++v) {
-            std::fprintf(stderr, "[scene %zu/%zu %s] variant %zu/%zu %s\n", s + 1, scenes.size(), name.c_str(), v + 1, list.size(),
-                         list[v].name.c_str());
-            const Timing t = timeRenders(list[v].threads == 1 ? one : two, scene, draws, camera, list[v].options, frames, image);
+            std::fprintf(stderr, "[scene %zu/%zu %s] variant %zu/%zu %s\n", s + 1, scenes.size(), name.c_str(), v + 1,
+                         list.size(), list[v].name.c_str());
+            const Timing t =
+                timeRenders(list[v].threads == 1 ? one : two, scene, draws, camera, list[v].options, frames, image);
             rows.push_back({name, list[v].name, t.medianMs, t.minMs, t.stats.fragmentLights / (t.medianMs * 1e-3),
                             compareImages(image, reference)});
         }
@@ -254,15 +284,17 @@ int reportCommand(int argc, const char** argv) {
     std::ofstream csv(fs::path(out) / "report.csv");
     csv << "scene,variant,median_ms,min_ms,fragment_lights_per_s,max_abs_8bit,rmse_8bit,psnr_db,fraction_above_1\n";
     for (const Row& r : all)
-        csv << r.scene << "," << r.variant << "," << r.medianMs << "," << r.minMs << "," << r.fragmentLightsPerSecond << ","
-            << r.error.maxAbs << "," << r.error.rmse << "," << r.error.psnr << "," << r.error.fractionAbove1 << "\n";
+        csv << r.scene << "," << r.variant << "," << r.medianMs << "," << r.minMs << "," << r.fragmentLightsPerSecond
+            << "," << r.error.maxAbs << "," << r.error.rmse << "," << r.error.psnr << "," << r.error.fractionAbove1
+            << "\n";
     std::ofstream md(fs::path(out) / "report.md");
     md << "| scene | variant | median ms | min ms | G fragment-lights/s | max abs | RMSE | PSNR dB | > 1 unit |\n"
        << "|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
     for (const Row& r : all)
-        md << "| " << r.scene << " | " << r.variant << " | " << fixed(r.medianMs, 2) << " | " << fixed(r.minMs, 2) << " | "
-           << fixed(r.fragmentLightsPerSecond * 1e-9, 3) << " | " << fixed(r.error.maxAbs, 0) << " | " << fixed(r.error.rmse, 4)
-           << " | " << fixed(r.error.psnr, 1) << " | " << fixed(100 * r.error.fractionAbove1, 3) << "% |\n";
+        md << "| " << r.scene << " | " << r.variant << " | " << fixed(r.medianMs, 2) << " | " << fixed(r.minMs, 2)
+           << " | " << fixed(r.fragmentLightsPerSecond * 1e-9, 3) << " | " << fixed(r.error.maxAbs, 0) << " | "
+           << fixed(r.error.rmse, 4) << " | " << fixed(r.error.psnr, 1) << " | "
+           << fixed(100 * r.error.fractionAbove1, 3) << "% |\n";
     md << "\nVariants:\n\n";
     for (const Variant& v : list) md << "- **" << v.name << "**: " << v.trade << ".\n";
     std::fprintf(stderr, "wrote %s/report.csv, report.md and %zu plot(s)\n", out.c_str(), scenes.size());

@@ -50,9 +50,12 @@ inline Doc featureDoc(int indexType) {
     const int uv = d.vec2({{0, 0}, {1, 0}, {1, 1}, {0, 1}});
     std::vector<uint8_t> idx;
     for (uint32_t i : {0u, 1u, 2u, 0u, 2u, 3u}) {
-        if (indexType == kUByte) put(idx, uint8_t(i));
-        else if (indexType == kUShort) put(idx, uint16_t(i));
-        else put(idx, i);
+        if (indexType == kUByte)
+            put(idx, uint8_t(i));
+        else if (indexType == kUShort)
+            put(idx, uint16_t(i));
+        else
+            put(idx, i);
     }
     const int ind = d.accessor(d.view(idx), indexType, 6, "SCALAR");
     std::vector<uint8_t> pixels;
@@ -60,24 +63,35 @@ inline Doc featureDoc(int indexType) {
     d.j["images"] = json::array({{{"uri", "data:image/png;base64," + base64(png(4, 4, 6, 8, pixels))}}});
     d.j["samplers"] = json::array({{{"wrapS", 33071}, {"wrapT", 33648}, {"magFilter", 9728}, {"minFilter", 9987}}});
     d.j["textures"] = json::array({{{"source", 0}, {"sampler", 0}}});
-    d.material({{"pbrMetallicRoughness", {{"baseColorFactor", {0.8, 0.6, 0.4, 1}}, {"roughnessFactor", 0.3},
-                                          {"baseColorTexture", {{"index", 0}}}}},
-                {"emissiveFactor", {0.01, 0.02, 0.03}},
-                {"doubleSided", true},
-                {"extras", {{"phong", {{"ambient", {0.1, 0.1, 0.1}}, {"specular", {0.5, 0.5, 0.5}}, {"shininess", 32}}}}}});
-    d.mesh({{"attributes", {{"POSITION", pos}, {"NORMAL", nrm}, {"TEXCOORD_0", uv}}}, {"indices", ind}, {"material", 0}});
-    const int cam = d.camera({{"type", "perspective"}, {"perspective", {{"yfov", 0.8}, {"znear", 0.1}, {"zfar", 100}}}});
-    const int l0 = d.light({{"type", "point"}, {"color", {1, 0.9, 0.8}}, {"intensity", 5}, {"range", 20},
+    d.material(
+        {{"pbrMetallicRoughness",
+          {{"baseColorFactor", {0.8, 0.6, 0.4, 1}}, {"roughnessFactor", 0.3}, {"baseColorTexture", {{"index", 0}}}}},
+         {"emissiveFactor", {0.01, 0.02, 0.03}},
+         {"doubleSided", true},
+         {"extras", {{"phong", {{"ambient", {0.1, 0.1, 0.1}}, {"specular", {0.5, 0.5, 0.5}}, {"shininess", 32}}}}}});
+    d.mesh(
+        {{"attributes", {{"POSITION", pos}, {"NORMAL", nrm}, {"TEXCOORD_0", uv}}}, {"indices", ind}, {"material", 0}});
+    const int cam =
+        d.camera({{"type", "perspective"}, {"perspective", {{"yfov", 0.8}, {"znear", 0.1}, {"zfar", 100}}}});
+    const int l0 = d.light({{"type", "point"},
+                            {"color", {1, 0.9, 0.8}},
+                            {"intensity", 5},
+                            {"range", 20},
                             {"extras", {{"phong", {{"attenuation", {1, 0.1, 0.01}}}}}}});
-    const int l1 = d.light({{"type", "spot"}, {"intensity", 3}, {"spot", {{"innerConeAngle", 0.2}, {"outerConeAngle", 0.6}}}});
-    const int l2 = d.light({{"type", "directional"}, {"intensity", 0.5},
-                            {"extras", {{"phong", {{"ambient", {0.05, 0.05, 0.05}}, {"diffuse", {0.5, 0.5, 0.5}},
-                                                   {"specular", {0.2, 0.2, 0.2}}}}}}});
+    const int l1 =
+        d.light({{"type", "spot"}, {"intensity", 3}, {"spot", {{"innerConeAngle", 0.2}, {"outerConeAngle", 0.6}}}});
+    const int l2 =
+        d.light({{"type", "directional"},
+                 {"intensity", 0.5},
+                 {"extras",
+                  {{"phong",
+                    {{"ambient", {0.05, 0.05, 0.05}}, {"diffuse", {0.5, 0.5, 0.5}}, {"specular", {0.2, 0.2, 0.2}}}}}}});
     const int mesh = d.node({{"mesh", 0}, {"rotation", {0, 0.38268343, 0, 0.92387953}}});
     const int camNode = d.node({{"camera", cam}, {"translation", {0.5, 0.5, 3}}});
     const int lp = d.node({{"translation", {0, 1, 2}}, {"extensions", {{"KHR_lights_punctual", {{"light", l0}}}}}});
     const int ls = d.node({{"translation", {0, 0, 4}}, {"extensions", {{"KHR_lights_punctual", {{"light", l1}}}}}});
-    const int ld = d.node({{"rotation", {-0.3826834, 0, 0, 0.9238795}}, {"extensions", {{"KHR_lights_punctual", {{"light", l2}}}}}});
+    const int ld = d.node(
+        {{"rotation", {-0.3826834, 0, 0, 0.9238795}}, {"extensions", {{"KHR_lights_punctual", {{"light", l2}}}}}});
     const int group = d.node({{"children", {lp, ls}}, {"scale", {1, 1, 1}}});
     d.scene({mesh, camNode, group, ld});
     return d;
@@ -116,10 +130,12 @@ inline std::vector<Seed> generated() {
             put(inter, uint32_t(0xdeadbeef));  // padding inside the stride
         }
         const int pos = d.accessor(d.view(inter, 16), kFloat, 3, "VEC3");
-        const int uv = d.accessor(d.view(bytesOf<uint16_t>({0, 0, 65535, 0, 0, 65535})), kUShort, 3, "VEC2", {{"normalized", true}});
-        const int nrm = d.accessor(d.view(bytesOf<int8_t>({0, 0, 127, 0, 0, 0, 127, 0, 0, 0, -128, 0}), 4), kByte, 3, "VEC3",
-                                   {{"normalized", true}});
-        const int qpos = d.accessor(d.view(bytesOf<int16_t>({0, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0}), 8), kShort, 3, "VEC3");
+        const int uv = d.accessor(d.view(bytesOf<uint16_t>({0, 0, 65535, 0, 0, 65535})), kUShort, 3, "VEC2",
+                                  {{"normalized", true}});
+        const int nrm = d.accessor(d.view(bytesOf<int8_t>({0, 0, 127, 0, 0, 0, 127, 0, 0, 0, -128, 0}), 4), kByte, 3,
+                                   "VEC3", {{"normalized", true}});
+        const int qpos =
+            d.accessor(d.view(bytesOf<int16_t>({0, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0}), 8), kShort, 3, "VEC3");
         d.j["extensionsUsed"] = {"KHR_mesh_quantization"};
         d.j["extensionsRequired"] = {"KHR_mesh_quantization"};
         d.mesh(json::array({{{"attributes", {{"POSITION", pos}, {"TEXCOORD_0", uv}, {"NORMAL", nrm}}}},
@@ -135,14 +151,20 @@ inline std::vector<Seed> generated() {
         const int idx32 = d.view(bytesOf<uint32_t>({1, 2}));
         const int vals = d.view(bytesOf<float>({2, 0, 0, 0, 2, 0}));
         const int p0 = d.accessor(base, kFloat, 4, "VEC3",
-                                  {{"sparse", {{"count", 2}, {"indices", {{"bufferView", idx8}, {"componentType", kUByte}}},
-                                               {"values", {{"bufferView", vals}}}}}});
+                                  {{"sparse",
+                                    {{"count", 2},
+                                     {"indices", {{"bufferView", idx8}, {"componentType", kUByte}}},
+                                     {"values", {{"bufferView", vals}}}}}});
         const int p1 = d.accessor(-1, kFloat, 3, "VEC3",
-                                  {{"sparse", {{"count", 2}, {"indices", {{"bufferView", idx16}, {"componentType", kUShort}}},
-                                               {"values", {{"bufferView", vals}}}}}});
+                                  {{"sparse",
+                                    {{"count", 2},
+                                     {"indices", {{"bufferView", idx16}, {"componentType", kUShort}}},
+                                     {"values", {{"bufferView", vals}}}}}});
         const int p2 = d.accessor(-1, kFloat, 3, "VEC3",
-                                  {{"sparse", {{"count", 2}, {"indices", {{"bufferView", idx32}, {"componentType", kUInt}}},
-                                               {"values", {{"bufferView", vals}, {"byteOffset", 0}}}}}});
+                                  {{"sparse",
+                                    {{"count", 2},
+                                     {"indices", {{"bufferView", idx32}, {"componentType", kUInt}}},
+                                     {"values", {{"bufferView", vals}, {"byteOffset", 0}}}}}});
         const int ind = d.accessor(d.view(bytesOf<uint8_t>({0, 1, 2, 0, 2, 3})), kUByte, 6, "SCALAR");
         d.mesh(json::array({{{"attributes", {{"POSITION", p0}}}, {"indices", ind}},
                             {{"attributes", {{"POSITION", p1}}}},
@@ -160,10 +182,15 @@ inline std::vector<Seed> generated() {
         d.j["images"] = json::array({{{"uri", "data:image/bmp;base64," + base64(patternBmp(3, 2))}},
                                      {{"uri", "data:image/png;base64," + base64(png(3, 2, 0, 16, grey16))}},
                                      {{"bufferView", imgView}, {"mimeType", "image/png"}}});
-        d.j["samplers"] = json::array({{{"minFilter", 9728}}, {{"minFilter", 9729}, {"magFilter", 9729}}, {{"minFilter", 9984}},
+        d.j["samplers"] = json::array({{{"minFilter", 9728}},
+                                       {{"minFilter", 9729}, {"magFilter", 9729}},
+                                       {{"minFilter", 9984}},
                                        {{"minFilter", 9986}, {"wrapS", 10497}}});
-        d.j["textures"] = json::array({{{"source", 0}, {"sampler", 0}}, {{"source", 1}, {"sampler", 1}}, {{"source", 2}, {"sampler", 2}},
-                                       {{"source", 0}, {"sampler", 3}}, {{"source", 1}}});
+        d.j["textures"] = json::array({{{"source", 0}, {"sampler", 0}},
+                                       {{"source", 1}, {"sampler", 1}},
+                                       {{"source", 2}, {"sampler", 2}},
+                                       {{"source", 0}, {"sampler", 3}},
+                                       {{"source", 1}}});
         for (int t = 0; t < 5; ++t) d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", t}}}}}});
         json prims = json::array();
         for (int m = 0; m < 5; ++m) prims.push_back({{"attributes", {{"POSITION", 0}}}, {"material", m}});
@@ -172,10 +199,13 @@ inline std::vector<Seed> generated() {
     }
     {
         Doc d = triangleDoc();  // cameras: infinite perspective, orthographic (skipped); nested TRS hierarchy
-        const int c0 = d.camera({{"type", "orthographic"}, {"orthographic", {{"xmag", 1}, {"ymag", 1}, {"znear", 0.1}, {"zfar", 10}}}});
-        const int c1 = d.camera({{"type", "perspective"}, {"perspective", {{"yfov", 1.0}, {"znear", 0.01}, {"aspectRatio", 1.5}}}});
+        const int c0 = d.camera(
+            {{"type", "orthographic"}, {"orthographic", {{"xmag", 1}, {"ymag", 1}, {"znear", 0.1}, {"zfar", 10}}}});
+        const int c1 = d.camera(
+            {{"type", "perspective"}, {"perspective", {{"yfov", 1.0}, {"znear", 0.01}, {"aspectRatio", 1.5}}}});
         const int leaf = d.node({{"camera", c1}, {"translation", {0, 0, 5}}});
-        const int mid = d.node({{"children", {leaf}}, {"rotation", {0, 0, 0.7071068, 0.7071068}}, {"scale", {2, 2, 2}}});
+        const int mid =
+            d.node({{"children", {leaf}}, {"rotation", {0, 0, 0.7071068, 0.7071068}}, {"scale", {2, 2, 2}}});
         const int ortho = d.node({{"camera", c0}});
         d.j["scenes"][0]["nodes"] = {0, ortho, mid};
         d.j["scenes"].push_back({{"nodes", json::array()}});
@@ -221,7 +251,9 @@ inline std::vector<Seed> generated() {
     int uriIndex = 0;
     for (const char* uri : {"a`echo iamhere > poc`", "../../etc/passwd", "/etc/passwd", "file:///etc/passwd",
                             "%2e%2e/secret.bin", "%!QAAAQAAA5", "sub\\..\\..\\x.bin", "missing.bin"}) {
-        json j = {{"asset", {{"version", "2.0"}}}, {"images", {{{"uri", uri}}}}, {"buffers", {{{"uri", uri}, {"byteLength", 4}}}}};
+        json j = {{"asset", {{"version", "2.0"}}},
+                  {"images", {{{"uri", uri}}}},
+                  {"buffers", {{{"uri", uri}, {"byteLength", 4}}}}};
         add("uri_" + std::to_string(uriIndex++) + ".gltf", text(j.dump()), Expect::Throws);
     }
     {
@@ -268,27 +300,32 @@ inline std::vector<Seed> generated() {
         std::memcpy(d.bin.data() + 8, &inf, 4);
     });
     broken("index_oob", [](Doc& d) {
-        d.j["meshes"][0]["primitives"][0]["indices"] = d.accessor(d.view(bytesOf<uint16_t>({0, 1, 3})), kUShort, 3, "SCALAR");
+        d.j["meshes"][0]["primitives"][0]["indices"] =
+            d.accessor(d.view(bytesOf<uint16_t>({0, 1, 3})), kUShort, 3, "SCALAR");
     });
     broken("index_float", [](Doc& d) {
-        d.j["meshes"][0]["primitives"][0]["indices"] = d.accessor(d.view(bytesOf<float>({0, 1, 2})), kFloat, 3, "SCALAR");
+        d.j["meshes"][0]["primitives"][0]["indices"] =
+            d.accessor(d.view(bytesOf<float>({0, 1, 2})), kFloat, 3, "SCALAR");
     });
     broken("sparse_index_oob", [](Doc& d) {
         const int idx = d.view(bytesOf<uint8_t>({0, 5}));
         const int vals = d.view(bytesOf<float>({0, 0, 0, 0, 0, 0}));
-        d.j["accessors"][0]["sparse"] = {{"count", 2}, {"indices", {{"bufferView", idx}, {"componentType", kUByte}}},
+        d.j["accessors"][0]["sparse"] = {{"count", 2},
+                                         {"indices", {{"bufferView", idx}, {"componentType", kUByte}}},
                                          {"values", {{"bufferView", vals}}}};
     });
     broken("sparse_not_increasing", [](Doc& d) {
         const int idx = d.view(bytesOf<uint8_t>({1, 1}));
         const int vals = d.view(bytesOf<float>({0, 0, 0, 0, 0, 0}));
-        d.j["accessors"][0]["sparse"] = {{"count", 2}, {"indices", {{"bufferView", idx}, {"componentType", kUByte}}},
+        d.j["accessors"][0]["sparse"] = {{"count", 2},
+                                         {"indices", {{"bufferView", idx}, {"componentType", kUByte}}},
                                          {"values", {{"bufferView", vals}}}};
     });
     broken("sparse_count_overflow", [](Doc& d) {
         const int idx = d.view(bytesOf<uint32_t>({0, 1}));
         const int vals = d.view(bytesOf<float>({0, 0, 0, 0, 0, 0}));
-        d.j["accessors"][0]["sparse"] = {{"count", 2147483647}, {"indices", {{"bufferView", idx}, {"componentType", kUInt}}},
+        d.j["accessors"][0]["sparse"] = {{"count", 2147483647},
+                                         {"indices", {{"bufferView", idx}, {"componentType", kUInt}}},
                                          {"values", {{"bufferView", vals}, {"byteOffset", 2147483644}}}};
     });
     broken("node_cycle", [](Doc& d) {
@@ -308,14 +345,14 @@ inline std::vector<Seed> generated() {
     broken("mesh_missing", [](Doc& d) { d.j["nodes"][0]["mesh"] = 2; });
     broken("material_missing", [](Doc& d) { d.j["meshes"][0]["primitives"][0]["material"] = 3; });
     broken("camera_missing", [](Doc& d) { d.j["nodes"][0]["camera"] = 0; });
-    broken("light_missing", [](Doc& d) {
-        d.j["nodes"][0]["extensions"]["KHR_lights_punctual"]["light"] = 0;
-    });
+    broken("light_missing", [](Doc& d) { d.j["nodes"][0]["extensions"]["KHR_lights_punctual"]["light"] = 0; });
     broken("camera_bad_yfov", [](Doc& d) {
-        d.j["nodes"][0]["camera"] = d.camera({{"type", "perspective"}, {"perspective", {{"yfov", 4.0}, {"znear", 0.1}}}});
+        d.j["nodes"][0]["camera"] =
+            d.camera({{"type", "perspective"}, {"perspective", {{"yfov", 4.0}, {"znear", 0.1}}}});
     });
     broken("camera_zfar_below_znear", [](Doc& d) {
-        d.j["nodes"][0]["camera"] = d.camera({{"type", "perspective"}, {"perspective", {{"yfov", 1.0}, {"znear", 2}, {"zfar", 1}}}});
+        d.j["nodes"][0]["camera"] =
+            d.camera({{"type", "perspective"}, {"perspective", {{"yfov", 1.0}, {"znear", 2}, {"zfar", 1}}}});
     });
     broken("matrix_short", [](Doc& d) { d.j["nodes"][0]["matrix"] = {1, 0, 0}; });
     broken("rotation_zero", [](Doc& d) { d.j["nodes"][0]["rotation"] = {0, 0, 0, 0}; });
@@ -327,26 +364,34 @@ inline std::vector<Seed> generated() {
         d.j["meshes"][0]["primitives"][0]["material"] = d.material({{"extras", {{"phong", 3}}}});
     });
     broken("phong_bad_vec3", [](Doc& d) {
-        d.j["meshes"][0]["primitives"][0]["material"] = d.material({{"extras", {{"phong", {{"diffuse", {1, "x", 2}}}}}}});
+        d.j["meshes"][0]["primitives"][0]["material"] =
+            d.material({{"extras", {{"phong", {{"diffuse", {1, "x", 2}}}}}}});
     });
-    broken("base_color_short", [](Doc& d) {  // tinygltf reports it but keeps the default: a warning
-        d.j["meshes"][0]["primitives"][0]["material"] = d.material({{"pbrMetallicRoughness", {{"baseColorFactor", {1, 1}}}}});
-    }, Expect::Either);
+    broken(
+        "base_color_short",
+        [](Doc& d) {  // tinygltf reports it but keeps the default: a warning
+            d.j["meshes"][0]["primitives"][0]["material"] =
+                d.material({{"pbrMetallicRoughness", {{"baseColorFactor", {1, 1}}}}});
+        },
+        Expect::Either);
     broken("texture_missing", [](Doc& d) {
-        d.j["meshes"][0]["primitives"][0]["material"] = d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 2}}}}}});
+        d.j["meshes"][0]["primitives"][0]["material"] =
+            d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 2}}}}}});
     });
     broken("image_view_oob", [](Doc& d) {  // tinygltf PR #512
         d.j["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 30}, {"byteLength", 1000}});
         d.j["images"] = json::array({{{"bufferView", 1}, {"mimeType", "image/png"}}});
         d.j["textures"] = json::array({{{"source", 0}}});
-        d.j["meshes"][0]["primitives"][0]["material"] = d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
+        d.j["meshes"][0]["primitives"][0]["material"] =
+            d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
     });
     broken("image_huge_png", [](Doc& d) {
         std::vector<uint8_t> p = png(1, 1, 6, 8, {1, 2, 3, 4});
         p[16] = 0x7f;  // width 0x7f000001
         d.j["images"] = json::array({{{"uri", "data:image/png;base64," + base64(p)}}});
         d.j["textures"] = json::array({{{"source", 0}}});
-        d.j["meshes"][0]["primitives"][0]["material"] = d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
+        d.j["meshes"][0]["primitives"][0]["material"] =
+            d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
     });
     broken("image_jpeg_dht_overflow", [](Doc& d) {  // stb_image 2.27 writes past its Huffman tables
         std::vector<uint8_t> j = jpeg4x4();
@@ -357,20 +402,23 @@ inline std::vector<Seed> generated() {
             }
         d.j["images"] = json::array({{{"uri", "data:image/jpeg;base64," + base64(j)}}});
         d.j["textures"] = json::array({{{"source", 0}}});
-        d.j["meshes"][0]["primitives"][0]["material"] = d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
+        d.j["meshes"][0]["primitives"][0]["material"] =
+            d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
     });
     broken("image_tga_refused", [](Doc& d) {  // not a glTF image format; stb_image's TGA decoder is refused
         const std::vector<uint8_t> tga = {0, 0, 2, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 1, 0, 24, 0, 10, 20, 30};
         d.j["images"] = json::array({{{"uri", "data:image/png;base64," + base64(tga)}}});
         d.j["textures"] = json::array({{{"source", 0}}});
-        d.j["meshes"][0]["primitives"][0]["material"] = d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
+        d.j["meshes"][0]["primitives"][0]["material"] =
+            d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
     });
     broken("image_bmp_bomb", [](Doc& d) {  // a 4096x4096 header on a 1x1 BMP's bytes
         std::vector<uint8_t> b = patternBmp(1, 1);
         b[18] = 0, b[19] = 0x10, b[22] = 0, b[23] = 0x10;
         d.j["images"] = json::array({{{"uri", "data:image/bmp;base64," + base64(b)}}});
         d.j["textures"] = json::array({{{"source", 0}}});
-        d.j["meshes"][0]["primitives"][0]["material"] = d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
+        d.j["meshes"][0]["primitives"][0]["material"] =
+            d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
     });
     broken("image_jpeg_too_wide", [](Doc& d) {  // 40000x1 in the frame header: refused before decoding
         std::vector<uint8_t> j = jpeg4x4();
@@ -381,7 +429,8 @@ inline std::vector<Seed> generated() {
             }
         d.j["images"] = json::array({{{"uri", "data:image/jpeg;base64," + base64(j)}}});
         d.j["textures"] = json::array({{{"source", 0}}});
-        d.j["meshes"][0]["primitives"][0]["material"] = d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
+        d.j["meshes"][0]["primitives"][0]["material"] =
+            d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
     });
     broken("instanced_triangles_over_limit", [](Doc& d) {  // 100 nodes x 2^20 / 3 triangles > 2^25
         d.j["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = d.accessor(-1, kFloat, 1 << 20, "VEC3");
@@ -390,13 +439,15 @@ inline std::vector<Seed> generated() {
     broken("image_garbage", [](Doc& d) {
         d.j["images"] = json::array({{{"uri", "data:image/png;base64," + base64({1, 2, 3, 4, 5, 6, 7, 8})}}});
         d.j["textures"] = json::array({{{"source", 0}}});
-        d.j["meshes"][0]["primitives"][0]["material"] = d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
+        d.j["meshes"][0]["primitives"][0]["material"] =
+            d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
     });
     broken("sampler_bad_wrap", [](Doc& d) {
         d.j["images"] = json::array({{{"uri", "data:image/bmp;base64," + base64(patternBmp(1, 1))}}});
         d.j["samplers"] = json::array({{{"wrapS", 1234}}});
         d.j["textures"] = json::array({{{"source", 0}, {"sampler", 0}}});
-        d.j["meshes"][0]["primitives"][0]["material"] = d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
+        d.j["meshes"][0]["primitives"][0]["material"] =
+            d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
     });
     broken("extension_required", [](Doc& d) { d.j["extensionsRequired"] = {"KHR_draco_mesh_compression"}; });
     broken("position_missing", [](Doc& d) { d.j["meshes"][0]["primitives"][0]["attributes"] = {{"NORMAL", 0}}; });
@@ -421,16 +472,26 @@ inline std::vector<Seed> generated() {
         auto u32at = [](std::vector<unsigned char>& v, size_t o, uint32_t x) {
             for (int i = 0; i < 4; ++i) v[o + size_t(i)] = uint8_t(x >> (8 * i));
         };
-        variant("glb_version1.glb", [&](auto& v) { u32at(v, 4, 1); }, Expect::Throws);
-        variant("glb_length_big.glb", [&](auto& v) { u32at(v, 8, uint32_t(v.size() + 4)); }, Expect::Throws);
-        variant("glb_length_wrap.glb", [&](auto& v) { u32at(v, 12, 0xfffffff0u); }, Expect::Throws);  // tinygltf #372
-        variant("glb_json_unaligned.glb", [&](auto& v) { u32at(v, 12, 5); }, Expect::Throws);
-        variant("glb_json_zero.glb", [&](auto& v) { u32at(v, 12, 0); }, Expect::Throws);
-        variant("glb_not_json.glb", [&](auto& v) { v[16] = 'X'; }, Expect::Throws);
-        variant("glb_bin_wrap.glb", [&](auto& v) { u32at(v, 20 + (v[12] | v[13] << 8), 0xfffffffcu); }, Expect::Throws);
-        variant("glb_bin_type.glb", [&](auto& v) { v[24 + (v[12] | v[13] << 8)] = 'X'; }, Expect::Throws);
-        variant("glb_truncated.glb", [&](auto& v) { v.resize(v.size() - 6); }, Expect::Throws);
-        variant("glb_header_only.glb", [&](auto& v) { v.resize(12); }, Expect::Throws);
+        variant(
+            "glb_version1.glb", [&](auto& v) { u32at(v, 4, 1); }, Expect::Throws);
+        variant(
+            "glb_length_big.glb", [&](auto& v) { u32at(v, 8, uint32_t(v.size() + 4)); }, Expect::Throws);
+        variant(
+            "glb_length_wrap.glb", [&](auto& v) { u32at(v, 12, 0xfffffff0u); }, Expect::Throws);  // tinygltf #372
+        variant(
+            "glb_json_unaligned.glb", [&](auto& v) { u32at(v, 12, 5); }, Expect::Throws);
+        variant(
+            "glb_json_zero.glb", [&](auto& v) { u32at(v, 12, 0); }, Expect::Throws);
+        variant(
+            "glb_not_json.glb", [&](auto& v) { v[16] = 'X'; }, Expect::Throws);
+        variant(
+            "glb_bin_wrap.glb", [&](auto& v) { u32at(v, 20 + (v[12] | v[13] << 8), 0xfffffffcu); }, Expect::Throws);
+        variant(
+            "glb_bin_type.glb", [&](auto& v) { v[24 + (v[12] | v[13] << 8)] = 'X'; }, Expect::Throws);
+        variant(
+            "glb_truncated.glb", [&](auto& v) { v.resize(v.size() - 6); }, Expect::Throws);
+        variant(
+            "glb_header_only.glb", [&](auto& v) { v.resize(12); }, Expect::Throws);
         // JSON chunk padded with NULs instead of spaces: tolerated.
         std::string j = d.glbJson();
         j += '\0';

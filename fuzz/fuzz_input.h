@@ -26,8 +26,8 @@ inline constexpr unsigned char kAssembledGlb = 0x01;
 inline constexpr tessera::LoadLimits kFuzzLimits{.triangles = 1 << 18, .vertices = 1 << 18, .textureBytes = 256 << 20};
 
 struct Document {
-    std::string name;                 // "fuzz.glb" or "fuzz.gltf" (only used in messages)
-    std::vector<unsigned char> owned; // the assembled GLB, when one was built
+    std::string name;                  // "fuzz.glb" or "fuzz.gltf" (only used in messages)
+    std::vector<unsigned char> owned;  // the assembled GLB, when one was built
     const unsigned char* data = nullptr;
     size_t size = 0;
 };
@@ -77,7 +77,8 @@ inline Document decodeInput(const unsigned char* data, size_t size) {
         const void* nul = std::memchr(text, 0, rest);
         const size_t jsonSize = nul ? size_t(static_cast<const char*>(nul) - text) : rest;
         const std::string_view json(text, jsonSize);
-        const std::string_view bin = nul ? std::string_view(text + jsonSize + 1, rest - jsonSize - 1) : std::string_view();
+        const std::string_view bin =
+            nul ? std::string_view(text + jsonSize + 1, rest - jsonSize - 1) : std::string_view();
         doc.owned = makeGlb(json, bin);
         doc.name = "fuzz.glb";
         doc.data = doc.owned.data();

@@ -38,10 +38,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 
     tessera::PhongOptions options;
     switch (size % 4) {
-        case 1: options.reference = true; break;
-        case 2: options.specialized = false; break;
-        case 3: options.cullLights = false; options.cullEpsilon = 1e-3f; break;
-        default: break;
+        case 1:
+            options.reference = true;
+            break;
+        case 2:
+            options.specialized = false;
+            break;
+        case 3:
+            options.cullLights = false;
+            options.cullEpsilon = 1e-3f;
+            break;
+        default:
+            break;
     }
     tessera::Framebuffer fb;
     if (!tessera::resizeFramebuffer(fb, kWidth, kHeight, tessera::ColorFormat::RGBA32F)) std::abort();
@@ -51,8 +59,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 
     for (size_t i = 0; i < fb.rgba32f.size(); ++i)
         if (!std::isfinite(fb.rgba32f[i])) {
-            std::fprintf(stderr, "pixel (%zu, %zu) channel %zu is %g (options %zu)\n", i / 4 % kWidth, i / 4 / kWidth, i % 4,
-                         double(fb.rgba32f[i]), size % 4);
+            std::fprintf(stderr, "pixel (%zu, %zu) channel %zu is %g (options %zu)\n", i / 4 % kWidth, i / 4 / kWidth,
+                         i % 4, double(fb.rgba32f[i]), size % 4);
             std::abort();
         }
     for (size_t i = 0; i < fb.depth.size(); ++i)

@@ -44,8 +44,8 @@ Seed encodedTexture(const char* format) {
     seeds::Doc d = seeds::triangleDoc();
     d.j["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"] = d.vec2({{0, 0}, {1, 0}, {0, 1}});
     const int view = d.view(encoded);
-    d.j["images"] = json::array({{{"uri", "data:" + mime + ";base64," + seeds::base64(encoded)}},
-                                 {{"bufferView", view}, {"mimeType", mime}}});
+    d.j["images"] = json::array(
+        {{{"uri", "data:" + mime + ";base64," + seeds::base64(encoded)}}, {{"bufferView", view}, {"mimeType", mime}}});
     d.j["textures"] = json::array({{{"source", 0}}, {{"source", 1}}});
     d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
     d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 1}}}}}});
@@ -70,7 +70,8 @@ int main(int argc, char** argv) {
 
     int loads = 0, throws = 0, unexpected = 0;
     for (const Seed& s : all) {
-        std::ofstream(dir / s.name, std::ios::binary).write(reinterpret_cast<const char*>(s.bytes.data()), std::streamsize(s.bytes.size()));
+        std::ofstream(dir / s.name, std::ios::binary)
+            .write(reinterpret_cast<const char*>(s.bytes.data()), std::streamsize(s.bytes.size()));
         const Document doc = decodeInput(s.bytes.data(), s.bytes.size());
         bool loaded = false;
         std::string error;
@@ -86,7 +87,7 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "unexpected: %s %s %s\n", s.name.c_str(), loaded ? "loaded" : "threw:", error.c_str());
         }
     }
-    std::printf("%zu seeds written to %s: %d load, %d are refused, %d unexpected\n", all.size(), dir.c_str(), loads, throws,
-                unexpected);
+    std::printf("%zu seeds written to %s: %d load, %d are refused, %d unexpected\n", all.size(), dir.c_str(), loads,
+                throws, unexpected);
     return unexpected ? 1 : 0;
 }

@@ -15,8 +15,8 @@ namespace tessera_fuzz {
     std::abort();
 }
 
-#define TESSERA_FUZZ_REQUIRE(cond) \
-    do {                           \
+#define TESSERA_FUZZ_REQUIRE(cond)                     \
+    do {                                               \
         if (!(cond)) ::tessera_fuzz::violation(#cond); \
     } while (0)
 
@@ -48,7 +48,8 @@ inline void checkScene(const tessera::Scene& s) {
             TESSERA_FUZZ_REQUIRE(l.width >= 1 && l.height >= 1);
             TESSERA_FUZZ_REQUIRE(l.texels.size() == size_t(l.width) * size_t(l.height));
             for (const auto& x : l.texels)
-                TESSERA_FUZZ_REQUIRE(std::isfinite(x.x) && std::isfinite(x.y) && std::isfinite(x.z) && std::isfinite(x.w));
+                TESSERA_FUZZ_REQUIRE(std::isfinite(x.x) && std::isfinite(x.y) && std::isfinite(x.z) &&
+                                     std::isfinite(x.w));
         }
         TESSERA_FUZZ_REQUIRE(t.levels.back().width == 1 && t.levels.back().height == 1);
     }

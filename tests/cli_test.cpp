@@ -37,8 +37,8 @@ std::string slurp(const fs::path& p) {
 
 Run runCli(const std::string& args) {
     const fs::path dir = scratchDir();
-    const std::string command = std::string("'") + TESSERA_CLI + "' " + args + " > '" + (dir / "stdout").string() + "' 2> '" +
-                                (dir / "stderr").string() + "'";
+    const std::string command = std::string("'") + TESSERA_CLI + "' " + args + " > '" + (dir / "stdout").string() +
+                                "' 2> '" + (dir / "stderr").string() + "'";
     const int status = std::system(command.c_str());
     return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "stdout"), slurp(dir / "stderr")};
 }
@@ -54,7 +54,8 @@ TEST_CASE("render with only -o draws the built-in demo scene", "[cli]") {
     CHECK(image.width == 160);
     CHECK(image.height == 90);
     size_t lit = 0;
-    for (size_t i = 0; i < image.rgba8.size(); i += 4) lit += (image.rgba8[i] | image.rgba8[i + 1] | image.rgba8[i + 2]) != 0;
+    for (size_t i = 0; i < image.rgba8.size(); i += 4)
+        lit += (image.rgba8[i] | image.rgba8[i + 1] | image.rgba8[i + 2]) != 0;
     CHECK(lit > image.rgba8.size() / 4 / 4);  // the floor and the cuboids cover much of the frame
 }
 
@@ -62,16 +63,17 @@ TEST_CASE("render --stats json reports the frame", "[cli]") {
     const fs::path out = scratchDir() / "stats.png";
     const Run r = runCli("render -o '" + out.string() + "' --width 64 --height 48 --frames 2 --threads 1 --stats json");
     REQUIRE(r.exitCode == 0);
-    for (const char* key : {"\"width\": 64", "\"height\": 48", "\"threads\": 1", "\"frames\": 2", "\"median_ms\"", "\"min_ms\"",
-                            "\"triangles\"", "\"fragments_shaded\"", "\"lights\": 1"})
+    for (const char* key : {"\"width\": 64", "\"height\": 48", "\"threads\": 1", "\"frames\": 2", "\"median_ms\"",
+                            "\"min_ms\"", "\"triangles\"", "\"fragments_shaded\"", "\"lights\": 1"})
         CHECK(r.out.find(key) != std::string::npos);
 }
 
 TEST_CASE("bad arguments exit 2 with a message", "[cli]") {
-    for (const char* args : {"render", "render -o x.png --width 0", "render -o x.png --width abc", "render -o x.png --pow fast",
-                             "render -o x.png --width 12abc", "render -o x.png --height 1e3", "render -o x.png --threads 100000",
-                             "render -o x.png --camera 1,2", "render a.gltf b.gltf -o x.png", "render -o x.png --pow libm --rsqrt fast",
-                             "frobnicate", ""}) {
+    for (const char* args :
+         {"render", "render -o x.png --width 0", "render -o x.png --width abc", "render -o x.png --pow fast",
+          "render -o x.png --width 12abc", "render -o x.png --height 1e3", "render -o x.png --threads 100000",
+          "render -o x.png --camera 1,2", "render a.gltf b.gltf -o x.png", "render -o x.png --pow libm --rsqrt fast",
+          "frobnicate", ""}) {
         INFO(args);
         const Run r = runCli(args);
         CHECK(r.exitCode == 2);
@@ -100,7 +102,8 @@ TEST_CASE("a missing or corrupt scene exits 1 and leaves the old output untouche
     const fs::path corrupt = dir / "corrupt.gltf";
     {
         std::ofstream f(corrupt);
-        f << "{ \"asset\": {\"version\": \"2.0\"}, \"meshes\": [ {\"primitives\": [ {\"attributes\": {\"POSITION\": 7}} ]} ]";
+        f << "{ \"asset\": {\"version\": \"2.0\"}, \"meshes\": [ {\"primitives\": [ {\"attributes\": {\"POSITION\": "
+             "7}} ]} ]";
     }
     for (const fs::path& scene : {dir / "does_not_exist.gltf", corrupt}) {
         INFO(scene.string());

@@ -19,12 +19,18 @@ namespace {
 
 double planeValue(const glm::dvec4& p, int plane, const ClipVolume& v) {
     switch (plane) {
-        case 0: return p.w - p.z;
-        case 1: return p.z;
-        case 2: return p.x + v.guardX * p.w;
-        case 3: return v.guardX * p.w - p.x;
-        case 4: return p.y + v.guardY * p.w;
-        default: return v.guardY * p.w - p.y;
+        case 0:
+            return p.w - p.z;
+        case 1:
+            return p.z;
+        case 2:
+            return p.x + v.guardX * p.w;
+        case 3:
+            return v.guardX * p.w - p.x;
+        case 4:
+            return p.y + v.guardY * p.w;
+        default:
+            return v.guardY * p.w - p.y;
     }
 }
 
@@ -81,9 +87,9 @@ TEST_CASE("outcode flags each plane a vertex is outside of; NaN is outside every
     v.guardY = 3;
     v.farPlane = true;
     CHECK(outcode({0, 0, 0.5, 1}, v) == 0);
-    CHECK(outcode({2, 3, 1, 1}, v) == 0);   // on the planes counts as inside
+    CHECK(outcode({2, 3, 1, 1}, v) == 0);  // on the planes counts as inside
     CHECK(outcode({0, 0, 0, 1}, v) == 0);
-    CHECK(outcode({0, 0, 1.5, 1}, v) == 1u);  // in front of the near plane
+    CHECK(outcode({0, 0, 1.5, 1}, v) == 1u);   // in front of the near plane
     CHECK(outcode({0, 0, -0.5, 1}, v) == 2u);  // beyond the far plane
     CHECK(outcode({-2.5, 0, 0.5, 1}, v) == 4u);
     CHECK(outcode({2.5, 0, 0.5, 1}, v) == 8u);
@@ -135,7 +141,8 @@ TEST_CASE("clipTriangle keeps the polygon inside the volume and its barycentrics
         clipped += n > 0;
         for (int k = 0; k < n; ++k) {
             const ClipVertex& c = out[k];
-            const double scale = std::max({std::abs(in[0].position.w), std::abs(in[1].position.w), std::abs(in[2].position.w)}) * 4;
+            const double scale =
+                std::max({std::abs(in[0].position.w), std::abs(in[1].position.w), std::abs(in[2].position.w)}) * 4;
             for (int plane = 0; plane < 6; ++plane) {
                 if (plane == 1 && !v.farPlane) continue;
                 REQUIRE(planeValue(c.position, plane, v) >= -1e-12 * scale);
@@ -175,8 +182,10 @@ TEST_CASE("an edge shared by two triangles is clipped to bit-identical vertices"
             if (o2[k].b2 == 0) e2.push_back(o2[k].position);
         if (e1.size() < 2 || e2.size() < 2) continue;  // the edge is not part of both polygons
         ++shared;
-        std::sort(e1.begin(), e1.end(), [](auto& p, auto& q) { return std::tie(p.x, p.y, p.z, p.w) < std::tie(q.x, q.y, q.z, q.w); });
-        std::sort(e2.begin(), e2.end(), [](auto& p, auto& q) { return std::tie(p.x, p.y, p.z, p.w) < std::tie(q.x, q.y, q.z, q.w); });
+        std::sort(e1.begin(), e1.end(),
+                  [](auto& p, auto& q) { return std::tie(p.x, p.y, p.z, p.w) < std::tie(q.x, q.y, q.z, q.w); });
+        std::sort(e2.begin(), e2.end(),
+                  [](auto& p, auto& q) { return std::tie(p.x, p.y, p.z, p.w) < std::tie(q.x, q.y, q.z, q.w); });
         REQUIRE(e1.size() == e2.size());
         for (size_t k = 0; k < e1.size(); ++k) REQUIRE(e1[k] == e2[k]);
     }
@@ -198,7 +207,8 @@ TEST_CASE("triangles crossing the near plane or behind the camera match the refe
             for (int k = 0; k < 3; ++k) {
                 // View-space points from 2 units behind to 40 in front, at most ~2x the view width aside.
                 const double z = -40 * (u(rng) * 0.5 + 0.5) + 2 * (i % 3 == 0 ? 1 : 0) * std::abs(u(rng)) + 1.5;
-                const glm::dvec3 view(u(rng) * (std::abs(z) + 1), u(rng) * (std::abs(z) + 1), k == 0 ? std::abs(z) * 0.2 : z);
+                const glm::dvec3 view(u(rng) * (std::abs(z) + 1), u(rng) * (std::abs(z) + 1),
+                                      k == 0 ? std::abs(z) * 0.2 : z);
                 p[k] = glm::vec3(worldFromView * glm::dvec4(view, 1.0));
             }
             const Mismatches r = compareWithReference(renderer, camera, p, fb);
@@ -212,7 +222,8 @@ TEST_CASE("triangles crossing the near plane or behind the camera match the refe
     }
 }
 
-TEST_CASE("triangles with vertices at 1e5 to 1e7 and tiny w match the reference coverage", "[clip][reference][robust]") {
+TEST_CASE("triangles with vertices at 1e5 to 1e7 and tiny w match the reference coverage",
+          "[clip][reference][robust]") {
     const int width = 80, height = 64;
     Renderer renderer(1);
     Framebuffer fb = makeTarget(width, height);
@@ -228,14 +239,17 @@ TEST_CASE("triangles with vertices at 1e5 to 1e7 and tiny w match the reference 
             if (k == 0) d.z = -std::abs(d.z) - 0.3;  // one vertex roughly in front
             if (i % 4 == 1 && k == 1) {
                 // w ~ 1e-7 or below: in the camera plane, far to the side.
-                p[k] = glm::vec3(glm::dvec3(camera.worldFromView * glm::dvec4(u(rng) * r, u(rng) * r, -1e-7 * std::abs(u(rng)), 1)));
+                p[k] = glm::vec3(
+                    glm::dvec3(camera.worldFromView * glm::dvec4(u(rng) * r, u(rng) * r, -1e-7 * std::abs(u(rng)), 1)));
                 continue;
             }
             p[k] = glm::vec3(glm::normalize(d) * r);
         }
         const Mismatches m = compareWithReference(renderer, camera, p, fb);
-        if (m.count) WARN("triangle " << i << ": " << m.count << " mismatches; (" << p[0].x << "," << p[0].y << "," << p[0].z << ") ("
-                                      << p[1].x << "," << p[1].y << "," << p[1].z << ") (" << p[2].x << "," << p[2].y << "," << p[2].z << ")");
+        if (m.count)
+            WARN("triangle " << i << ": " << m.count << " mismatches; (" << p[0].x << "," << p[0].y << "," << p[0].z
+                             << ") (" << p[1].x << "," << p[1].y << "," << p[1].z << ") (" << p[2].x << "," << p[2].y
+                             << "," << p[2].z << ")");
         mismatches += m.count;
         inside += m.inside;
     }
@@ -268,7 +282,8 @@ TEST_CASE("a mesh clipped by the near plane stays watertight", "[clip][watertigh
             }
         for (int r = 0; r < n; ++r)
             for (int c = 0; c < n; ++c) {
-                const uint32_t i00 = uint32_t(r * (n + 1) + c), i01 = i00 + 1, i10 = i00 + uint32_t(n + 1), i11 = i10 + 1;
+                const uint32_t i00 = uint32_t(r * (n + 1) + c), i01 = i00 + 1, i10 = i00 + uint32_t(n + 1),
+                               i11 = i10 + 1;
                 soup.indices.insert(soup.indices.end(), {i00, i01, i11, i00, i11, i10});
             }
         const std::vector<int> counts = coverageCounts(renderer, camera, soup, width, height);
@@ -296,7 +311,8 @@ TEST_CASE("a mesh clipped by the near plane stays watertight", "[clip][watertigh
                 if (outline) continue;
                 const int expected = (r1[i] != RefCoverage::Outside || r2[i] != RefCoverage::Outside) ? 1 : 0;
                 inside += expected;
-                if (got != expected && ++wrong < 10) FAIL_CHECK("pixel " << x << "," << y << ": " << got << " vs " << expected);
+                if (got != expected && ++wrong < 10)
+                    FAIL_CHECK("pixel " << x << "," << y << ": " << got << " vs " << expected);
             }
         }
         CHECK(wrong == 0);

@@ -61,12 +61,14 @@ TEST_CASE("encodeUnorm8 is round-to-nearest for every float near a decision poin
         std::memcpy(&bits, &centre, sizeof bits);
         for (uint32_t b = bits - 4096; b <= bits + 4096; ++b) {
             const float v = floatFromBits(b);
-            if (!isNearest(v, encodeUnorm8(v)) && ++failures < 5) FAIL_CHECK("value " << v << " -> " << int(encodeUnorm8(v)));
+            if (!isNearest(v, encodeUnorm8(v)) && ++failures < 5)
+                FAIL_CHECK("value " << v << " -> " << int(encodeUnorm8(v)));
         }
     }
     for (uint32_t b = 0; b <= 0x3f800000u; b += 997) {
         const float v = floatFromBits(b);
-        if (!isNearest(v, encodeUnorm8(v)) && ++failures < 5) FAIL_CHECK("value " << v << " -> " << int(encodeUnorm8(v)));
+        if (!isNearest(v, encodeUnorm8(v)) && ++failures < 5)
+            FAIL_CHECK("value " << v << " -> " << int(encodeUnorm8(v)));
     }
     CHECK(failures == 0);
 }
@@ -96,7 +98,8 @@ TEST_CASE("resizeFramebuffer accepts [1, kMaxFramebufferSize] and rejects other 
     // Every buffer starts on a 64-byte cache line (malloc gives 16-byte offsets at these sizes).
     for (ColorFormat format : {ColorFormat::RGBA8, ColorFormat::RGBA32F}) {
         REQUIRE(resizeFramebuffer(fb, 1920, 1080, format));
-        const void* colour = format == ColorFormat::RGBA8 ? static_cast<const void*>(fb.rgba8.data()) : fb.rgba32f.data();
+        const void* colour =
+            format == ColorFormat::RGBA8 ? static_cast<const void*>(fb.rgba8.data()) : fb.rgba32f.data();
         CHECK(reinterpret_cast<uintptr_t>(colour) % 64 == 0);
         CHECK(reinterpret_cast<uintptr_t>(fb.depth.data()) % 64 == 0);
     }
@@ -147,8 +150,8 @@ TEST_CASE("an RGBA8 target receives the clamped, rounded shader colour and the b
     Framebuffer fb;
     REQUIRE(resizeFramebuffer(fb, w, h, ColorFormat::RGBA8));
     // A rectangle [10, 50) x [20, 60) from two triangles on exact pixel positions.
-    const glm::vec3 p[4] = {test::pixelPoint(10, 20, w, h), test::pixelPoint(50, 20, w, h), test::pixelPoint(50, 60, w, h),
-                            test::pixelPoint(10, 60, w, h)};
+    const glm::vec3 p[4] = {test::pixelPoint(10, 20, w, h), test::pixelPoint(50, 20, w, h),
+                            test::pixelPoint(50, 60, w, h), test::pixelPoint(10, 60, w, h)};
     const glm::vec3 positions[6] = {p[0], p[3], p[2], p[0], p[2], p[1]};  // counter-clockwise in the image
     Draw draw;
     draw.mesh.positions = positions;
@@ -196,9 +199,12 @@ TEST_CASE("the RGBA8 resolve of the Phong kernels rounds like encodeUnorm8, deci
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             const size_t i = (size_t(y) * w + size_t(x)) * 3;
-            const uint32_t m = test::addMaterial(scene, test::phongMaterial(glm::vec3(0.0f), glm::vec3(0.0f), glm::vec3(0.0f), 1.0f,
-                                                                            {values[i], values[i + 1], values[i + 2]}));
-            test::addGeometry(scene, test::planeGeometry(glm::dvec3(test::pixelPoint(x + 0.5, y + 0.5, w, h)), {0.5, 0, 0}, {0, 0.5, 0}), m);
+            const uint32_t m =
+                test::addMaterial(scene, test::phongMaterial(glm::vec3(0.0f), glm::vec3(0.0f), glm::vec3(0.0f), 1.0f,
+                                                             {values[i], values[i + 1], values[i + 2]}));
+            test::addGeometry(
+                scene,
+                test::planeGeometry(glm::dvec3(test::pixelPoint(x + 0.5, y + 0.5, w, h)), {0.5, 0, 0}, {0, 0.5, 0}), m);
         }
     const Framebuffer fb = test::renderImage(scene, test::pixelCamera(), w, h, PhongOptions{}, ColorFormat::RGBA8);
     INFO("instruction set " << phongIsaName());

@@ -25,7 +25,8 @@ namespace fs = std::filesystem;
 bool loadsAsFuzzed(const std::vector<unsigned char>& bytes, std::string& error) {
     const tessera_fuzz::Document doc = tessera_fuzz::decodeInput(bytes.data(), bytes.size());
     try {
-        const tessera::Scene scene = tessera::loadGltfFromMemory(doc.name, doc.data, doc.size, "", tessera_fuzz::kFuzzLimits);
+        const tessera::Scene scene =
+            tessera::loadGltfFromMemory(doc.name, doc.data, doc.size, "", tessera_fuzz::kFuzzLimits);
         (void)scene;
         return true;
     } catch (const tessera::SceneError& e) {
@@ -53,13 +54,14 @@ TEST_CASE("fuzz regression inputs load or throw SceneError", "[fuzz]") {
         INFO("regression input " << f.filename().string());
         std::string error;
         bool loaded = false;
-        CHECK_NOTHROW(loaded = loadsAsFuzzed(readFile(f), error));  // SceneError is caught inside
+        CHECK_NOTHROW(loaded = loadsAsFuzzed(readFile(f), error));     // SceneError is caught inside
         if (!loaded) CHECK_THAT(error, Catch::StartsWith("fuzz.gl"));  // the message names the document
     }
 }
 
 TEST_CASE("fuzz corpus seeds load or are refused as expected", "[fuzz]") {
-    const std::vector<tessera_fuzz::Seed> seeds = tessera_fuzz::corpusSeeds(std::string(TESSERA_SOURCE_DIR) + "/scenes");
+    const std::vector<tessera_fuzz::Seed> seeds =
+        tessera_fuzz::corpusSeeds(std::string(TESSERA_SOURCE_DIR) + "/scenes");
     REQUIRE(seeds.size() > 100);
     size_t loads = 0, refused = 0;
     for (const tessera_fuzz::Seed& s : seeds) {

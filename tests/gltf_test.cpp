@@ -69,7 +69,8 @@ struct TempDir {
         return path / name;
     }
     fs::path write(const std::string& name, const std::vector<uint8_t>& bytes) const {
-        std::ofstream(path / name, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+        std::ofstream(path / name, std::ios::binary)
+            .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
         return path / name;
     }
 };
@@ -80,13 +81,15 @@ float srgb(int v) {
 }
 
 void checkVec(const glm::vec3& got, const glm::dvec3& want, double eps = 1e-5) {
-    INFO("got (" << got.x << ", " << got.y << ", " << got.z << "), want (" << want.x << ", " << want.y << ", " << want.z << ")");
+    INFO("got (" << got.x << ", " << got.y << ", " << got.z << "), want (" << want.x << ", " << want.y << ", " << want.z
+                 << ")");
     CHECK(std::abs(got.x - want.x) <= eps);
     CHECK(std::abs(got.y - want.y) <= eps);
     CHECK(std::abs(got.z - want.z) <= eps);
 }
 void checkVec(const glm::dvec3& got, const glm::dvec3& want, double eps = 1e-9) {
-    INFO("got (" << got.x << ", " << got.y << ", " << got.z << "), want (" << want.x << ", " << want.y << ", " << want.z << ")");
+    INFO("got (" << got.x << ", " << got.y << ", " << got.z << "), want (" << want.x << ", " << want.y << ", " << want.z
+                 << ")");
     CHECK(std::abs(got.x - want.x) <= eps);
     CHECK(std::abs(got.y - want.y) <= eps);
     CHECK(std::abs(got.z - want.z) <= eps);
@@ -134,7 +137,8 @@ TEST_CASE("normals, TEXCOORD_0 and u8/u16/u32 indices", "[gltf]") {
             if (type == kUInt) idx = d.indices(quadIndices, type);
             const std::vector<glm::vec3> normals(4, glm::vec3(0, 0, 1));
             const std::vector<glm::vec2> uvs = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
-            d.mesh({{"attributes", {{"POSITION", d.vec3(kQuad)}, {"NORMAL", d.vec3(normals)}, {"TEXCOORD_0", d.vec2(uvs)}}},
+            d.mesh({{"attributes",
+                     {{"POSITION", d.vec3(kQuad)}, {"NORMAL", d.vec3(normals)}, {"TEXCOORD_0", d.vec2(uvs)}}},
                     {"indices", idx}});
             d.scene({d.node({{"mesh", 0}})});
             const Scene s = loadText(d.gltf());
@@ -184,8 +188,8 @@ TEST_CASE("non-triangle primitives are skipped with a warning", "[gltf]") {
     CHECK(s.geometries.size() == 1);
     CHECK(s.instances.size() == 1);
     REQUIRE(s.warnings.size() == 2);
-    CHECK_THAT(s.warnings[0], Catch::Contains("modes.gltf") && Catch::Contains("meshes[0].primitives[0]") &&
-                                  Catch::Contains("LINES"));
+    CHECK_THAT(s.warnings[0],
+               Catch::Contains("modes.gltf") && Catch::Contains("meshes[0].primitives[0]") && Catch::Contains("LINES"));
     CHECK_THAT(s.warnings[1], Catch::Contains("meshes[0].primitives[2]") && Catch::Contains("POINTS"));
 
     // A second node instancing the same mesh: one more instance, no new geometry or warning.
@@ -220,7 +224,10 @@ TEST_CASE("nested TRS and matrix transforms place meshes, lights and the camera"
     const int cam = d.camera({{"type", "perspective"}, {"perspective", {{"yfov", 0.5}, {"znear", 0.25}}}});
     d.camera({{"type", "perspective"}, {"perspective", {{"yfov", 1.0}, {"znear", 1.0}, {"zfar", 100.0}}}});
     // node 0: T (1,2,3), R = 90 deg about Z, S = 2: x -> (1,2,3) + 2 * (-x.y, x.x, x.z)
-    d.node({{"translation", {1, 2, 3}}, {"rotation", {0, 0, kSqrtHalf, kSqrtHalf}}, {"scale", {2, 2, 2}}, {"children", {1, 3}}});
+    d.node({{"translation", {1, 2, 3}},
+            {"rotation", {0, 0, kSqrtHalf, kSqrtHalf}},
+            {"scale", {2, 2, 2}},
+            {"children", {1, 3}}});
     // node 1: matrix = translate (0,0,5) * rotate 90 deg about X: x -> (x.x, -x.z, x.y) + (0,0,5)
     d.node({{"matrix", {1, 0, 0, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 0, 5, 1}}, {"mesh", 0}, {"children", {2}}});
     // node 2: translation (1,0,0), carries the spot light
@@ -266,7 +273,9 @@ TEST_CASE("light direction includes non-uniform scale", "[gltf]") {
     const int sun = d.light({{"type", "directional"}});
     const double s = std::sin(std::numbers::pi / 8), c = std::cos(std::numbers::pi / 8);  // 45 deg about Y
     d.node({{"scale", {3, 1, 1}}, {"children", {1}}});
-    d.node({{"rotation", {0, s, 0, c}}, {"translation", {0, 0, 2}}, {"extensions", {{"KHR_lights_punctual", {{"light", sun}}}}}});
+    d.node({{"rotation", {0, s, 0, c}},
+            {"translation", {0, 0, 2}},
+            {"extensions", {{"KHR_lights_punctual", {{"light", sun}}}}}});
     d.scene({0});
     const Scene sc = loadText(d.gltf());
     REQUIRE(sc.lights.size() == 1);
@@ -279,14 +288,18 @@ TEST_CASE("material Phong table: defaults from PBR factors and extras.phong over
     Doc d;
     d.material({{"pbrMetallicRoughness", {{"baseColorFactor", {0.5, 0.25, 0.125, 1}}, {"roughnessFactor", 0.5}}},
                 {"emissiveFactor", {0.1, 0.2, 0.3}},
-                {"doubleSided", true}});                                                           // 0
-    d.material({{"pbrMetallicRoughness", {{"roughnessFactor", 0.0}}}});                           // 1
-    d.material({{"extras", {{"phong", {{"diffuse", {0.1, 0.2, 0.3}}}}}}});                        // 2
+                {"doubleSided", true}});                                    // 0
+    d.material({{"pbrMetallicRoughness", {{"roughnessFactor", 0.0}}}});     // 1
+    d.material({{"extras", {{"phong", {{"diffuse", {0.1, 0.2, 0.3}}}}}}});  // 2
     d.material({{"pbrMetallicRoughness", {{"baseColorFactor", {0.9, 0.9, 0.9, 1}}}},
-                {"extras", {{"phong", {{"ambient", {0.01, 0.02, 0.03}}, {"diffuse", {0.4, 0.5, 0.6}},
-                                       {"specular", {0.7, 0.8, 0.9}}, {"shininess", 64}}}}}});   // 3
-    d.material({{"extras", {{"phong", {{"shininess", -5.0}}}}}});                                 // 4
-    d.material({{"pbrMetallicRoughness", {{"roughnessFactor", 0.9}}}});                           // 5
+                {"extras",
+                 {{"phong",
+                   {{"ambient", {0.01, 0.02, 0.03}},
+                    {"diffuse", {0.4, 0.5, 0.6}},
+                    {"specular", {0.7, 0.8, 0.9}},
+                    {"shininess", 64}}}}}});                             // 3
+    d.material({{"extras", {{"phong", {{"shininess", -5.0}}}}}});        // 4
+    d.material({{"pbrMetallicRoughness", {{"roughnessFactor", 0.9}}}});  // 5
     const int pos = d.vec3(kTriangle);
     json prims = json::array();
     for (int i = 0; i < 6; ++i) prims.push_back({{"attributes", {{"POSITION", pos}}}, {"material", i}});
@@ -300,8 +313,8 @@ TEST_CASE("material Phong table: defaults from PBR factors and extras.phong over
     const Material& m0 = s.materials[0];
     checkVec(m0.diffuse, {0.5, 0.25, 0.125});
     checkVec(m0.ambient, {0.5, 0.25, 0.125});
-    checkVec(m0.specular, {0.25, 0.25, 0.25});       // (1 - 0.5) * 0.5
-    CHECK(m0.shininess == Approx(30.0f));             // a = 0.25: 2/0.0625 - 2
+    checkVec(m0.specular, {0.25, 0.25, 0.25});  // (1 - 0.5) * 0.5
+    CHECK(m0.shininess == Approx(30.0f));       // a = 0.25: 2/0.0625 - 2
     checkVec(m0.emissive, {0.1, 0.2, 0.3});
     CHECK(m0.doubleSided);
 
@@ -350,12 +363,17 @@ TEST_CASE("primitives without a material share one appended default material", "
 TEST_CASE("light defaults and extras.phong overrides (KHR_lights_punctual)", "[gltf]") {
     Doc d;
     const int point = d.light({{"type", "point"}, {"color", {1.0, 0.5, 0.25}}, {"intensity", 2.0}});
-    const int spot = d.light({{"type", "spot"}, {"range", 10.0}, {"spot", {{"innerConeAngle", 0.25}, {"outerConeAngle", 0.5}}}});
+    const int spot =
+        d.light({{"type", "spot"}, {"range", 10.0}, {"spot", {{"innerConeAngle", 0.25}, {"outerConeAngle", 0.5}}}});
     const int spotDefault = d.light({{"type", "spot"}, {"spot", json::object()}});
     const int sun = d.light({{"type", "directional"}, {"intensity", 3.0}});
     const int custom = d.light({{"type", "point"},
-                                {"extras", {{"phong", {{"ambient", {0.1, 0.2, 0.3}}, {"diffuse", {0.4, 0.5, 0.6}},
-                                                       {"specular", {0.7, 0.8, 0.9}}, {"attenuation", {0.5, 0.25, 0.125}}}}}}});
+                                {"extras",
+                                 {{"phong",
+                                   {{"ambient", {0.1, 0.2, 0.3}},
+                                    {"diffuse", {0.4, 0.5, 0.6}},
+                                    {"specular", {0.7, 0.8, 0.9}},
+                                    {"attenuation", {0.5, 0.25, 0.125}}}}}}});
     std::vector<int> nodes;
     for (int l : {point, spot, spotDefault, sun, custom})
         nodes.push_back(d.node({{"extensions", {{"KHR_lights_punctual", {{"light", l}}}}}}));
@@ -440,9 +458,8 @@ TEST_CASE("sparse accessors override the base data", "[gltf]") {
     const int pos = d.vec3(kTriangle);
     const int iv = d.view(bytesOf(std::vector<uint16_t>{2, 0}));  // padded to 4 bytes
     const int vv = d.view(bytesOf(std::vector<glm::vec3>{{5, 5, 5}}));
-    d.j["accessors"][pos]["sparse"] = {{"count", 1},
-                                       {"indices", {{"bufferView", iv}, {"componentType", kUShort}}},
-                                       {"values", {{"bufferView", vv}}}};
+    d.j["accessors"][pos]["sparse"] = {
+        {"count", 1}, {"indices", {{"bufferView", iv}, {"componentType", kUShort}}}, {"values", {{"bufferView", vv}}}};
     d.mesh({{"attributes", {{"POSITION", pos}}}});
     d.scene({d.node({{"mesh", 0}})});
     const Scene s = loadText(d.gltf());
@@ -454,8 +471,8 @@ TEST_CASE("sparse accessors override the base data", "[gltf]") {
 
 TEST_CASE("base colour texture: sRGB decode, mip chain, sampler", "[gltf]") {
     // 3x2 image, top row first: odd width exercises the area-weighted box filter.
-    const std::vector<std::array<uint8_t, 3>> pixels = {{0, 0, 0}, {128, 64, 255}, {255, 255, 255},
-                                                        {10, 20, 30}, {40, 50, 60}, {200, 100, 0}};
+    const std::vector<std::array<uint8_t, 3>> pixels = {{0, 0, 0},    {128, 64, 255}, {255, 255, 255},
+                                                        {10, 20, 30}, {40, 50, 60},   {200, 100, 0}};
     const std::vector<uint8_t> image = bmp(3, 2, pixels);
     Doc d;
     d.j["images"] = json::array({{{"uri", "data:image/bmp;base64," + base64(image)}}});
@@ -535,8 +552,9 @@ TEST_CASE("mip chain of a 4x4 texture from a bufferView image, minFilter without
             CHECK(t.levels[2].width == 1);
             // Level 1 texel (1, 0) averages level-0 texels (2,0), (3,0), (2,1), (3,1).
             for (int c = 0; c < 3; ++c) {
-                const double want = (srgb(pixels[2][size_t(c)]) + srgb(pixels[3][size_t(c)]) + srgb(pixels[6][size_t(c)]) +
-                                     srgb(pixels[7][size_t(c)])) / 4;
+                const double want = (srgb(pixels[2][size_t(c)]) + srgb(pixels[3][size_t(c)]) +
+                                     srgb(pixels[6][size_t(c)]) + srgb(pixels[7][size_t(c)])) /
+                                    4;
                 CHECK(t.levels[1].texels[1][c] == Approx(want).margin(1e-6));
             }
         }
@@ -600,7 +618,8 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
     SECTION("accessor beyond its bufferView") {
         Doc d = triangleDoc();
         d.j["accessors"][0]["count"] = 4;  // 48 bytes in a 36-byte view
-        expect(errorOf([&] { loadText(d.gltf(), "acc.gltf"); }), {"acc.gltf", "accessors[0]", "bufferViews[0]", "meshes[0].primitives[0]"});
+        expect(errorOf([&] { loadText(d.gltf(), "acc.gltf"); }),
+               {"acc.gltf", "accessors[0]", "bufferViews[0]", "meshes[0].primitives[0]"});
         d.j["accessors"][0]["count"] = 3;
         d.j["accessors"][0]["byteOffset"] = 4;  // 4 + 36 > 36
         expect(errorOf([&] { loadText(d.gltf(), "acc.gltf"); }), {"acc.gltf", "accessors[0]", "exceeds"});
@@ -637,17 +656,22 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
         Doc d;
         d.mesh({{"attributes", {{"POSITION", d.vec3(kTriangle)}, {"NORMAL", d.vec3({{0, 0, 1}, {0, 0, 1}})}}}});
         d.scene({d.node({{"mesh", 0}})});
-        expect(errorOf([&] { loadText(d.gltf(), "normals.gltf"); }), {"normals.gltf", "NORMAL has 2 elements, POSITION has 3"});
+        expect(errorOf([&] { loadText(d.gltf(), "normals.gltf"); }),
+               {"normals.gltf", "NORMAL has 2 elements, POSITION has 3"});
         Doc e;
-        e.mesh({{"attributes", {{"POSITION", e.vec3(kTriangle)}, {"TEXCOORD_0", e.vec2({{0, 0}, {1, 0}, {1, 1}, {0, 1}})}}}});
+        e.mesh({{"attributes",
+                 {{"POSITION", e.vec3(kTriangle)}, {"TEXCOORD_0", e.vec2({{0, 0}, {1, 0}, {1, 1}, {0, 1}})}}}});
         e.scene({e.node({{"mesh", 0}})});
-        expect(errorOf([&] { loadText(e.gltf(), "uvs.gltf"); }), {"uvs.gltf", "TEXCOORD_0 has 4 elements, POSITION has 3"});
+        expect(errorOf([&] { loadText(e.gltf(), "uvs.gltf"); }),
+               {"uvs.gltf", "TEXCOORD_0 has 4 elements, POSITION has 3"});
     }
     SECTION("index out of range") {
         Doc d;
-        d.mesh({{"attributes", {{"POSITION", d.vec3(kTriangle)}}}, {"indices", d.indices(std::vector<uint16_t>{0, 1, 3}, kUShort)}});
+        d.mesh({{"attributes", {{"POSITION", d.vec3(kTriangle)}}},
+                {"indices", d.indices(std::vector<uint16_t>{0, 1, 3}, kUShort)}});
         d.scene({d.node({{"mesh", 0}})});
-        expect(errorOf([&] { loadText(d.gltf(), "index.gltf"); }), {"index.gltf", "meshes[0].primitives[0]", "accessors[1]", "index 3"});
+        expect(errorOf([&] { loadText(d.gltf(), "index.gltf"); }),
+               {"index.gltf", "meshes[0].primitives[0]", "accessors[1]", "index 3"});
     }
     SECTION("NaN and Inf attributes") {
         for (float bad : {std::nanf(""), INFINITY}) {
@@ -667,7 +691,8 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
                 }
                 d.mesh({{"attributes", attrs}});
                 d.scene({d.node({{"mesh", 0}})});
-                expect(errorOf([&] { loadText(d.gltf(), "nan.gltf"); }), {"nan.gltf", attribute, "accessors[1]", "element 1"});
+                expect(errorOf([&] { loadText(d.gltf(), "nan.gltf"); }),
+                       {"nan.gltf", attribute, "accessors[1]", "element 1"});
             }
         }
     }
@@ -772,7 +797,8 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
     SECTION("data URI shorter than byteLength") {
         Doc d = triangleDoc();
         json doc = d.j;
-        doc["buffers"] = json::array({{{"byteLength", 1ull << 40}, {"uri", "data:application/octet-stream;base64,AAAA"}}});
+        doc["buffers"] =
+            json::array({{{"byteLength", 1ull << 40}, {"uri", "data:application/octet-stream;base64,AAAA"}}});
         expect(errorOf([&] { loadText(doc.dump(), "uri.gltf"); }), {"uri.gltf", "buffers[0]", "byteLength"});
     }
     SECTION("image bufferView out of range") {
@@ -852,8 +878,10 @@ TEST_CASE("cameras: zfar, orthographic cameras skipped", "[gltf]") {
 
 TEST_CASE("corrupted files never crash: truncations and byte flips", "[gltf]") {
     Doc d;
-    d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}, {"extras", {{"phong", {{"shininess", 8}}}}}});
-    d.j["images"] = json::array({{{"bufferView", d.view(bmp(2, 2, {{1, 2, 3}, {4, 5, 6}, {7, 8, 9}, {10, 11, 12}}))}, {"mimeType", "image/bmp"}}});
+    d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}},
+                {"extras", {{"phong", {{"shininess", 8}}}}}});
+    d.j["images"] = json::array({{{"bufferView", d.view(bmp(2, 2, {{1, 2, 3}, {4, 5, 6}, {7, 8, 9}, {10, 11, 12}}))},
+                                  {"mimeType", "image/bmp"}}});
     d.j["textures"] = json::array({{{"source", 0}}});
     const int l = d.light({{"type", "spot"}, {"spot", json::object()}});
     d.mesh({{"attributes", {{"POSITION", d.vec3(kQuad)}, {"NORMAL", d.vec3(std::vector<glm::vec3>(4, {0, 0, 1}))}}},
@@ -896,7 +924,8 @@ TEST_CASE("every number of a valid document replaced by extreme values never cra
     Doc d;
     d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}, {"roughnessFactor", 0.5}}},
                 {"extras", {{"phong", {{"shininess", 8}, {"diffuse", {1, 1, 1}}}}}}});
-    d.j["images"] = json::array({{{"bufferView", d.view(bmp(2, 2, {{1, 2, 3}, {4, 5, 6}, {7, 8, 9}, {10, 11, 12}}))}, {"mimeType", "image/bmp"}}});
+    d.j["images"] = json::array({{{"bufferView", d.view(bmp(2, 2, {{1, 2, 3}, {4, 5, 6}, {7, 8, 9}, {10, 11, 12}}))},
+                                  {"mimeType", "image/bmp"}}});
     d.j["samplers"] = json::array({{{"wrapS", 33071}, {"minFilter", 9987}}});
     d.j["textures"] = json::array({{{"source", 0}, {"sampler", 0}}});
     const int l = d.light({{"type", "spot"}, {"range", 5}, {"spot", {{"outerConeAngle", 0.5}}}});
@@ -904,7 +933,8 @@ TEST_CASE("every number of a valid document replaced by extreme values never cra
     const int pos = d.vec3(kQuad);
     const int sparseIdx = d.view(bytesOf(std::vector<uint8_t>{1, 0, 0, 0}));
     const int sparseVal = d.view(bytesOf(std::vector<glm::vec3>{{2, 2, 2}}));
-    d.j["accessors"][pos]["sparse"] = {{"count", 1}, {"indices", {{"bufferView", sparseIdx}, {"componentType", kUByte}}},
+    d.j["accessors"][pos]["sparse"] = {{"count", 1},
+                                       {"indices", {{"bufferView", sparseIdx}, {"componentType", kUByte}}},
                                        {"values", {{"bufferView", sparseVal}}}};
     d.mesh({{"attributes", {{"POSITION", pos}, {"TEXCOORD_0", d.vec2({{0, 0}, {1, 0}, {1, 1}, {0, 1}})}}},
             {"indices", d.indices(std::vector<uint32_t>{0, 1, 2, 0, 2, 3}, kUInt)},
@@ -915,8 +945,9 @@ TEST_CASE("every number of a valid document replaced by extreme values never cra
     d.scene({0});
     REQUIRE_NOTHROW(loadText(d.gltf()));
 
-    const json values[] = {-1, 0, 1, 3, 255, 4294967295u, 4294967297ull, 9223372036854775807ll,
-                           18446744073709551615ull, 0.5, -1e300, 1e300};
+    const json values[] = {
+        -1,  0,      1,    3, 255, 4294967295u, 4294967297ull, 9223372036854775807ll, 18446744073709551615ull,
+        0.5, -1e300, 1e300};
     std::vector<json::json_pointer> numbers;
     std::function<void(const json&, const json::json_pointer&)> walk = [&](const json& v, const json::json_pointer& p) {
         if (v.is_number()) numbers.push_back(p);
@@ -926,7 +957,8 @@ TEST_CASE("every number of a valid document replaced by extreme values never cra
             for (size_t i = 0; i < v.size(); ++i) walk(v[i], p / i);
     };
     Doc withBuffer = d;
-    withBuffer.j["buffers"] = json::array({{{"byteLength", d.bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(d.bin)}}});
+    withBuffer.j["buffers"] =
+        json::array({{{"byteLength", d.bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(d.bin)}}});
     walk(withBuffer.j, json::json_pointer());
     REQUIRE(numbers.size() > 50);
     size_t rejected = 0;
@@ -985,7 +1017,7 @@ TEST_CASE("a scene instancing too many triangles or vertices is refused before d
         std::vector<int> children;
         for (int i = 0; i < 4; ++i) children.push_back(d.node({{"mesh", 0}}));
         const int parent = d.node({{"mesh", 0}, {"children", children}});  // nodes[5]
-        d.node({{"mesh", 0}});                                              // nodes[6], in no scene
+        d.node({{"mesh", 0}});                                             // nodes[6], in no scene
         d.scene({0, parent});
         // Depth first from the roots: nodes 0, 5, 1, 2, 3, 4; the sixth triangle is node 4's.
         expect(errorOf([&] { loadText(d.gltf(), "tree.gltf", {.triangles = 5}); }),
@@ -1022,7 +1054,8 @@ TEST_CASE("decoded textures are held to a budget, checked from the image header 
         header.resize(8 + 4 + 4 + 13 + 4);
         expect(errorOf([&] { loadText(textured("image/png", header, 1), "png.gltf", {.textureBytes = 1 << 20}); }),
                {"png.gltf: images[0]: ", "256x256", "1.3 MiB", "limit of 1.0 MiB"});
-        expect(errorOf([&] { loadText(textured("image/png", header, 1), "png.gltf"); }), {"png.gltf: images[0]: ", "decode"});
+        expect(errorOf([&] { loadText(textured("image/png", header, 1), "png.gltf"); }),
+               {"png.gltf: images[0]: ", "decode"});
     }
     SECTION("a texture too large by itself is refused from its JPEG or BMP header") {
         std::vector<uint8_t> jpeg = jpeg4x4();

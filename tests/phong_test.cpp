@@ -53,12 +53,16 @@ void addLights(Scene& s, Lights which, bool plane) {
             s.lights.push_back(directionalLight({-1, -2, -1.5f}, {0.9f, 0.8f, 0.7f}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}));
             break;
         case Lights::Point:
-            s.lights.push_back(plane ? pointLight({0.3f, -0.2f, -0.5f}, {1.5f, 1.4f, 1.2f}, {1, 1, 1}, {0.05f, 0.05f, 0.05f}, {1, 0.2f, 0.5f})
-                                     : pointLight({1.5f, 1.5f, 1.5f}, {6, 5, 4}, {4, 4, 4}, {0.1f, 0.1f, 0.1f}, {1, 0.1f, 0.5f}));
+            s.lights.push_back(
+                plane ? pointLight({0.3f, -0.2f, -0.5f}, {1.5f, 1.4f, 1.2f}, {1, 1, 1}, {0.05f, 0.05f, 0.05f},
+                                   {1, 0.2f, 0.5f})
+                      : pointLight({1.5f, 1.5f, 1.5f}, {6, 5, 4}, {4, 4, 4}, {0.1f, 0.1f, 0.1f}, {1, 0.1f, 0.5f}));
             break;
         case Lights::Spot:
-            s.lights.push_back(plane ? spotLight({0, 0.5f, -1}, {0.2f, -1, -0.3f}, 0.3f, 0.6f, {4, 4, 4}, {1, 1, 1}, {0.02f, 0.02f, 0.02f}, {1, 0, 0.3f})
-                                     : spotLight({0.5f, 1, 3}, {-0.5f, -1, -3}, 0.1f, 0.25f, {4, 4, 4}, {2, 2, 2}, {0.05f, 0.05f, 0.05f}, {1, 0, 0.1f}));
+            s.lights.push_back(plane ? spotLight({0, 0.5f, -1}, {0.2f, -1, -0.3f}, 0.3f, 0.6f, {4, 4, 4}, {1, 1, 1},
+                                                 {0.02f, 0.02f, 0.02f}, {1, 0, 0.3f})
+                                     : spotLight({0.5f, 1, 3}, {-0.5f, -1, -3}, 0.1f, 0.25f, {4, 4, 4}, {2, 2, 2},
+                                                 {0.05f, 0.05f, 0.05f}, {1, 0, 0.1f}));
             break;
         case Lights::Mix1024: {
             std::mt19937 rng(1234);
@@ -69,15 +73,20 @@ void addLights(Scene& s, Lights which, bool plane) {
                 const glm::vec3 pos = plane ? glm::vec3(3 * u(rng), -0.2f + 0.7f * u(rng), -2 + 3 * u(rng))
                                             : glm::vec3(2.5f * u(rng), 2.5f * u(rng), 1.5f + 1.5f * u(rng));
                 switch (i % 8) {
-                    case 0: s.lights.push_back(directionalLight({u(rng), -1, u(rng)}, colour, colour, 0.1f * colour)); break;
+                    case 0:
+                        s.lights.push_back(directionalLight({u(rng), -1, u(rng)}, colour, colour, 0.1f * colour));
+                        break;
                     case 1:
                     case 2:
-                        s.lights.push_back(spotLight(pos, (plane ? glm::vec3(0, -1, -2) : glm::vec3(0)) - pos + 0.3f * glm::vec3(u(rng), u(rng), u(rng)),
-                                                     0.2f * c(rng), 0.3f + 0.5f * c(rng), 4.0f * colour, 4.0f * colour, 0.1f * colour,
-                                                     {1, 0.1f, 0.5f}, i % 3 == 0 ? 4.0f : 0.0f));
+                        s.lights.push_back(spotLight(pos,
+                                                     (plane ? glm::vec3(0, -1, -2) : glm::vec3(0)) - pos +
+                                                         0.3f * glm::vec3(u(rng), u(rng), u(rng)),
+                                                     0.2f * c(rng), 0.3f + 0.5f * c(rng), 4.0f * colour, 4.0f * colour,
+                                                     0.1f * colour, {1, 0.1f, 0.5f}, i % 3 == 0 ? 4.0f : 0.0f));
                         break;
                     default:
-                        s.lights.push_back(pointLight(pos, 4.0f * colour, 4.0f * colour, 0.1f * colour, {1, 0.1f, 0.5f}, i % 3 == 0 ? 3.0f : 0.0f));
+                        s.lights.push_back(pointLight(pos, 4.0f * colour, 4.0f * colour, 0.1f * colour, {1, 0.1f, 0.5f},
+                                                      i % 3 == 0 ? 3.0f : 0.0f));
                 }
             }
             break;
@@ -87,10 +96,14 @@ void addLights(Scene& s, Lights which, bool plane) {
 
 const char* lightsName(Lights l) {
     switch (l) {
-        case Lights::Directional: return "directional";
-        case Lights::Point: return "point";
-        case Lights::Spot: return "spot";
-        case Lights::Mix1024: return "1024 mixed lights";
+        case Lights::Directional:
+            return "directional";
+        case Lights::Point:
+            return "point";
+        case Lights::Spot:
+            return "spot";
+        case Lights::Mix1024:
+            return "1024 mixed lights";
     }
     return "?";
 }
@@ -118,14 +131,16 @@ int checkReferencePixels(const Scene& scene, const Camera& camera, const Framebu
                 const int diff = std::abs(got[c] - refUnorm8(want[c]));
                 if (diff > worst) {
                     worst = diff;
-                    worstInfo = "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") channel " + std::to_string(c) +
-                                ": got " + std::to_string(got[c]) + ", expected " + std::to_string(want[c] * 255);
+                    worstInfo = "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") channel " +
+                                std::to_string(c) + ": got " + std::to_string(got[c]) + ", expected " +
+                                std::to_string(want[c] * 255);
                 }
             }
             ++checked;
         }
     INFO(worstInfo);
-    if (std::getenv("TESSERA_TEST_VERBOSE")) WARN("reference vs independent: worst " << worst << " over " << checked << " pixels " << worstInfo);
+    if (std::getenv("TESSERA_TEST_VERBOSE"))
+        WARN("reference vs independent: worst " << worst << " over " << checked << " pixels " << worstInfo);
     CHECK(worst <= 1);
     return checked;
 }
@@ -142,11 +157,11 @@ TEST_CASE("Phong fast path matches the reference path within one 8-bit unit", "[
             const Framebuffer fast = renderImage(scene, camera, size, size, PhongOptions{}, ColorFormat::RGBA8);
             const Framebuffer ref = renderImage(scene, camera, size, size, referenceOptions(), ColorFormat::RGBA8);
             const ImageDifference d = compareImages(fast, ref);
-            INFO(lightsName(lights) << " on a " << (plane ? "plane" : "sphere") << ": max " << d.maxAbs << ", above 1: "
-                                    << d.fractionAbove1 * 100 << " %, mean " << meanRGB8(ref));
+            INFO(lightsName(lights) << " on a " << (plane ? "plane" : "sphere") << ": max " << d.maxAbs
+                                    << ", above 1: " << d.fractionAbove1 * 100 << " %, mean " << meanRGB8(ref));
             if (std::getenv("TESSERA_TEST_VERBOSE"))
-                WARN(lightsName(lights) << " on a " << (plane ? "plane" : "sphere") << ": max " << d.maxAbs << ", above 1: "
-                                        << d.fractionAbove1 * 100 << " %");
+                WARN(lightsName(lights) << " on a " << (plane ? "plane" : "sphere") << ": max " << d.maxAbs
+                                        << ", above 1: " << d.fractionAbove1 * 100 << " %");
             CHECK(meanRGB8(ref) > 8);  // the scene is lit, not black
             CHECK(d.fractionAbove1 <= 0.001);
             CHECK(d.maxAbs <= 2);
@@ -183,7 +198,8 @@ TEST_CASE("Phong reference path on a tessellated sphere is close to the analytic
             ++checked;
         }
     INFO("worst " << worst);
-    if (std::getenv("TESSERA_TEST_VERBOSE")) WARN("tessellated vs analytic sphere: worst " << worst << " over " << checked << " pixels");
+    if (std::getenv("TESSERA_TEST_VERBOSE"))
+        WARN("tessellated vs analytic sphere: worst " << worst << " over " << checked << " pixels");
     CHECK(checked > 300);
     CHECK(worst <= 4);
 }
@@ -227,7 +243,8 @@ void checkFlatImage(const Scene& scene, const Framebuffer& fb, Tolerance tol, F&
                 if (excess > worst) {
                     worst = excess;
                     char buf[200];
-                    std::snprintf(buf, sizeof buf, "pixel (%d, %d) c%d: got %.9g, expected %.9g", x, y, c, got[c], want[c]);
+                    std::snprintf(buf, sizeof buf, "pixel (%d, %d) c%d: got %.9g, expected %.9g", x, y, c, got[c],
+                                  want[c]);
                     worstInfo = buf;
                 }
                 if (zeroPixels && c == 0 && want[c] == 0 && got[c] == 0) ++*zeroPixels;
@@ -258,8 +275,14 @@ TEST_CASE("Point light attenuation 1/(c + l d + q d^2) at each pixel's world poi
         const double att = 1.0 / (double(L.constant) + double(L.linear) * d + double(L.quadratic) * d * d);
         return att * glm::dvec3(L.ambient);
     };
-    SECTION("reference") { checkFlatImage(scene, renderImage(scene, flatCamera(), kFlat, kFlat, referenceOptions(), ColorFormat::RGBA32F), kRefTol, want); }
-    SECTION("fast") { checkFlatImage(scene, renderImage(scene, flatCamera(), kFlat, kFlat, PhongOptions{}, ColorFormat::RGBA32F), kFastTol, want); }
+    SECTION("reference") {
+        checkFlatImage(scene, renderImage(scene, flatCamera(), kFlat, kFlat, referenceOptions(), ColorFormat::RGBA32F),
+                       kRefTol, want);
+    }
+    SECTION("fast") {
+        checkFlatImage(scene, renderImage(scene, flatCamera(), kFlat, kFlat, PhongOptions{}, ColorFormat::RGBA32F),
+                       kFastTol, want);
+    }
 }
 
 TEST_CASE("Range window clamp(1 - (d/range)^4, 0, 1)^2: nothing at all beyond the range", "[phong]") {
@@ -279,8 +302,8 @@ TEST_CASE("Range window clamp(1 - (d/range)^4, 0, 1)^2: nothing at all beyond th
         o.reference = reference;
         o.cullLights = true;  // per-tile culling by range must not change anything
         int zeros = 0;
-        checkFlatImage(scene, renderImage(scene, flatCamera(), kFlat, kFlat, o, ColorFormat::RGBA32F), reference ? kRefTol : kFastTol, want,
-                       &zeros);
+        checkFlatImage(scene, renderImage(scene, flatCamera(), kFlat, kFlat, o, ColorFormat::RGBA32F),
+                       reference ? kRefTol : kFastTol, want, &zeros);
         CHECK(zeros > kFlat * kFlat / 4);  // a good part of the image is beyond the range, and exactly 0
     }
 }
@@ -289,7 +312,8 @@ TEST_CASE("Spot cone: s = clamp((cd - cos outer) / (cos inner - cos outer), 0, 1
     // Ld = Md = 1, attenuation [1, 0, 0]: the pixel is spot * max(0, N.L).
     const Scene scene = [] {
         Scene s = flatScene(phongMaterial({0, 0, 0}, {1, 1, 1}, {0, 0, 0}, 1));
-        s.lights.push_back(spotLight({0.1f, 0.0f, 0.6f}, {0.2f, 0.1f, -1}, 0.3f, 0.6f, {1, 1, 1}, {0, 0, 0}, {0, 0, 0}, {1, 0, 0}));
+        s.lights.push_back(
+            spotLight({0.1f, 0.0f, 0.6f}, {0.2f, 0.1f, -1}, 0.3f, 0.6f, {1, 1, 1}, {0, 0, 0}, {0, 0, 0}, {1, 0, 0}));
         return s;
     }();
     const Light& L = scene.lights[0];
@@ -297,7 +321,8 @@ TEST_CASE("Spot cone: s = clamp((cd - cos outer) / (cos inner - cos outer), 0, 1
         const glm::dvec3 toLight = glm::normalize(glm::dvec3(L.position) - P);
         const double cd = glm::dot(-toLight, glm::normalize(glm::dvec3(L.direction)));
         const double s = std::clamp((cd - std::cos(double(L.outerConeAngle))) /
-                                        (std::cos(double(L.innerConeAngle)) - std::cos(double(L.outerConeAngle))), 0.0, 1.0);
+                                        (std::cos(double(L.innerConeAngle)) - std::cos(double(L.outerConeAngle))),
+                                    0.0, 1.0);
         return glm::dvec3(s * s * std::max(0.0, toLight.z));
     };
     for (bool reference : {true, false}) {
@@ -311,8 +336,9 @@ TEST_CASE("Spot cone: s = clamp((cd - cos outer) / (cos inner - cos outer), 0, 1
     }
 }
 
-TEST_CASE("Spot cones culled per tile: where a cone misses a tile only its ambient term is evaluated, with the same bits",
-          "[phong][culling]") {
+TEST_CASE(
+    "Spot cones culled per tile: where a cone misses a tile only its ambient term is evaluated, with the same bits",
+    "[phong][culling]") {
     // A narrow spot on the floor, so that most tiles lie outside its cone: alone (no light lights those
     // tiles, and the shader skips the normal and the view vector too) and beside a point light (the
     // tile's unlit section of its light list).
@@ -320,8 +346,11 @@ TEST_CASE("Spot cones culled per tile: where a cone misses a tile only its ambie
         INFO((withPoint ? "spot and point light" : "spot light alone"));
         Scene scene = planeScene();
         const float outer = 0.15f;
-        scene.lights.push_back(spotLight({0, 0.5f, -1}, {0.2f, -1, -0.3f}, 0.05f, outer, {4, 4, 4}, {1, 1, 1}, {0.2f, 0.1f, 0.05f}, {1, 0, 0.3f}));
-        if (withPoint) scene.lights.push_back(pointLight({0.3f, -0.2f, -0.5f}, {1.5f, 1.4f, 1.2f}, {1, 1, 1}, {0.05f, 0.05f, 0.05f}, {1, 0.2f, 0.5f}));
+        scene.lights.push_back(spotLight({0, 0.5f, -1}, {0.2f, -1, -0.3f}, 0.05f, outer, {4, 4, 4}, {1, 1, 1},
+                                         {0.2f, 0.1f, 0.05f}, {1, 0, 0.3f}));
+        if (withPoint)
+            scene.lights.push_back(pointLight({0.3f, -0.2f, -0.5f}, {1.5f, 1.4f, 1.2f}, {1, 1, 1},
+                                              {0.05f, 0.05f, 0.05f}, {1, 0.2f, 0.5f}));
         const Camera camera = planeCamera();
         PhongOptions everyLight;
         everyLight.cullLights = false;
@@ -354,7 +383,8 @@ TEST_CASE("Spot cones culled per tile: where a cone misses a tile only its ambie
                     for (int x = x0; x < tile.x1; ++x) {
                         const auto hit = pixelHit(scene, camera, kSize, kSize, x, y);
                         if (!hit || !depthWritten(culled, x, y)) continue;
-                        const double cd = glm::dot(glm::normalize(hit->P - glm::dvec3(spot.position)), glm::normalize(glm::dvec3(spot.direction)));
+                        const double cd = glm::dot(glm::normalize(hit->P - glm::dvec3(spot.position)),
+                                                   glm::normalize(glm::dvec3(spot.direction)));
                         INFO("pixel (" << x << ", " << y << ")");
                         CHECK(cd < std::cos(double(outer)));
                         ++checked;
@@ -382,11 +412,17 @@ TEST_CASE("Directional diffuse and specular terms with the view vector from the 
         const double spec = std::pow(std::max(0.0, glm::dot(r, v)), 20.0);
         return glm::dvec3(0.4 * 0.1f + 0.5 * ndl + 0.25 * 2 * spec);
     };
-    SECTION("reference") { checkFlatImage(scene, renderImage(scene, flatCamera(), kFlat, kFlat, referenceOptions(), ColorFormat::RGBA32F), kRefTol, want); }
-    SECTION("fast") { checkFlatImage(scene, renderImage(scene, flatCamera(), kFlat, kFlat, PhongOptions{}, ColorFormat::RGBA32F), kFastTol, want); }
+    SECTION("reference") {
+        checkFlatImage(scene, renderImage(scene, flatCamera(), kFlat, kFlat, referenceOptions(), ColorFormat::RGBA32F),
+                       kRefTol, want);
+    }
+    SECTION("fast") {
+        checkFlatImage(scene, renderImage(scene, flatCamera(), kFlat, kFlat, PhongOptions{}, ColorFormat::RGBA32F),
+                       kFastTol, want);
+    }
     SECTION("the independent evaluation agrees with the hand-written one") {
-        checkFlatImage(scene, renderImage(scene, flatCamera(), kFlat, kFlat, referenceOptions(), ColorFormat::RGBA32F), kRefTol,
-                       [&](const glm::dvec3& P) {
+        checkFlatImage(scene, renderImage(scene, flatCamera(), kFlat, kFlat, referenceOptions(), ColorFormat::RGBA32F),
+                       kRefTol, [&](const glm::dvec3& P) {
                            return refShade(P, {0, 0, 1}, eye, refMaterial(scene.materials[0]), scene.lights);
                        });
     }

@@ -16,15 +16,16 @@ namespace {
 
 // Every pixel centre strictly inside the rectangle (or on its top/left side) is covered exactly once,
 // every other pixel not at all.
-void requireExactRectangleCover(const std::vector<int>& counts, int width, int height, int64_t x0, int64_t y0, int64_t x1,
-                                int64_t y1) {
+void requireExactRectangleCover(const std::vector<int>& counts, int width, int height, int64_t x0, int64_t y0,
+                                int64_t x1, int64_t y1) {
     int wrong = 0, inside = 0;
     for (int y = 0; y < height; ++y) {
         for (int x = 0; x < width; ++x) {
             const int expected = rectangleCovers(x0 / 256.0, y0 / 256.0, x1 / 256.0, y1 / 256.0, x, y) ? 1 : 0;
             const int got = counts[size_t(y) * size_t(width) + size_t(x)];
             inside += expected;
-            if (got != expected && ++wrong <= 10) FAIL_CHECK("pixel " << x << "," << y << " covered " << got << " times, expected " << expected);
+            if (got != expected && ++wrong <= 10)
+                FAIL_CHECK("pixel " << x << "," << y << " covered " << got << " times, expected " << expected);
         }
     }
     CHECK(wrong == 0);
@@ -46,10 +47,13 @@ TEST_CASE("fans cover every pixel of their union exactly once", "[raster][watert
         int perSide;
     };
     const Case cases[] = {
-        {2 * 256 + 128, 3 * 256 + 128, 90 * 256 + 128, 70 * 256 + 128, 40 * 256 + 128, 30 * 256 + 128, 6},  // corners and centre on pixel centres
-        {5 * 256 + 37, 1 * 256 + 200, 97 * 256 + 3, 78 * 256 + 255, 60 * 256 + 11, 12 * 256 + 99, 40},       // random subpixels, slivers
-        {0, 0, 100 * 256, 80 * 256, 50 * 256, 40 * 256, 25},                                                // the whole target, pixel corners
-        {-30 * 256, -20 * 256, 130 * 256, 95 * 256, 1 * 256 + 128, 79 * 256 + 128, 60},                     // beyond the target, centre at a pixel centre
+        {2 * 256 + 128, 3 * 256 + 128, 90 * 256 + 128, 70 * 256 + 128, 40 * 256 + 128, 30 * 256 + 128,
+         6},  // corners and centre on pixel centres
+        {5 * 256 + 37, 1 * 256 + 200, 97 * 256 + 3, 78 * 256 + 255, 60 * 256 + 11, 12 * 256 + 99,
+         40},                                                 // random subpixels, slivers
+        {0, 0, 100 * 256, 80 * 256, 50 * 256, 40 * 256, 25},  // the whole target, pixel corners
+        {-30 * 256, -20 * 256, 130 * 256, 95 * 256, 1 * 256 + 128, 79 * 256 + 128,
+         60},  // beyond the target, centre at a pixel centre
     };
     for (const Case& c : cases) {
         INFO("fan " << c.x0 << "," << c.y0 << " - " << c.x1 << "," << c.y1);
@@ -76,9 +80,9 @@ TEST_CASE("grids cover every pixel of their union exactly once", "[raster][water
     };
     for (const Case& c : cases) {
         const ScreenMesh m = gridMesh(rng, c.x0, c.y0, c.x1, c.y1, c.nx, c.ny, c.jitter);
-        requireExactRectangleCover(countMesh(m, width, height, CullMode::Back), width, height, std::max<int64_t>(c.x0, 0),
-                                   std::max<int64_t>(c.y0, 0), std::min<int64_t>(c.x1, width * 256),
-                                   std::min<int64_t>(c.y1, height * 256));
+        requireExactRectangleCover(countMesh(m, width, height, CullMode::Back), width, height,
+                                   std::max<int64_t>(c.x0, 0), std::max<int64_t>(c.y0, 0),
+                                   std::min<int64_t>(c.x1, width * 256), std::min<int64_t>(c.y1, height * 256));
     }
 }
 
@@ -122,7 +126,8 @@ TEST_CASE("pixel centres on edges and vertices follow the top-left rule", "[rast
                 m.tri(a, b, d);
                 m.tri(b, c, d);
             }
-            const std::vector<int> counts = coverageCounts(renderer, pixelCamera(), m.soup(width, height), width, height);
+            const std::vector<int> counts =
+                coverageCounts(renderer, pixelCamera(), m.soup(width, height), width, height);
             for (int y = 0; y < 10; ++y)
                 for (int x = 0; x < 10; ++x)
                     CHECK(counts[size_t(y) * width + x] == (x >= 2 && x <= 5 && y >= 2 && y <= 5 ? 1 : 0));
@@ -155,7 +160,8 @@ TEST_CASE("pixel centres on edges and vertices follow the top-left rule", "[rast
             // Vertices on pixel centres, half pixels or pixel corners; sizes from 1 pixel to beyond the target.
             const int grid = 128 * (1 + i % 2);
             const double extent = i % 4 == 0 ? 400 : (i % 4 == 1 ? 150 : (i % 4 == 2 ? 40 : 6));
-            const double ox = std::uniform_real_distribution<double>(-20, width)(rng), oy = std::uniform_real_distribution<double>(-20, height)(rng);
+            const double ox = std::uniform_real_distribution<double>(-20, width)(rng),
+                         oy = std::uniform_real_distribution<double>(-20, height)(rng);
             std::uniform_int_distribution<int64_t> d(0, int64_t(extent * 256 / grid));
             int64_t xs[3], ys[3];
             ScreenMesh m;
@@ -173,9 +179,9 @@ TEST_CASE("pixel centres on edges and vertices follow the top-left rule", "[rast
             renderOne(renderer, pixelCamera(), draw, IdShader{}, fb);
             int wrong = 0;
             for (int y = 0; y < height; ++y)
-                for (int x = 0; x < width; ++x)
-                    wrong += covered(fb, x, y) != topLeftCovers(xs, ys, x, y);
-            INFO("triangle " << i << ": (" << xs[0] << "," << ys[0] << ") (" << xs[1] << "," << ys[1] << ") (" << xs[2] << "," << ys[2] << ")");
+                for (int x = 0; x < width; ++x) wrong += covered(fb, x, y) != topLeftCovers(xs, ys, x, y);
+            INFO("triangle " << i << ": (" << xs[0] << "," << ys[0] << ") (" << xs[1] << "," << ys[1] << ") (" << xs[2]
+                             << "," << ys[2] << ")");
             REQUIRE(wrong == 0);
         }
     }
@@ -246,7 +252,8 @@ TEST_CASE("sliver triangles follow the exact rule and interpolate finite, bounde
         std::vector<glm::vec2> uvs;
         for (int k = 0; k < 3; ++k) {
             // Different depths: perspective-correct interpolation with very different 1/w.
-            soup.positions.push_back(pixelPointAtDepth(xs[k] / 256.0, ys[k] / 256.0, width, height, 32.0 * (1 << (2 * k))));
+            soup.positions.push_back(
+                pixelPointAtDepth(xs[k] / 256.0, ys[k] / 256.0, width, height, 32.0 * (1 << (2 * k))));
             uvs.push_back(glm::vec2(float(k == 1), float(k == 2)));
         }
         soup.indices = {0, 1, 2};
@@ -271,7 +278,8 @@ TEST_CASE("sliver triangles follow the exact rule and interpolate finite, bounde
                 bad += !ok;
             }
         }
-        INFO("sliver " << i << ": (" << xs[0] << "," << ys[0] << ") (" << xs[1] << "," << ys[1] << ") (" << xs[2] << "," << ys[2] << ")");
+        INFO("sliver " << i << ": (" << xs[0] << "," << ys[0] << ") (" << xs[1] << "," << ys[1] << ") (" << xs[2] << ","
+                       << ys[2] << ")");
         REQUIRE(wrong == 0);
         REQUIRE(bad == 0);
     }
@@ -441,9 +449,10 @@ PlaneResult checkPlane(const Camera& camera, int width, int height, const glm::d
             const bool ok = error <= relTol * distance + allowance &&
                             uError <= relTol * std::max(std::abs(uRef), uScale * distance) + uScale * allowance;
             if (!ok && ++failures <= 5)
-                FAIL_CHECK("pixel " << x << "," << y << " got (" << c[0] << ", " << c[1] << ", " << c[2] << ") expected (" << ref.x
-                                    << ", " << ref.y << ", " << ref.z << "), error " << error / distance << " of the distance, snapping allows "
-                                    << allowance / distance << "; u " << c[3] << " vs " << uRef);
+                FAIL_CHECK("pixel " << x << "," << y << " got (" << c[0] << ", " << c[1] << ", " << c[2]
+                                    << ") expected (" << ref.x << ", " << ref.y << ", " << ref.z << "), error "
+                                    << error / distance << " of the distance, snapping allows " << allowance / distance
+                                    << "; u " << c[3] << " vs " << uRef);
         }
     }
     CHECK(failures == 0);
@@ -463,7 +472,8 @@ TEST_CASE("a plane at a grazing angle interpolates position and UV perspective-c
             const glm::dvec3 floor[4] = {at(-2, 1), at(2, 1), at(2048, 1024), at(-2048, 1024)};
             const PlaneResult f = checkPlane<PositionShader>(cam, size, size, floor, 8.0, true, 1e-4);
             const PlaneResult d = checkPlane<PositionShaderDouble>(cam, size, size, floor, 8.0, true, 1e-6);
-            INFO("exact floor, slope " << slope << ": max error " << f.maxRelative << " (float), " << d.maxRelative << " (double) of the distance");
+            INFO("exact floor, slope " << slope << ": max error " << f.maxRelative << " (float), " << d.maxRelative
+                                       << " (double) of the distance");
             CHECK(f.tested > 5000);
         }
     }
@@ -479,7 +489,8 @@ TEST_CASE("a plane at a grazing angle interpolates position and UV perspective-c
         const Camera cam = lookAt({0, 0, 0}, {0, 0, -1}, {0, 1, 0}, 0.9, 0.1, 1e6);
         const double s = std::tan(85.0 * 3.14159265358979 / 180);
         // The plane x = -0.6 + z / s, seen from the origin.
-        const glm::dvec3 wall[4] = {{-0.6 - 2 / s, -3, -2}, {-0.6 - 2 / s, 3, -2}, {-0.6 - 400 / s, 3, -400}, {-0.6 - 400 / s, -3, -400}};
+        const glm::dvec3 wall[4] = {
+            {-0.6 - 2 / s, -3, -2}, {-0.6 - 2 / s, 3, -2}, {-0.6 - 400 / s, 3, -400}, {-0.6 - 400 / s, -3, -400}};
         const PlaneResult r = checkPlane<PositionShader>(cam, width, height, wall, 1.0, false, 1e-4);
         checkPlane<PositionShaderDouble>(cam, width, height, wall, 1.0, false, 1e-6);
         CHECK(r.tested > 1000);

@@ -89,7 +89,8 @@ void checkTileShares(Renderer& renderer, int order) {
             size_t preferred = 0;  // the (first) worker that binned most
             for (size_t v = 0; v < threads; ++v) {
                 binned -= r.scratch[v]->binnedHere[size_t(tile)];
-                if (r.scratch[v]->binnedHere[size_t(tile)] > r.scratch[preferred]->binnedHere[size_t(tile)]) preferred = v;
+                if (r.scratch[v]->binnedHere[size_t(tile)] > r.scratch[preferred]->binnedHere[size_t(tile)])
+                    preferred = v;
             }
             CHECK(binned == 0);
             if (preferred != w) CHECK(shareCost[preferred] > total / double(threads) - cost(tile) / 2);
@@ -121,7 +122,8 @@ struct BusyScene {
         const size_t split[4] = {0, 9000 * 3, 18000 * 3, indices.size()};
         for (int d = 0; d < 3; ++d) {
             Draw draw;
-            draw.mesh = Mesh{positions, normals, uvs, std::span<const uint32_t>(indices).subspan(split[d], split[d + 1] - split[d])};
+            draw.mesh = Mesh{positions, normals, uvs,
+                             std::span<const uint32_t>(indices).subspan(split[d], split[d + 1] - split[d])};
             draw.cull = d == 1 ? CullMode::Back : CullMode::None;
             draw.material = uint32_t(d);
             if (d == 2) draw.worldFromModel = glm::scale(glm::mat4(1.0f), glm::vec3(-1, 1, 1));
@@ -171,7 +173,8 @@ TEST_CASE("1 and 2 threads give bit-identical images of a busy scene", "[render]
     CHECK(r1.stats().fragmentsShaded == uint64_t(coveredPixels));
 }
 
-TEST_CASE("shareTiles gives each worker the tiles it binned, within its part of the cost, in cost order", "[render][threads]") {
+TEST_CASE("shareTiles gives each worker the tiles it binned, within its part of the cost, in cost order",
+          "[render][threads]") {
     // 20 tiles in a row: worker 0 binned the left 10 (and worker 1 some triangles of tile i, 10 i per 100,
     // fewer further left), worker 1 all of the right 10.
     Renderer renderer(2);
@@ -179,14 +182,16 @@ TEST_CASE("shareTiles gives each worker the tiles it binned, within its part of 
     r.bins.grid = makeTileGrid(20 * kTileSize, kTileSize);
     for (int w = 0; w < 2; ++w) r.scratch.push_back(std::make_unique<TileScratch>());
     for (auto& s : r.scratch) s->binnedHere.assign(20, 0);
-    for (int t = 0; t < 10; ++t) r.scratch[0]->binnedHere[size_t(t)] = 100, r.scratch[1]->binnedHere[size_t(t)] = uint32_t(10 * t);
+    for (int t = 0; t < 10; ++t)
+        r.scratch[0]->binnedHere[size_t(t)] = 100, r.scratch[1]->binnedHere[size_t(t)] = uint32_t(10 * t);
     for (int t = 10; t < 20; ++t) r.scratch[1]->binnedHere[size_t(t)] = 100;
     auto shareWithCosts = [&](float left, float right) {
         r.schedule.cost.assign(20, right);
         std::fill_n(r.schedule.cost.begin(), 10, left);
         r.schedule.order.resize(20);  // prepareFrame's cost order: costliest first, ties in row order
         for (int t = 0; t < 20; ++t) r.schedule.order[size_t(t)] = t;
-        std::stable_sort(r.schedule.order.begin(), r.schedule.order.end(), [&](int a, int b) { return r.schedule.cost[size_t(a)] > r.schedule.cost[size_t(b)]; });
+        std::stable_sort(r.schedule.order.begin(), r.schedule.order.end(),
+                         [&](int a, int b) { return r.schedule.cost[size_t(a)] > r.schedule.cost[size_t(b)]; });
         shareTiles(r);
         REQUIRE(r.schedule.firsts.size() == 3);
         return std::pair(std::vector<int>(r.schedule.order.begin(), r.schedule.order.begin() + r.schedule.firsts[1]),
@@ -273,7 +278,8 @@ TEST_CASE("a target without depth output receives the same colours", "[render][f
         render(renderer, camera, std::span<const Draw>(), BusyShader{}, without);
         CHECK(without.depth.empty());
         for (int p = 0; p < width * height; ++p) {
-            const float alpha = format == ColorFormat::RGBA8 ? without.rgba8[4 * p + 3] / 255.0f : without.rgba32f[4 * p + 3];
+            const float alpha =
+                format == ColorFormat::RGBA8 ? without.rgba8[4 * p + 3] / 255.0f : without.rgba32f[4 * p + 3];
             const float red = format == ColorFormat::RGBA8 ? without.rgba8[4 * p] / 255.0f : without.rgba32f[4 * p];
             REQUIRE(alpha == 1.0f);
             REQUIRE(red == 0.0f);
@@ -300,12 +306,14 @@ TEST_CASE("a renderer reused across target sizes renders like a fresh one", "[re
     }
 }
 
-TEST_CASE("two parallel planes 1e-3 apart at distance 100 resolve correctly with znear = 1e-4", "[render][depth][slow]") {
+TEST_CASE("two parallel planes 1e-3 apart at distance 100 resolve correctly with znear = 1e-4",
+          "[render][depth][slow]") {
     const int width = 128, height = 96;
     Renderer renderer(2);
     Framebuffer fb = makeTarget(width, height);
     for (double zfar : {1e6, double(kInfinity)}) {
-        for (const auto& [tilt, size] : {std::pair{0.0, 160.0}, {0.5, 160.0}, {1.0, 1000.0}, {0.3, 1000.0}, {0.0, 1000.0}}) {
+        for (const auto& [tilt, size] :
+             {std::pair{0.0, 160.0}, {0.5, 160.0}, {1.0, 1000.0}, {0.3, 1000.0}, {0.0, 1000.0}}) {
             const Camera camera = lookAt({0, 0, 0}, {0, 0, -1}, {0, 1, 0}, 0.8, 1e-4, zfar);
             // Planes through (0, 0, -100) and (0, 0, -100.001) with normal tilted by `tilt` radians about y;
             // the big ones reach behind the camera and are clipped by the near plane and the guard band.
@@ -323,7 +331,8 @@ TEST_CASE("two parallel planes 1e-3 apart at distance 100 resolve correctly with
             farDraw.mesh = Mesh{positions, {}, {}, farIdx};
             nearDraw.cull = farDraw.cull = CullMode::None;
             for (int order = 0; order < 2; ++order) {
-                const std::vector<Draw> draws = order == 0 ? std::vector<Draw>{nearDraw, farDraw} : std::vector<Draw>{farDraw, nearDraw};
+                const std::vector<Draw> draws =
+                    order == 0 ? std::vector<Draw>{nearDraw, farDraw} : std::vector<Draw>{farDraw, nearDraw};
                 render(renderer, camera, draws, IdShader{}, fb);
                 const float nearId = float(order == 0 ? 1 : 2);
                 int wrong = 0;
@@ -338,7 +347,8 @@ TEST_CASE("two parallel planes 1e-3 apart at distance 100 resolve correctly with
                         // within 1e-5 plus what snapping allows (vertices move <= sqrt(2)/512 px).
                         auto depthAt = [&](double sx, double sy) {
                             const double tn = std::tan(camera.yfov / 2);
-                            const glm::dvec3 dir((sx / width * 2 - 1) * tn * width / height, (1 - sy / height * 2) * tn, -1);
+                            const glm::dvec3 dir((sx / width * 2 - 1) * tn * width / height, (1 - sy / height * 2) * tn,
+                                                 -1);
                             const double s = glm::dot(glm::dvec3(0, 0, -100), n) / glm::dot(dir, n);
                             const glm::dvec4 c = clip * glm::dvec4(s * dir, 1.0);
                             return c.z / c.w;
@@ -349,14 +359,14 @@ TEST_CASE("two parallel planes 1e-3 apart at distance 100 resolve correctly with
                         const double snap = std::sqrt(gx * gx + gy * gy) * std::sqrt(2.0) / 512;
                         const float got = fb.depth[size_t(y) * width + x];
                         maxDepthError = std::max(maxDepthError, std::abs(got - expected) / expected);
-                        INFO("tilt " << tilt << " size " << size << " zfar " << zfar << " order " << order << " pixel " << x << ","
-                                     << y << " depth " << std::setprecision(10) << got << " expected " << expected << " snapping allows "
-                                     << snap);
+                        INFO("tilt " << tilt << " size " << size << " zfar " << zfar << " order " << order << " pixel "
+                                     << x << "," << y << " depth " << std::setprecision(10) << got << " expected "
+                                     << expected << " snapping allows " << snap);
                         REQUIRE(std::abs(got - expected) <= 1e-5 * expected + snap);
                     }
                 }
-                INFO("zfar " << zfar << " tilt " << tilt << " size " << size << " order " << order << ": depth error up to "
-                                   << maxDepthError);
+                INFO("zfar " << zfar << " tilt " << tilt << " size " << size << " order " << order
+                             << ": depth error up to " << maxDepthError);
                 CHECK(wrong == 0);
             }
         }
@@ -371,7 +381,8 @@ TEST_CASE("a draw of several chunks clipped by the near plane renders as the sam
     constexpr int kCells = 40;
     std::vector<glm::vec3> positions;
     for (int j = 0; j <= kCells; ++j)
-        for (int i = 0; i <= kCells; ++i) positions.push_back({-100.0f + 5.0f * float(i), 0.0f, -100.0f + 5.0f * float(j)});
+        for (int i = 0; i <= kCells; ++i)
+            positions.push_back({-100.0f + 5.0f * float(i), 0.0f, -100.0f + 5.0f * float(j)});
     std::vector<uint32_t> indices;
     for (int j = 0; j < kCells; ++j)
         for (int i = 0; i < kCells; ++i) {
@@ -384,7 +395,8 @@ TEST_CASE("a draw of several chunks clipped by the near plane renders as the sam
     whole.cull = CullMode::None;
     std::vector<Draw> parts(4, whole);
     const size_t quarter = indices.size() / 4;
-    for (size_t k = 0; k < parts.size(); ++k) parts[k].mesh.indices = std::span<const uint32_t>(indices).subspan(k * quarter, quarter);
+    for (size_t k = 0; k < parts.size(); ++k)
+        parts[k].mesh.indices = std::span<const uint32_t>(indices).subspan(k * quarter, quarter);
     const Camera camera = lookAt({0.3, 1.0, 1.7}, {0.0, 0.0, -10.0}, {0, 1, 0}, 1.2, 0.5, kInfinity);
     Renderer renderer(2);
     Framebuffer one = makeTarget(160, 120), split = makeTarget(160, 120);
@@ -397,8 +409,7 @@ TEST_CASE("a draw of several chunks clipped by the near plane renders as the sam
     CHECK(sameBits(one.depth, split.depth));
 }
 
-TEST_CASE("a layer 1e-3 above a huge ground plane stays in front out to the horizon, znear = 1e-4",
-          "[render][depth]") {
+TEST_CASE("a layer 1e-3 above a huge ground plane stays in front out to the horizon, znear = 1e-4", "[render][depth]") {
     // Both planes reach from behind the camera to 2e3 away: their setup triangles have vertices on the
     // near plane or the guard band (depth up to 1) while distant pixels have depths near 1e-7, and the
     // two surfaces differ there by about 1e-3 relative.
@@ -409,36 +420,38 @@ TEST_CASE("a layer 1e-3 above a huge ground plane stays in front out to the hori
         const Camera camera = lookAt({0, 1, 0}, {0, 1 - 0.01, -1}, {0, 1, 0}, 0.9, 1e-4, zfar);
         std::vector<glm::vec3> positions;
         for (float y : {0.0f, 1e-3f})
-            for (const auto& [x, z] : {std::pair{-2000.0f, 50.0f}, {2000.0f, 50.0f}, {2000.0f, -2000.0f}, {-2000.0f, -2000.0f}})
+            for (const auto& [x, z] :
+                 {std::pair{-2000.0f, 50.0f}, {2000.0f, 50.0f}, {2000.0f, -2000.0f}, {-2000.0f, -2000.0f}})
                 positions.push_back(glm::vec3(x, y, z));
         for (int rotation = 0; rotation < 3; ++rotation)
-        for (int order = 0; order < 2; ++order) {
-            // Every rotation of the corners: which vertex setup anchors its planes at changes.
-            std::vector<uint32_t> groundIdx, layerIdx;
-            const uint32_t quad[2][3] = {{0, 1, 2}, {0, 2, 3}};
-            for (const auto& tri : quad)
-                for (int k = 0; k < 3; ++k) {
-                    groundIdx.push_back(tri[(k + rotation) % 3]);
-                    layerIdx.push_back(tri[(k + rotation) % 3] + 4);
-                }
-            Draw ground, layer;
-            ground.mesh = Mesh{positions, {}, {}, groundIdx};
-            layer.mesh = Mesh{positions, {}, {}, layerIdx};
-            ground.cull = layer.cull = CullMode::None;
-            const std::vector<Draw> draws = order == 0 ? std::vector<Draw>{ground, layer} : std::vector<Draw>{layer, ground};
-            render(renderer, camera, draws, IdShader{}, fb);
-            const float layerId = float(order == 0 ? 2 : 1);
-            int wrong = 0, drawn = 0;
-            for (int y = 0; y < height; ++y)
-                for (int x = 0; x < width; ++x) {
-                    if (!covered(fb, x, y)) continue;
-                    ++drawn;
-                    wrong += pixel(fb, x, y)[1] != layerId;
-                }
-            INFO("zfar " << zfar << " order " << order << " rotation " << rotation);
-            CHECK(wrong == 0);
-            CHECK(drawn > width * height / 3);
-        }
+            for (int order = 0; order < 2; ++order) {
+                // Every rotation of the corners: which vertex setup anchors its planes at changes.
+                std::vector<uint32_t> groundIdx, layerIdx;
+                const uint32_t quad[2][3] = {{0, 1, 2}, {0, 2, 3}};
+                for (const auto& tri : quad)
+                    for (int k = 0; k < 3; ++k) {
+                        groundIdx.push_back(tri[(k + rotation) % 3]);
+                        layerIdx.push_back(tri[(k + rotation) % 3] + 4);
+                    }
+                Draw ground, layer;
+                ground.mesh = Mesh{positions, {}, {}, groundIdx};
+                layer.mesh = Mesh{positions, {}, {}, layerIdx};
+                ground.cull = layer.cull = CullMode::None;
+                const std::vector<Draw> draws =
+                    order == 0 ? std::vector<Draw>{ground, layer} : std::vector<Draw>{layer, ground};
+                render(renderer, camera, draws, IdShader{}, fb);
+                const float layerId = float(order == 0 ? 2 : 1);
+                int wrong = 0, drawn = 0;
+                for (int y = 0; y < height; ++y)
+                    for (int x = 0; x < width; ++x) {
+                        if (!covered(fb, x, y)) continue;
+                        ++drawn;
+                        wrong += pixel(fb, x, y)[1] != layerId;
+                    }
+                INFO("zfar " << zfar << " order " << order << " rotation " << rotation);
+                CHECK(wrong == 0);
+                CHECK(drawn > width * height / 3);
+            }
     }
 }
 
@@ -447,8 +460,10 @@ TEST_CASE("on equal depth the triangle drawn first stays, within a draw and acro
     Renderer renderer(2);
     Framebuffer fb = makeTarget(width, height);
     // The same big triangle twice, then a smaller one inside it at the same depth (same plane).
-    const glm::vec3 a = pixelPoint(1, 1, width, height), b = pixelPoint(1, 69, width, height), c = pixelPoint(99, 69, width, height);
-    const glm::vec3 inner[3] = {pixelPoint(10, 30, width, height), pixelPoint(10, 60, width, height), pixelPoint(60, 60, width, height)};
+    const glm::vec3 a = pixelPoint(1, 1, width, height), b = pixelPoint(1, 69, width, height),
+                    c = pixelPoint(99, 69, width, height);
+    const glm::vec3 inner[3] = {pixelPoint(10, 30, width, height), pixelPoint(10, 60, width, height),
+                                pixelPoint(60, 60, width, height)};
     const std::vector<glm::vec3> positions = {a, b, c, a, b, c, inner[0], inner[1], inner[2]};
     for (int split = 0; split < 2; ++split) {
         std::vector<Draw> draws;
@@ -495,7 +510,8 @@ TEST_CASE("overlapping quads resolve to the nearest, first drawn on ties, in any
         if (x0 > x1) std::swap(x0, x1);
         if (y0 > y1) std::swap(y0, y1);
         // Pairs 1e-4 apart: closer than the rasterizer's sort key resolves, so their order is the draw order.
-        quads.push_back({x0, y0, std::max(x1, x0 + 1), std::max(y1, y0 + 1), 10.0 * (1.0 + 0.02 * (k / 2)) * (1.0 + 1e-4 * (k % 2))});
+        quads.push_back({x0, y0, std::max(x1, x0 + 1), std::max(y1, y0 + 1),
+                         10.0 * (1.0 + 0.02 * (k / 2)) * (1.0 + 1e-4 * (k % 2))});
     }
     quads.push_back(quads[5]);  // the same quad twice: the one drawn first stays
     for (int round = 0; round < 4; ++round) {
@@ -504,8 +520,10 @@ TEST_CASE("overlapping quads resolve to the nearest, first drawn on ties, in any
         if (round >= 2) std::shuffle(order.begin(), order.end(), rng);
         std::vector<glm::vec3> positions;
         for (const Quad& q : order) {
-            const glm::vec3 a = pixelPointAtDepth(q.x0, q.y0, width, height, q.distance), b = pixelPointAtDepth(q.x0, q.y1, width, height, q.distance);
-            const glm::vec3 c = pixelPointAtDepth(q.x1, q.y1, width, height, q.distance), d = pixelPointAtDepth(q.x1, q.y0, width, height, q.distance);
+            const glm::vec3 a = pixelPointAtDepth(q.x0, q.y0, width, height, q.distance),
+                            b = pixelPointAtDepth(q.x0, q.y1, width, height, q.distance);
+            const glm::vec3 c = pixelPointAtDepth(q.x1, q.y1, width, height, q.distance),
+                            d = pixelPointAtDepth(q.x1, q.y0, width, height, q.distance);
             for (const glm::vec3& p : {a, b, c, a, c, d}) positions.push_back(p);
         }
         Draw draw;
@@ -517,7 +535,8 @@ TEST_CASE("overlapping quads resolve to the nearest, first drawn on ties, in any
             for (int x = 0; x < width; ++x) {
                 int expected = -1;  // index in `order` of the nearest covering quad, the first of equals
                 for (int k = 0; k < int(order.size()); ++k)
-                    if (rectangleCovers(order[size_t(k)].x0, order[size_t(k)].y0, order[size_t(k)].x1, order[size_t(k)].y1, x, y) &&
+                    if (rectangleCovers(order[size_t(k)].x0, order[size_t(k)].y0, order[size_t(k)].x1,
+                                        order[size_t(k)].y1, x, y) &&
                         (expected < 0 || order[size_t(k)].distance < order[size_t(expected)].distance))
                         expected = k;
                 const int got = covered(fb, x, y) ? int(pixel(fb, x, y)[0] - 1) / 2 : -1;
@@ -534,8 +553,10 @@ TEST_CASE("back-face culling follows CullMode, and backFacing and the face norma
     Renderer renderer(1);
     Framebuffer fb = makeTarget(width, height);
     // Left: counter-clockwise in the image (front). Right: clockwise (back).
-    const glm::vec3 front[3] = {pixelPoint(4, 4, width, height), pixelPoint(4, 28, width, height), pixelPoint(28, 28, width, height)};
-    const glm::vec3 back[3] = {pixelPoint(36, 4, width, height), pixelPoint(60, 28, width, height), pixelPoint(36, 28, width, height)};
+    const glm::vec3 front[3] = {pixelPoint(4, 4, width, height), pixelPoint(4, 28, width, height),
+                                pixelPoint(28, 28, width, height)};
+    const glm::vec3 back[3] = {pixelPoint(36, 4, width, height), pixelPoint(60, 28, width, height),
+                               pixelPoint(36, 28, width, height)};
     std::vector<glm::vec3> positions(front, front + 3);
     positions.insert(positions.end(), back, back + 3);
     for (bool mirrored : {false, true}) {
@@ -544,7 +565,9 @@ TEST_CASE("back-face culling follows CullMode, and backFacing and the face norma
             draw.mesh.positions = positions;
             draw.cull = cull;
             // Mirroring in z keeps the image the same but flips the winding in model space.
-            if (mirrored) draw.worldFromModel = glm::translate(glm::scale(glm::mat4(1.0f), glm::vec3(1, 1, -1)), glm::vec3(0, 0, float(height)));
+            if (mirrored)
+                draw.worldFromModel =
+                    glm::translate(glm::scale(glm::mat4(1.0f), glm::vec3(1, 1, -1)), glm::vec3(0, 0, float(height)));
             renderOne(renderer, pixelCamera(), draw, FacingShader{}, fb);
             INFO("mirrored " << mirrored << " cull " << int(cull));
             const int frontX = 10, frontY = 22, backX = 40, backY = 24;  // centres well inside
@@ -570,9 +593,14 @@ TEST_CASE("NaN and Inf vertex positions skip their triangles without touching th
     const int width = 64, height = 48;
     Renderer renderer(2);
     const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
-    std::vector<glm::vec3> positions = {pixelPoint(2, 2, width, height), pixelPoint(2, 40, width, height), pixelPoint(40, 40, width, height),
-                                        glm::vec3(nan, 0, -10), glm::vec3(0, inf, -10), glm::vec3(-inf, inf, nan),
-                                        glm::vec3(nan, nan, nan), glm::vec3(0, 0, -inf)};
+    std::vector<glm::vec3> positions = {pixelPoint(2, 2, width, height),
+                                        pixelPoint(2, 40, width, height),
+                                        pixelPoint(40, 40, width, height),
+                                        glm::vec3(nan, 0, -10),
+                                        glm::vec3(0, inf, -10),
+                                        glm::vec3(-inf, inf, nan),
+                                        glm::vec3(nan, nan, nan),
+                                        glm::vec3(0, 0, -inf)};
     const std::vector<uint32_t> indices = {3, 1, 2, 0, 4, 2, 0, 1, 5, 6, 1, 2, 0, 7, 2, 0, 1, 2, 3, 4, 5};
     Draw draw;
     draw.mesh = Mesh{positions, {}, {}, indices};
@@ -632,7 +660,8 @@ TEST_CASE("a framebuffer of one pixel and one of the largest width render", "[re
     for (auto [w, h] : {std::pair{1, 1}, {kMaxFramebufferSize, 2}, {3, kMaxFramebufferSize}}) {
         Framebuffer fb = makeTarget(w, h);
         // A triangle over the whole target (and far beyond).
-        const glm::vec3 p[3] = {pixelPoint(-10, -10, w, h), pixelPoint(-10, 3 * h + 10, w, h), pixelPoint(3 * w + 10, -10, w, h)};
+        const glm::vec3 p[3] = {pixelPoint(-10, -10, w, h), pixelPoint(-10, 3 * h + 10, w, h),
+                                pixelPoint(3 * w + 10, -10, w, h)};
         Draw draw;
         draw.mesh.positions = p;
         draw.cull = CullMode::None;

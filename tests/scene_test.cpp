@@ -174,8 +174,10 @@ TEST_CASE("a loaded raw-JSON glTF feeds the scene helpers", "[scene]") {
         "materials":[{"doubleSided":true}],
         "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"}],
         "bufferViews":[{"buffer":0,"byteLength":36}],
-        "buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,)" + b64 + R"("}]})";
-    const Scene s = loadGltfFromMemory("raw.gltf", reinterpret_cast<const unsigned char*>(text.data()), text.size(), "");
+        "buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,)" +
+                             b64 + R"("}]})";
+    const Scene s =
+        loadGltfFromMemory("raw.gltf", reinterpret_cast<const unsigned char*>(text.data()), text.size(), "");
     const Bounds b = sceneBounds(s);
     CHECK(b.min == glm::dvec3(0, 0, -10));
     CHECK(b.max == glm::dvec3(2, 4, -10));

@@ -75,10 +75,12 @@ TEST_CASE("parallelForPreferring runs each item once; a worker runs its own shar
         // Shares of different sizes, an empty one among them where there are three or more workers.
         for (int count : {0, 1, 7, 1000}) {
             std::vector<int> firsts(size_t(threads) + 1, count);
-            for (int w = 0; w < threads; ++w) firsts[size_t(w)] = (w == 1 && threads > 2) ? firsts[size_t(w) - 1] : count * w / threads;
+            for (int w = 0; w < threads; ++w)
+                firsts[size_t(w)] = (w == 1 && threads > 2) ? firsts[size_t(w) - 1] : count * w / threads;
             std::vector<std::atomic<int>> runs(static_cast<size_t>(count));
             std::vector<int> ranBy(size_t(count), -1);
-            std::vector<std::vector<int>> order(static_cast<size_t>(threads));  // the items each worker ran, in the order it ran them
+            std::vector<std::vector<int>> order(
+                static_cast<size_t>(threads));  // the items each worker ran, in the order it ran them
             std::atomic<int> badWorker{0};
             pool.parallelForPreferring(firsts, [&](int item, int worker) {
                 runs[size_t(item)].fetch_add(1);

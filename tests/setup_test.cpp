@@ -36,7 +36,8 @@ struct SetupFixture {
     VertexOutput vertices;
     Draw draw;
 
-    explicit SetupFixture(std::vector<glm::vec3> model, CullMode cull = CullMode::None, const glm::dmat4& clipFromModel = clipMatrix())
+    explicit SetupFixture(std::vector<glm::vec3> model, CullMode cull = CullMode::None,
+                          const glm::dmat4& clipFromModel = clipMatrix())
         : positions(std::move(model)) {
         vertices.clipFromModel = clipFromModel;
         draw.mesh.positions = positions;
@@ -71,7 +72,8 @@ int64_t area2(const SetupTriangle& t) {
 }
 
 bool edgeCovers(const SetupTriangle& t, int px, int py) {
-    const int64_t cx = int64_t(px) * kSubpixelScale + kSubpixelScale / 2, cy = int64_t(py) * kSubpixelScale + kSubpixelScale / 2;
+    const int64_t cx = int64_t(px) * kSubpixelScale + kSubpixelScale / 2,
+                  cy = int64_t(py) * kSubpixelScale + kSubpixelScale / 2;
     for (int k = 0; k < 3; ++k) {
         const Edge e = edgeFunction(t, k);
         if (e.a * cx + e.b * cy + e.c < 0) return false;
@@ -169,7 +171,8 @@ TEST_CASE("edgeFunction implements the top-left rule exactly", "[setup][fill]") 
                 }
             }
         }
-        INFO("triangle " << i << ": (" << xs[0] << "," << ys[0] << ") (" << xs[1] << "," << ys[1] << ") (" << xs[2] << "," << ys[2] << ")");
+        INFO("triangle " << i << ": (" << xs[0] << "," << ys[0] << ") (" << xs[1] << "," << ys[1] << ") (" << xs[2]
+                         << "," << ys[2] << ")");
         REQUIRE(wrong == 0);
         REQUIRE(outOfBounds == 0);
     }
@@ -190,8 +193,10 @@ TEST_CASE("pixel bounds are the pixel centres within the snapped vertex box, cla
             const int32_t lox = std::min({t.x[0], t.x[1], t.x[2]}), hix = std::max({t.x[0], t.x[1], t.x[2]});
             const int32_t loy = std::min({t.y[0], t.y[1], t.y[2]}), hiy = std::max({t.y[0], t.y[1], t.y[2]});
             // Smallest pixel whose centre is >= lo, largest whose centre is <= hi.
-            const int ex0 = std::max(0, int(std::ceil((lox - 128) / 256.0))), ex1 = std::min(width - 1, int(std::floor((hix - 128) / 256.0)));
-            const int ey0 = std::max(0, int(std::ceil((loy - 128) / 256.0))), ey1 = std::min(height - 1, int(std::floor((hiy - 128) / 256.0)));
+            const int ex0 = std::max(0, int(std::ceil((lox - 128) / 256.0))),
+                      ex1 = std::min(width - 1, int(std::floor((hix - 128) / 256.0)));
+            const int ey0 = std::max(0, int(std::ceil((loy - 128) / 256.0))),
+                      ey1 = std::min(height - 1, int(std::floor((hiy - 128) / 256.0)));
             REQUIRE(b.minX == ex0);
             REQUIRE(b.maxX == ex1);
             REQUIRE(b.minY == ey0);
@@ -208,7 +213,8 @@ TEST_CASE("back faces are culled with CullMode::Back and flagged with CullMode::
           "[setup][cull]") {
     const int width = 32, height = 32;
     // Counter-clockwise in the image (front) and the same triangle reversed (back).
-    const glm::vec3 a = modelAt(4, 4, width, height), b = modelAt(4, 20, width, height), c = modelAt(20, 20, width, height);
+    const glm::vec3 a = modelAt(4, 4, width, height), b = modelAt(4, 20, width, height),
+                    c = modelAt(20, 20, width, height);
     for (bool mirrored : {false, true}) {
         for (CullMode cull : {CullMode::Back, CullMode::None}) {
             SetupFixture fx({a, b, c, a, c, b}, cull);
@@ -243,7 +249,8 @@ TEST_CASE("back faces are culled with CullMode::Back and flagged with CullMode::
 TEST_CASE("zero-area, pixel-free, non-finite and out-of-range triangles produce nothing", "[setup][robust]") {
     const int width = 32, height = 32;
     const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
-    const glm::vec3 a = modelAt(4, 4, width, height), b = modelAt(4, 20, width, height), c = modelAt(20, 20, width, height);
+    const glm::vec3 a = modelAt(4, 4, width, height), b = modelAt(4, 20, width, height),
+                    c = modelAt(20, 20, width, height);
     const glm::vec3 mid = modelAt(12, 12, width, height);
     SECTION("collinear and repeated vertices") {
         SetupFixture fx({a, mid, c, a, a, b, b, b, b});
@@ -254,12 +261,13 @@ TEST_CASE("zero-area, pixel-free, non-finite and out-of-range triangles produce 
         CHECK(fx.run(width, height).empty());
     }
     SECTION("a triangle between pixel centres") {
-        SetupFixture fx({modelAt(4.6, 4.6, width, height), modelAt(4.6, 5.4, width, height), modelAt(5.4, 5.4, width, height)});
+        SetupFixture fx(
+            {modelAt(4.6, 4.6, width, height), modelAt(4.6, 5.4, width, height), modelAt(5.4, 5.4, width, height)});
         CHECK(fx.run(width, height).empty());
     }
     SECTION("non-finite positions") {
-        for (const glm::vec3 bad : {glm::vec3(nan, 0, 1), glm::vec3(0, inf, 1), glm::vec3(0, 0, nan), glm::vec3(0, 0, -inf),
-                                    glm::vec3(-inf, inf, inf)}) {
+        for (const glm::vec3 bad : {glm::vec3(nan, 0, 1), glm::vec3(0, inf, 1), glm::vec3(0, 0, nan),
+                                    glm::vec3(0, 0, -inf), glm::vec3(-inf, inf, inf)}) {
             SetupFixture fx({a, b, bad, bad, a, c, a, b, c});
             const auto out = fx.run(width, height);
             REQUIRE(out.size() == 1);  // only the last, finite triangle
@@ -268,7 +276,8 @@ TEST_CASE("zero-area, pixel-free, non-finite and out-of-range triangles produce 
     }
     SECTION("finite positions whose clip coordinates overflow float") {
         const float tiny = 1e-30f;
-        SetupFixture fx({a * tiny, b * tiny, glm::vec3(1e10f, 0, 1), a * tiny, b * tiny, c * tiny}, CullMode::None, clipMatrix() * 1e30);
+        SetupFixture fx({a * tiny, b * tiny, glm::vec3(1e10f, 0, 1), a * tiny, b * tiny, c * tiny}, CullMode::None,
+                        clipMatrix() * 1e30);
         REQUIRE(std::isinf(fx.clip(2).x));
         const auto out = fx.run(width, height);
         REQUIRE(out.size() == 1);
@@ -286,7 +295,8 @@ TEST_CASE("zero-area, pixel-free, non-finite and out-of-range triangles produce 
         SetupFixture fx({glm::vec3(0, 0, -1), glm::vec3(1, 0, -1), glm::vec3(0, 1, -1),  // w < 0
                          glm::vec3(1e6f, 0, 1), glm::vec3(2e6f, 0, 1), glm::vec3(1e6f, 1e6f, 1)});
         CHECK(fx.run(width, height, true).empty());
-        SetupFixture far({glm::vec3(0, 0, 1), glm::vec3(1, 0, 1), glm::vec3(0, 1, 1)}, CullMode::None, clipMatrix(-0.5));  // z < 0
+        SetupFixture far({glm::vec3(0, 0, 1), glm::vec3(1, 0, 1), glm::vec3(0, 1, 1)}, CullMode::None,
+                         clipMatrix(-0.5));  // z < 0
         CHECK(far.run(width, height, true).empty());
         CHECK_FALSE(far.run(width, height, false).empty());
     }
@@ -357,7 +367,8 @@ TEST_CASE("clipped triangles lie on their source triangle at their sourceBarycen
             laterFan += fanIndex(t) > 1;
             for (int k = 0; k < 3; ++k) {
                 const glm::dvec4 c0 = fx.clip(0), c1 = fx.clip(1), c2 = fx.clip(2);
-                const glm::dvec4 p = c0 + double(bary[size_t(k)][0]) * (c1 - c0) + double(bary[size_t(k)][1]) * (c2 - c0);
+                const glm::dvec4 p =
+                    c0 + double(bary[size_t(k)][0]) * (c1 - c0) + double(bary[size_t(k)][1]) * (c2 - c0);
                 const double sx = (p.x / p.w * 0.5 + 0.5) * width, sy = (0.5 - p.y / p.w * 0.5) * height;
                 INFO("triangle " << i << " vertex " << k << ": (" << sx << ", " << sy << ") w " << p.w);
                 REQUIRE(p.w >= 1 - 1e-6);  // inside the near plane
@@ -406,7 +417,8 @@ TEST_CASE("trianglePlanes interpolate 1/w, the barycentric numerators and depth 
             const double inverseArea = 65536.0 / double(area2(t));
             for (int m = 0; m < 3; ++m) {
                 const int m1 = (m + 1) % 3, m2 = (m + 2) % 3;
-                const double sdx = (t.y[m1] - t.y[m2]) / 256.0 * inverseArea, sdy = (t.x[m2] - t.x[m1]) / 256.0 * inverseArea;
+                const double sdx = (t.y[m1] - t.y[m2]) / 256.0 * inverseArea,
+                             sdy = (t.x[m2] - t.x[m1]) / 256.0 * inverseArea;
                 const double mag = (m == 0 ? 1.0 : 0.0) + std::abs(sdx * ox) + std::abs(sdy * oy);
                 boundQ += std::abs(d.invW[m]) * mag;
                 boundDepth += std::abs(d.depth[m]) * mag;

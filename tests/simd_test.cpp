@@ -133,7 +133,8 @@ TEST_CASE("simd: greaterBits, lessBits and equalBits are the ordered compares, o
 TEST_CASE("simd: powInteger (x^n by squaring, n <= 256) within n ulps, exact at 0 and 1", "[simd]") {
     // Each squaring doubles the base's relative error: x^n carries up to about (n - 1) roundings' worth.
     for (const Measured& m : measured()) {
-        INFO(m.isa << ": relative error up to " << m.errors.powIntegerRel << " n ulps; at n = 32: " << m.errors.powInteger32Rel);
+        INFO(m.isa << ": relative error up to " << m.errors.powIntegerRel
+                   << " n ulps; at n = 32: " << m.errors.powInteger32Rel);
         CHECK(m.errors.powIntegerRel <= 1.0);
         CHECK(m.errors.powIntegerEnds);
     }

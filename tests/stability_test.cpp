@@ -86,7 +86,8 @@ Interval expectedInterval(const Scene& scene, const Camera& camera, const Hit& h
         for (const glm::dvec3& t : {t1, -t1, t2, -t2}) iv.add(refShade(hit.P + b.posEps * t, N, eye, m, scene.lights));
     if (b.normalEps > 0) {
         const glm::dvec3 n1 = tangentOf(N), n2 = glm::cross(N, n1);
-        for (const glm::dvec3& t : {n1, -n1, n2, -n2}) iv.add(refShade(hit.P, glm::normalize(N + b.normalEps * t), eye, m, scene.lights));
+        for (const glm::dvec3& t : {n1, -n1, n2, -n2})
+            iv.add(refShade(hit.P, glm::normalize(N + b.normalEps * t), eye, m, scene.lights));
     }
     return iv;
 }
@@ -124,8 +125,9 @@ CaseStats runCase(const Scene& scene, const Camera& camera, const PhongOptions& 
                 if (excess > st.worstExcess || ((bad8 || !std::isfinite(got)) && st.worstExcess < 1e300)) {
                     st.worstExcess = (bad8 || !std::isfinite(got)) ? 1e300 : excess;
                     char buf[300];
-                    std::snprintf(buf, sizeof buf, "pixel (%d, %d) channel %d: got %.9g, expected [%.9g, %.9g] +- %.3g%s", x, y, c,
-                                  got, lo, hi, tol, bad8 ? " (8-bit out of bound)" : "");
+                    std::snprintf(buf, sizeof buf,
+                                  "pixel (%d, %d) channel %d: got %.9g, expected [%.9g, %.9g] +- %.3g%s", x, y, c, got,
+                                  lo, hi, tol, bad8 ? " (8-bit out of bound)" : "");
                     st.worst = buf;
                 }
             }
@@ -142,19 +144,20 @@ void checkCase(const Scene& scene, const Bound& fast, const Bound& reference, in
         PhongOptions o;
         o.reference = ref;
         const CaseStats st = runCase(scene, camera, o, ref ? reference : fast, skip);
-        INFO((ref ? "reference path" : "fast path") << ": " << st.checked << " pixels checked, " << st.failures << " failures, "
-                                                   << st.nonFinite << " non-finite; worst " << st.worst << "; max value " << st.maxValue);
+        INFO((ref ? "reference path" : "fast path")
+             << ": " << st.checked << " pixels checked, " << st.failures << " failures, " << st.nonFinite
+             << " non-finite; worst " << st.worst << "; max value " << st.maxValue);
         if (std::getenv("TESSERA_TEST_VERBOSE"))
-            WARN((ref ? "reference" : "fast") << ": " << st.checked << " checked, worst error / tolerance " << st.worstExcess << ": "
-                                              << st.worst);
+            WARN((ref ? "reference" : "fast")
+                 << ": " << st.checked << " checked, worst error / tolerance " << st.worstExcess << ": " << st.worst);
         CHECK(st.nonFinite == 0);
         CHECK(st.failures == 0);
         CHECK(st.checked >= minChecked);
     }
 }
 
-const Bound kFast{};                                            // float shading
-const Bound kRef{1e-7, 2e-6, 1, 2e-7, 2e-7};                    // double shading of float data, float output
+const Bound kFast{};                          // float shading
+const Bound kRef{1e-7, 2e-6, 1, 2e-7, 2e-7};  // double shading of float data, float output
 
 Material grey(float shininess = 8, glm::vec3 specular = glm::vec3(0.5f)) {
     return phongMaterial({0.5f, 0.5f, 0.5f}, {0.6f, 0.5f, 0.4f}, specular, shininess);
@@ -174,8 +177,8 @@ TEST_CASE("Stability: zero-length NORMAL entries take their triangle's face norm
 TEST_CASE("Stability: denormal NORMAL entries keep their direction", "[stability]") {
     // Not zero-length: (1e-39, 0, 2e-39) is the direction (1, 0, 2) / sqrt(5). float cannot square
     // them (the squares underflow), the vertex stage must normalize them scale-invariantly.
-    Scene s = flatScene(grey(16), {glm::vec3(1e-39f, 0, 2e-39f), glm::vec3(0, 0, 1e-45f), glm::vec3(-3e-40f, 3e-40f, 1e-39f),
-                                   glm::vec3(0, 0, 1)});
+    Scene s = flatScene(grey(16), {glm::vec3(1e-39f, 0, 2e-39f), glm::vec3(0, 0, 1e-45f),
+                                   glm::vec3(-3e-40f, 3e-40f, 1e-39f), glm::vec3(0, 0, 1)});
     s.lights.push_back(pointLight({-0.2f, 0.3f, 0.8f}, {1, 1, 1}, {1, 1, 1}, {0.2f, 0.2f, 0.2f}, {1, 0, 0.5f}));
     checkCase(s, kFast, kRef);
 }
@@ -230,7 +233,8 @@ TEST_CASE("Stability: N.L exactly 0 adds neither diffuse nor specular, even with
 
 TEST_CASE("Stability: attenuation coefficients 1e-12", "[stability]") {
     // att up to 1e12 / d: every pixel saturates; the float values stay finite and accurate.
-    for (glm::vec3 att : {glm::vec3(1e-12f, 0, 0), glm::vec3(0, 1e-12f, 0), glm::vec3(0, 0, 1e-12f), glm::vec3(1e-12f)}) {
+    for (glm::vec3 att :
+         {glm::vec3(1e-12f, 0, 0), glm::vec3(0, 1e-12f, 0), glm::vec3(0, 0, 1e-12f), glm::vec3(1e-12f)}) {
         Scene s = flatScene(grey(8));
         s.lights.push_back(pointLight({0.1f, 0.2f, 0.5f}, {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, att));
         INFO("attenuation " << att.x << " " << att.y << " " << att.z);
@@ -251,7 +255,8 @@ TEST_CASE("Stability: attenuation coefficients 1e12", "[stability]") {
 TEST_CASE("Stability: range 1e-6 (only the point right under the light is lit)", "[stability]") {
     Scene s = flatScene(grey(8));
     const glm::vec3 under = flatPoint(20, 30);
-    s.lights.push_back(pointLight(under + glm::vec3(0, 0, 5e-7f), {1, 1, 1}, {1, 1, 1}, {0.3f, 0.3f, 0.3f}, {1, 0, 1}, 1e-6f));
+    s.lights.push_back(
+        pointLight(under + glm::vec3(0, 0, 5e-7f), {1, 1, 1}, {1, 1, 1}, {0.3f, 0.3f, 0.3f}, {1, 0, 1}, 1e-6f));
     checkCase(s, Bound{1e-30, 2e-5, 1, 1e-6, 1e-6}, Bound{1e-30, 2e-6, 1, 2e-7, 2e-7});
     // Everything else is exactly 0.
     const Framebuffer fb = renderImage(s, flatCamera(), kSize, kSize, PhongOptions{}, ColorFormat::RGBA32F);
@@ -263,7 +268,8 @@ TEST_CASE("Stability: range 1e-6 (only the point right under the light is lit)",
 TEST_CASE("Stability: range 1e12 (the window is 1)", "[stability]") {
     Scene s = flatScene(grey(8));
     s.lights.push_back(pointLight({0.1f, 0.2f, 0.5f}, {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, {1, 0, 1}, 1e12f));
-    s.lights.push_back(spotLight({-0.1f, 0.2f, 0.5f}, {0, 0, -1}, 0.2f, 0.5f, {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, {1, 0, 1}, 1e12f));
+    s.lights.push_back(spotLight({-0.1f, 0.2f, 0.5f}, {0, 0, -1}, 0.2f, 0.5f, {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f},
+                                 {1, 0, 1}, 1e12f));
     checkCase(s, kFast, kRef);
 }
 
@@ -283,7 +289,8 @@ Scene shininessScene(float shininess) {
 TEST_CASE("Stability: shininess 0 (x^0 = 1, also for x = 0)", "[stability]") {
     checkCase(shininessScene(0), kFast, kRef);
     // Where R.V <= 0 the directional light's specular is still Ms * Ls = 0.35.
-    const Framebuffer fb = renderImage(shininessScene(0), flatCamera(), kSize, kSize, PhongOptions{}, ColorFormat::RGBA32F);
+    const Framebuffer fb =
+        renderImage(shininessScene(0), flatCamera(), kSize, kSize, PhongOptions{}, ColorFormat::RGBA32F);
     const Scene s = shininessScene(0);
     const auto hit = pixelHit(s, flatCamera(), kSize, kSize, kSize - 1, kSize / 2);
     REQUIRE(hit);
@@ -307,15 +314,18 @@ TEST_CASE("Stability: shininess 1e4", "[stability]") {
 
 TEST_CASE("Stability: spot cone with inner = outer (scale 1/0.001)", "[stability]") {
     Scene s = flatScene(grey(8));
-    s.lights.push_back(spotLight({0.1f, 0, 0.5f}, {0, 0, -1}, 0.6f, 0.6f, {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, {1, 0, 0}));
+    s.lights.push_back(
+        spotLight({0.1f, 0, 0.5f}, {0, 0, -1}, 0.6f, 0.6f, {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, {1, 0, 0}));
     // inner > outer: cos(inner) - cos(outer) < 0, the same 0.001 floor.
-    s.lights.push_back(spotLight({-0.3f, 0.2f, 0.5f}, {0, 0.2f, -1}, 0.5f, 0.3f, {1, 1, 1}, {1, 1, 1}, {0, 0, 0}, {1, 0, 0}));
+    s.lights.push_back(
+        spotLight({-0.3f, 0.2f, 0.5f}, {0, 0.2f, -1}, 0.5f, 0.3f, {1, 1, 1}, {1, 1, 1}, {0, 0, 0}, {1, 0, 0}));
     checkCase(s, kFast, kRef);
 }
 
 TEST_CASE("Stability: spot cone with outer = 0 (only ambient)", "[stability]") {
     Scene s = flatScene(grey(8));
-    s.lights.push_back(spotLight({0.1f, 0, 0.5f}, {0, 0, -1}, 0, 0, {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, {1, 0, 0}));
+    s.lights.push_back(
+        spotLight({0.1f, 0, 0.5f}, {0, 0, -1}, 0, 0, {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, {1, 0, 0}));
     checkCase(s, kFast, kRef);
 }
 
@@ -340,7 +350,8 @@ TEST_CASE("Stability: a light 1e6 away", "[stability]") {
 
 TEST_CASE("Stability: a light 1e-6 from the surface", "[stability]") {
     Scene s = flatScene(grey(8));
-    s.lights.push_back(pointLight(flatPoint(33, 20) + glm::vec3(0, 0, 1e-6f), {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, {1, 0, 1}));
+    s.lights.push_back(
+        pointLight(flatPoint(33, 20) + glm::vec3(0, 0, 1e-6f), {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, {1, 0, 1}));
     checkCase(s, kFast, kRef);
 }
 
@@ -352,9 +363,13 @@ TEST_CASE("Stability: 1024 lights summing far beyond 1 saturate, never NaN", "[s
     std::uniform_real_distribution<float> u(-1, 1);
     for (int i = 0; i < 1024; ++i) {
         const glm::vec3 pos(u(rng), u(rng), 0.2f + 0.5f * (u(rng) + 1));
-        if (i % 4 == 0) s.lights.push_back(directionalLight({u(rng), u(rng), -1}, {2, 2, 2}, {2, 2, 2}, {0.5f, 0.5f, 0.5f}));
-        else if (i % 4 == 1) s.lights.push_back(spotLight(pos, {0, 0, -1}, 0.3f, 0.8f, {50, 50, 50}, {50, 50, 50}, {1, 1, 1}, {1, 0, 1}));
-        else s.lights.push_back(pointLight(pos, {1e6f, 1e6f, 1e6f}, {1e6f, 1e6f, 1e6f}, {1e3f, 1e3f, 1e3f}, {1, 0, 1}));
+        if (i % 4 == 0)
+            s.lights.push_back(directionalLight({u(rng), u(rng), -1}, {2, 2, 2}, {2, 2, 2}, {0.5f, 0.5f, 0.5f}));
+        else if (i % 4 == 1)
+            s.lights.push_back(
+                spotLight(pos, {0, 0, -1}, 0.3f, 0.8f, {50, 50, 50}, {50, 50, 50}, {1, 1, 1}, {1, 0, 1}));
+        else
+            s.lights.push_back(pointLight(pos, {1e6f, 1e6f, 1e6f}, {1e6f, 1e6f, 1e6f}, {1e3f, 1e3f, 1e3f}, {1, 0, 1}));
     }
     checkCase(s, Bound{1e-6, 1e-4, 1, 0, 0}, Bound{1e-6, 2e-6, 1, 0, 0});
     const Framebuffer fb = renderImage(s, flatCamera(), kSize, kSize, PhongOptions{}, ColorFormat::RGBA8);
@@ -368,9 +383,12 @@ TEST_CASE("Stability: 1024 lights summing far below 1/255 stay accurate", "[stab
     for (int i = 0; i < 1024; ++i) {
         const glm::vec3 pos(u(rng), u(rng), 0.2f + 0.5f * (u(rng) + 1));
         const glm::vec3 k = 1e-6f * glm::vec3(c(rng), c(rng), c(rng));
-        if (i % 4 == 0) s.lights.push_back(directionalLight({u(rng), u(rng), -1}, k, k, 0.1f * k));
-        else if (i % 4 == 1) s.lights.push_back(spotLight(pos, {u(rng), u(rng), -1}, 0.3f, 0.8f, k, k, 0.1f * k, {1, 0, 1}));
-        else s.lights.push_back(pointLight(pos, k, k, 0.1f * k, {1, 0.5f, 1}));
+        if (i % 4 == 0)
+            s.lights.push_back(directionalLight({u(rng), u(rng), -1}, k, k, 0.1f * k));
+        else if (i % 4 == 1)
+            s.lights.push_back(spotLight(pos, {u(rng), u(rng), -1}, 0.3f, 0.8f, k, k, 0.1f * k, {1, 0, 1}));
+        else
+            s.lights.push_back(pointLight(pos, k, k, 0.1f * k, {1, 0.5f, 1}));
     }
     // Float accumulation of 1024 terms: relative 1e-4 at most.
     checkCase(s, Bound{1e-30, 1e-4, 0, 0, 0}, Bound{1e-30, 2e-6, 0, 0, 0});
@@ -380,7 +398,8 @@ TEST_CASE("Stability: light colours beyond float range saturate instead of turni
     // Ld = 1e38 with att = 1e12: the diffuse sum overflows float; with Md = 0 the contract's value is
     // the (saturated) ambient term, so 0 * inf must not reach the pixel as NaN (or as black).
     Scene s = flatScene(phongMaterial({1, 1, 1}, {0, 0, 0}, {0, 0, 0}, 8));
-    s.lights.push_back(pointLight({0.1f, 0.2f, 0.5f}, {1e38f, 1e38f, 1e38f}, {0, 0, 0}, {0.5f, 0.5f, 0.5f}, {1e-12f, 0, 0}));
+    s.lights.push_back(
+        pointLight({0.1f, 0.2f, 0.5f}, {1e38f, 1e38f, 1e38f}, {0, 0, 0}, {0.5f, 0.5f, 0.5f}, {1e-12f, 0, 0}));
     for (bool ref : {false, true}) {
         PhongOptions o;
         o.reference = ref;
@@ -400,7 +419,8 @@ TEST_CASE("Stability: light colours beyond float range saturate instead of turni
     // Beyond float range for real (Ma = 1, La = 1e38, att = 1e12): the pixel saturates, and the float
     // framebuffer holds the largest finite value rather than inf.
     Scene t = flatScene(phongMaterial({1, 1, 1}, {1, 1, 1}, {1, 1, 1}, 8));
-    t.lights.push_back(pointLight({0.1f, 0.2f, 0.5f}, {1e38f, 1e38f, 1e38f}, {1e38f, 1e38f, 1e38f}, {1e38f, 1e38f, 1e38f}, {1e-12f, 0, 0}));
+    t.lights.push_back(pointLight({0.1f, 0.2f, 0.5f}, {1e38f, 1e38f, 1e38f}, {1e38f, 1e38f, 1e38f},
+                                  {1e38f, 1e38f, 1e38f}, {1e-12f, 0, 0}));
     for (bool ref : {false, true}) {
         PhongOptions o;
         o.reference = ref;
@@ -452,7 +472,8 @@ LaneResult shadeLanes(const Scene& scene, const std::vector<Lane>& lanes, const 
             n.x[k] = float(l.N.x), n.y[k] = float(l.N.y), n.z[k] = float(l.N.z);
             f.x[k] = float(l.face.x), f.y[k] = float(l.face.y), f.z[k] = float(l.face.z);
         }
-        const Vec3<VFloat> c = shadePhong<true, kDefaultPow, kDefaultRsqrt>(frame, m, tile, p, n, [&] { return f; }, VInt{}, one);
+        const Vec3<VFloat> c = shadePhong<true, kDefaultPow, kDefaultRsqrt>(
+            frame, m, tile, p, n, [&] { return f; }, VInt{}, one);
         for (size_t k = 0; k < size_t(kSimdLanes); ++k) fast[base + k] = {c.x[k], c.y[k], c.z[k]};
     }
     LaneResult r;
@@ -461,7 +482,10 @@ LaneResult shadeLanes(const Scene& scene, const std::vector<Lane>& lanes, const 
         const Lane& l = lanes[i];
         const Vec3<double> d = shadePhong<true, PowMode::Libm, RsqrtMode::Exact>(
             frame, m, tile, Vec3<double>{l.P.x, l.P.y, l.P.z}, Vec3<double>{l.N.x, l.N.y, l.N.z},
-            [&] { return Vec3<double>{l.face.x, l.face.y, l.face.z}; }, false, Vec3<double>{1, 1, 1});
+            [&] {
+                return Vec3<double>{l.face.x, l.face.y, l.face.z};
+            },
+            false, Vec3<double>{1, 1, 1});
         r.reference.push_back({d.x, d.y, d.z});
     }
     return r;
@@ -470,8 +494,8 @@ LaneResult shadeLanes(const Scene& scene, const std::vector<Lane>& lanes, const 
 void checkLanes(const LaneResult& r, const std::vector<glm::dvec3>& want, double rel) {
     for (size_t i = 0; i < want.size(); ++i)
         for (int c = 0; c < 3; ++c) {
-            INFO("lane " << i << " channel " << c << ": fast " << r.fast[i][c] << ", reference " << r.reference[i][c] << ", expected "
-                         << want[i][c]);
+            INFO("lane " << i << " channel " << c << ": fast " << r.fast[i][c] << ", reference " << r.reference[i][c]
+                         << ", expected " << want[i][c]);
             CHECK(std::isfinite(r.fast[i][c]));
             CHECK(std::isfinite(r.reference[i][c]));
             CHECK(std::abs(r.fast[i][c] - want[i][c]) <= rel * std::abs(want[i][c]) + 1e-30);
@@ -492,7 +516,8 @@ TEST_CASE("Stability (lanes): a light exactly at P: L = N, att = 1/max(c, 1e-30)
         s.lights.push_back(spotLight(at, {0, 0, -1}, 0.1f, 0.5f, {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, att));
         const Camera camera = flatCamera();
         const glm::dvec3 eye(camera.worldFromView[3]), P(at);
-        const std::vector<Lane> lanes{{P, {0, 0, 1}, {0, 0, 1}}, {P, glm::normalize(glm::dvec3(0.3, 0.1, 1)), {0, 0, 1}}};
+        const std::vector<Lane> lanes{{P, {0, 0, 1}, {0, 0, 1}},
+                                      {P, glm::normalize(glm::dvec3(0.3, 0.1, 1)), {0, 0, 1}}};
         std::vector<glm::dvec3> want;
         for (const Lane& l : lanes) want.push_back(refShade(l.P, l.N, eye, refMaterial(s.materials[0]), s.lights));
         INFO("attenuation " << att.x << " " << att.y << " " << att.z << ", expected " << want[0].x);
@@ -515,22 +540,24 @@ TEST_CASE("Stability (lanes): a light 1e-6 above P and one 1e6 away", "[stabilit
     checkLanes(shadeLanes(s, lanes), want, 1e-5);
 }
 
-TEST_CASE("Stability (lanes): zero and denormal interpolated normals take the face normal, turned to the viewer", "[stability]") {
+TEST_CASE("Stability (lanes): zero and denormal interpolated normals take the face normal, turned to the viewer",
+          "[stability]") {
     Scene s = flatScene(grey(8));
     s.lights.push_back(pointLight({0.2f, 0.1f, 0.6f}, {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, {1, 0, 1}));
     const Camera camera = flatCamera();
     const glm::dvec3 eye(camera.worldFromView[3]), P(0.1, -0.2, 0);
     const std::vector<Lane> lanes{
-        {P, {0, 0, 0}, {0, 0, 1}},              // zero
-        {P, {1e-40, 0, 1e-40}, {0, 0, 1}},      // denormal: (near) zero
-        {P, {0, 0, 0}, {0, 0, -1}},             // the face normal points away from the eye: flipped
-        {P, {3e-7, 0, 0}, {0, 0, 1}},           // below 1e-6: near zero
-        {P, {0, 0, 2e-6}, {0, 0, 1}},           // above: its own direction
+        {P, {0, 0, 0}, {0, 0, 1}},          // zero
+        {P, {1e-40, 0, 1e-40}, {0, 0, 1}},  // denormal: (near) zero
+        {P, {0, 0, 0}, {0, 0, -1}},         // the face normal points away from the eye: flipped
+        {P, {3e-7, 0, 0}, {0, 0, 1}},       // below 1e-6: near zero
+        {P, {0, 0, 2e-6}, {0, 0, 1}},       // above: its own direction
         {P, {2e-6, 0, 0}, {0, 0, 1}},
     };
     std::vector<glm::dvec3> want;
     for (const Lane& l : lanes)
-        want.push_back(refShade(l.P, refFragmentNormal(l.N, l.face, l.P, eye), eye, refMaterial(s.materials[0]), s.lights));
+        want.push_back(
+            refShade(l.P, refFragmentNormal(l.N, l.face, l.P, eye), eye, refMaterial(s.materials[0]), s.lights));
     checkLanes(shadeLanes(s, lanes), want, 2e-5);
 }
 

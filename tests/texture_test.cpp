@@ -28,8 +28,10 @@ int posMod(int a, int b) { return ((a % b) + b) % b; }
 // OpenGL 4.6 table 8.20: the wrapped integer texel coordinate.
 int refWrap(int i, int size, Wrap wrap) {
     switch (wrap) {
-        case Wrap::Repeat: return posMod(i, size);
-        case Wrap::ClampToEdge: return std::clamp(i, 0, size - 1);
+        case Wrap::Repeat:
+            return posMod(i, size);
+        case Wrap::ClampToEdge:
+            return std::clamp(i, 0, size - 1);
         case Wrap::MirroredRepeat: {
             const int a = posMod(i, 2 * size) - size;
             const int mirror = a >= 0 ? a : -(1 + a);
@@ -41,7 +43,8 @@ int refWrap(int i, int size, Wrap wrap) {
 
 glm::dvec4 refTexel(const Texture& t, int level, int i, int j) {
     const Texture::Level& l = t.levels[size_t(level)];
-    return glm::dvec4(l.texels[size_t(refWrap(j, l.height, t.wrapT)) * size_t(l.width) + size_t(refWrap(i, l.width, t.wrapS))]);
+    return glm::dvec4(
+        l.texels[size_t(refWrap(j, l.height, t.wrapT)) * size_t(l.width) + size_t(refWrap(i, l.width, t.wrapS))]);
 }
 
 glm::dvec4 refSampleLevel(const Texture& t, int level, double u, double v, Filter filter) {
@@ -128,8 +131,8 @@ TEST_CASE("Texture level of detail from the UV derivatives: log2 of the longer t
                 REQUIRE(refLod(t, dudx, dvdx, dudy, dvdy) == Approx(lambda).margin(1e-9));
                 const glm::dvec4 want = refSample(t, u, v, dudx, dvdx, dudy, dvdy);
                 const glm::dvec4 got = sampleTexture<double>(t, u, v, dudx, dvdx, dudy, dvdy);
-                INFO("mip " << (mip == Filter::Linear ? "linear" : "nearest") << ", lambda " << lambda << ": got level colour r = "
-                            << got.x * 8 << ", expected " << want.x * 8);
+                INFO("mip " << (mip == Filter::Linear ? "linear" : "nearest") << ", lambda " << lambda
+                            << ": got level colour r = " << got.x * 8 << ", expected " << want.x * 8);
                 CHECK(maxAbs(got, want) <= 1e-9);
             }
         }
@@ -166,12 +169,15 @@ TEST_CASE("Texture filtering within a level and the wrap modes", "[texture]") {
                         (std::abs(xs - std::round(xs)) < 1e-9 || std::abs(ys - std::round(ys)) < 1e-9))
                         continue;  // on a texel boundary both neighbours are right
                     // Magnification (zero derivatives) and minification without mipmaps (lod 1).
-                    worst = std::max(worst, maxAbs(sampleTexture<double>(t, u, v, 0, 0, 0, 0), refSampleLevel(t, 0, u, v, f)));
-                    worst = std::max(worst, maxAbs(sampleTexture<double>(t, u, v, 2.0 / 8, 0, 0, 0), refSampleLevel(t, 0, u, v, f)));
+                    worst = std::max(worst,
+                                     maxAbs(sampleTexture<double>(t, u, v, 0, 0, 0, 0), refSampleLevel(t, 0, u, v, f)));
+                    worst = std::max(
+                        worst, maxAbs(sampleTexture<double>(t, u, v, 2.0 / 8, 0, 0, 0), refSampleLevel(t, 0, u, v, f)));
                     // The float sampler agrees to float precision.
                     if (f == Filter::Linear)
-                        worst = std::max(worst, 1e-3 * maxAbs(glm::dvec4(sampleTexture<float>(t, float(u), float(v), 0, 0, 0, 0)),
-                                                              refSampleLevel(t, 0, float(u), float(v), f)));
+                        worst = std::max(
+                            worst, 1e-3 * maxAbs(glm::dvec4(sampleTexture<float>(t, float(u), float(v), 0, 0, 0, 0)),
+                                                 refSampleLevel(t, 0, float(u), float(v), f)));
                     ++checked;
                 }
                 INFO("wrap " << int(ws) << "/" << int(wt) << " filter " << int(f));
@@ -188,7 +194,8 @@ TEST_CASE("Texture mirrored repeat and clamp reach the border texels exactly", "
     CHECK(maxAbs(sampleTexture<double>(t, -5.0, -0.01, 0, 0, 0, 0), corner) <= 1e-12);
     t.wrapS = t.wrapT = Wrap::MirroredRepeat;
     // Mirrored about u = 0: u = -0.05 reads like u = 0.05; at the texel centre 0.125 exactly texel 0.
-    CHECK(maxAbs(sampleTexture<double>(t, -0.05, 0.125, 0, 0, 0, 0), sampleTexture<double>(t, 0.05, 0.125, 0, 0, 0, 0)) <= 1e-12);
+    CHECK(maxAbs(sampleTexture<double>(t, -0.05, 0.125, 0, 0, 0, 0),
+                 sampleTexture<double>(t, 0.05, 0.125, 0, 0, 0, 0)) <= 1e-12);
     CHECK(maxAbs(sampleTexture<double>(t, 0.125, 0.125, 0, 0, 0, 0), corner) <= 1e-12);
     CHECK(maxAbs(sampleTexture<double>(t, -0.125, -0.125, 0, 0, 0, 0), corner) <= 1e-12);
     CHECK(maxAbs(sampleTexture<double>(t, 2.125, 2.125, 0, 0, 0, 0), corner) <= 1e-12);

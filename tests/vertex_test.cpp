@@ -17,9 +17,7 @@ using namespace tessera;
 namespace {
 
 // |a - b| within `ulps` float roundings of the magnitude `scale`.
-bool closeFloat(double a, double b, double scale, double ulps = 2) {
-    return std::abs(a - b) <= ulps * 0x1p-24 * scale;
-}
+bool closeFloat(double a, double b, double scale, double ulps = 2) { return std::abs(a - b) <= ulps * 0x1p-24 * scale; }
 
 }  // namespace
 
@@ -61,7 +59,8 @@ TEST_CASE("lookAt builds an orthonormal right-handed pose looking at the target"
     std::uniform_real_distribution<double> u(-10, 10);
     for (int i = 0; i < 200; ++i) {
         const glm::dvec3 eye(u(rng), u(rng), u(rng)), target(u(rng), u(rng), u(rng));
-        const glm::dvec3 up = i % 10 == 0 ? glm::normalize(target - eye) : glm::dvec3(0, 1, 0);  // also up parallel to view
+        const glm::dvec3 up =
+            i % 10 == 0 ? glm::normalize(target - eye) : glm::dvec3(0, 1, 0);  // also up parallel to view
         const Camera c = lookAt(eye, target, up, 0.8, 0.1, 100.0);
         const glm::dvec3 x(c.worldFromView[0]), y(c.worldFromView[1]), z(c.worldFromView[2]);
         CHECK(glm::length(x) == Approx(1.0));
@@ -105,9 +104,9 @@ TEST_CASE("the vertex stage transforms positions to world and clip space in doub
     positions[1] = {1e-30f, 0, -1e-30f};
     Draw draw;
     draw.mesh.positions = positions;
-    draw.worldFromModel = glm::translate(glm::rotate(glm::scale(glm::mat4(1.0f), glm::vec3(2, 0.5f, 3)), 0.7f,
-                                                     glm::vec3(0.2f, 1, 0.1f)),
-                                         glm::vec3(4, -5, 6));
+    draw.worldFromModel =
+        glm::translate(glm::rotate(glm::scale(glm::mat4(1.0f), glm::vec3(2, 0.5f, 3)), 0.7f, glm::vec3(0.2f, 1, 0.1f)),
+                       glm::vec3(4, -5, 6));
     const Camera cam = lookAt({30, 40, 50}, {0, 0, 0}, {0, 1, 0}, 1.0, 0.1, kInfinity);
     const glm::dmat4 clipFromWorldM = test::refClipFromWorld(cam, 1.5);
     VertexOutput out;
@@ -152,7 +151,10 @@ TEST_CASE("a draw without a transform uses its positions as world positions, wit
 
 TEST_CASE("normals go through the normal matrix, are re-normalized, and a zero normal stays zero", "[vertex]") {
     const std::vector<glm::vec3> positions(6, glm::vec3(0));
-    const std::vector<glm::vec3> normals = {{1, 0, 0},  {0, 1, 0}, {0, 0, 1}, {0, 0, 0},
+    const std::vector<glm::vec3> normals = {{1, 0, 0},
+                                            {0, 1, 0},
+                                            {0, 0, 1},
+                                            {0, 0, 0},
                                             {1e-40f, 0, 1e-40f},  // denormal: still a direction
                                             {std::numeric_limits<float>::quiet_NaN(), 0, 1}};
     Draw draw;
@@ -198,7 +200,8 @@ TEST_CASE("a mirroring model matrix sets the mirrored flag", "[vertex]") {
     Draw draw;
     draw.mesh.positions = positions;
     VertexOutput out;
-    for (const glm::vec3 s : {glm::vec3(1, 1, 1), glm::vec3(-1, 1, 1), glm::vec3(-1, -1, 1), glm::vec3(-2, -3, -0.5f)}) {
+    for (const glm::vec3 s :
+         {glm::vec3(1, 1, 1), glm::vec3(-1, 1, 1), glm::vec3(-1, -1, 1), glm::vec3(-2, -3, -0.5f)}) {
         draw.worldFromModel = glm::scale(glm::mat4(1.0f), s);
         prepareVertexOutput(draw, false, glm::dmat4(1.0), ClipVolume{}, out);
         CHECK(out.mirrored == (s.x * s.y * s.z < 0));

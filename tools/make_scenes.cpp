@@ -45,7 +45,8 @@ struct Float3 {
     double x, y, z;
 };
 
-std::vector<Float3> readVec3(const tinygltf::Model& model, int index, std::vector<std::string>& errors, const char* what) {
+std::vector<Float3> readVec3(const tinygltf::Model& model, int index, std::vector<std::string>& errors,
+                             const char* what) {
     const tinygltf::Accessor& accessor = model.accessors.at(size_t(index));
     if (accessor.type != TINYGLTF_TYPE_VEC3 || accessor.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT) {
         errors.push_back(std::string(what) + " is not a float VEC3");
@@ -62,10 +63,18 @@ std::vector<uint32_t> readIndices(const tinygltf::Model& model, int index, std::
     const tinygltf::Accessor& accessor = model.accessors.at(size_t(index));
     std::vector<uint32_t> values(accessor.count);
     for (size_t i = 0; i < accessor.count; ++i) switch (accessor.componentType) {
-            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: values[i] = element<uint8_t>(model, accessor, i, 0); break;
-            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: values[i] = element<uint16_t>(model, accessor, i, 0); break;
-            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: values[i] = element<uint32_t>(model, accessor, i, 0); break;
-            default: errors.push_back("indices have component type " + std::to_string(accessor.componentType)); return {};
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+                values[i] = element<uint8_t>(model, accessor, i, 0);
+                break;
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+                values[i] = element<uint16_t>(model, accessor, i, 0);
+                break;
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+                values[i] = element<uint32_t>(model, accessor, i, 0);
+                break;
+            default:
+                errors.push_back("indices have component type " + std::to_string(accessor.componentType));
+                return {};
         }
     return values;
 }
@@ -110,7 +119,8 @@ void checkPrimitive(const tinygltf::Model& model, const tinygltf::Primitive& pri
     size_t outOfRange = 0, degenerate = 0, inverted = 0;
     for (size_t t = 0; t + 2 < indices.size(); t += 3) {
         const uint32_t i[3] = {indices[t], indices[t + 1], indices[t + 2]};
-        if (i[0] >= positions.size() || i[1] >= positions.size() || i[2] >= positions.size() || positions.size() != normals.size()) {
+        if (i[0] >= positions.size() || i[1] >= positions.size() || i[2] >= positions.size() ||
+            positions.size() != normals.size()) {
             ++outOfRange;
             continue;
         }
@@ -157,7 +167,8 @@ std::vector<std::string> checkFile(const fs::path& path, Counts& counts) {
         if (node.mesh >= 0) {
             const tinygltf::Mesh& mesh = model.meshes.at(size_t(node.mesh));
             for (size_t p = 0; p < mesh.primitives.size(); ++p)
-                checkPrimitive(model, mesh.primitives[p], where + " mesh " + mesh.name + " primitives[" + std::to_string(p) + "]", errors);
+                checkPrimitive(model, mesh.primitives[p],
+                               where + " mesh " + mesh.name + " primitives[" + std::to_string(p) + "]", errors);
         }
         if (node.camera >= 0 && model.cameras.at(size_t(node.camera)).type == "perspective") camera = true;
         if (const auto ext = node.extensions.find("KHR_lights_punctual"); ext != node.extensions.end()) {
@@ -171,7 +182,8 @@ std::vector<std::string> checkFile(const fs::path& path, Counts& counts) {
     }
     if (!camera) errors.push_back("no perspective camera node");
     for (size_t i = 0; i < lightUses.size(); ++i)
-        if (lightUses[i] != 1) errors.push_back("lights[" + std::to_string(i) + "] is used by " + std::to_string(lightUses[i]) + " nodes");
+        if (lightUses[i] != 1)
+            errors.push_back("lights[" + std::to_string(i) + "] is used by " + std::to_string(lightUses[i]) + " nodes");
     if (!model.lights.empty()) {
         bool declared = false;
         for (const std::string& e : model.extensionsUsed) declared |= e == "KHR_lights_punctual";
@@ -211,23 +223,29 @@ int main(int argc, char** argv) {
     std::string outDir;
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
-        if (arg == "--large") large = true;
-        else if (arg == "--check") check = true;
-        else if (arg == "--list") list = true;
+        if (arg == "--large")
+            large = true;
+        else if (arg == "--check")
+            check = true;
+        else if (arg == "--list")
+            list = true;
         else if (arg == "--only" && i + 1 < argc) {
             if (!tessera::demo::findScene(argv[++i])) {
                 std::fprintf(stderr, "%s: unknown scene '%s' (see --list)\n", argv[0], argv[i]);
                 return 2;
             }
             only.insert(argv[i]);
-        } else if (arg == "-h" || arg == "--help") return usage(argv[0], 0);
-        else if (!arg.empty() && arg[0] != '-' && outDir.empty()) outDir = arg;
-        else return usage(argv[0], 2);
+        } else if (arg == "-h" || arg == "--help")
+            return usage(argv[0], 0);
+        else if (!arg.empty() && arg[0] != '-' && outDir.empty())
+            outDir = arg;
+        else
+            return usage(argv[0], 2);
     }
     if (list) {
         for (const SceneInfo& info : tessera::demo::sceneCatalog())
-            std::printf("%-22s %s%s\n", tessera::demo::sceneFileName(info).c_str(), std::string(info.description).c_str(),
-                        info.large ? " [large: build tree only]" : "");
+            std::printf("%-22s %s%s\n", tessera::demo::sceneFileName(info).c_str(),
+                        std::string(info.description).c_str(), info.large ? " [large: build tree only]" : "");
         return 0;
     }
     if (outDir.empty()) return usage(argv[0], 2);

@@ -11,10 +11,10 @@ namespace tessera {
 inline constexpr float kInfinity = std::numeric_limits<float>::infinity();
 
 struct Camera {
-    glm::dmat4 worldFromView{1.0};  // camera pose (rotation + translation; scale is ignored)
+    glm::dmat4 worldFromView{1.0};     // camera pose (rotation + translation; scale is ignored)
     double yfov = 0.7853981633974483;  // radians
     double znear = 0.1;
-    double zfar = kInfinity;        // infinity = no far plane
+    double zfar = kInfinity;  // infinity = no far plane
 };
 
 // Reversed-Z perspective projection, for the aspect ratio width/height.

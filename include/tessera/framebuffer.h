@@ -31,7 +31,9 @@ struct CacheLineAllocator {
     T* allocate(size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), kAlignment)); }
     void deallocate(T* p, size_t n) noexcept { ::operator delete(p, n * sizeof(T), kAlignment); }
     template <class U>
-    bool operator==(const CacheLineAllocator<U>&) const noexcept { return true; }
+    bool operator==(const CacheLineAllocator<U>&) const noexcept {
+        return true;
+    }
 };
 template <class T>
 using CacheLineVector = std::vector<T, CacheLineAllocator<T>>;
@@ -39,16 +41,17 @@ using CacheLineVector = std::vector<T, CacheLineAllocator<T>>;
 struct Framebuffer {
     int width = 0, height = 0;
     ColorFormat format = ColorFormat::RGBA8;
-    CacheLineVector<uint8_t> rgba8;   // width*height*4, used when format == RGBA8
-    CacheLineVector<float> rgba32f;   // width*height*4, used when format == RGBA32F
-    CacheLineVector<float> depth;     // width*height, reversed-Z; empty with DepthOutput::Discard
+    CacheLineVector<uint8_t> rgba8;  // width*height*4, used when format == RGBA8
+    CacheLineVector<float> rgba32f;  // width*height*4, used when format == RGBA32F
+    CacheLineVector<float> depth;    // width*height, reversed-Z; empty with DepthOutput::Discard
 };
 
 // Largest width or height accepted: keeps the fixed-point guard band inside int32 (see setup.h).
 inline constexpr int kMaxFramebufferSize = 8192;
 
 // Allocates (or reuses) storage for width x height; returns false for sizes outside [1, kMaxFramebufferSize].
-bool resizeFramebuffer(Framebuffer& fb, int width, int height, ColorFormat format, DepthOutput depth = DepthOutput::Keep);
+bool resizeFramebuffer(Framebuffer& fb, int width, int height, ColorFormat format,
+                       DepthOutput depth = DepthOutput::Keep);
 
 // 8-bit encoding of one linear channel: clamp to [0, 1] (NaN -> 0), round to nearest. In double,
 // the product with 255 is exact, so adding 1/2 and truncating rounds correctly (in float,

@@ -17,12 +17,12 @@ inline constexpr PowMode kDefaultPow = PowMode::Poly6;
 inline constexpr RsqrtMode kDefaultRsqrt = RsqrtMode::Newton;
 
 struct PhongOptions {
-    bool reference = false;       // double-precision evaluation of every shading term
+    bool reference = false;  // double-precision evaluation of every shading term
     PowMode pow = kDefaultPow;
     RsqrtMode rsqrt = kDefaultRsqrt;
-    bool specialized = true;      // false: one generic loop over all lights, no per-material shortcuts
-    bool cullLights = true;       // per-tile light lists
-    float cullEpsilon = 0;        // for lights without range: drop contributions below this (0 = exact)
+    bool specialized = true;  // false: one generic loop over all lights, no per-material shortcuts
+    bool cullLights = true;   // per-tile light lists
+    float cullEpsilon = 0;    // for lights without range: drop contributions below this (0 = exact)
 };
 
 struct PhongStats {
@@ -31,7 +31,7 @@ struct PhongStats {
 
 // Renders scene with the Phong shader; picks the widest SIMD the CPU has (phong.cpp).
 PhongStats renderPhong(Renderer& renderer, const Scene& scene, std::span<const Draw> draws, const Camera& camera,
-                 const PhongOptions& options, Framebuffer& target);
+                       const PhongOptions& options, Framebuffer& target);
 
 // The instruction set renderPhong uses on this CPU (TESSERA_ISA=avx512|avx2|sse4|baseline forces one).
 const char* phongIsaName();

@@ -28,7 +28,7 @@ public:
     Renderer& operator=(Renderer&&) noexcept;
 
     int threads() const;
-    const RenderStats& stats() const;  // of the last frame
+    const RenderStats& stats() const;           // of the last frame
     RendererState& state() { return *state_; }  // for the tile loop; not API
 
 private:

@@ -58,11 +58,11 @@ enum class LightType : uint8_t { Directional, Point, Spot };
 
 struct Light {
     LightType type = LightType::Point;
-    glm::vec3 position{0.0f};             // world space (point, spot)
+    glm::vec3 position{0.0f};                // world space (point, spot)
     glm::vec3 direction{0.0f, 0.0f, -1.0f};  // unit, world space: where the light points
     glm::vec3 ambient{0.0f}, diffuse{1.0f}, specular{1.0f};
-    float constant = 1, linear = 0, quadratic = 1;  // attenuation 1/(c + l*d + q*d^2)
-    float range = 0;                      // > 0: nothing beyond it; 0 = unbounded
+    float constant = 1, linear = 0, quadratic = 1;                   // attenuation 1/(c + l*d + q*d^2)
+    float range = 0;                                                 // > 0: nothing beyond it; 0 = unbounded
     float innerConeAngle = 0, outerConeAngle = 0.7853981633974483f;  // radians (spot)
 };
 

@@ -19,7 +19,7 @@
 
 namespace tessera {
 
-inline constexpr int kBlockSize = 4;                        // fragments are shaded in 4x4 blocks
+inline constexpr int kBlockSize = 4;                         // fragments are shaded in 4x4 blocks
 inline constexpr int kBatchLanes = kBlockSize * kBlockSize;  // 16 fragments per batch
 
 enum Varying : uint32_t {
@@ -37,8 +37,8 @@ struct SlotVaryings {
     // Each varying component as {value at vertex 0 of the screen triangle, change to vertex 1, to vertex 2}
     // (the screen triangle is the source triangle, or a piece of it cut by clipping).
     T position[3][3], normal[3][3], uv[2][3];
-    T faceNormal[3];                    // kVaryNormal: unit geometric normal, front side
-    uint32_t draw, primitive, material; // index of the Draw, triangle index within the draw, Draw::material
+    T faceNormal[3];                     // kVaryNormal: unit geometric normal, front side
+    uint32_t draw, primitive, material;  // index of the Draw, triangle index within the draw, Draw::material
     bool backFacing;
 };
 
@@ -46,16 +46,16 @@ struct SlotVaryings {
 // The lanes may come from different triangles (everything but the material is per lane).
 template <class T>
 struct Fragments {
-    uint32_t mask = 0;          // bit i set: lane i is covered and visible
-    int x0 = 0, y0 = 0;         // pixel of lane 0; lane i is pixel (x0 + i % 4, y0 + i / 4)
-    uint32_t material = 0;      // Draw::material of every lane
-    uint32_t backFacing = 0;    // bit i set: lane i's triangle is back-facing
-    const SlotVaryings<T>* triangles = nullptr;   // the tile's visible triangles, indexed by `triangle`
-    alignas(64) uint32_t triangle[kBatchLanes];   // lane i's triangle: triangles[triangle[i]] (lanes in mask only)
-    alignas(64) T position[3][kBatchLanes];       // kVaryPosition: world-space position
-    alignas(64) T normal[3][kBatchLanes];         // kVaryNormal: interpolated, not normalized
-    alignas(64) T uv[2][kBatchLanes];             // kVaryUV
-    alignas(64) T duvdx[2][kBatchLanes];          // kVaryUV: d(uv)/dx per pixel
+    uint32_t mask = 0;                           // bit i set: lane i is covered and visible
+    int x0 = 0, y0 = 0;                          // pixel of lane 0; lane i is pixel (x0 + i % 4, y0 + i / 4)
+    uint32_t material = 0;                       // Draw::material of every lane
+    uint32_t backFacing = 0;                     // bit i set: lane i's triangle is back-facing
+    const SlotVaryings<T>* triangles = nullptr;  // the tile's visible triangles, indexed by `triangle`
+    alignas(64) uint32_t triangle[kBatchLanes];  // lane i's triangle: triangles[triangle[i]] (lanes in mask only)
+    alignas(64) T position[3][kBatchLanes];      // kVaryPosition: world-space position
+    alignas(64) T normal[3][kBatchLanes];        // kVaryNormal: interpolated, not normalized
+    alignas(64) T uv[2][kBatchLanes];            // kVaryUV
+    alignas(64) T duvdx[2][kBatchLanes];         // kVaryUV: d(uv)/dx per pixel
     alignas(64) T duvdy[2][kBatchLanes];
 
     // The triangle of lane i, which must be in mask: its draw, primitive and face normal.
@@ -68,9 +68,9 @@ struct alignas(64) ColorBatch {
 
 // The pixel rectangle of a tile and the depth range of what is visible in it.
 struct TileInfo {
-    int x0, y0, x1, y1;            // pixels [x0, x1) x [y0, y1)
-    float nearDepth, farDepth;     // reversed-Z: nearDepth >= farDepth; both 0 when nothing is visible
-    int visiblePixels;             // pixels with a visible fragment
+    int x0, y0, x1, y1;         // pixels [x0, x1) x [y0, y1)
+    float nearDepth, farDepth;  // reversed-Z: nearDepth >= farDepth; both 0 when nothing is visible
+    int visiblePixels;          // pixels with a visible fragment
     bool empty;
 };
 

@@ -41,7 +41,7 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
-constexpr int kMaxJsonDepth = 64;                         // glTF itself needs ~6; extras get the rest
+constexpr int kMaxJsonDepth = 64;                             // glTF itself needs ~6; extras get the rest
 constexpr uint64_t kMaxAccessorElements = uint64_t(1) << 26;  // 67M vertices/indices per accessor
 constexpr uint64_t kMaxUnbackedElements = uint64_t(1) << 20;  // accessors without a bufferView (zeros)
 constexpr uint64_t kMaxTextureTexels = uint64_t(1) << 26;     // 8192 x 8192
@@ -75,9 +75,12 @@ std::string amount(double v) {
 
 std::string sizeText(double bytes) {
     char buf[48];
-    if (bytes >= double(1 << 30)) std::snprintf(buf, sizeof buf, "%.2f GiB", bytes / double(1 << 30));
-    else if (bytes >= double(1 << 20)) std::snprintf(buf, sizeof buf, "%.1f MiB", bytes / double(1 << 20));
-    else std::snprintf(buf, sizeof buf, "%.0f bytes", bytes);
+    if (bytes >= double(1 << 30))
+        std::snprintf(buf, sizeof buf, "%.2f GiB", bytes / double(1 << 30));
+    else if (bytes >= double(1 << 20))
+        std::snprintf(buf, sizeof buf, "%.1f MiB", bytes / double(1 << 20));
+    else
+        std::snprintf(buf, sizeof buf, "%.0f bytes", bytes);
     return buf;
 }
 
@@ -120,14 +123,17 @@ void checkJsonDepth(const std::string& file, std::string_view text) {
     for (size_t i = 0; i < text.size(); ++i) {
         const char c = text[i];
         if (inString) {
-            if (c == '\\') ++i;
-            else if (c == '"') inString = false;
+            if (c == '\\')
+                ++i;
+            else if (c == '"')
+                inString = false;
         } else if (c == '"') {
             inString = true;
         } else if (c == '{' || c == '[') {
             if (++depth > kMaxJsonDepth)
-                fail(file, "", "JSON nesting deeper than " + std::to_string(kMaxJsonDepth) + " levels (at byte " +
-                                   std::to_string(i) + ")");
+                fail(file, "",
+                     "JSON nesting deeper than " + std::to_string(kMaxJsonDepth) + " levels (at byte " +
+                         std::to_string(i) + ")");
         } else if (c == '}' || c == ']') {
             --depth;
         }
@@ -194,7 +200,8 @@ void checkDocument(const std::string& file, const Json& root, const std::string&
             if (colon != std::string::npos && (slash == std::string::npos || colon < slash))
                 fail(file, name, "uri '" + clip(uri) + "' has a scheme; only relative paths and data: URIs are read");
             if (decoded[0] == '/' || decoded[0] == '\\' || decoded.find('\0') != std::string::npos)
-                fail(file, name, "uri '" + clip(uri) + "' is an absolute path; only files in the scene's folder are read");
+                fail(file, name,
+                     "uri '" + clip(uri) + "' is an absolute path; only files in the scene's folder are read");
             size_t start = 0;
             while (start <= decoded.size()) {
                 size_t end = decoded.find_first_of("/\\", start);
@@ -204,7 +211,8 @@ void checkDocument(const std::string& file, const Json& root, const std::string&
                 start = end + 1;
             }
             if (baseDir.empty())
-                fail(file, name, "uri '" + clip(uri) + "' names an external file, but no folder was given to read it from");
+                fail(file, name,
+                     "uri '" + clip(uri) + "' names an external file, but no folder was given to read it from");
             std::error_code ec;
             if (!fs::is_regular_file(fs::path(baseDir) / decoded, ec))
                 fail(file, name, "file '" + clip(uri) + "' not found in " + baseDir);
@@ -221,7 +229,8 @@ void checkDocument(const std::string& file, const Json& root, const std::string&
             if (stride == view.end()) continue;
             if (!stride->is_number_unsigned() || stride->get<uint64_t>() < 4 || stride->get<uint64_t>() > 252 ||
                 stride->get<uint64_t>() % 4 != 0)
-                fail(file, at("bufferViews", i), "byteStride " + clip(stride->dump()) + " is not a multiple of 4 in [4, 252]");
+                fail(file, at("bufferViews", i),
+                     "byteStride " + clip(stride->dump()) + " is not a multiple of 4 in [4, 252]");
         }
 }
 
@@ -307,9 +316,7 @@ float toFloat(double v) {
 // ---------------------------------------------------------------------------------------------
 // Textures
 
-float srgbToLinear(float c) {
-    return c <= 0.04045f ? c / 12.92f : float(std::pow((double(c) + 0.055) / 1.055, 2.4));
-}
+float srgbToLinear(float c) { return c <= 0.04045f ? c / 12.92f : float(std::pow((double(c) + 0.055) / 1.055, 2.4)); }
 
 // JPEG checks before stb_image decodes (both found by fuzz/fuzz_load). Walks the markers as
 // stb_image does (padding skipped between segments, stuffed bytes and restart markers inside
@@ -335,7 +342,7 @@ std::string checkJpeg(const unsigned char* bytes, size_t size, uint64_t& width, 
         while (pos < size && bytes[pos] == 0xFF) ++pos;
         if (pos >= size) break;
         const unsigned marker = bytes[pos++];
-        if (marker == 0xD9) break;                                   // EOI
+        if (marker == 0xD9) break;                                                             // EOI
         if (marker == 0x00 || marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) continue;  // stuffing, TEM, RSTn
         const size_t length = size_t(at(pos)) << 8 | at(pos + 1);
         if (marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC) {  // SOFn
@@ -388,7 +395,8 @@ Texture::Level downsample(const Texture::Level& src) {
     for (int y = 0; y < src.height; ++y)
         for (int x = 0; x < dst.width; ++x) {
             glm::vec4 sum(0.0f);
-            for (const Tap& t : tx[size_t(x)]) sum += t.weight * src.texels[size_t(y) * size_t(src.width) + size_t(t.index)];
+            for (const Tap& t : tx[size_t(x)])
+                sum += t.weight * src.texels[size_t(y) * size_t(src.width) + size_t(t.index)];
             rows[size_t(y) * size_t(dst.width) + size_t(x)] = sum;
         }
     dst.texels.resize(size_t(dst.width) * size_t(dst.height));
@@ -465,7 +473,8 @@ private:
     std::optional<glm::vec3> readVec3(const tinygltf::Value* phong, const char* key, const std::string& object) const {
         const tinygltf::Value* v = phong ? member(*phong, key) : nullptr;
         if (!v) return std::nullopt;
-        if (!v->IsArray() || v->ArrayLen() != 3) fail(object, std::string("extras.phong.") + key + " is not an array of 3 numbers");
+        if (!v->IsArray() || v->ArrayLen() != 3)
+            fail(object, std::string("extras.phong.") + key + " is not an array of 3 numbers");
         glm::vec3 out;
         for (int c = 0; c < 3; ++c) {
             const tinygltf::Value& e = v->Get(c);
@@ -507,7 +516,8 @@ private:
         const double a = roughness * roughness;
         mat.shininess = float(std::clamp(2.0 / std::max(a * a, 1e-4) - 2.0, 1.0, 2048.0));
         if (const tinygltf::Value* s = phong ? member(*phong, "shininess") : nullptr) {
-            if (!s->IsNumber() || !std::isfinite(s->GetNumberAsDouble())) fail(object, "extras.phong.shininess is not a number");
+            if (!s->IsNumber() || !std::isfinite(s->GetNumberAsDouble()))
+                fail(object, "extras.phong.shininess is not a number");
             mat.shininess = toFloat(std::max(0.0, s->GetNumberAsDouble()));
         }
         mat.emissive = factor3(src.emissiveFactor, 3, object, "emissiveFactor");
@@ -545,7 +555,8 @@ private:
             warn(object, "no image source (an extension image?); the base colour texture is ignored");
             return textureOf_[index] = -1;
         }
-        if (size_t(src.source) >= m_.images.size()) fail(object, "source " + std::to_string(src.source) + " does not exist");
+        if (size_t(src.source) >= m_.images.size())
+            fail(object, "source " + std::to_string(src.source) + " does not exist");
         Texture tex = decodeImage(size_t(src.source));
         if (src.sampler >= 0) {
             if (size_t(src.sampler) >= m_.samplers.size())
@@ -560,9 +571,12 @@ private:
     void applySampler(const tinygltf::Sampler& s, const std::string& object, Texture& tex) const {
         auto wrap = [&](int mode, const char* what) {
             switch (mode) {
-                case TINYGLTF_TEXTURE_WRAP_REPEAT: return Wrap::Repeat;
-                case TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE: return Wrap::ClampToEdge;
-                case TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT: return Wrap::MirroredRepeat;
+                case TINYGLTF_TEXTURE_WRAP_REPEAT:
+                    return Wrap::Repeat;
+                case TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE:
+                    return Wrap::ClampToEdge;
+                case TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT:
+                    return Wrap::MirroredRepeat;
             }
             fail(object, std::string(what) + " " + std::to_string(mode) + " is not a glTF wrap mode");
         };
@@ -570,21 +584,41 @@ private:
         tex.wrapT = wrap(s.wrapT, "wrapT");
         switch (s.magFilter) {
             case -1:
-            case TINYGLTF_TEXTURE_FILTER_LINEAR: tex.magFilter = Filter::Linear; break;
-            case TINYGLTF_TEXTURE_FILTER_NEAREST: tex.magFilter = Filter::Nearest; break;
-            default: fail(object, "magFilter " + std::to_string(s.magFilter) + " is not a glTF filter");
+            case TINYGLTF_TEXTURE_FILTER_LINEAR:
+                tex.magFilter = Filter::Linear;
+                break;
+            case TINYGLTF_TEXTURE_FILTER_NEAREST:
+                tex.magFilter = Filter::Nearest;
+                break;
+            default:
+                fail(object, "magFilter " + std::to_string(s.magFilter) + " is not a glTF filter");
         }
         tex.mipmaps = true;
         tex.minFilter = tex.mipFilter = Filter::Linear;
         switch (s.minFilter) {
-            case -1: break;  // undefined: trilinear, as without a sampler
-            case TINYGLTF_TEXTURE_FILTER_NEAREST: tex.minFilter = Filter::Nearest; tex.mipmaps = false; break;
-            case TINYGLTF_TEXTURE_FILTER_LINEAR: tex.minFilter = Filter::Linear; tex.mipmaps = false; break;
-            case TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_NEAREST: tex.minFilter = tex.mipFilter = Filter::Nearest; break;
-            case TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_NEAREST: tex.mipFilter = Filter::Nearest; break;
-            case TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_LINEAR: tex.minFilter = Filter::Nearest; break;
-            case TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR: break;
-            default: fail(object, "minFilter " + std::to_string(s.minFilter) + " is not a glTF filter");
+            case -1:
+                break;  // undefined: trilinear, as without a sampler
+            case TINYGLTF_TEXTURE_FILTER_NEAREST:
+                tex.minFilter = Filter::Nearest;
+                tex.mipmaps = false;
+                break;
+            case TINYGLTF_TEXTURE_FILTER_LINEAR:
+                tex.minFilter = Filter::Linear;
+                tex.mipmaps = false;
+                break;
+            case TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_NEAREST:
+                tex.minFilter = tex.mipFilter = Filter::Nearest;
+                break;
+            case TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_NEAREST:
+                tex.mipFilter = Filter::Nearest;
+                break;
+            case TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_LINEAR:
+                tex.minFilter = Filter::Nearest;
+                break;
+            case TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR:
+                break;
+            default:
+                fail(object, "minFilter " + std::to_string(s.minFilter) + " is not a glTF filter");
         }
     }
 
@@ -622,7 +656,8 @@ private:
         static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
         if (size >= 24 && std::memcmp(bytes, kPng, 8) == 0) {
             auto be32 = [&](size_t o) {
-                return uint64_t(bytes[o]) << 24 | uint64_t(bytes[o + 1]) << 16 | uint64_t(bytes[o + 2]) << 8 | bytes[o + 3];
+                return uint64_t(bytes[o]) << 24 | uint64_t(bytes[o + 1]) << 16 | uint64_t(bytes[o + 2]) << 8 |
+                       bytes[o + 3];
             };
             headerW = be32(16), headerH = be32(20);
             // stb_image 2.27 copies the first IDAT chunk into a buffer that it allocates only for a
@@ -699,11 +734,14 @@ private:
                 }
             }
             glm::vec4& out = level.texels[t];
-            if (comp <= 2) out = glm::vec4(lin[0], lin[0], lin[0], comp == 2 ? raw[1] : 1.0f);
-            else out = glm::vec4(lin[0], lin[1], lin[2], comp == 4 ? raw[3] : 1.0f);  // alpha stays linear
+            if (comp <= 2)
+                out = glm::vec4(lin[0], lin[0], lin[0], comp == 2 ? raw[1] : 1.0f);
+            else
+                out = glm::vec4(lin[0], lin[1], lin[2], comp == 4 ? raw[3] : 1.0f);  // alpha stays linear
         }
         tex.levels.push_back(std::move(level));
-        while (tex.levels.back().width > 1 || tex.levels.back().height > 1) tex.levels.push_back(downsample(tex.levels.back()));
+        while (tex.levels.back().width > 1 || tex.levels.back().height > 1)
+            tex.levels.push_back(downsample(tex.levels.back()));
         return tex;
     }
 
@@ -729,11 +767,14 @@ private:
     static int componentSize(int type) {
         switch (type) {
             case TINYGLTF_COMPONENT_TYPE_BYTE:
-            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+                return 1;
             case TINYGLTF_COMPONENT_TYPE_SHORT:
-            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+                return 2;
             case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
-            case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
+            case TINYGLTF_COMPONENT_TYPE_FLOAT:
+                return 4;
         }
         return 0;  // INT and DOUBLE are not glTF 2.0 component types
     }
@@ -741,24 +782,30 @@ private:
     static double readComponent(const unsigned char* p, int type, bool normalized) {
         switch (type) {
             case TINYGLTF_COMPONENT_TYPE_BYTE: {
-                int8_t v; std::memcpy(&v, p, 1);
+                int8_t v;
+                std::memcpy(&v, p, 1);
                 return normalized ? std::max(v / 127.0, -1.0) : v;
             }
-            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? p[0] / 255.0 : p[0];
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+                return normalized ? p[0] / 255.0 : p[0];
             case TINYGLTF_COMPONENT_TYPE_SHORT: {
-                int16_t v; std::memcpy(&v, p, 2);
+                int16_t v;
+                std::memcpy(&v, p, 2);
                 return normalized ? std::max(v / 32767.0, -1.0) : v;
             }
             case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-                uint16_t v; std::memcpy(&v, p, 2);
+                uint16_t v;
+                std::memcpy(&v, p, 2);
                 return normalized ? v / 65535.0 : v;
             }
             case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
-                uint32_t v; std::memcpy(&v, p, 4);
+                uint32_t v;
+                std::memcpy(&v, p, 4);
                 return v;
             }
             default: {
-                float v; std::memcpy(&v, p, 4);
+                float v;
+                std::memcpy(&v, p, 4);
                 return v;
             }
         }
@@ -766,10 +813,14 @@ private:
 
     static const char* typeName(int type) {
         switch (type) {
-            case TINYGLTF_TYPE_SCALAR: return "SCALAR";
-            case TINYGLTF_TYPE_VEC2: return "VEC2";
-            case TINYGLTF_TYPE_VEC3: return "VEC3";
-            case TINYGLTF_TYPE_VEC4: return "VEC4";
+            case TINYGLTF_TYPE_SCALAR:
+                return "SCALAR";
+            case TINYGLTF_TYPE_VEC2:
+                return "VEC2";
+            case TINYGLTF_TYPE_VEC3:
+                return "VEC3";
+            case TINYGLTF_TYPE_VEC4:
+                return "VEC4";
         }
         return "a matrix type";
     }
@@ -777,12 +828,14 @@ private:
     // Checks that `count` elements of `elementSize` bytes at `offset` with `stride` fit in `length` bytes.
     void checkRange(uint64_t offset, uint64_t stride, uint64_t count, uint64_t elementSize, uint64_t length,
                     const std::string& object, const std::string& view) const {
-        const bool fits = offset <= length && elementSize <= length - offset &&
-                          (count == 0 || (count - 1) <= (length - offset - elementSize) / std::max<uint64_t>(stride, 1));
+        const bool fits =
+            offset <= length && elementSize <= length - offset &&
+            (count == 0 || (count - 1) <= (length - offset - elementSize) / std::max<uint64_t>(stride, 1));
         if (!fits)
             fail(object, "byteOffset + stride * (count - 1) + element size (" + std::to_string(offset) + " + " +
                              std::to_string(stride) + " * " + std::to_string(count ? count - 1 : 0) + " + " +
-                             std::to_string(elementSize) + ") exceeds " + view + " (" + std::to_string(length) + " bytes)");
+                             std::to_string(elementSize) + ") exceeds " + view + " (" + std::to_string(length) +
+                             " bytes)");
     }
 
     // Reads accessors[index], used by `user` as `role`, into V: uint32_t for indices (exact), else float.
@@ -821,13 +874,15 @@ private:
                          "byteStride " + std::to_string(view.byteStride) +
                              " is not in [4, 252] or not a multiple of the component size");
                 if (view.byteStride < elementSize)
-                    fail(object, "byteStride " + std::to_string(view.byteStride) + " of " + at("bufferViews", size_t(a.bufferView)) +
-                                     " is smaller than the element size " + std::to_string(elementSize));
+                    fail(object, "byteStride " + std::to_string(view.byteStride) + " of " +
+                                     at("bufferViews", size_t(a.bufferView)) + " is smaller than the element size " +
+                                     std::to_string(elementSize));
                 stride = view.byteStride;
             }
             if (a.byteOffset % uint64_t(csize) != 0 || (view.byteOffset + a.byteOffset) % uint64_t(csize) != 0)
                 fail(object, "byteOffset is not aligned to the component size");
-            checkRange(a.byteOffset, stride, a.count, elementSize, length, object, at("bufferViews", size_t(a.bufferView)));
+            checkRange(a.byteOffset, stride, a.count, elementSize, length, object,
+                       at("bufferViews", size_t(a.bufferView)));
             base = bytes + a.byteOffset;
         }
         out.values.assign(a.count * size_t(n), V(0));  // no bufferView: zeros (then sparse)
@@ -857,7 +912,8 @@ private:
                        sparse + ".values", at("bufferViews", size_t(sp.values.bufferView)));
             double previous = -1;
             for (int k = 0; k < sp.count; ++k) {
-                const double target = readComponent(ibytes + size_t(sp.indices.byteOffset) + size_t(k) * size_t(isize), icType, false);
+                const double target =
+                    readComponent(ibytes + size_t(sp.indices.byteOffset) + size_t(k) * size_t(isize), icType, false);
                 if (target >= double(a.count) || target <= previous)
                     fail(sparse, "index " + std::to_string(uint64_t(target)) + " at " + std::to_string(k) +
                                      " is out of range or not strictly increasing");
@@ -887,8 +943,10 @@ private:
         const std::string object = at("meshes", size_t(mesh)) + "." + at("primitives", size_t(prim));
         const int mode = p.mode < 0 ? TINYGLTF_MODE_TRIANGLES : p.mode;
         if (mode != TINYGLTF_MODE_TRIANGLES) {
-            static const char* names[] = {"POINTS", "LINES", "LINE_LOOP", "LINE_STRIP", "TRIANGLES", "TRIANGLE_STRIP", "TRIANGLE_FAN"};
-            warn(object, "mode " + std::to_string(mode) + (mode <= 6 ? std::string(" (") + names[mode] + ")" : std::string()) +
+            static const char* names[] = {"POINTS",    "LINES",          "LINE_LOOP",   "LINE_STRIP",
+                                          "TRIANGLES", "TRIANGLE_STRIP", "TRIANGLE_FAN"};
+            warn(object, "mode " + std::to_string(mode) +
+                             (mode <= 6 ? std::string(" (") + names[mode] + ")" : std::string()) +
                              " is not TRIANGLES; primitive skipped");
             geometryOf_[key] = kSkipped;
             return std::nullopt;
@@ -901,13 +959,15 @@ private:
         // they set the loader's peak memory.
         size_t vertexCount = 0;
         {
-            const AccessorData<float> positions = readAccessor<float>(pos->second, TINYGLTF_TYPE_VEC3, object, "POSITION");
+            const AccessorData<float> positions =
+                readAccessor<float>(pos->second, TINYGLTF_TYPE_VEC3, object, "POSITION");
             vertexCount = positions.count;
             g.positions.resize(positions.count);
             for (size_t i = 0; i < positions.count; ++i)
                 for (int c = 0; c < 3; ++c) {
                     g.positions[i][c] = positions.values[i * 3 + size_t(c)];
-                    if (!std::isfinite(g.positions[i][c])) fail(object, "POSITION element " + std::to_string(i) + " is not finite");
+                    if (!std::isfinite(g.positions[i][c]))
+                        fail(object, "POSITION element " + std::to_string(i) + " is not finite");
                 }
         }
         // An optional per-vertex attribute, with as many elements as POSITION.
@@ -917,7 +977,8 @@ private:
             constexpr int kComponents = std::decay_t<decltype(out)>::value_type::length();
             const AccessorData<float> data = readAccessor<float>(it->second, type, object, name);
             if (data.count != vertexCount)
-                fail(object, std::string(name) + " has " + std::to_string(data.count) + " elements, POSITION has " + std::to_string(vertexCount));
+                fail(object, std::string(name) + " has " + std::to_string(data.count) + " elements, POSITION has " +
+                                 std::to_string(vertexCount));
             out.resize(data.count);
             for (size_t i = 0; i < data.count; ++i)
                 for (int c = 0; c < kComponents; ++c) out[i][c] = data.values[i * kComponents + size_t(c)];
@@ -935,9 +996,11 @@ private:
             }
             g.indices = std::move(indices.values);
             if (g.indices.size() % 3 != 0)
-                warn(object, std::to_string(g.indices.size()) + " indices is not a multiple of 3; the last ones are ignored");
+                warn(object,
+                     std::to_string(g.indices.size()) + " indices is not a multiple of 3; the last ones are ignored");
         } else if (g.positions.size() % 3 != 0) {
-            warn(object, std::to_string(g.positions.size()) + " vertices is not a multiple of 3; the last ones are ignored");
+            warn(object,
+                 std::to_string(g.positions.size()) + " vertices is not a multiple of 3; the last ones are ignored");
         }
         const uint32_t result = uint32_t(scene_.geometries.size());
         scene_.geometries.push_back(std::move(g));
@@ -995,7 +1058,8 @@ private:
         }
         if (trianglesAt)
             fail(at("nodes", *trianglesAt), "scene instances " + amount(total.triangles) +
-                                                " triangles, more than the limit of " + amount(double(limits_.triangles)));
+                                                " triangles, more than the limit of " +
+                                                amount(double(limits_.triangles)));
         if (verticesAt)
             fail(at("nodes", *verticesAt), "scene instances " + amount(total.vertices) +
                                                " vertices, more than the limit of " + amount(double(limits_.vertices)));
@@ -1015,8 +1079,8 @@ private:
                     fail(object, "children[" + std::to_string(k) + "] = " + std::to_string(c) + " does not exist");
                 if (size_t(c) == n) fail(object, "node is its own child (cycle)");
                 if (parent_[size_t(c)] >= 0)
-                    fail(at("nodes", size_t(c)), "node has two parents (" + at("nodes", size_t(parent_[size_t(c)])) +
-                                                     " and " + object + ")");
+                    fail(at("nodes", size_t(c)),
+                         "node has two parents (" + at("nodes", size_t(parent_[size_t(c)])) + " and " + object + ")");
                 parent_[size_t(c)] = int(n);
             }
         }
@@ -1128,7 +1192,8 @@ private:
             warnedSkin_ = true;
         }
         if (node.mesh >= 0) {
-            if (size_t(node.mesh) >= m_.meshes.size()) fail(object, "mesh " + std::to_string(node.mesh) + " does not exist");
+            if (size_t(node.mesh) >= m_.meshes.size())
+                fail(object, "mesh " + std::to_string(node.mesh) + " does not exist");
             const glm::mat4 worldF(world);
             for (int c = 0; c < 4; ++c)
                 for (int r = 0; r < 4; ++r)
@@ -1173,7 +1238,8 @@ private:
             return;
         }
         const auto& p = cam.perspective;
-        if (!(p.yfov > 0) || !(p.yfov < std::numbers::pi) || !std::isfinite(p.yfov)) fail(object, "perspective.yfov must be in (0, pi)");
+        if (!(p.yfov > 0) || !(p.yfov < std::numbers::pi) || !std::isfinite(p.yfov))
+            fail(object, "perspective.yfov must be in (0, pi)");
         if (!(p.znear > 0) || !std::isfinite(p.znear)) fail(object, "perspective.znear must be > 0");
         if (!std::isfinite(p.zfar) || p.zfar < 0) fail(object, "perspective.zfar must be > znear");
         if (p.zfar > 0 && p.zfar <= p.znear) fail(object, "perspective.zfar must be > znear");
@@ -1192,9 +1258,12 @@ private:
         const tinygltf::Light& src = m_.lights[index];
         const std::string object = "KHR_lights_punctual." + at("lights", index);
         Light light;
-        if (src.type == "directional") light.type = LightType::Directional;
-        else if (src.type == "point") light.type = LightType::Point;
-        else if (src.type == "spot") light.type = LightType::Spot;
+        if (src.type == "directional")
+            light.type = LightType::Directional;
+        else if (src.type == "point")
+            light.type = LightType::Point;
+        else if (src.type == "spot")
+            light.type = LightType::Spot;
         else {
             warn(object, "light type '" + clip(src.type) + "' is unknown; light skipped");
             return;
@@ -1230,7 +1299,8 @@ private:
             light.direction = glm::vec3(dir / len);
         } else {
             light.direction = glm::vec3(0, 0, -1);
-            if (light.type != LightType::Point) warn(node, "light direction is degenerate (zero scale); using (0, 0, -1)");
+            if (light.type != LightType::Point)
+                warn(node, "light direction is degenerate (zero scale); using (0, 0, -1)");
         }
         scene_.lights.push_back(light);
     }
@@ -1265,14 +1335,16 @@ Scene load(const std::string& name, const unsigned char* data, size_t size, cons
     checkDocument(name, root, base);
 
     tinygltf::TinyGLTF gltf;
-    gltf.SetFsCallbacks(tinygltf::FsCallbacks{&fsFileExists, &fsExpandFilePath, &fsReadWholeFile, &fsWriteWholeFile, &ctx});
+    gltf.SetFsCallbacks(
+        tinygltf::FsCallbacks{&fsFileExists, &fsExpandFilePath, &fsReadWholeFile, &fsWriteWholeFile, &ctx});
     gltf.SetImageLoader(&deferImage, nullptr);
     tinygltf::Model model;
     std::string err, warn;
     bool ok = false;
     try {  // tinygltf 2.7.0 can throw, e.g. std::out_of_range for a GLB buffer of byteLength 0 (fuzz_render)
         ok = binary ? gltf.LoadBinaryFromMemory(&model, &err, &warn, data, unsigned(size), base)
-                    : gltf.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(data), unsigned(size), base);
+                    : gltf.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(data), unsigned(size),
+                                               base);
     } catch (const std::exception& e) {
         fail(name, "", std::string("glTF parse error: ") + clip(e.what(), 200));
     }

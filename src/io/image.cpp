@@ -64,10 +64,12 @@ Framebuffer readImage(const std::string& path) {
     if (!in.read(0, 0, true, OIIO::TypeDesc::UINT8)) throw ImageError(path + ": " + in.geterror());
     Framebuffer fb;
     const OIIO::ImageSpec& spec = in.spec();
-    if (!resizeFramebuffer(fb, spec.width, spec.height, ColorFormat::RGBA8)) throw ImageError(path + ": unsupported image size");
+    if (!resizeFramebuffer(fb, spec.width, spec.height, ColorFormat::RGBA8))
+        throw ImageError(path + ": unsupported image size");
     std::fill(fb.rgba8.begin(), fb.rgba8.end(), uint8_t(255));
     const int channels = std::min(spec.nchannels, 4);
-    in.get_pixels(OIIO::ROI(0, spec.width, 0, spec.height, 0, 1, 0, channels), OIIO::TypeDesc::UINT8, fb.rgba8.data(), 4);
+    in.get_pixels(OIIO::ROI(0, spec.width, 0, spec.height, 0, 1, 0, channels), OIIO::TypeDesc::UINT8, fb.rgba8.data(),
+                  4);
     return fb;
 }
 

@@ -6,12 +6,18 @@ namespace {
 // Signed distance to plane `plane` (>= 0 inside), in homogeneous units.
 double planeDistance(const glm::dvec4& p, int plane, const ClipVolume& v) {
     switch (plane) {
-        case 0: return p.w - p.z;            // near: depth z/w <= 1
-        case 1: return p.z;                  // far: depth z/w >= 0
-        case 2: return p.x + v.guardX * p.w;
-        case 3: return v.guardX * p.w - p.x;
-        case 4: return p.y + v.guardY * p.w;
-        default: return v.guardY * p.w - p.y;
+        case 0:
+            return p.w - p.z;  // near: depth z/w <= 1
+        case 1:
+            return p.z;  // far: depth z/w >= 0
+        case 2:
+            return p.x + v.guardX * p.w;
+        case 3:
+            return v.guardX * p.w - p.x;
+        case 4:
+            return p.y + v.guardY * p.w;
+        default:
+            return v.guardY * p.w - p.y;
     }
 }
 

@@ -51,8 +51,9 @@ TESSERA_INLINE ScreenVertex project(const glm::dvec4& position, const SetupParam
 }
 
 // Emits fan triangle `fan` (vertices 0, fan, fan + 1) of polygon s; `clipped`: s was cut by clipping.
-void emit(const ScreenVertex* s, int fan, bool clipped, const Draw& draw, uint32_t drawIndex, bool mirrored, size_t primitive,
-          const SetupParams& p, std::vector<SetupTriangle>& out, std::vector<VertexDepths>& clippedDepths) {
+void emit(const ScreenVertex* s, int fan, bool clipped, const Draw& draw, uint32_t drawIndex, bool mirrored,
+          size_t primitive, const SetupParams& p, std::vector<SetupTriangle>& out,
+          std::vector<VertexDepths>& clippedDepths) {
     const ScreenVertex &v0 = s[0], &v1 = s[fan], &v2 = s[fan + 1];
     const int64_t area2 = int64_t(v1.x - v0.x) * (v2.y - v0.y) - int64_t(v2.x - v0.x) * (v1.y - v0.y);
     if (area2 == 0) return;
@@ -71,7 +72,8 @@ void emit(const ScreenVertex* s, int fan, bool clipped, const Draw& draw, uint32
     if (b.minX > b.maxX || b.minY > b.maxY) return;  // covers no pixel centre
     t.draw = drawIndex;
     t.primitive = uint32_t(primitive);
-    t.flags = uint8_t((backFacing ? kBackFacing : 0) | (swapped ? kSwapped : 0) | (clipped ? kClipped | fan << kFanShift : 0));
+    t.flags = uint8_t((backFacing ? kBackFacing : 0) | (swapped ? kSwapped : 0) |
+                      (clipped ? kClipped | fan << kFanShift : 0));
     t.clipped = 0;
     if (clipped) {  // an unclipped triangle's are those of its ProjectedVertex (vertexDepths)
         t.clipped = uint16_t(clippedDepths.size());
@@ -88,7 +90,8 @@ void emit(const ScreenVertex* s, int fan, bool clipped, const Draw& draw, uint32
 void clipCorners(const Draw& draw, const VertexOutput& vertices, const uint32_t (&index)[3], ClipVertex (&corner)[3]) {
     static constexpr double kCornerBary[3][2] = {{0, 0}, {1, 0}, {0, 1}};
     for (int k = 0; k < 3; ++k)
-        corner[k] = {glm::dvec4(clipPosition(vertices, draw.mesh.positions[index[k]])), kCornerBary[k][0], kCornerBary[k][1]};
+        corner[k] = {glm::dvec4(clipPosition(vertices, draw.mesh.positions[index[k]])), kCornerBary[k][0],
+                     kCornerBary[k][1]};
 }
 
 bool finite(const glm::vec4& v) {
@@ -97,8 +100,8 @@ bool finite(const glm::vec4& v) {
 
 }  // namespace
 
-void projectVertices(const Draw& draw, const VertexOutput& vertices, size_t begin, size_t end, const SetupParams& params,
-                     ProjectedVertex* out) {
+void projectVertices(const Draw& draw, const VertexOutput& vertices, size_t begin, size_t end,
+                     const SetupParams& params, ProjectedVertex* out) {
     for (size_t i = begin; i < end; ++i) {
         const glm::vec4 clip = clipPosition(vertices, draw.mesh.positions[i]);
         if (!finite(clip)) {
@@ -115,9 +118,9 @@ void projectVertices(const Draw& draw, const VertexOutput& vertices, size_t begi
     }
 }
 
-void setupTriangles(const Draw& draw, uint32_t drawIndex, const VertexOutput& vertices, std::span<const ProjectedVertex> projected,
-                    size_t first, size_t last, const SetupParams& params, std::vector<SetupTriangle>& out,
-                    std::vector<VertexDepths>& clipped) {
+void setupTriangles(const Draw& draw, uint32_t drawIndex, const VertexOutput& vertices,
+                    std::span<const ProjectedVertex> projected, size_t first, size_t last, const SetupParams& params,
+                    std::vector<SetupTriangle>& out, std::vector<VertexDepths>& clipped) {
     for (size_t t = first; t < last; ++t) {
         uint32_t index[3], codes[3];
         bool usable = true;
@@ -142,7 +145,8 @@ void setupTriangles(const Draw& draw, uint32_t drawIndex, const VertexOutput& ve
             count = clipTriangle(corner, params.volume, polygon);
             for (int k = 0; k < count; ++k) s[k] = project(polygon[k].position, params);
         }
-        for (int k = 1; k + 1 < count; ++k) emit(s, k, cut, draw, drawIndex, vertices.mirrored, t, params, out, clipped);
+        for (int k = 1; k + 1 < count; ++k)
+            emit(s, k, cut, draw, drawIndex, vertices.mirrored, t, params, out, clipped);
     }
 }
 

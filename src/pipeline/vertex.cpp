@@ -30,7 +30,8 @@ void runVertexStage(const Draw& draw, size_t begin, size_t end, VertexOutput& ou
             out.world[i] = glm::vec3(out.worldFromModel * glm::dvec4(glm::dvec3(draw.mesh.positions[i]), 1.0));
     if (!out.normal.empty()) {
         const glm::dmat3 normalMatrix = glm::transpose(glm::inverse(glm::dmat3(out.worldFromModel)));
-        for (size_t i = begin; i < end; ++i) out.normal[i] = safeNormalize(normalMatrix * glm::dvec3(draw.mesh.normals[i]));
+        for (size_t i = begin; i < end; ++i)
+            out.normal[i] = safeNormalize(normalMatrix * glm::dvec3(draw.mesh.normals[i]));
     }
 }
 

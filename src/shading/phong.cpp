@@ -17,7 +17,8 @@ float reachFor(const Light& light, float epsilon) {
     if (light.type == LightType::Directional) return kInfinity;
     if (light.range > 0) return light.range;
     if (!(epsilon > 0)) return kInfinity;
-    const double peak = double(maxComponent(light.ambient)) + maxComponent(light.diffuse) + maxComponent(light.specular);
+    const double peak =
+        double(maxComponent(light.ambient)) + maxComponent(light.diffuse) + maxComponent(light.specular);
     const double need = peak / epsilon - light.constant;  // l*d + q*d^2 >= need
     if (need <= 0) return 0.0f;
     if (light.quadratic > 0) {
@@ -32,24 +33,28 @@ template <class T>
 T wrapCoordinate(T u, Wrap wrap) {
     if (!(u == u)) u = T(0);  // NaN
     switch (wrap) {
-        case Wrap::Repeat: return u - std::floor(u);
+        case Wrap::Repeat:
+            return u - std::floor(u);
         case Wrap::MirroredRepeat: {
             const T m = u - T(2) * std::floor(u / T(2));  // [0, 2)
             return m < T(1) ? m : T(2) - m;
         }
-        case Wrap::ClampToEdge: break;
+        case Wrap::ClampToEdge:
+            break;
     }
     return std::clamp(u, T(0), T(1));
 }
 
 int wrapIndex(int i, int size, Wrap wrap) {
     switch (wrap) {
-        case Wrap::Repeat: return ((i % size) + size) % size;
+        case Wrap::Repeat:
+            return ((i % size) + size) % size;
         case Wrap::MirroredRepeat: {
             const int period = 2 * size, k = ((i % period) + period) % period;
             return k < size ? k : period - 1 - k;
         }
-        case Wrap::ClampToEdge: break;
+        case Wrap::ClampToEdge:
+            break;
     }
     return std::clamp(i, 0, size - 1);
 }
@@ -60,7 +65,8 @@ glm::vec<4, T> fetchLevel(const Texture& texture, int level, T u, T v, Filter fi
     // u, v are reduced to [0, 1] (or [0, 2) mirrored to [0, 1]) so texel indices stay small.
     const T x = wrapCoordinate(u, texture.wrapS) * T(l.width), y = wrapCoordinate(v, texture.wrapT) * T(l.height);
     auto texel = [&](int i, int j) {
-        const glm::vec4& t = l.texels[size_t(wrapIndex(j, l.height, texture.wrapT)) * size_t(l.width) + size_t(wrapIndex(i, l.width, texture.wrapS))];
+        const glm::vec4& t = l.texels[size_t(wrapIndex(j, l.height, texture.wrapT)) * size_t(l.width) +
+                                      size_t(wrapIndex(i, l.width, texture.wrapS))];
         return glm::vec<4, T>(t);
     };
     if (filter == Filter::Nearest) return texel(int(std::floor(x)), int(std::floor(y)));
@@ -98,7 +104,8 @@ glm::vec<4, T> sampleTexture(const Texture& texture, T u, T v, T dudx, T dvdx, T
 template glm::vec<4, float> sampleTexture<float>(const Texture&, float, float, float, float, float, float);
 template glm::vec<4, double> sampleTexture<double>(const Texture&, double, double, double, double, double, double);
 
-void preparePhongFrame(const Scene& scene, const Camera& camera, int width, int height, float cullEpsilon, PhongFrame& frame) {
+void preparePhongFrame(const Scene& scene, const Camera& camera, int width, int height, float cullEpsilon,
+                       PhongFrame& frame) {
     frame.lights.clear();
     frame.fragmentLights = 0;
     frame.scene = &scene;
@@ -127,7 +134,8 @@ void preparePhongFrame(const Scene& scene, const Camera& camera, int width, int 
             p.linear = light.linear;
             p.quadratic = light.quadratic;
             p.invRange = light.range > 0 ? 1.0f / light.range : 0.0f;
-            const double cosInner = std::cos(double(light.innerConeAngle)), cosOuter = std::cos(double(light.outerConeAngle));
+            const double cosInner = std::cos(double(light.innerConeAngle)),
+                         cosOuter = std::cos(double(light.outerConeAngle));
             p.cosOuter = float(cosOuter);
             p.spotScale = float(1.0 / std::max(0.001, cosInner - cosOuter));
             p.reach = reachFor(light, cullEpsilon);
@@ -222,8 +230,10 @@ PhongStats renderPhong(Renderer& renderer, const Scene& scene, std::span<const D
             shader.cullLights = options.cullLights;
             render(renderer, camera, draws, shader, target);
         };
-        if (textured) run.template operator()<true>();
-        else run.template operator()<false>();
+        if (textured)
+            run.template operator()<true>();
+        else
+            run.template operator()<false>();
     } else {
         kernels().renderPhong(renderer, frame, draws, camera, options, textured, target);
     }

@@ -19,7 +19,8 @@ void run(Renderer& renderer, const PhongFrame& frame, std::span<const Draw> draw
 }
 
 template <bool kTextured>
-void dispatch(Renderer& r, const PhongFrame& f, std::span<const Draw> d, const Camera& c, const PhongOptions& o, Framebuffer& t) {
+void dispatch(Renderer& r, const PhongFrame& f, std::span<const Draw> d, const Camera& c, const PhongOptions& o,
+              Framebuffer& t) {
     if (!o.specialized) {
         if (o.pow != kDefaultPow || o.rsqrt != kDefaultRsqrt)
             throw std::invalid_argument("the generic light loop is built with the default math only");
@@ -28,25 +29,36 @@ void dispatch(Renderer& r, const PhongFrame& f, std::span<const Draw> d, const C
     switch (o.rsqrt) {
         case RsqrtMode::Exact:
             switch (o.pow) {
-                case PowMode::Libm: return run<kTextured, true, PowMode::Libm, RsqrtMode::Exact>(r, f, d, c, o, t);
-                case PowMode::Poly6: return run<kTextured, true, PowMode::Poly6, RsqrtMode::Exact>(r, f, d, c, o, t);
-                case PowMode::Poly4: return run<kTextured, true, PowMode::Poly4, RsqrtMode::Exact>(r, f, d, c, o, t);
-                case PowMode::Poly2: return run<kTextured, true, PowMode::Poly2, RsqrtMode::Exact>(r, f, d, c, o, t);
+                case PowMode::Libm:
+                    return run<kTextured, true, PowMode::Libm, RsqrtMode::Exact>(r, f, d, c, o, t);
+                case PowMode::Poly6:
+                    return run<kTextured, true, PowMode::Poly6, RsqrtMode::Exact>(r, f, d, c, o, t);
+                case PowMode::Poly4:
+                    return run<kTextured, true, PowMode::Poly4, RsqrtMode::Exact>(r, f, d, c, o, t);
+                case PowMode::Poly2:
+                    return run<kTextured, true, PowMode::Poly2, RsqrtMode::Exact>(r, f, d, c, o, t);
             }
             break;
         case RsqrtMode::Newton:
             switch (o.pow) {
-                case PowMode::Poly6: return run<kTextured, true, PowMode::Poly6, RsqrtMode::Newton>(r, f, d, c, o, t);
-                case PowMode::Poly4: return run<kTextured, true, PowMode::Poly4, RsqrtMode::Newton>(r, f, d, c, o, t);
-                case PowMode::Poly2: return run<kTextured, true, PowMode::Poly2, RsqrtMode::Newton>(r, f, d, c, o, t);
-                default: break;
+                case PowMode::Poly6:
+                    return run<kTextured, true, PowMode::Poly6, RsqrtMode::Newton>(r, f, d, c, o, t);
+                case PowMode::Poly4:
+                    return run<kTextured, true, PowMode::Poly4, RsqrtMode::Newton>(r, f, d, c, o, t);
+                case PowMode::Poly2:
+                    return run<kTextured, true, PowMode::Poly2, RsqrtMode::Newton>(r, f, d, c, o, t);
+                default:
+                    break;
             }
             break;
         case RsqrtMode::Fast:
             switch (o.pow) {
-                case PowMode::Poly4: return run<kTextured, true, PowMode::Poly4, RsqrtMode::Fast>(r, f, d, c, o, t);
-                case PowMode::Poly2: return run<kTextured, true, PowMode::Poly2, RsqrtMode::Fast>(r, f, d, c, o, t);
-                default: break;
+                case PowMode::Poly4:
+                    return run<kTextured, true, PowMode::Poly4, RsqrtMode::Fast>(r, f, d, c, o, t);
+                case PowMode::Poly2:
+                    return run<kTextured, true, PowMode::Poly2, RsqrtMode::Fast>(r, f, d, c, o, t);
+                default:
+                    break;
             }
             break;
     }
@@ -55,10 +67,12 @@ void dispatch(Renderer& r, const PhongFrame& f, std::span<const Draw> d, const C
 
 }  // namespace
 
-void renderPhongKernel(Renderer& r, const PhongFrame& f, std::span<const Draw> d, const Camera& c, const PhongOptions& o,
-                       bool textured, Framebuffer& t) {
-    if (textured) dispatch<true>(r, f, d, c, o, t);
-    else dispatch<false>(r, f, d, c, o, t);
+void renderPhongKernel(Renderer& r, const PhongFrame& f, std::span<const Draw> d, const Camera& c,
+                       const PhongOptions& o, bool textured, Framebuffer& t) {
+    if (textured)
+        dispatch<true>(r, f, d, c, o, t);
+    else
+        dispatch<false>(r, f, d, c, o, t);
 }
 
 }  // namespace TESSERA_ISA_NAMESPACE

@@ -1,7 +1,8 @@
 // The Phong fragment shader behind renderPhong (tessera/phong.h), written once over the lane type:
-// VFloat (native-width float lanes) for the fast path, double for the reference. Lights that cannot reach a tile are culled per tile (beginTile); the specialized loop
-// runs one loop per light type, so a scene without spotlights runs no cone code and directional
-// lights run no attenuation, and specular/texture/emissive work is skipped where the material has none.
+// VFloat (native-width float lanes) for the fast path, double for the reference. Lights that cannot reach a tile are
+// culled per tile (beginTile); the specialized loop runs one loop per light type, so a scene without spotlights runs no
+// cone code and directional lights run no attenuation, and specular/texture/emissive work is skipped where the material
+// has none.
 #pragma once
 #include <algorithm>
 #include <atomic>
@@ -20,25 +21,25 @@ namespace tessera {
 // Lights of a frame, sorted by type (directional, point, spot), with per-light constants precomputed.
 struct PhongLight {
     float position[3];
-    float toLight[3];          // directional: -normalize(direction)
-    float spotAxis[3];         // spot: normalize(direction)
+    float toLight[3];   // directional: -normalize(direction)
+    float spotAxis[3];  // spot: normalize(direction)
     float ambient[3], diffuse[3], specular[3];
     float constant, linear, quadratic;
-    float invRange;            // 1/range, 0 = unbounded
-    float cosOuter, spotScale; // spot: s = clamp((cd - cosOuter) * spotScale, 0, 1)
-    float reach;               // distance beyond which the light adds < epsilon (inf = everywhere)
+    float invRange;             // 1/range, 0 = unbounded
+    float cosOuter, spotScale;  // spot: s = clamp((cd - cosOuter) * spotScale, 0, 1)
+    float reach;                // distance beyond which the light adds < epsilon (inf = everywhere)
     LightType type;
 };
 
 // Everything the Phong shader reads, prepared once per frame (compiled, phong.cpp).
 struct PhongFrame {
     const Scene* scene = nullptr;
-    std::vector<PhongLight> lights;   // sorted by type
+    std::vector<PhongLight> lights;          // sorted by type
     uint32_t firstPoint = 0, firstSpot = 0;  // type boundaries in lights
     glm::dvec3 eye{0.0};
-    glm::dmat4 worldFromClip{1.0};    // for per-tile frusta
+    glm::dmat4 worldFromClip{1.0};  // for per-tile frusta
     int width = 0, height = 0;
-    float cullEpsilon = 0;            // contribution bound for culling lights without range
+    float cullEpsilon = 0;  // contribution bound for culling lights without range
     // Sum over tiles of visible pixels x tile lights. On a line of its own: every tile adds to it, from
     // either thread, and the fields above are read per tile.
     alignas(64) mutable std::atomic<uint64_t> fragmentLights{0};
@@ -56,7 +57,8 @@ struct PhongTileLights {
 enum class TileCulling { Off, Reach, ReachAndCones };
 void cullLightsForTile(const PhongFrame& frame, const TileInfo& tile, TileCulling culling, PhongTileLights& out);
 
-void preparePhongFrame(const Scene& scene, const Camera& camera, int width, int height, float cullEpsilon, PhongFrame& out);
+void preparePhongFrame(const Scene& scene, const Camera& camera, int width, int height, float cullEpsilon,
+                       PhongFrame& out);
 
 // Bilinear / trilinear texture lookup with glTF wrap modes; lod from the UV derivatives (texels).
 template <class T>
@@ -114,7 +116,8 @@ TESSERA_INLINE void powInteger(V (&x)[kCount], uint32_t n) {
 // The exponent powInteger takes for shininess: integer shininess up to 256 (as most Phong materials
 // have) costs a few multiplications instead of a log2 and an exp2.
 inline uint32_t integerExponent(float shininess) {
-    return shininess >= 0.0f && shininess <= 256.0f && shininess == float(uint32_t(shininess)) ? uint32_t(shininess) : kNotInteger;
+    return shininess >= 0.0f && shininess <= 256.0f && shininess == float(uint32_t(shininess)) ? uint32_t(shininess)
+                                                                                               : kNotInteger;
 }
 
 // What the light loop reads of a fragment: position, unit normal, unit direction to the eye, 2 N.V.
@@ -136,7 +139,7 @@ inline constexpr size_t kQueueFrom = 32;
 // Only the default math queues: the other modes exist for the error-against-time report, and a
 // queued copy of each of them made the sanitizer build of the kernels take 2x as long.
 template <bool kSpecialized, PowMode P, RsqrtMode R>
-inline constexpr bool kQueued = kSpecialized && P == kDefaultPow && R == kDefaultRsqrt;
+inline constexpr bool kQueued = kSpecialized&& P == kDefaultPow&& R == kDefaultRsqrt;
 
 // The material's specular exponent, prepared per fragment batch.
 template <class V>
@@ -185,7 +188,8 @@ TESSERA_INLINE void addSpecular(const DeferredSpecular<V>* item, const SpecularP
 // so far away that d^2 overflowed (the common case, tested without a vector of masks).
 template <class V>
 TESSERA_INLINE bool awayFromLight(V d2) {
-    return (greaterBits(d2, broadcast<V>(0.0f)) & lessBits(d2, broadcast<V>(std::numeric_limits<float>::infinity()))) == kAllLanes<V>;
+    return (greaterBits(d2, broadcast<V>(0.0f)) & lessBits(d2, broadcast<V>(std::numeric_limits<float>::infinity()))) ==
+           kAllLanes<V>;
 }
 
 // The distance to a point or spot light from d^2 = |d|^2: 0 at the light, d^2 itself where d^2 overflowed.
@@ -215,7 +219,8 @@ TESSERA_INLINE V attenuation(const PhongLight& li, V dist, V d2) {
 
 // The ambient terms att * La of the tile's unlit spot lights (PhongTileLights), as addLights computes them.
 template <RsqrtMode R, class V>
-TESSERA_INLINE void addUnlitLights(const PhongFrame& frame, const PhongTileLights& tile, const Vec3<V>& pos, Vec3<V>& ambient) {
+TESSERA_INLINE void addUnlitLights(const PhongFrame& frame, const PhongTileLights& tile, const Vec3<V>& pos,
+                                   Vec3<V>& ambient) {
     for (size_t i = tile.unlitBegin; i < tile.lights.size(); ++i) {
         const PhongLight& li = frame.lights[tile.lights[i]];
         const Vec3<V> d{li.position[0] - pos.x, li.position[1] - pos.y, li.position[2] - pos.z};
@@ -239,7 +244,8 @@ TESSERA_INLINE void addLights(const PhongLight* const* light, const LightInputs<
     const Vec3<V>&pos = in.pos, &n = in.n, &view = in.view;
     const V zero = broadcast<V>(0.0f), one = broadcast<V>(1.0f);
     const auto directional = [&](int k) {
-        return kKind == LoopKind::Directional || (kKind == LoopKind::Generic && light[k]->type == LightType::Directional);
+        return kKind == LoopKind::Directional ||
+               (kKind == LoopKind::Generic && light[k]->type == LightType::Directional);
     };
     const auto isSpot = [&](int k) {
         return kKind == LoopKind::Spot || (kKind == LoopKind::Generic && light[k]->type == LightType::Spot);
@@ -249,7 +255,8 @@ TESSERA_INLINE void addLights(const PhongLight* const* light, const LightInputs<
     for (int k = 0; k < kCount; ++k) {
         att[k] = spot[k] = one;
         if (directional(k))
-            l[k] = {broadcast<V>(light[k]->toLight[0]), broadcast<V>(light[k]->toLight[1]), broadcast<V>(light[k]->toLight[2])};
+            l[k] = {broadcast<V>(light[k]->toLight[0]), broadcast<V>(light[k]->toLight[1]),
+                    broadcast<V>(light[k]->toLight[2])};
     }
     if constexpr (kKind != LoopKind::Directional) {
         Vec3<V> d[kCount]{};
@@ -266,9 +273,10 @@ TESSERA_INLINE void addLights(const PhongLight* const* light, const LightInputs<
             dist[k] = lightDistance(d2[k], inv, away);
             l[k] = {d[k].x * inv, d[k].y * inv, d[k].z * inv};
             if (!away) [[unlikely]] {
-                const auto atLight = d2[k] <= 0.0f;                                   // d == 0: L = N
+                const auto atLight = d2[k] <= 0.0f;                                 // d == 0: L = N
                 const auto huge = d2[k] >= std::numeric_limits<float>::infinity();  // d^2 overflowed: L -> 0, att -> 0
-                l[k] = {select(atLight, n.x, select(huge, zero, l[k].x)), select(atLight, n.y, select(huge, zero, l[k].y)),
+                l[k] = {select(atLight, n.x, select(huge, zero, l[k].x)),
+                        select(atLight, n.y, select(huge, zero, l[k].y)),
                         select(atLight, n.z, select(huge, zero, l[k].z))};
             }
         }
@@ -290,10 +298,13 @@ TESSERA_INLINE void addLights(const PhongLight* const* light, const LightInputs<
         sum.ambient.z += att[k] * li.ambient[2];
         const V nDotL = dot(n, l[k]);
         LaneMask<V> lit = nDotL > 0.0f;
-        if constexpr (kKind == LoopKind::Spot) lit = lit & (spot[k] > 0.0f);  // outside the cone both terms are exactly 0
+        if constexpr (kKind == LoopKind::Spot)
+            lit = lit & (spot[k] > 0.0f);  // outside the cone both terms are exactly 0
         // Added at once, a light skips the rest where no lane is lit (in a spot light's cone, often);
         // queued, it runs without branches.
-        if (!kQueue && !(greaterBits(nDotL, zero) & (kKind == LoopKind::Spot ? greaterBits(spot[k], zero) : kAllLanes<V>))) continue;
+        if (!kQueue &&
+            !(greaterBits(nDotL, zero) & (kKind == LoopKind::Spot ? greaterBits(spot[k], zero) : kAllLanes<V>)))
+            continue;
         // att is finite (<= 1e30) and so is every factor: a product may overflow to inf, never be 0 * inf.
         const V attSpot = spot[k] * att[k];
         const V diffuseWeight = vmax(nDotL, zero) * attSpot;  // 0 outside the cone and where N.L <= 0
@@ -327,7 +338,8 @@ TESSERA_INLINE void addTileLights(const PhongFrame& frame, const PhongTileLights
     SpecularQueue<V> queue;
     const auto flush = [&]() __attribute__((always_inline)) {
         int i = 0;
-        for (; i + kSpecularGroup <= queue.count; i += kSpecularGroup) addSpecular<P, kSpecularGroup>(queue.items + i, power, s);
+        for (; i + kSpecularGroup <= queue.count; i += kSpecularGroup)
+            addSpecular<P, kSpecularGroup>(queue.items + i, power, s);
         for (; i < queue.count; ++i) addSpecular<P, 1>(queue.items + i, power, s);
         queue.count = 0;
     };
@@ -360,8 +372,8 @@ TESSERA_INLINE void addTileLights(const PhongFrame& frame, const PhongTileLights
 // The queued loop, out of line: inlined next to the one-by-one loop, its register needs made the
 // shader spill (7 % more instructions per fragment on the spot-light demo).
 template <PowMode P, RsqrtMode R, class V>
-__attribute__((noinline)) LightSums<V> addTileLightsQueued(const PhongFrame& frame, const PhongTileLights& tile, const LightInputs<V>& in,
-                                                           const SpecularPower<V>& power) {
+__attribute__((noinline)) LightSums<V> addTileLightsQueued(const PhongFrame& frame, const PhongTileLights& tile,
+                                                           const LightInputs<V>& in, const SpecularPower<V>& power) {
     const V zero = broadcast<V>(0.0f);
     LightSums<V> sum{{zero, zero, zero}, {zero, zero, zero}, {zero, zero, zero}};
     addTileLights<true, true, true, P, R>(frame, tile, in, power, sum);
@@ -399,12 +411,12 @@ template <class V>
 TESSERA_INLINE Vec3<V> combinePhong(const Material& material, LightSums<V> sum, const Vec3<V>& texture) {
     auto combine = [&] {
         Vec3<V> c;
-        c.x = material.emissive.x + (material.ambient.x * texture.x) * sum.ambient.x + (material.diffuse.x * texture.x) * sum.diffuse.x +
-              material.specular.x * sum.specular.x;
-        c.y = material.emissive.y + (material.ambient.y * texture.y) * sum.ambient.y + (material.diffuse.y * texture.y) * sum.diffuse.y +
-              material.specular.y * sum.specular.y;
-        c.z = material.emissive.z + (material.ambient.z * texture.z) * sum.ambient.z + (material.diffuse.z * texture.z) * sum.diffuse.z +
-              material.specular.z * sum.specular.z;
+        c.x = material.emissive.x + (material.ambient.x * texture.x) * sum.ambient.x +
+              (material.diffuse.x * texture.x) * sum.diffuse.x + material.specular.x * sum.specular.x;
+        c.y = material.emissive.y + (material.ambient.y * texture.y) * sum.ambient.y +
+              (material.diffuse.y * texture.y) * sum.diffuse.y + material.specular.y * sum.specular.y;
+        c.z = material.emissive.z + (material.ambient.z * texture.z) * sum.ambient.z +
+              (material.diffuse.z * texture.z) * sum.diffuse.z + material.specular.z * sum.specular.z;
         return c;
     };
     Vec3<V> c = combine();
@@ -433,7 +445,8 @@ TESSERA_INLINE Vec3<V> combinePhong(const Material& material, LightSums<V> sum, 
 // gives the unit geometric normals (front side), called only where an interpolated normal is (near) zero.
 template <bool kSpecialized, PowMode P, RsqrtMode R, class V, class FaceNormal>
 TESSERA_INLINE Vec3<V> shadePhong(const PhongFrame& frame, const Material& material, const PhongTileLights& tile,
-                          const Vec3<V>& pos, Vec3<V> n, FaceNormal&& faceNormal, LaneMask<V> flipNormal, const Vec3<V>& texture) {
+                                  const Vec3<V>& pos, Vec3<V> n, FaceNormal&& faceNormal, LaneMask<V> flipNormal,
+                                  const Vec3<V>& texture) {
     using S = LaneScalar<V>;
     const V zero = broadcast<V>(0.0f);  // (not sum{}: GCC zeroes that with a slow rep stos)
     LightSums<V> sum{{zero, zero, zero}, {zero, zero, zero}, {zero, zero, zero}};
@@ -446,11 +459,15 @@ TESSERA_INLINE Vec3<V> shadePhong(const PhongFrame& frame, const Material& mater
     const Vec3<V> toEye{S(frame.eye.x) - pos.x, S(frame.eye.y) - pos.y, S(frame.eye.z) - pos.z};
     // A drawn back face of a double-sided material shades with the normal reversed.
     if (anyTrue(flipNormal)) n = negateWhere<V>(flipNormal, n);
-    n = normalizeOr<R>(n, [&] {  // the geometric normal, on the drawn side, turned toward the viewer
-        const Vec3<V> f = negateWhere<V>(flipNormal, faceNormal());
-        return negateWhere<V>(dot(f, toEye) < 0.0f, f);
-    }, kTinyNormal2);
-    const Vec3<V> view = normalizeOr<R>(toEye, [&] { return n; }, 0.0f);
+    n = normalizeOr<R>(
+        n,
+        [&] {  // the geometric normal, on the drawn side, turned toward the viewer
+            const Vec3<V> f = negateWhere<V>(flipNormal, faceNormal());
+            return negateWhere<V>(dot(f, toEye) < 0.0f, f);
+        },
+        kTinyNormal2);
+    const Vec3<V> view = normalizeOr<R>(
+        toEye, [&] { return n; }, 0.0f);
     // Libm is the exact path (the reference's); the generic loop is the unspecialized baseline.
     const SpecularPower<V> power{broadcast<V>(material.shininess),
                                  kSpecialized && P != PowMode::Libm ? integerExponent(material.shininess) : kNotInteger,
@@ -485,20 +502,25 @@ struct PhongShader {
     bool cullLights = true;
 
     // The cone test is the specialized fast path's; the reference and the generic baseline evaluate every cone.
-    static constexpr TileCulling kCulling = kSpecialized && std::is_same_v<Scalar, float> ? TileCulling::ReachAndCones : TileCulling::Reach;
-    void beginTile(const TileInfo& tile, TileState& state) const { cullLightsForTile(*frame, tile, cullLights ? kCulling : TileCulling::Off, state); }
+    static constexpr TileCulling kCulling =
+        kSpecialized && std::is_same_v<Scalar, float> ? TileCulling::ReachAndCones : TileCulling::Reach;
+    void beginTile(const TileInfo& tile, TileState& state) const {
+        cullLightsForTile(*frame, tile, cullLights ? kCulling : TileCulling::Off, state);
+    }
 
     void shade(const Fragments<Scalar>& f, const TileState& tile, ColorBatch& out) const {
         const Material& material = frame->scene->materials[f.material];
         const uint32_t flip = material.doubleSided ? f.backFacing : 0u;
-        const Texture* texture = kTextured && material.baseColorTexture >= 0 ? &frame->scene->textures[size_t(material.baseColorTexture)] : nullptr;
+        const Texture* texture = kTextured && material.baseColorTexture >= 0
+                                     ? &frame->scene->textures[size_t(material.baseColorTexture)]
+                                     : nullptr;
         if constexpr (std::is_same_v<Scalar, double>) {
             for (int lane = 0; lane < kBatchLanes; ++lane) {
                 if (!(f.mask >> lane & 1)) continue;
                 Vec3<double> tex{1.0, 1.0, 1.0};
                 if (texture) {
-                    const auto t = sampleTexture<double>(*texture, f.uv[0][lane], f.uv[1][lane], f.duvdx[0][lane], f.duvdx[1][lane],
-                                                         f.duvdy[0][lane], f.duvdy[1][lane]);
+                    const auto t = sampleTexture<double>(*texture, f.uv[0][lane], f.uv[1][lane], f.duvdx[0][lane],
+                                                         f.duvdx[1][lane], f.duvdy[0][lane], f.duvdy[1][lane]);
                     tex = {t.x, t.y, t.z};
                 }
                 const auto faceNormal = [&] {
@@ -507,7 +529,8 @@ struct PhongShader {
                 };
                 const Vec3<double> c = shadePhong<kSpecialized, P, R>(
                     *frame, material, tile, Vec3<double>{f.position[0][lane], f.position[1][lane], f.position[2][lane]},
-                    Vec3<double>{f.normal[0][lane], f.normal[1][lane], f.normal[2][lane]}, faceNormal, (flip >> lane & 1) != 0, tex);
+                    Vec3<double>{f.normal[0][lane], f.normal[1][lane], f.normal[2][lane]}, faceNormal,
+                    (flip >> lane & 1) != 0, tex);
                 store(out, lane, toFloat(c.x), toFloat(c.y), toFloat(c.z));
             }
         } else {
@@ -528,7 +551,7 @@ struct PhongShader {
                         tex.z[i] = t.z;
                     }
                 }
-                auto lanes = [&](const float (&v)[3][kBatchLanes]) {
+                auto lanes = [&](const float(&v)[3][kBatchLanes]) {
                     return Vec3<VFloat>{loadFloats(v[0] + base), loadFloats(v[1] + base), loadFloats(v[2] + base)};
                 };
                 const auto faceNormal = [&] {  // lanes outside the mask: any finite value
@@ -542,8 +565,8 @@ struct PhongShader {
                     }
                     return v;
                 };
-                const Vec3<VFloat> c = shadePhong<kSpecialized, P, R>(*frame, material, tile, lanes(f.position), lanes(f.normal),
-                                                                      faceNormal, lanesOf(flip, base), tex);
+                const Vec3<VFloat> c = shadePhong<kSpecialized, P, R>(
+                    *frame, material, tile, lanes(f.position), lanes(f.normal), faceNormal, lanesOf(flip, base), tex);
                 storeFloats(out.rgba[0] + base, c.x);  // finite: shadePhong saturates
                 storeFloats(out.rgba[1] + base, c.y);
                 storeFloats(out.rgba[2] + base, c.z);

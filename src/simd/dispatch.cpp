@@ -25,21 +25,28 @@ bool cpuHas(Isa isa) {
     __builtin_cpu_init();
     switch (isa) {
         case Isa::Avx512:
-            return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq") &&
-                   __builtin_cpu_supports("avx512vl");
-        case Isa::Avx2: return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-        case Isa::Sse4: return __builtin_cpu_supports("sse4.2") && __builtin_cpu_supports("popcnt");
-        case Isa::Baseline: break;
+            return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+                   __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl");
+        case Isa::Avx2:
+            return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+        case Isa::Sse4:
+            return __builtin_cpu_supports("sse4.2") && __builtin_cpu_supports("popcnt");
+        case Isa::Baseline:
+            break;
     }
     return true;
 }
 
 const char* isaName(Isa isa) {
     switch (isa) {
-        case Isa::Avx512: return "avx512";
-        case Isa::Avx2: return "avx2";
-        case Isa::Sse4: return "sse4";
-        case Isa::Baseline: break;
+        case Isa::Avx512:
+            return "avx512";
+        case Isa::Avx2:
+            return "avx2";
+        case Isa::Sse4:
+            return "sse4";
+        case Isa::Baseline:
+            break;
     }
     return "baseline";
 }
@@ -47,10 +54,14 @@ const char* isaName(Isa isa) {
 const Kernels& kernels() {
     static const Kernels& table = [&]() -> const Kernels& {
         switch (selectedIsa()) {
-            case Isa::Avx512: return isa_avx512::kKernels;
-            case Isa::Avx2: return isa_avx2::kKernels;
-            case Isa::Sse4: return isa_sse4::kKernels;
-            case Isa::Baseline: break;
+            case Isa::Avx512:
+                return isa_avx512::kKernels;
+            case Isa::Avx2:
+                return isa_avx2::kKernels;
+            case Isa::Sse4:
+                return isa_sse4::kKernels;
+            case Isa::Baseline:
+                break;
         }
         return isa_baseline::kKernels;
     }();

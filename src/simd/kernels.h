@@ -17,19 +17,27 @@ struct PhongOptions;  // tessera/phong.h
 // One instruction set's entry points.
 struct Kernels {
     // The raster stage's tile (raster.h: rasterTile).
-    TileCoverage (*rasterTile)(const TileGrid&, const FrameView&, int tileX, int tileY, std::span<const SetupTriangle* const>,
-                               TileTriangle* prepared, TileVisibility&);
+    TileCoverage (*rasterTile)(const TileGrid&, const FrameView&, int tileX, int tileY,
+                               std::span<const SetupTriangle* const>, TileTriangle* prepared, TileVisibility&);
     // A whole frame of the Phong shader's fast path (phong.h: renderPhong).
-    void (*renderPhong)(Renderer&, const PhongFrame&, std::span<const Draw>, const Camera&, const PhongOptions&, bool textured,
-                        Framebuffer&);
+    void (*renderPhong)(Renderer&, const PhongFrame&, std::span<const Draw>, const Camera&, const PhongOptions&,
+                        bool textured, Framebuffer&);
 };
 
 // The kernels of selectedIsa() (tessera/cpu.h), chosen on the first call.
 const Kernels& kernels();
 
-namespace isa_avx512 { extern const Kernels kKernels; }
-namespace isa_avx2 { extern const Kernels kKernels; }
-namespace isa_sse4 { extern const Kernels kKernels; }
-namespace isa_baseline { extern const Kernels kKernels; }
+namespace isa_avx512 {
+extern const Kernels kKernels;
+}
+namespace isa_avx2 {
+extern const Kernels kKernels;
+}
+namespace isa_sse4 {
+extern const Kernels kKernels;
+}
+namespace isa_baseline {
+extern const Kernels kKernels;
+}
 
 }  // namespace tessera

@@ -12,8 +12,10 @@ bool resizeFramebuffer(Framebuffer& fb, int width, int height, ColorFormat forma
     fb.format = format;
     fb.rgba8.resize(format == ColorFormat::RGBA8 ? pixels * 4 : 0);
     fb.rgba32f.resize(format == ColorFormat::RGBA32F ? pixels * 4 : 0);
-    if (depth == DepthOutput::Keep) fb.depth.resize(pixels);
-    else CacheLineVector<float>().swap(fb.depth);  // released, not only emptied
+    if (depth == DepthOutput::Keep)
+        fb.depth.resize(pixels);
+    else
+        CacheLineVector<float>().swap(fb.depth);  // released, not only emptied
     return true;
 }
 

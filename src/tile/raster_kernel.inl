@@ -21,15 +21,17 @@ struct TileEdge {
     int32_t at(int i, int j) const { return m0 + a * i + b * j; }
     int32_t minOver(int i, int j, int size) const { return at(i, j) + (std::min(a, 0) + std::min(b, 0)) * (size - 1); }
     int32_t maxOver(int i, int j, int size) const { return at(i, j) + rise(size); }
-    int32_t rise(int size) const { return (std::max(a, 0) + std::max(b, 0)) * (size - 1); }  // largest change over a size x size block
+    int32_t rise(int size) const {
+        return (std::max(a, 0) + std::max(b, 0)) * (size - 1);
+    }  // largest change over a size x size block
 };
 
 struct TriangleInTile {
     TileEdge edges[3];
-    Plane<float> depth;            // anchored at the tile's first pixel centre
-    int loX, loY, hiX, hiY;        // the triangle's pixel bounds in the tile, inclusive
+    Plane<float> depth;      // anchored at the tile's first pixel centre
+    int loX, loY, hiX, hiY;  // the triangle's pixel bounds in the tile, inclusive
     uint32_t slot;
-    float nearest;                 // no fragment of the triangle is nearer (larger) than this, rounding included
+    float nearest;  // no fragment of the triangle is nearer (larger) than this, rounding included
 };
 
 // The per-lane terms of a triangle's in-tile edges, computed once per triangle: a*lx + b*ly for the
@@ -60,10 +62,12 @@ TESSERA_INLINE void regionBlocks(const TriangleInTile& t, const EdgeLanes& lanes
     for (int step = 0; step < kSteps; ++step) {
         const int base = step * kSimdLanes;
         for (int k = 0; k < 3; ++k)
-            storeInts(reinterpret_cast<uint32_t*>(out.edge[k] + base), t.edges[k].at(i16, j16) + 4 * lanes.pixel[k][step]);
+            storeInts(reinterpret_cast<uint32_t*>(out.edge[k] + base),
+                      t.edges[k].at(i16, j16) + 4 * lanes.pixel[k][step]);
         const VInt lane = laneIndex() + base;
         // (As t.depth(i, j) computes it, lane by lane: the same roundings.)
-        const VFloat x = __builtin_convertvector(i16 + 4 * (lane & 3), VFloat), y = __builtin_convertvector(j16 + 4 * (lane >> 2), VFloat);
+        const VFloat x = __builtin_convertvector(i16 + 4 * (lane & 3), VFloat),
+                     y = __builtin_convertvector(j16 + 4 * (lane >> 2), VFloat);
         storeFloats(out.depth + base, t.depth.at0 + t.depth.dx * x + t.depth.dy * y);
     }
 }
@@ -86,8 +90,9 @@ struct HierarchicalZ {
 // edge test costs less than a mispredicted branch. updateBound: the block's 16x16 region is inside the
 // triangle (the same for all the region's blocks, so the branch predicts well), which is where the
 // block's hierarchical-Z bound is worth its reduction over the lanes.
-TESSERA_INLINE void rasterBlock(const TriangleInTile& t, const EdgeLanes& lanes, const RegionBlocks& region, int b, int i, int j, bool clip,
-                                bool updateBound, int lastX, int lastY, TileVisibility& vis, HierarchicalZ& hiZ) {
+TESSERA_INLINE void rasterBlock(const TriangleInTile& t, const EdgeLanes& lanes, const RegionBlocks& region, int b,
+                                int i, int j, bool clip, bool updateBound, int lastX, int lastY, TileVisibility& vis,
+                                HierarchicalZ& hiZ) {
     const int block = (j >> 2) * kBlocksPerTileRow + (i >> 2);
     if (t.nearest < hiZ.block[block]) return;
     const int first = tileOffset(i, j);
@@ -141,7 +146,9 @@ TESSERA_INLINE uint32_t blocksOutside(const TileEdge (&edges)[3], const RegionBl
     for (int step = 0; step < kSteps; ++step) {
         VInt outside{};
         for (int k = 0; k < 3; ++k)
-            outside |= loadInts(reinterpret_cast<const uint32_t*>(region.edge[k]) + step * kSimdLanes) + edges[k].rise(kBlockSize) < 0;
+            outside |= loadInts(reinterpret_cast<const uint32_t*>(region.edge[k]) + step * kSimdLanes) +
+                           edges[k].rise(kBlockSize) <
+                       0;
         bits |= bitmask(outside) << (step * kSimdLanes);
     }
     return bits;
@@ -161,7 +168,8 @@ TESSERA_INLINE bool blockInside(const TileEdge (&edges)[3], int i, int j, int si
 }  // namespace
 
 TileCoverage rasterTileKernel(const TileGrid& grid, const FrameView& frame, int tileX, int tileY,
-                              std::span<const SetupTriangle* const> triangles, TileTriangle* prepared, TileVisibility& vis) {
+                              std::span<const SetupTriangle* const> triangles, TileTriangle* prepared,
+                              TileVisibility& vis) {
     std::fill(std::begin(vis.depth), std::end(vis.depth), 0.0f);
     std::fill(std::begin(vis.triangle), std::end(vis.triangle), kNoTriangle);
     const int ox = tileX * kTileSize, oy = tileY * kTileSize;
@@ -180,7 +188,8 @@ TileCoverage rasterTileKernel(const TileGrid& grid, const FrameView& frame, int 
     for (size_t s = 0; s < triangles.size(); ++s) {
         if (s + kPrefetchAhead < triangles.size()) {
             __builtin_prefetch(triangles[s + kPrefetchAhead]);
-            __builtin_prefetch(reinterpret_cast<const char*>(triangles[s + kPrefetchAhead]) + sizeof(SetupTriangle) - 1);
+            __builtin_prefetch(reinterpret_cast<const char*>(triangles[s + kPrefetchAhead]) + sizeof(SetupTriangle) -
+                               1);
         }
         const SetupTriangle& st = *triangles[s];
         TriangleInTile t;
@@ -211,7 +220,8 @@ TileCoverage rasterTileKernel(const TileGrid& grid, const FrameView& frame, int 
         t.depth = {float(depth(ox + 0.5 - b.x0, oy + 0.5 - b.y0)), float(depth.dx), float(depth.dy)};
         // Inside the triangle the depth is a convex combination of the vertices'; the float plane adds
         // at most a few roundings of its largest term within the tile.
-        const float slack = 8.0f * 0x1p-24f * (std::abs(t.depth.at0) + (kTileSize - 1) * (std::abs(t.depth.dx) + std::abs(t.depth.dy)));
+        const float slack =
+            8.0f * 0x1p-24f * (std::abs(t.depth.at0) + (kTileSize - 1) * (std::abs(t.depth.dx) + std::abs(t.depth.dy)));
         t.nearest = std::min(std::max({d.depth[0], d.depth[1], d.depth[2]}), 1.0f) + slack;
         live.push_back(t);
     }
@@ -223,7 +233,8 @@ TileCoverage rasterTileKernel(const TileGrid& grid, const FrameView& frame, int 
         for (uint32_t k = 0; k < live.size(); ++k) {
             keys[k] = nearFirstKey(live[k].nearest);
             uint32_t at = k;
-            for (; at > 0 && keys[order[at - 1]] > keys[k]; --at) order[at] = order[at - 1];  // stable: equal keys stay behind
+            for (; at > 0 && keys[order[at - 1]] > keys[k]; --at)
+                order[at] = order[at - 1];  // stable: equal keys stay behind
             order[at] = k;
         }
     } else {
@@ -268,7 +279,8 @@ TileCoverage rasterTileKernel(const TileGrid& grid, const FrameView& frame, int 
                 }
                 if (full16) {  // the region's blocks may all be bounded now
                     float far = 1.0f;
-                    for (int b = 0; b < 16; ++b) far = std::min(far, hiZ.block[((j16 >> 2) + b / 4) * kBlocksPerTileRow + (i16 >> 2) + b % 4]);
+                    for (int b = 0; b < 16; ++b)
+                        far = std::min(far, hiZ.block[((j16 >> 2) + b / 4) * kBlocksPerTileRow + (i16 >> 2) + b % 4]);
                     hiZ.region[region] = far;
                     regionsChanged = true;
                 }

@@ -34,7 +34,8 @@ constexpr size_t kMaxVerticesPerJob = 8192;  // a chunk's vertex range is split 
 
 }  // namespace
 
-void prepareFrame(RendererState& r, const Camera& camera, std::span<const Draw> draws, uint32_t varyings, Framebuffer& target) {
+void prepareFrame(RendererState& r, const Camera& camera, std::span<const Draw> draws, uint32_t varyings,
+                  Framebuffer& target) {
     using Clock = std::chrono::steady_clock;
     r.stats = RenderStats{};
     r.bins.grid = makeTileGrid(target.width, target.height);
@@ -48,7 +49,8 @@ void prepareFrame(RendererState& r, const Camera& camera, std::span<const Draw> 
     size_t frameTriangles = 0;
     for (const Draw& d : draws) frameTriangles += triangleCount(d.mesh);
     r.bins.trianglesPerChunk = trianglesPerChunk(frameTriangles);
-    const std::vector<Range> chunkJobs = split(draws, r.bins.trianglesPerChunk, [](const Draw& d) { return triangleCount(d.mesh); });
+    const std::vector<Range> chunkJobs =
+        split(draws, r.bins.trianglesPerChunk, [](const Draw& d) { return triangleCount(d.mesh); });
     const size_t chunkCount = chunkJobs.size();
     std::vector<size_t> chunkFirsts(size_t(threads) + 1);  // worker w's chunks: [chunkFirsts[w], chunkFirsts[w + 1])
     for (size_t w = 0; w <= size_t(threads); ++w) chunkFirsts[w] = w * chunkCount / size_t(threads);
@@ -57,7 +59,8 @@ void prepareFrame(RendererState& r, const Camera& camera, std::span<const Draw> 
     for (size_t c = 0; c < chunkCount; ++c) {
         firstVertexJob[c] = int(vertexJobs.size());
         const Range v = chunkVertices(draws[chunkJobs[c].draw], chunkJobs[c]);
-        for (size_t b = v.begin; b < v.end; b += kMaxVerticesPerJob) vertexJobs.push_back({v.draw, b, std::min(v.end, b + kMaxVerticesPerJob)});
+        for (size_t b = v.begin; b < v.end; b += kMaxVerticesPerJob)
+            vertexJobs.push_back({v.draw, b, std::min(v.end, b + kMaxVerticesPerJob)});
     }
     firstVertexJob[chunkCount] = int(vertexJobs.size());
     std::vector<int> vertexFirsts(size_t(threads) + 1);
@@ -69,13 +72,15 @@ void prepareFrame(RendererState& r, const Camera& camera, std::span<const Draw> 
     r.bins.vertices.resize(draws.size());
     r.bins.projected.resize(draws.size());
     for (size_t d = 0; d < draws.size(); ++d) {
-        prepareVertexOutput(draws[d], (varyings & kVaryNormal) != 0, clipFromWorldMatrix, params.volume, r.bins.vertices[d]);
+        prepareVertexOutput(draws[d], (varyings & kVaryNormal) != 0, clipFromWorldMatrix, params.volume,
+                            r.bins.vertices[d]);
         r.bins.projected[d].resize(draws[d].mesh.positions.size());
     }
     r.pool.parallelForPreferring(vertexFirsts, [&](int job, int) {
         const Range& v = vertexJobs[size_t(job)];
         runVertexStage(draws[v.draw], v.begin, v.end, r.bins.vertices[v.draw]);
-        projectVertices(draws[v.draw], r.bins.vertices[v.draw], v.begin, v.end, params, r.bins.projected[v.draw].data());
+        projectVertices(draws[v.draw], r.bins.vertices[v.draw], v.begin, v.end, params,
+                        r.bins.projected[v.draw].data());
     });
     r.stats.vertexMs = since(start);
 
@@ -84,7 +89,8 @@ void prepareFrame(RendererState& r, const Camera& camera, std::span<const Draw> 
     r.bins.firstChunk.assign(draws.size(), 0);
     for (size_t c = chunkCount; c-- > 0;) r.bins.firstChunk[chunkJobs[c].draw] = uint32_t(c);
     const size_t tiles = size_t(r.bins.grid.count());
-    if (r.schedule.cost.size() != tiles || r.schedule.costColumns != r.bins.grid.tilesX) {  // a new tile layout: row order
+    if (r.schedule.cost.size() != tiles ||
+        r.schedule.costColumns != r.bins.grid.tilesX) {  // a new tile layout: row order
         r.schedule.cost.assign(tiles, 0.0f);
         r.schedule.costColumns = r.bins.grid.tilesX;
     }
@@ -97,17 +103,18 @@ void prepareFrame(RendererState& r, const Camera& camera, std::span<const Draw> 
     r.pool.parallelForPreferring(setupFirsts, [&](int job, int worker) {
         if (job == 0) {
             for (size_t t = 0; t < tiles; ++t) r.schedule.order[t] = int(t);
-            std::sort(r.schedule.order.begin(), r.schedule.order.end(), [&](int a, int b) {  // (ties in row order; std::sort does not allocate)
-                const float ca = r.schedule.cost[size_t(a)], cb = r.schedule.cost[size_t(b)];
-                return ca > cb || (ca == cb && a < b);
-            });
+            std::sort(r.schedule.order.begin(), r.schedule.order.end(),
+                      [&](int a, int b) {  // (ties in row order; std::sort does not allocate)
+                          const float ca = r.schedule.cost[size_t(a)], cb = r.schedule.cost[size_t(b)];
+                          return ca > cb || (ca == cb && a < b);
+                      });
             return;
         }
         const Range& c = chunkJobs[size_t(job - 1)];
         Chunk& chunk = r.bins.chunks[size_t(job - 1)];
         chunk.clear(r.bins.grid.count());
-        setupTriangles(draws[c.draw], c.draw, r.bins.vertices[c.draw], r.bins.projected[c.draw], c.begin, c.end, params, chunk.triangles,
-                       chunk.clipped);
+        setupTriangles(draws[c.draw], c.draw, r.bins.vertices[c.draw], r.bins.projected[c.draw], c.begin, c.end, params,
+                       chunk.triangles, chunk.clipped);
         binTriangles(r.bins.grid, chunk);
         std::vector<uint32_t>& here = r.scratch[size_t(worker)]->binnedHere;
         for (size_t t = 0; t < tiles; ++t) here[t] += chunk.binStart[t + 1] - chunk.binStart[t];
@@ -154,7 +161,8 @@ void shareTiles(RendererState& r) {
     std::vector<double> room(threads, total / double(threads));
     for (int t : r.schedule.shares) {
         int& owner = r.schedule.owner[size_t(t)];
-        if (room[size_t(owner)] < cost(size_t(t)) / 2) owner = int(std::max_element(room.begin(), room.end()) - room.begin());
+        if (room[size_t(owner)] < cost(size_t(t)) / 2)
+            owner = int(std::max_element(room.begin(), room.end()) - room.begin());
         room[size_t(owner)] -= cost(size_t(t));
     }
     r.schedule.firsts.assign(threads + 1, 0);
@@ -174,11 +182,18 @@ TileInfo rasterizeTile(const FrameBins& r, const FrameView& frame, int tile, Til
     scratch.triangles.clear();
     for (const Chunk& chunk : r.chunks)
         for (uint16_t index : chunk.bin(tile)) scratch.triangles.push_back(&chunk.triangles[index]);
-    TileInfo info{tileX * kTileSize, tileY * kTileSize, std::min((tileX + 1) * kTileSize, r.grid.width),
-                  std::min((tileY + 1) * kTileSize, r.grid.height), 0.0f, 0.0f, 0, true};
+    TileInfo info{tileX * kTileSize,
+                  tileY * kTileSize,
+                  std::min((tileX + 1) * kTileSize, r.grid.width),
+                  std::min((tileY + 1) * kTileSize, r.grid.height),
+                  0.0f,
+                  0.0f,
+                  0,
+                  true};
     if (scratch.triangles.empty()) return info;  // resolveTile writes the background
     if (scratch.prepared.size() < scratch.triangles.size()) scratch.prepared.resize(scratch.triangles.size());
-    const TileCoverage coverage = rasterTile(r.grid, frame, tileX, tileY, scratch.triangles, scratch.prepared.data(), scratch.visibility);
+    const TileCoverage coverage =
+        rasterTile(r.grid, frame, tileX, tileY, scratch.triangles, scratch.prepared.data(), scratch.visibility);
     info.visiblePixels = coverage.visiblePixels;
     info.nearDepth = coverage.nearDepth;
     info.farDepth = coverage.farDepth;

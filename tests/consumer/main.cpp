@@ -11,9 +11,10 @@
 #include <tessera/framebuffer.h>
 #include <tessera/render.h>
 
-#define DECLARE_RENDER_NORMALS(ns)                                                                                   \
-    namespace ns {                                                                                                   \
-    void renderNormals(tessera::Renderer&, const tessera::Camera&, std::span<const tessera::Draw>, tessera::Framebuffer&); \
+#define DECLARE_RENDER_NORMALS(ns)                                                                 \
+    namespace ns {                                                                                 \
+    void renderNormals(tessera::Renderer&, const tessera::Camera&, std::span<const tessera::Draw>, \
+                       tessera::Framebuffer&);                                                     \
     }
 DECLARE_RENDER_NORMALS(consumer_avx512)
 DECLARE_RENDER_NORMALS(consumer_avx2)
@@ -70,19 +71,27 @@ int main() {
     tessera::Renderer renderer(2);
     tessera::render(renderer, camera, draws, FlatShader{}, fb);
     const Check flat = check(fb, {255, 128, 0, 255});
-    std::printf("tessera consumer: flat shader: %d pixels inside, %d wrong, %llu fragments shaded\n", flat.inside, flat.wrong,
-                static_cast<unsigned long long>(renderer.stats().fragmentsShaded));
+    std::printf("tessera consumer: flat shader: %d pixels inside, %d wrong, %llu fragments shaded\n", flat.inside,
+                flat.wrong, static_cast<unsigned long long>(renderer.stats().fragmentsShaded));
 
     // The per-ISA normal shader on this CPU's level. The face normal is +Z: colour (0.5, 0.5, 1).
     const tessera::Isa isa = tessera::selectedIsa();
     switch (isa) {
-        case tessera::Isa::Avx512: consumer_avx512::renderNormals(renderer, camera, draws, fb); break;
-        case tessera::Isa::Avx2: consumer_avx2::renderNormals(renderer, camera, draws, fb); break;
-        case tessera::Isa::Sse4: consumer_sse4::renderNormals(renderer, camera, draws, fb); break;
-        case tessera::Isa::Baseline: consumer_baseline::renderNormals(renderer, camera, draws, fb); break;
+        case tessera::Isa::Avx512:
+            consumer_avx512::renderNormals(renderer, camera, draws, fb);
+            break;
+        case tessera::Isa::Avx2:
+            consumer_avx2::renderNormals(renderer, camera, draws, fb);
+            break;
+        case tessera::Isa::Sse4:
+            consumer_sse4::renderNormals(renderer, camera, draws, fb);
+            break;
+        case tessera::Isa::Baseline:
+            consumer_baseline::renderNormals(renderer, camera, draws, fb);
+            break;
     }
     const Check normal = check(fb, {128, 128, 255, 255});
-    std::printf("tessera consumer: normal shader (%s): %d pixels inside, %d wrong\n", tessera::isaName(isa), normal.inside,
-                normal.wrong);
+    std::printf("tessera consumer: normal shader (%s): %d pixels inside, %d wrong\n", tessera::isaName(isa),
+                normal.inside, normal.wrong);
     return flat.inside > 300 && flat.wrong == 0 && normal.inside > 300 && normal.wrong == 0 ? 0 : 1;
 }

@@ -56,7 +56,8 @@ inline ScreenMesh fanMesh(std::mt19937& rng, int64_t x0, int64_t y0, int64_t x1,
         for (int64_t t : ts) {
             // Points exactly on the side (it is axis aligned).
             const int64_t x = ax + (bx - ax) * t / 4096, y = ay + (by - ay) * t / 4096;
-            if ((x != ax || y != ay) && (x != bx || y != by) && !(x == m.points[ring.back()][0] && y == m.points[ring.back()][1]))
+            if ((x != ax || y != ay) && (x != bx || y != by) &&
+                !(x == m.points[ring.back()][0] && y == m.points[ring.back()][1]))
                 ring.push_back(m.add(x, y));
         }
     };
@@ -115,7 +116,8 @@ inline ScreenMesh randomTriangulation(std::mt19937& rng, int64_t x0, int64_t y0,
             // Near (or on) an edge of a random triangle: a sliver maker.
             const auto& t = m.triangles[size_t(u(rng) * double(m.triangles.size())) % m.triangles.size()];
             const int e = int(u(rng) * 3) % 3;
-            const auto &p = m.points[t[size_t(e)]], &q = m.points[t[size_t((e + 1) % 3)]], &r = m.points[t[size_t((e + 2) % 3)]];
+            const auto &p = m.points[t[size_t(e)]], &q = m.points[t[size_t((e + 1) % 3)]],
+                       &r = m.points[t[size_t((e + 2) % 3)]];
             const double s = u(rng), off = u(rng) < 0.3 ? 0.0 : std::pow(u(rng), 4) * 0.05;
             px = int64_t(std::llround(p[0] + s * double(q[0] - p[0]) + off * double(r[0] - p[0])));
             py = int64_t(std::llround(p[1] + s * double(q[1] - p[1]) + off * double(r[1] - p[1])));

@@ -49,10 +49,10 @@ inline double refPow(double x, double y) {
 // One light's share of the colour, before the material's coefficients are applied, so that tests
 // can isolate terms: color = Ma*ambient + Md*diffuse + Ms*specular (per channel).
 struct RefLightTerms {
-    double att = 1.0;           // attenuation (with range window)
-    double spot = 1.0;          // spot factor s*s
+    double att = 1.0;   // attenuation (with range window)
+    double spot = 1.0;  // spot factor s*s
     double nDotL = 0.0;
-    double rDotVPow = 0.0;      // pow(max(0, R.V), shininess), 0 where NdotL <= 0
+    double rDotVPow = 0.0;  // pow(max(0, R.V), shininess), 0 where NdotL <= 0
     glm::dvec3 L{0.0};
     glm::dvec3 ambient{0.0}, diffuse{0.0}, specular{0.0};  // att*La, att*spot*Ld*max(0,NdotL), att*spot*Ls*pow
 };
@@ -78,7 +78,8 @@ inline RefLightTerms refLightTerms(const Light& light, const glm::dvec3& P, cons
         }
         if (light.type == LightType::Spot) {
             const double cd = glm::dot(-L, refNormalize(glm::dvec3(light.direction)));
-            const double cosInner = std::cos(double(light.innerConeAngle)), cosOuter = std::cos(double(light.outerConeAngle));
+            const double cosInner = std::cos(double(light.innerConeAngle)),
+                         cosOuter = std::cos(double(light.outerConeAngle));
             const double scale = 1.0 / std::max(0.001, cosInner - cosOuter);
             const double s = std::clamp((cd - cosOuter) * scale, 0.0, 1.0);
             t.spot = s * s;

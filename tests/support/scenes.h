@@ -40,7 +40,8 @@ inline Material phongMaterial(glm::vec3 ambient, glm::vec3 diffuse, glm::vec3 sp
     return m;
 }
 
-inline uint32_t addGeometry(Scene& scene, Geometry g, uint32_t material, const glm::mat4& worldFromModel = glm::mat4(1.0f)) {
+inline uint32_t addGeometry(Scene& scene, Geometry g, uint32_t material,
+                            const glm::mat4& worldFromModel = glm::mat4(1.0f)) {
     scene.geometries.push_back(std::move(g));
     Instance inst;
     inst.geometry = uint32_t(scene.geometries.size() - 1);
@@ -95,7 +96,8 @@ inline Geometry uvSphereGeometry(glm::dvec3 centre, double radius, int slices, i
     return g;
 }
 
-inline Light directionalLight(glm::vec3 direction, glm::vec3 diffuse, glm::vec3 specular, glm::vec3 ambient = glm::vec3(0.0f)) {
+inline Light directionalLight(glm::vec3 direction, glm::vec3 diffuse, glm::vec3 specular,
+                              glm::vec3 ambient = glm::vec3(0.0f)) {
     Light l;
     l.type = LightType::Directional;
     l.direction = glm::vec3(glm::normalize(glm::dvec3(direction)));
@@ -171,8 +173,8 @@ inline Renderer& testRenderer() {
     return renderer;
 }
 
-inline Framebuffer renderImage(const Scene& scene, const Camera& camera, int width, int height, const PhongOptions& options,
-                               ColorFormat format) {
+inline Framebuffer renderImage(const Scene& scene, const Camera& camera, int width, int height,
+                               const PhongOptions& options, ColorFormat format) {
     Framebuffer fb;
     resizeFramebuffer(fb, width, height, format);
     const std::vector<Draw> draws = sceneDraws(scene);
@@ -186,7 +188,9 @@ inline PhongOptions referenceOptions() {
     return o;
 }
 
-inline bool depthWritten(const Framebuffer& fb, int x, int y) { return fb.depth[size_t(y) * size_t(fb.width) + size_t(x)] > 0.0f; }
+inline bool depthWritten(const Framebuffer& fb, int x, int y) {
+    return fb.depth[size_t(y) * size_t(fb.width) + size_t(x)] > 0.0f;
+}
 
 inline glm::dvec3 pixelRGB32F(const Framebuffer& fb, int x, int y) {
     const float* p = &fb.rgba32f[(size_t(y) * size_t(fb.width) + size_t(x)) * 4];

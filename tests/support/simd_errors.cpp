@@ -50,12 +50,14 @@ void measurePow(SimdErrors& out) {
     for (int j = 0; j < kPowExponents; ++j) {
         const float y = kPowExponentValues[j];
         PowErrors& e = out.pow[int(M)][j];
-        overLanes(xs, [&](VFloat x) { return vpow<M>(x, splat(y)); }, [&](double x, double r) {
-            const double want = refPow(x, double(y));
-            e.finite = e.finite && std::isfinite(r);
-            e.maxAbs = std::max(e.maxAbs, std::abs(r - want));
-            if (want >= 1e-6) e.maxRel = std::max(e.maxRel, std::abs(r - want) / want);
-        });
+        overLanes(
+            xs, [&](VFloat x) { return vpow<M>(x, splat(y)); },
+            [&](double x, double r) {
+                const double want = refPow(x, double(y));
+                e.finite = e.finite && std::isfinite(r);
+                e.maxAbs = std::max(e.maxAbs, std::abs(r - want));
+                if (want >= 1e-6) e.maxRel = std::max(e.maxRel, std::abs(r - want) / want);
+            });
         const VFloat r0 = vpow<M>(splat(0.0f), splat(y)), r1 = vpow<M>(splat(1.0f), splat(y));
         e.exactEnds = r0[0] == (y == 0 ? 1.0f : 0.0f) && r1[0] == 1.0f;
     }
@@ -64,10 +66,15 @@ void measurePow(SimdErrors& out) {
 template <class Fn, class Want>
 ModeErrors modeErrors(const std::vector<float>& xs, Fn fn, Want want) {
     ModeErrors e;
-    auto track = [&](double& worst) { return [&](double x, double r) { worst = std::max(worst, std::abs(r - want(x)) / want(x)); }; };
-    overLanes(xs, [&](VFloat x) { return fn.template operator()<RsqrtMode::Exact>(x); }, track(e.exact));
-    overLanes(xs, [&](VFloat x) { return fn.template operator()<RsqrtMode::Newton>(x); }, track(e.newton));
-    overLanes(xs, [&](VFloat x) { return fn.template operator()<RsqrtMode::Fast>(x); }, track(e.fast));
+    auto track = [&](double& worst) {
+        return [&](double x, double r) { worst = std::max(worst, std::abs(r - want(x)) / want(x)); };
+    };
+    overLanes(
+        xs, [&](VFloat x) { return fn.template operator()<RsqrtMode::Exact>(x); }, track(e.exact));
+    overLanes(
+        xs, [&](VFloat x) { return fn.template operator()<RsqrtMode::Newton>(x); }, track(e.newton));
+    overLanes(
+        xs, [&](VFloat x) { return fn.template operator()<RsqrtMode::Fast>(x); }, track(e.fast));
     return e;
 }
 
@@ -81,18 +88,28 @@ SimdErrors measureSimd() {
     for (int i = 0; i < 20000; ++i) logInputs.push_back(std::exp2(-126.0f + 252.0f * float(i) / 20000));
     for (int i = 0; i < 2000; ++i) logInputs.push_back(0.5f + float(i) / 1000);  // around 1, where log2 -> 0
     auto logError = [&](double& worst) {
-        return [&](double x, double r) { worst = std::max(worst, std::abs(r - std::log2(x)) / std::max(1.0, std::abs(std::log2(x)))); };
+        return [&](double x, double r) {
+            worst = std::max(worst, std::abs(r - std::log2(x)) / std::max(1.0, std::abs(std::log2(x))));
+        };
     };
-    overLanes(logInputs, [](VFloat x) { return log2Poly<4>(x); }, logError(out.log2[0]));
-    overLanes(logInputs, [](VFloat x) { return log2Poly<3>(x); }, logError(out.log2[1]));
-    overLanes(logInputs, [](VFloat x) { return log2Poly<2>(x); }, logError(out.log2[2]));
+    overLanes(
+        logInputs, [](VFloat x) { return log2Poly<4>(x); }, logError(out.log2[0]));
+    overLanes(
+        logInputs, [](VFloat x) { return log2Poly<3>(x); }, logError(out.log2[1]));
+    overLanes(
+        logInputs, [](VFloat x) { return log2Poly<2>(x); }, logError(out.log2[2]));
 
     std::vector<float> expInputs;
     for (int i = 0; i <= 25300; ++i) expInputs.push_back(-126.0f + float(i) / 100);
-    auto expError = [&](double& worst) { return [&](double z, double r) { worst = std::max(worst, std::abs(r - std::exp2(z)) / std::exp2(z)); }; };
-    overLanes(expInputs, [](VFloat z) { return exp2Poly<6>(z); }, expError(out.exp2[0]));
-    overLanes(expInputs, [](VFloat z) { return exp2Poly<4>(z); }, expError(out.exp2[1]));
-    overLanes(expInputs, [](VFloat z) { return exp2Poly<2>(z); }, expError(out.exp2[2]));
+    auto expError = [&](double& worst) {
+        return [&](double z, double r) { worst = std::max(worst, std::abs(r - std::exp2(z)) / std::exp2(z)); };
+    };
+    overLanes(
+        expInputs, [](VFloat z) { return exp2Poly<6>(z); }, expError(out.exp2[0]));
+    overLanes(
+        expInputs, [](VFloat z) { return exp2Poly<4>(z); }, expError(out.exp2[1]));
+    overLanes(
+        expInputs, [](VFloat z) { return exp2Poly<2>(z); }, expError(out.exp2[2]));
     out.exp2Ends = exp2Poly<6>(splat(-200.0f))[0] == 0.0f && exp2Poly<6>(splat(0.0f))[0] == 1.0f;
 
     measurePow<PowMode::Libm>(out);
@@ -103,7 +120,8 @@ SimdErrors measureSimd() {
     std::vector<float> rsqrtInputs;
     for (int i = 0; i < 20000; ++i) rsqrtInputs.push_back(std::exp2(-125.0f + 250.0f * float(i) / 20000));
     for (float x : {FLT_MIN, 1.0f, 2.0f, 4.0f, 0.25f, FLT_MAX / 4}) rsqrtInputs.push_back(x);
-    out.rsqrt = modeErrors(rsqrtInputs, []<RsqrtMode M>(VFloat x) { return vrsqrt<M>(x); }, [](double x) { return 1.0 / std::sqrt(x); });
+    out.rsqrt = modeErrors(
+        rsqrtInputs, []<RsqrtMode M>(VFloat x) { return vrsqrt<M>(x); }, [](double x) { return 1.0 / std::sqrt(x); });
 
     // Under FTZ/DAZ like the render threads: the Newton correction y * (1 - x * y) flushes to 0 for x
     // beyond about 2^114 (results below 2^-114 keep the estimate's error).
@@ -111,19 +129,28 @@ SimdErrors measureSimd() {
     std::vector<float> rcpInputs;
     for (int i = 0; i < 20000; ++i) rcpInputs.push_back(std::exp2(-125.0f + 225.0f * float(i) / 20000));
     for (float x : {FLT_MIN, 1.0f, 3.0f, 1e-30f, 1e30f}) rcpInputs.push_back(x);
-    out.rcp = modeErrors(rcpInputs, []<RsqrtMode M>(VFloat x) { return vrcp<M>(x); }, [](double x) { return 1.0 / x; });
+    out.rcp = modeErrors(
+        rcpInputs, []<RsqrtMode M>(VFloat x) { return vrcp<M>(x); }, [](double x) { return 1.0 / x; });
     const float inf = std::numeric_limits<float>::infinity();
-    for (const VFloat r : {vrcp<RsqrtMode::Exact>(splat(inf)), vrcp<RsqrtMode::Newton>(splat(inf)), vrcp<RsqrtMode::Fast>(splat(inf))})
+    for (const VFloat r :
+         {vrcp<RsqrtMode::Exact>(splat(inf)), vrcp<RsqrtMode::Newton>(splat(inf)), vrcp<RsqrtMode::Fast>(splat(inf))})
         for (int k = 0; k < kSimdLanes; ++k) out.rcpOfInfinity = out.rcpOfInfinity && r[k] >= 0.0f && r[k] <= 3e-39f;
     // 0.5 * a is below FLT_MIN for a < 2^-125: flushed to zero it would cost the Newton step.
     for (float x : {FLT_MIN, 2 * FLT_MIN, 1.5e-38f, 1e-37f, 1e-30f}) {
         const VFloat r = vrsqrt<RsqrtMode::Newton>(splat(x));
-        out.rsqrtNewtonFtz = std::max(out.rsqrtNewtonFtz, std::abs(r[0] - 1.0 / std::sqrt(double(x))) * std::sqrt(double(x)));
+        out.rsqrtNewtonFtz =
+            std::max(out.rsqrtNewtonFtz, std::abs(r[0] - 1.0 / std::sqrt(double(x))) * std::sqrt(double(x)));
     }
     // The 8-bit encoding: every float within 4096 ulps of each decision point (k + 1/2) / 255, a strided
     // sweep of [0, 1], and values outside it.
-    std::vector<float> encodeInputs{-1.0f, 2.0f, -0.0f, std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
-                                    std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::denorm_min(), 1.0f};
+    std::vector<float> encodeInputs{-1.0f,
+                                    2.0f,
+                                    -0.0f,
+                                    std::numeric_limits<float>::infinity(),
+                                    -std::numeric_limits<float>::infinity(),
+                                    std::numeric_limits<float>::quiet_NaN(),
+                                    std::numeric_limits<float>::denorm_min(),
+                                    1.0f};
     for (int k = 0; k < 255; ++k) {
         float v = float((k + 0.5) / 255.0);
         encodeInputs.push_back(v);
@@ -138,8 +165,15 @@ SimdErrors measureSimd() {
         for (int k = 0; k < kSimdLanes; ++k) out.encodeMismatches += r[k] != int32_t(tessera::encodeUnorm8(x[k]));
     }
     // The compares straight to bits: every pair of special values, NaN and signed zeros included.
-    const float special[] = {std::numeric_limits<float>::quiet_NaN(), -std::numeric_limits<float>::infinity(), -1.0f, -0.0f, 0.0f,
-                             std::numeric_limits<float>::denorm_min(), 1e-12f, 1.0f, std::numeric_limits<float>::max(),
+    const float special[] = {std::numeric_limits<float>::quiet_NaN(),
+                             -std::numeric_limits<float>::infinity(),
+                             -1.0f,
+                             -0.0f,
+                             0.0f,
+                             std::numeric_limits<float>::denorm_min(),
+                             1e-12f,
+                             1.0f,
+                             std::numeric_limits<float>::max(),
                              std::numeric_limits<float>::infinity()};
     constexpr int kSpecial = sizeof special / sizeof special[0];
     for (int base = 0; base < kSpecial * kSpecial; base += kSimdLanes) {
@@ -150,7 +184,8 @@ SimdErrors measureSimd() {
         const VFloat a = lanes([&](int k) { return pick(k, false); }), b = lanes([&](int k) { return pick(k, true); });
         const uint32_t gt = greaterBits(a, b), lt = lessBits(a, b), eq = equalBits(a, b);
         for (int k = 0; k < kSimdLanes; ++k)
-            out.compareMismatches += int((gt >> k & 1) != uint32_t(a[k] > b[k])) + int((lt >> k & 1) != uint32_t(a[k] < b[k])) +
+            out.compareMismatches += int((gt >> k & 1) != uint32_t(a[k] > b[k])) +
+                                     int((lt >> k & 1) != uint32_t(a[k] < b[k])) +
                                      int((eq >> k & 1) != uint32_t(a[k] == b[k]));
         out.compareMismatches += int((gt | lt | eq) >> kSimdLanes != 0);  // no bit beyond the lanes
     }
@@ -171,7 +206,8 @@ SimdErrors measureSimd() {
         powInteger(zero, n);
         powInteger(one, n);
         powInteger(half, 0);
-        for (int k = 0; k < kSimdLanes; ++k) out.powIntegerEnds = out.powIntegerEnds && zero[0][k] == 0.0f && one[0][k] == 1.0f && half[0][k] == 1.0f;
+        for (int k = 0; k < kSimdLanes; ++k)
+            out.powIntegerEnds = out.powIntegerEnds && zero[0][k] == 0.0f && one[0][k] == 1.0f && half[0][k] == 1.0f;
     }
     return out;
 }

@@ -21,7 +21,8 @@ namespace tessera::test {
 
 // Bit-for-bit equality of two images (or depth buffers), -0 and NaN payloads included.
 inline bool sameBits(std::span<const float> a, std::span<const float> b) {
-    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0);  // (memcmp takes no null pointer)
+    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) ==
+                                                     0);  // (memcmp takes no null pointer)
 }
 
 // A camera at the origin looking down -Z with a 90 degree vertical field of view. A world point
@@ -150,7 +151,8 @@ inline bool rectangleCovers(double x0, double y0, double x1, double y1, int x, i
 
 // Random point on the subpixel grid in [lo, hi] pixels.
 inline double randomSubpixel(std::mt19937& rng, double lo, double hi) {
-    std::uniform_int_distribution<int64_t> d(int64_t(std::ceil(lo * kSubpixelScale)), int64_t(std::floor(hi * kSubpixelScale)));
+    std::uniform_int_distribution<int64_t> d(int64_t(std::ceil(lo * kSubpixelScale)),
+                                             int64_t(std::floor(hi * kSubpixelScale)));
     return double(d(rng)) / kSubpixelScale;
 }
 

@@ -97,12 +97,18 @@ Vec3 hsv(double h, double s, double v) {
     const double f = h6 - std::floor(h6);
     const double p = v * (1 - s), q = v * (1 - s * f), t = v * (1 - s * (1 - f));
     switch (sector) {
-        case 0: return {v, t, p};
-        case 1: return {q, v, p};
-        case 2: return {p, v, t};
-        case 3: return {p, q, v};
-        case 4: return {t, p, v};
-        default: return {v, p, q};
+        case 0:
+            return {v, t, p};
+        case 1:
+            return {q, v, p};
+        case 2:
+            return {p, v, t};
+        case 3:
+            return {p, q, v};
+        case 4:
+            return {t, p, v};
+        default:
+            return {v, p, q};
     }
 }
 
@@ -229,7 +235,9 @@ MeshData makeTorusKnot(int segments, int sides, int p, int q, double tube) {
     // Quad (i, j)-(i+1, j+1), with the winding chosen so that faces point away from the centre line.
     auto index = [&](int i, int j) { return uint32_t((i % segments) * sides + (j % sides)); };
     const Vec3 a0{mesh.positions[0], mesh.positions[1], mesh.positions[2]};
-    auto at = [&](uint32_t k) { return Vec3{mesh.positions[3 * k], mesh.positions[3 * k + 1], mesh.positions[3 * k + 2]}; };
+    auto at = [&](uint32_t k) {
+        return Vec3{mesh.positions[3 * k], mesh.positions[3 * k + 1], mesh.positions[3 * k + 2]};
+    };
     const Vec3 face0 = cross(at(index(1, 0)) - a0, at(index(0, 1)) - a0);
     const bool outward = dot(face0, a0 - centre(0)) > 0;
     mesh.indices.reserve(size_t(segments) * sides * 6);
@@ -251,7 +259,9 @@ MeshData makeTorusKnot(int segments, int sides, int p, int q, double tube) {
 // ---- glTF assembly ----------------------------------------------------------------------------
 
 tinygltf::Value number(double value) { return tinygltf::Value(value); }
-tinygltf::Value vec3Value(Vec3 v) { return tinygltf::Value(tinygltf::Value::Array{number(v.x), number(v.y), number(v.z)}); }
+tinygltf::Value vec3Value(Vec3 v) {
+    return tinygltf::Value(tinygltf::Value::Array{number(v.x), number(v.y), number(v.z)});
+}
 tinygltf::Value object(tinygltf::Value::Object members) { return tinygltf::Value(std::move(members)); }
 
 struct LightSpec {
@@ -261,9 +271,9 @@ struct LightSpec {
     double intensity = 1;
     double range = 0;  // 0 = unbounded
     double innerConeAngle = 0, outerConeAngle = kPi / 4;
-    Vec3 position{};                         // point, spot
-    Vec3 direction{0, 0, -1};                // directional, spot
-    std::optional<Vec3> attenuation{};       // extras.phong.attenuation [constant, linear, quadratic]
+    Vec3 position{};                    // point, spot
+    Vec3 direction{0, 0, -1};           // directional, spot
+    std::optional<Vec3> attenuation{};  // extras.phong.attenuation [constant, linear, quadratic]
 };
 
 // Builds a model with one buffer (embedded when serialized) and one scene whose root nodes are
@@ -293,14 +303,16 @@ public:
             lo[i % 3] = std::min(lo[i % 3], double(mesh.positions[i]));
             hi[i % 3] = std::max(hi[i % 3], double(mesh.positions[i]));
         }
-        ref.position = addAccessor(mesh.positions.data(), mesh.positions.size() * sizeof(float), TINYGLTF_TARGET_ARRAY_BUFFER,
-                                   TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, vertices, lo, hi);
+        ref.position =
+            addAccessor(mesh.positions.data(), mesh.positions.size() * sizeof(float), TINYGLTF_TARGET_ARRAY_BUFFER,
+                        TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, vertices, lo, hi);
         ref.normal = addAccessor(mesh.normals.data(), mesh.normals.size() * sizeof(float), TINYGLTF_TARGET_ARRAY_BUFFER,
                                  TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, vertices, {}, {});
         if (vertices <= 0xFFFF) {
             const std::vector<uint16_t> small(mesh.indices.begin(), mesh.indices.end());
-            ref.indices = addAccessor(small.data(), small.size() * sizeof(uint16_t), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER,
-                                      TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_SCALAR, small.size(), {}, {});
+            ref.indices =
+                addAccessor(small.data(), small.size() * sizeof(uint16_t), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER,
+                            TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_SCALAR, small.size(), {}, {});
         } else {
             ref.indices = addAccessor(mesh.indices.data(), mesh.indices.size() * sizeof(uint32_t),
                                       TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT,
@@ -357,7 +369,8 @@ public:
             light.spot.innerConeAngle = spec.innerConeAngle;
             light.spot.outerConeAngle = spec.outerConeAngle;
         }
-        if (spec.attenuation) light.extras = object({{"phong", object({{"attenuation", vec3Value(*spec.attenuation)}})}});
+        if (spec.attenuation)
+            light.extras = object({{"phong", object({{"attenuation", vec3Value(*spec.attenuation)}})}});
         model_.lights.push_back(std::move(light));  // tinygltf writes these as KHR_lights_punctual
 
         tinygltf::Node node;
@@ -365,7 +378,8 @@ public:
         // tinygltf 2.7.0 has no Node::light: the node reference is written as the raw extension.
         node.extensions["KHR_lights_punctual"] = object({{"light", tinygltf::Value(int(model_.lights.size()) - 1)}});
         const bool positioned = spec.type != "directional", oriented = spec.type != "point";
-        setTransform(node, positioned ? spec.position : Vec3{}, oriented ? std::optional(lookRotation(spec.direction)) : std::nullopt);
+        setTransform(node, positioned ? spec.position : Vec3{},
+                     oriented ? std::optional(lookRotation(spec.direction)) : std::nullopt);
         addRootNode(std::move(node));
     }
 
@@ -395,7 +409,8 @@ private:
     static void setTransform(tinygltf::Node& node, Vec3 translation, std::optional<Quat> rotation) {
         if (translation.x != 0 || translation.y != 0 || translation.z != 0)
             node.translation = {translation.x, translation.y, translation.z};
-        if (rotation) node.rotation = {rotation->x + 0.0, rotation->y + 0.0, rotation->z + 0.0, rotation->w + 0.0};  // no -0
+        if (rotation)
+            node.rotation = {rotation->x + 0.0, rotation->y + 0.0, rotation->z + 0.0, rotation->w + 0.0};  // no -0
     }
 
     int addRootNode(tinygltf::Node node) {
@@ -467,24 +482,36 @@ tinygltf::Model buildLayoutScene(LayoutLight light) {
     builder.addMeshNode("floor", builder.addMesh("floor", builder.addGeometry(makeFloor(10, 40)), floorMaterial), {});
     for (const CuboidSpec& c : kCuboids) {
         const int material = builder.addMaterial(c.name, c.color, 0.5, 48);
-        const int mesh = builder.addMesh(std::string(c.name) + "_cuboid", builder.addGeometry(makeCuboid(c.half, 8)), material);
-        builder.addMeshNode(std::string(c.name) + "_cuboid", mesh, {c.x, c.half.y, c.z}, rotationY(c.yawDegrees * kPi / 180));
+        const int mesh =
+            builder.addMesh(std::string(c.name) + "_cuboid", builder.addGeometry(makeCuboid(c.half, 8)), material);
+        builder.addMeshNode(std::string(c.name) + "_cuboid", mesh, {c.x, c.half.y, c.z},
+                            rotationY(c.yawDegrees * kPi / 180));
     }
 
     LightSpec spec;
     switch (light) {
         case LayoutLight::Spot:
-            spec = {.name = "spot", .type = "spot", .intensity = 2.0, .innerConeAngle = 0.3, .outerConeAngle = 0.6,
-                    .position = kLayoutLightPosition, .direction = kLayoutLightTarget - kLayoutLightPosition,
+            spec = {.name = "spot",
+                    .type = "spot",
+                    .intensity = 2.0,
+                    .innerConeAngle = 0.3,
+                    .outerConeAngle = 0.6,
+                    .position = kLayoutLightPosition,
+                    .direction = kLayoutLightTarget - kLayoutLightPosition,
                     .attenuation = Vec3{1, 0.02, 0.002}};
             break;
         case LayoutLight::Point:
             // Beside the blue cuboid, a little above its top.
-            spec = {.name = "point", .type = "point", .intensity = 1.6, .position = {1.6, 2.6, 3.9},
+            spec = {.name = "point",
+                    .type = "point",
+                    .intensity = 1.6,
+                    .position = {1.6, 2.6, 3.9},
                     .attenuation = Vec3{1, 0.07, 0.017}};
             break;
         case LayoutLight::Directional:
-            spec = {.name = "sun", .type = "directional", .intensity = 1.0,
+            spec = {.name = "sun",
+                    .type = "directional",
+                    .intensity = 1.0,
                     .direction = kLayoutLightTarget - kLayoutLightPosition};
             break;
     }
@@ -500,7 +527,8 @@ tinygltf::Model buildSpheresScene(int lightCount) {
     const double extent = (kGrid - 1) * kSpacing / 2;  // centre of the outermost spheres
 
     const int floorMaterial = builder.addMaterial("floor", {0.6, 0.6, 0.6}, 0.2, 16);
-    builder.addMeshNode("floor", builder.addMesh("floor", builder.addGeometry(makeFloor(extent + 3, 36)), floorMaterial), {});
+    builder.addMeshNode("floor",
+                        builder.addMesh("floor", builder.addGeometry(makeFloor(extent + 3, 36)), floorMaterial), {});
 
     // One sphere geometry shared by a mesh per tint; the coloured lights do most of the colouring.
     const ModelBuilder::GeometryRef sphere = builder.addGeometry(makeSphere(kRadius, 40, 20));
@@ -526,7 +554,8 @@ tinygltf::Model buildSpheresScene(int lightCount) {
         const double x = random.rounded(-extent - 1, extent + 1), z = random.rounded(-extent - 1, extent + 1);
         const double y = random.rounded(1.5, 3.2);
         const Vec3 color = hsv(random.uniform(0, 1), random.uniform(0.5, 1.0), 1.0);
-        spec.color = {std::round(color.x * 1e4) / 1e4, std::round(color.y * 1e4) / 1e4, std::round(color.z * 1e4) / 1e4};
+        spec.color = {std::round(color.x * 1e4) / 1e4, std::round(color.y * 1e4) / 1e4,
+                      std::round(color.z * 1e4) / 1e4};
         spec.intensity = std::round(intensity * random.uniform(0.75, 1.25) * 1e4) / 1e4;
         spec.range = range;
         spec.position = {x, y, z};
@@ -540,15 +569,30 @@ tinygltf::Model buildSpheresScene(int lightCount) {
 tinygltf::Model buildMeshScene(int segments, int sides) {
     ModelBuilder builder("mesh_" + std::to_string(2 * segments * sides));
     const int material = builder.addMaterial("bronze", {0.8, 0.55, 0.3}, 0.6, 64);
-    builder.addMeshNode("knot", builder.addMesh("knot", builder.addGeometry(makeTorusKnot(segments, sides, 2, 3, 0.45)), material), {});
+    builder.addMeshNode(
+        "knot", builder.addMesh("knot", builder.addGeometry(makeTorusKnot(segments, sides, 2, 3, 0.45)), material), {});
 
     builder.addLight({.name = "sun", .type = "directional", .intensity = 0.35, .direction = {-0.5, -0.6, -0.6}});
-    builder.addLight({.name = "warm_point", .type = "point", .color = {1.0, 0.85, 0.7}, .intensity = 1.2,
-                      .position = {4, 3, 4}, .attenuation = Vec3{1, 0.05, 0.02}});
-    builder.addLight({.name = "cool_point", .type = "point", .color = {0.6, 0.75, 1.0}, .intensity = 1.0,
-                      .position = {-4, -2.5, 3}, .attenuation = Vec3{1, 0.05, 0.02}});
-    builder.addLight({.name = "spot", .type = "spot", .intensity = 1.0, .innerConeAngle = 0.25, .outerConeAngle = 0.5,
-                      .position = {0, 6, 5}, .direction = Vec3{0, 0, 0} - Vec3{0, 6, 5}, .attenuation = Vec3{1, 0.02, 0.01}});
+    builder.addLight({.name = "warm_point",
+                      .type = "point",
+                      .color = {1.0, 0.85, 0.7},
+                      .intensity = 1.2,
+                      .position = {4, 3, 4},
+                      .attenuation = Vec3{1, 0.05, 0.02}});
+    builder.addLight({.name = "cool_point",
+                      .type = "point",
+                      .color = {0.6, 0.75, 1.0},
+                      .intensity = 1.0,
+                      .position = {-4, -2.5, 3},
+                      .attenuation = Vec3{1, 0.05, 0.02}});
+    builder.addLight({.name = "spot",
+                      .type = "spot",
+                      .intensity = 1.0,
+                      .innerConeAngle = 0.25,
+                      .outerConeAngle = 0.5,
+                      .position = {0, 6, 5},
+                      .direction = Vec3{0, 0, 0} - Vec3{0, 6, 5},
+                      .attenuation = Vec3{1, 0.02, 0.01}});
     builder.addCamera("camera", {0, 1, 10.5}, {0, 0, 0}, 0.75, 0.1, 100);
     return builder.finish();
 }
@@ -570,12 +614,26 @@ tinygltf::Model buildOverdrawScene(int quadCount) {
         builder.addMeshNode(name, builder.addMesh(name, builder.addGeometry(quad), material), {0, 0, z});
     }
     builder.addLight({.name = "sun", .type = "directional", .intensity = 0.25, .direction = {-0.3, -0.4, -1}});
-    builder.addLight({.name = "warm_point", .type = "point", .color = {1.0, 0.8, 0.6}, .intensity = 1.0,
-                      .position = {-4, 2.5, 2.5}, .attenuation = Vec3{1, 0.09, 0.032}});
-    builder.addLight({.name = "cool_point", .type = "point", .color = {0.6, 0.8, 1.0}, .intensity = 1.0,
-                      .position = {4, -2, 3}, .attenuation = Vec3{1, 0.09, 0.032}});
-    builder.addLight({.name = "spot", .type = "spot", .intensity = 0.6, .innerConeAngle = 0.2, .outerConeAngle = 0.45,
-                      .position = {0, 0, 7.5}, .direction = {0, 0, -1}, .attenuation = Vec3{1, 0.02, 0.002}});
+    builder.addLight({.name = "warm_point",
+                      .type = "point",
+                      .color = {1.0, 0.8, 0.6},
+                      .intensity = 1.0,
+                      .position = {-4, 2.5, 2.5},
+                      .attenuation = Vec3{1, 0.09, 0.032}});
+    builder.addLight({.name = "cool_point",
+                      .type = "point",
+                      .color = {0.6, 0.8, 1.0},
+                      .intensity = 1.0,
+                      .position = {4, -2, 3},
+                      .attenuation = Vec3{1, 0.09, 0.032}});
+    builder.addLight({.name = "spot",
+                      .type = "spot",
+                      .intensity = 0.6,
+                      .innerConeAngle = 0.2,
+                      .outerConeAngle = 0.45,
+                      .position = {0, 0, 7.5},
+                      .direction = {0, 0, -1},
+                      .attenuation = Vec3{1, 0.02, 0.002}});
     builder.addCamera("camera", {0, 0, kCameraZ}, {0, 0, 0}, kYfov, 0.1, 100);
     return builder.finish();
 }
@@ -588,8 +646,10 @@ constexpr SceneInfo kCatalog[] = {
      [] { return buildLayoutScene(LayoutLight::Point); }},
     {"demo_directional", "the demo layout lit by one directional light", false, false,
      [] { return buildLayoutScene(LayoutLight::Directional); }},
-    {"spheres_64", "8x8 spheres on a floor, 64 ranged point lights", false, false, [] { return buildSpheresScene(64); }},
-    {"spheres_256", "8x8 spheres on a floor, 256 ranged point lights", false, false, [] { return buildSpheresScene(256); }},
+    {"spheres_64", "8x8 spheres on a floor, 64 ranged point lights", false, false,
+     [] { return buildSpheresScene(64); }},
+    {"spheres_256", "8x8 spheres on a floor, 256 ranged point lights", false, false,
+     [] { return buildSpheresScene(256); }},
     {"mesh_1m", "one bumpy torus knot of 1,000,000 triangles, 4 lights of mixed types", true, true,
      [] { return buildMeshScene(2000, 250); }},
     {"overdraw_32", "32 overlapping screen-filling quads drawn back to front, 4 lights", false, false,

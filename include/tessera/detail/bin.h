@@ -16,7 +16,7 @@ inline constexpr int kTileSize = 64;  // pixels; the unit of parallel work
 static_assert(kTileSize % 16 == 0, "tiles descend in 16x16 and 4x4 blocks");
 
 struct TileGrid {
-    int width = 0, height = 0;    // framebuffer size in pixels
+    int width = 0, height = 0;  // framebuffer size in pixels
     int tilesX = 0, tilesY = 0;
     int count() const { return tilesX * tilesY; }
 };
@@ -56,8 +56,8 @@ struct FrameView {
     std::span<const Draw> draws;
     std::span<const VertexOutput> vertices;                   // one per draw
     std::span<const std::vector<ProjectedVertex>> projected;  // one per draw
-    std::span<const Chunk> chunks;                            // each draw's, in draw order, trianglesPerChunk source triangles each
-    std::span<const uint32_t> firstChunk;                     // per draw: the index of its first chunk
+    std::span<const Chunk> chunks;         // each draw's, in draw order, trianglesPerChunk source triangles each
+    std::span<const uint32_t> firstChunk;  // per draw: the index of its first chunk
     size_t trianglesPerChunk = kMaxTrianglesPerChunk;
 };
 
@@ -66,7 +66,8 @@ inline namespace TESSERA_ISA_NAMESPACE {
 // 1/w and depth at the vertices of t, a triangle of frame's chunks.
 inline VertexDepths vertexDepths(const FrameView& frame, const SetupTriangle& t) {
     std::span<const VertexDepths> clipped;
-    if (t.flags & kClipped) clipped = frame.chunks[frame.firstChunk[t.draw] + t.primitive / frame.trianglesPerChunk].clipped;
+    if (t.flags & kClipped)
+        clipped = frame.chunks[frame.firstChunk[t.draw] + t.primitive / frame.trianglesPerChunk].clipped;
     return vertexDepths(frame.draws[t.draw].mesh, frame.projected[t.draw], clipped, t);
 }
 

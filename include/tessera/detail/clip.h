@@ -10,7 +10,7 @@
 namespace tessera {
 
 struct ClipVertex {
-    glm::dvec4 position;  // clip space
+    glm::dvec4 position;    // clip space
     double b1 = 0, b2 = 0;  // barycentrics of this vertex in the source triangle (b0 = 1 - b1 - b2)
 };
 

@@ -41,9 +41,9 @@ struct TileTriangle {
     double inverseArea;   // inverseDoubleArea: the division of screenBarycentrics
 };
 
-// Rasterizes triangles (in draw order, from frame's chunks) into vis; tile (tileX, tileY) of the grid. On equal depth the
-// triangle drawn first stays. prepared[s] receives TileTriangle of triangles[s] if it reaches the tile.
-// Compiled once per instruction set; the widest the CPU has runs.
+// Rasterizes triangles (in draw order, from frame's chunks) into vis; tile (tileX, tileY) of the grid. On equal depth
+// the triangle drawn first stays. prepared[s] receives TileTriangle of triangles[s] if it reaches the tile. Compiled
+// once per instruction set; the widest the CPU has runs.
 TileCoverage rasterTile(const TileGrid& grid, const FrameView& frame, int tileX, int tileY,
                         std::span<const SetupTriangle* const> triangles, TileTriangle* prepared, TileVisibility& vis);
 

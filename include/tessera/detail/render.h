@@ -33,7 +33,7 @@ struct TileScratch {
     ShadeScratch<double> referenceShade;  // for shaders with Scalar = double
     uint64_t fragments = 0;
     uint64_t rasterTicks = 0, shadeTicks = 0;  // tileTicks(), summed over this frame's tiles
-    std::vector<uint32_t> binnedHere;  // per tile: triangles this worker set up and binned there, this frame
+    std::vector<uint32_t> binnedHere;          // per tile: triangles this worker set up and binned there, this frame
 };
 
 // The tile stages time each tile (three reads a tile) with the CPU's time-stamp counter, which ticks at
@@ -56,8 +56,8 @@ struct FrameBins {
     std::vector<VertexOutput> vertices;                   // per draw
     std::vector<std::vector<ProjectedVertex>> projected;  // per draw, per vertex
     std::vector<Chunk> chunks;
-    std::vector<uint32_t> firstChunk;                     // per draw
-    size_t trianglesPerChunk = kMaxTrianglesPerChunk;     // this frame's (trianglesPerChunk(), bin.h)
+    std::vector<uint32_t> firstChunk;                  // per draw
+    size_t trianglesPerChunk = kMaxTrianglesPerChunk;  // this frame's (trianglesPerChunk(), bin.h)
 };
 
 // The order the tile stages take tiles in: each worker's share (firsts) the costliest first (as the
@@ -65,10 +65,11 @@ struct FrameBins {
 // from the ends of the shares, are short and end together.
 struct TileSchedule {
     std::vector<int> order;
-    std::vector<int> firsts;         // worker w's share of order: [firsts[w], firsts[w + 1])
-    std::vector<int> owner, shares;  // per tile, reused: the worker that binned most of its triangles; order's next order
-    std::vector<float> cost;         // per tile: the previous frame's raster + shade time, ms
-    int costColumns = 0;             // the tilesX cost was measured with (a new layout starts from row order)
+    std::vector<int> firsts;  // worker w's share of order: [firsts[w], firsts[w + 1])
+    std::vector<int> owner,
+        shares;               // per tile, reused: the worker that binned most of its triangles; order's next order
+    std::vector<float> cost;  // per tile: the previous frame's raster + shade time, ms
+    int costColumns = 0;      // the tilesX cost was measured with (a new layout starts from row order)
 };
 
 // Everything a Renderer keeps from frame to frame (nothing is allocated per triangle or per fragment
@@ -98,11 +99,11 @@ FrameView frameView(const FrameBins& bins, std::span<const Draw> draws);
 // Collects the tile's triangles from the bins, resolves visibility, and reports what is visible.
 TileInfo rasterizeTile(const FrameBins& bins, const FrameView& frame, int tile, TileScratch& scratch);
 
-
 inline namespace TESSERA_ISA_NAMESPACE {
 
 template <class Shader>
-void render(Renderer& handle, const Camera& camera, std::span<const Draw> draws, const Shader& shader, Framebuffer& target) {
+void render(Renderer& handle, const Camera& camera, std::span<const Draw> draws, const Shader& shader,
+            Framebuffer& target) {
     using Clock = std::chrono::steady_clock;
     RendererState& renderer = handle.state();
     prepareFrame(renderer, camera, draws, Shader::kVaryings, target);
@@ -125,11 +126,13 @@ void render(Renderer& handle, const Camera& camera, std::span<const Draw> draws,
         if (!info.empty) {
             if constexpr (TileStateShader<Shader>) shader.beginTile(info, states[size_t(worker)].state);
             auto& shadeScratch = [&]() -> ShadeScratch<typename Shader::Scalar>& {
-                if constexpr (std::is_same_v<typename Shader::Scalar, double>) return scratch.referenceShade;
-                else return scratch.shade;
+                if constexpr (std::is_same_v<typename Shader::Scalar, double>)
+                    return scratch.referenceShade;
+                else
+                    return scratch.shade;
             }();
-            scratch.fragments += shadeTile(frame, info, scratch.triangles, scratch.prepared.data(), scratch.visibility, shader,
-                                           &states[size_t(worker)].state, shadeScratch, scratch.colors);
+            scratch.fragments += shadeTile(frame, info, scratch.triangles, scratch.prepared.data(), scratch.visibility,
+                                           shader, &states[size_t(worker)].state, shadeScratch, scratch.colors);
         }
         resolveTile<OpaqueShader<Shader>>(renderer.bins.grid, info, scratch.visibility, scratch.colors, target);
         const uint64_t t2 = tileTicks();

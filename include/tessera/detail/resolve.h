@@ -26,7 +26,8 @@ TESSERA_INLINE void copyBlockRows(Pixel* dst, size_t pitch, const Pixel* block, 
     if (columns == kBlockSize) {
         for (int r = 0; r < rows; ++r) std::memcpy(dst + r * pitch, block + r * kBlockSize, kBlockSize * sizeof(Pixel));
     } else {
-        for (int r = 0; r < rows; ++r) std::memcpy(dst + r * pitch, block + r * kBlockSize, size_t(columns) * sizeof(Pixel));
+        for (int r = 0; r < rows; ++r)
+            std::memcpy(dst + r * pitch, block + r * kBlockSize, size_t(columns) * sizeof(Pixel));
     }
 }
 
@@ -34,7 +35,8 @@ TESSERA_INLINE void copyBlockRows(Pixel* dst, size_t pitch, const Pixel* block, 
 // framebuffer line whose 64 bytes are all streamed in a row is never read for ownership.
 TESSERA_INLINE void streamStore16(void* dst, const void* src) {
 #if defined(__SSE2__)
-    _mm_stream_si128(static_cast<__m128i*>(dst), _mm_loadu_si128(static_cast<const __m128i*>(src)));  // (src: any alignment)
+    _mm_stream_si128(static_cast<__m128i*>(dst),
+                     _mm_loadu_si128(static_cast<const __m128i*>(src)));  // (src: any alignment)
 #else
     std::memcpy(dst, src, 16);
 #endif
@@ -68,7 +70,11 @@ inline void resolveTile(const TileGrid& grid, const TileInfo& info, const TileVi
     static_assert(kTileSize % kLinePixels == 0);
     const bool stream = target.format == ColorFormat::RGBA8 && pitch % kLinePixels == 0;
     if (info.empty) {
-        static const auto kRow8 = [] { std::array<uint32_t, kTileSize> row; row.fill(kBackground8); return row; }();
+        static const auto kRow8 = [] {
+            std::array<uint32_t, kTileSize> row;
+            row.fill(kBackground8);
+            return row;
+        }();
         static const auto kRow32f = [] {
             std::array<float, 4 * kTileSize> row;
             for (size_t p = 0; p < row.size(); ++p) row[p] = kBackground[p % 4];
@@ -106,14 +112,17 @@ inline void resolveTile(const TileGrid& grid, const TileInfo& info, const TileVi
             const size_t first = size_t(y0) * pitch + size_t(x0);
             const ColorBatch& c = colors[block];
             const uint32_t* ids = vis.triangle + block * kBatchLanes;
-            if (keepDepth) copyBlockRows(target.depth.data() + first, pitch, vis.depth + block * kBatchLanes, rows, columns);  // 0 where nothing is visible
+            if (keepDepth)
+                copyBlockRows(target.depth.data() + first, pitch, vis.depth + block * kBatchLanes, rows,
+                              columns);  // 0 where nothing is visible
             if (target.format == ColorFormat::RGBA8) {
                 alignas(64) uint32_t blockPixels[kBatchLanes];
                 uint32_t* const packed = stream ? packedRow[(x0 - info.x0) >> 2] : blockPixels;
                 for (int base = 0; base < kBatchLanes; base += kSimdLanes) {
                     const VInt visible = loadInts(ids + base) != int32_t(kNoTriangle);
                     VInt rgba = kOpaque ? VInt{} + int32_t(0xff000000u) : VInt{};
-                    for (int k = 0; k < (kOpaque ? 3 : 4); ++k) rgba |= encodeUnorm8(loadFloats(c.rgba[k] + base)) << (8 * k);
+                    for (int k = 0; k < (kOpaque ? 3 : 4); ++k)
+                        rgba |= encodeUnorm8(loadFloats(c.rgba[k] + base)) << (8 * k);
                     // Empty lanes hold whatever the shader left there (encodeUnorm8 takes any float, NaN too).
                     storeInts(packed + base, visible ? rgba : VInt{} + int32_t(kBackground8));
                 }
@@ -123,7 +132,8 @@ inline void resolveTile(const TileGrid& grid, const TileInfo& info, const TileVi
                     float* dst = rgba32f + (first + size_t(r) * pitch) * 4;
                     for (int p = 0; p < columns; ++p) {
                         const int lane = r * kBlockSize + p;
-                        for (int k = 0; k < 4; ++k) dst[p * 4 + k] = ids[lane] != kNoTriangle ? c.rgba[k][lane] : kBackground[k];
+                        for (int k = 0; k < 4; ++k)
+                            dst[p * 4 + k] = ids[lane] != kNoTriangle ? c.rgba[k][lane] : kBackground[k];
                     }
                 }
             }

@@ -42,7 +42,9 @@ public:
 private:
     using Job = void (*)(void* context, int item, int worker);
     template <class F>
-    static void call(void* f, int item, int worker) { (*static_cast<F*>(f))(item, worker); }
+    static void call(void* f, int item, int worker) {
+        (*static_cast<F*>(f))(item, worker);
+    }
     void run(int count, Job job, void* context, std::span<const int> firsts = {});
     void workerLoop(int worker);
     void drain(int worker);
@@ -59,9 +61,9 @@ private:
     std::condition_variable wake_, done_;
     Job job_ = nullptr;
     void* context_ = nullptr;
-    std::unique_ptr<Share[]> shares_;     // threadCount() of them
-    std::atomic<int> busy_{0};            // workers still draining the current job
-    std::atomic<uint64_t> generation_{0}; // counts jobs; written under mutex_, also read without it while spinning
+    std::unique_ptr<Share[]> shares_;      // threadCount() of them
+    std::atomic<int> busy_{0};             // workers still draining the current job
+    std::atomic<uint64_t> generation_{0};  // counts jobs; written under mutex_, also read without it while spinning
     bool stop_ = false;
 };
 
@@ -72,6 +74,7 @@ class DenormalsAreZero {
 public:
     explicit DenormalsAreZero(bool flush = true);
     ~DenormalsAreZero();
+
 private:
     unsigned saved_;
 };

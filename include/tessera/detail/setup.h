@@ -34,11 +34,11 @@ inline constexpr int kFanShift = 3;  // flags bits 3..5: fan index 1..kMaxClipVe
 // triangle, the pixel bounds and (unless clipped) 1/w and depth at the vertices are derived, not
 // stored (sourceBarycentrics, pixelBounds, vertexDepths).
 struct SetupTriangle {
-    int32_t x[3], y[3];    // snapped vertices (24.8)
-    uint32_t draw;         // index of the Draw
-    uint32_t primitive;    // triangle index within the draw
-    uint8_t flags;         // TriangleFlags, and the fan index of a clipped triangle
-    uint16_t clipped;      // kClipped: index of its VertexDepths in the `clipped` of setupTriangles' output
+    int32_t x[3], y[3];  // snapped vertices (24.8)
+    uint32_t draw;       // index of the Draw
+    uint32_t primitive;  // triangle index within the draw
+    uint8_t flags;       // TriangleFlags, and the fan index of a clipped triangle
+    uint16_t clipped;    // kClipped: index of its VertexDepths in the `clipped` of setupTriangles' output
 };
 static_assert(sizeof(SetupTriangle) == 36);
 static_assert(kMaxClipVertices - 2 < (1 << (8 - kFanShift)), "the fan index must fit in flags");
@@ -60,24 +60,24 @@ SetupParams makeSetupParams(int width, int height, bool farPlane);
 // A vertex projected once for all the triangles that share it. 16 bytes: x fits 24 bits because
 // |x| < 2^22 subpixels (guard band), which leaves 8 bits for the outcode.
 struct ProjectedVertex {
-    int32_t x : 24;       // snapped (24.8); meaningful when outcode == 0
-    uint32_t outcode : 8; // clip.h's outcode, or kNotFinite
+    int32_t x : 24;        // snapped (24.8); meaningful when outcode == 0
+    uint32_t outcode : 8;  // clip.h's outcode, or kNotFinite
     int32_t y;
-    float invW, depth;    // 1 / w_clip, z_clip / w_clip
+    float invW, depth;  // 1 / w_clip, z_clip / w_clip
 };
 static_assert(sizeof(ProjectedVertex) == 16);
 inline constexpr uint32_t kNotFinite = 1u << 7;  // a clip coordinate is NaN or infinite: the vertex is unusable
 
 // Transforms vertices [begin, end) of draw to clip space (clipPosition) and projects them into out[begin, end).
-void projectVertices(const Draw& draw, const VertexOutput& vertices, size_t begin, size_t end, const SetupParams& params,
-                     ProjectedVertex* out);
+void projectVertices(const Draw& draw, const VertexOutput& vertices, size_t begin, size_t end,
+                     const SetupParams& params, ProjectedVertex* out);
 
 // Appends the screen triangles of triangles [first, last) of a draw to out, and the VertexDepths of
 // those cut by clipping to clipped (at most 65536: SetupTriangle::clipped); `projected` holds every
 // vertex of the draw (projectVertices). Triangles with an out-of-range index or an unusable vertex are skipped.
-void setupTriangles(const Draw& draw, uint32_t drawIndex, const VertexOutput& vertices, std::span<const ProjectedVertex> projected,
-                    size_t first, size_t last, const SetupParams& params, std::vector<SetupTriangle>& out,
-                    std::vector<VertexDepths>& clipped);
+void setupTriangles(const Draw& draw, uint32_t drawIndex, const VertexOutput& vertices,
+                    std::span<const ProjectedVertex> projected, size_t first, size_t last, const SetupParams& params,
+                    std::vector<SetupTriangle>& out, std::vector<VertexDepths>& clipped);
 
 // sourceBarycentrics of a clipped triangle: the same clip as setupTriangles' again (against vertices.volume),
 // in IEEE arithmetic whatever the caller's FTZ/DAZ mode (the tile stages flush denormals, setup does not).
@@ -96,7 +96,8 @@ inline int fanIndex(const SetupTriangle& t) { return t.flags >> kFanShift; }
 
 // The barycentrics (b1, b2) of each vertex of t in its source triangle: the corners, permuted by the
 // winding, unless clipping cut t from it.
-inline void sourceBarycentrics(const Draw& draw, const VertexOutput& vertices, const SetupTriangle& t, float (&bary)[3][2]) {
+inline void sourceBarycentrics(const Draw& draw, const VertexOutput& vertices, const SetupTriangle& t,
+                               float (&bary)[3][2]) {
     if (t.flags & kClipped) return clippedBarycentrics(draw, vertices, t, bary);
     const bool swapped = (t.flags & kSwapped) != 0;
     bary[0][0] = bary[0][1] = 0.0f;
@@ -105,13 +106,14 @@ inline void sourceBarycentrics(const Draw& draw, const VertexOutput& vertices, c
 }
 
 // The VertexDepths of t: `projected` and `clipped` are those its draw and setupTriangles call used.
-inline VertexDepths vertexDepths(const Mesh& mesh, std::span<const ProjectedVertex> projected, std::span<const VertexDepths> clipped,
-                                 const SetupTriangle& t) {
+inline VertexDepths vertexDepths(const Mesh& mesh, std::span<const ProjectedVertex> projected,
+                                 std::span<const VertexDepths> clipped, const SetupTriangle& t) {
     if (t.flags & kClipped) return clipped[t.clipped];
     const bool swapped = (t.flags & kSwapped) != 0;
     VertexDepths d;
     for (int k = 0; k < 3; ++k) {
-        const ProjectedVertex& v = projected[cornerIndex(mesh, t.primitive, swapped && k > 0 ? 3 - k : k)];  // emit's order
+        const ProjectedVertex& v =
+            projected[cornerIndex(mesh, t.primitive, swapped && k > 0 ? 3 - k : k)];  // emit's order
         d.invW[k] = v.invW;
         d.depth[k] = v.depth;
     }
@@ -119,7 +121,9 @@ inline VertexDepths vertexDepths(const Mesh& mesh, std::span<const ProjectedVert
 }
 
 // Pixel p is covered only if its centre (p + 0.5) lies within [lo, hi] (subpixels).
-inline int firstPixel(int32_t lo) { return int((int64_t(lo) - kSubpixelScale / 2 + kSubpixelScale - 1) >> kSubpixelBits); }
+inline int firstPixel(int32_t lo) {
+    return int((int64_t(lo) - kSubpixelScale / 2 + kSubpixelScale - 1) >> kSubpixelBits);
+}
 inline int lastPixel(int32_t hi) { return int((int64_t(hi) - kSubpixelScale / 2) >> kSubpixelBits); }
 
 // Inclusive pixel bounds of a triangle: the pixel centres within its vertex box, clamped to a
@@ -128,10 +132,14 @@ struct PixelBounds {
     int minX, minY, maxX, maxY;
 };
 inline PixelBounds pixelBounds(const int32_t (&x)[3], const int32_t (&y)[3], int width, int height) {
-    return {std::max(firstPixel(std::min({x[0], x[1], x[2]})), 0), std::max(firstPixel(std::min({y[0], y[1], y[2]})), 0),
-            std::min(lastPixel(std::max({x[0], x[1], x[2]})), width - 1), std::min(lastPixel(std::max({y[0], y[1], y[2]})), height - 1)};
+    return {std::max(firstPixel(std::min({x[0], x[1], x[2]})), 0),
+            std::max(firstPixel(std::min({y[0], y[1], y[2]})), 0),
+            std::min(lastPixel(std::max({x[0], x[1], x[2]})), width - 1),
+            std::min(lastPixel(std::max({y[0], y[1], y[2]})), height - 1)};
 }
-inline PixelBounds pixelBounds(const SetupTriangle& t, int width, int height) { return pixelBounds(t.x, t.y, width, height); }
+inline PixelBounds pixelBounds(const SetupTriangle& t, int width, int height) {
+    return pixelBounds(t.x, t.y, width, height);
+}
 
 inline Edge edgeFunction(const SetupTriangle& t, int k) {
     const int a = (k + 1) % 3, b = (k + 2) % 3;  // edge a -> b, opposite vertex k

@@ -31,9 +31,10 @@ void prepareSlot(const FrameView& frame, const SetupTriangle& tri, const TileTri
                  uint32_t varyings, SlotVaryings<T>& s) {
     const Draw& draw = frame.draws[tri.draw];
     const VertexOutput& vo = frame.vertices[tri.draw];
-    const TrianglePlanes<double> planes = trianglePlanes(screenBarycentrics<double>(tri, prepared.inverseArea), prepared.depths);
+    const TrianglePlanes<double> planes =
+        trianglePlanes(screenBarycentrics<double>(tri, prepared.inverseArea), prepared.depths);
     const double ax = tileX0 + 0.5 - planes.x0, ay = tileY0 + 0.5 - planes.y0;
-    auto anchor = [&](const Plane<double>& p, double (&out)[3]) {
+    auto anchor = [&](const Plane<double>& p, double(&out)[3]) {
         out[0] = p(ax, ay);
         out[1] = p.dx;
         out[2] = p.dy;
@@ -51,9 +52,10 @@ void prepareSlot(const FrameView& frame, const SetupTriangle& tri, const TileTri
     float bary[3][2];
     sourceBarycentrics(draw, vo, tri, bary);
     // Source corner values a[k] to the screen triangle's {vertex 0, change to 1, change to 2}, in double.
-    auto setup = [&](const double (&a)[3], T (&out)[3]) {
+    auto setup = [&](const double(&a)[3], T(&out)[3]) {
         double v[3];
-        for (int j = 0; j < 3; ++j) v[j] = a[0] + double(bary[j][0]) * (a[1] - a[0]) + double(bary[j][1]) * (a[2] - a[0]);
+        for (int j = 0; j < 3; ++j)
+            v[j] = a[0] + double(bary[j][0]) * (a[1] - a[0]) + double(bary[j][1]) * (a[2] - a[0]);
         out[0] = T(v[0]);
         out[1] = T(v[1] - v[0]);
         out[2] = T(v[2] - v[0]);
@@ -102,7 +104,8 @@ void prepareSlot(const FrameView& frame, const SetupTriangle& tri, const TileTri
 // irregularly for a branch on it to pay.
 template <class V, class T>
 TESSERA_INLINE void interpolateStep(const SlotVaryings<T>& s, uint32_t index, const Plane<T>& pq, const Plane<T>& pq1,
-                                    const Plane<T>& pq2, uint32_t varyings, int base, LaneMask<V> take, Fragments<T>& f) {
+                                    const Plane<T>& pq2, uint32_t varyings, int base, LaneMask<V> take,
+                                    Fragments<T>& f) {
     auto put = [&](auto* dst, auto v) { storeLanes(dst, take, v); };
     const V ox = blockLaneX<V>(base), oy = blockLaneY<V>(base);
     const V q = pq.at0 + pq.dx * ox + pq.dy * oy;
@@ -110,7 +113,7 @@ TESSERA_INLINE void interpolateStep(const SlotVaryings<T>& s, uint32_t index, co
     // Screen-triangle barycentrics, clamped so that edges never extrapolate.
     const V l1 = vmin(vmax((pq1.at0 + pq1.dx * ox + pq1.dy * oy) * w, broadcast<V>(0.0f)), broadcast<V>(1.0f));
     const V l2 = vmin(vmax((pq2.at0 + pq2.dx * ox + pq2.dy * oy) * w, broadcast<V>(0.0f)), T(1) - l1);
-    auto lerp = [&](const T (&a)[3]) { return a[0] + l1 * a[1] + l2 * a[2]; };
+    auto lerp = [&](const T(&a)[3]) { return a[0] + l1 * a[1] + l2 * a[2]; };
     if (varyings & kVaryPosition)
         for (int c = 0; c < 3; ++c) put(f.position[c] + base, lerp(s.position[c]));
     if (varyings & kVaryNormal)
@@ -132,12 +135,13 @@ TESSERA_INLINE void interpolateStep(const SlotVaryings<T>& s, uint32_t index, co
 // Adds the lanes `lanes` of block (bx, by) (pixels from the tile's first pixel), all of slot s (the
 // tile's visible triangle `index`), to f.
 template <class T>
-void interpolate(const SlotVaryings<T>& s, uint32_t index, int bx, int by, uint32_t varyings, uint32_t lanes, Fragments<T>& f) {
+void interpolate(const SlotVaryings<T>& s, uint32_t index, int bx, int by, uint32_t varyings, uint32_t lanes,
+                 Fragments<T>& f) {
     using V = Lanes<T>;
     // The planes at the block's first pixel centre, from the tile's in double; lanes add at most 3
     // pixel steps in T. (Evaluating in float from vertex 0, possibly thousands of pixels away in the
     // guard band, cancelled large terms: errors reached 2e-4 of the distance on a grazing floor.)
-    auto at = [&](const double (&p)[3]) { return Plane<T>{T(p[0] + p[1] * bx + p[2] * by), T(p[1]), T(p[2])}; };
+    auto at = [&](const double(&p)[3]) { return Plane<T>{T(p[0] + p[1] * bx + p[2] * by), T(p[1]), T(p[2])}; };
     const Plane<T> pq = at(s.q), pq1 = at(s.q1), pq2 = at(s.q2);
     constexpr int kStep = kLanesPerStep<T>;
     for (int base = 0; base < kBatchLanes; base += kStep) {
@@ -153,15 +157,20 @@ void interpolate(const SlotVaryings<T>& s, uint32_t index, int bx, int by, uint3
 // Bit i set where ids[i] == id.
 inline uint32_t lanesEqual(const uint32_t* ids, uint32_t id) {
     uint32_t bits = 0;
-    for (int base = 0; base < kBatchLanes; base += kSimdLanes) bits |= bitmask(loadInts(ids + base) == int32_t(id)) << base;
+    for (int base = 0; base < kBatchLanes; base += kSimdLanes)
+        bits |= bitmask(loadInts(ids + base) == int32_t(id)) << base;
     return bits;
 }
 
 template <class S>
-concept TileStateShader = requires { typename S::TileState; };
+concept TileStateShader = requires {
+    typename S::TileState;
+};
 // A shader that declares `static constexpr bool kOpaque = true` writes alpha 1 in every lane.
 template <class S>
-concept OpaqueShader = requires { requires S::kOpaque; };
+concept OpaqueShader = requires {
+    requires S::kOpaque;
+};
 template <class S>
 struct TileStateOf {
     struct type {};
@@ -177,8 +186,9 @@ struct TileStateOf<S> {
 // Returns the number of fragments shaded.
 template <class Shader>
 uint64_t shadeTile(const FrameView& frame, const TileInfo& info, std::span<const SetupTriangle* const> triangles,
-                   const TileTriangle* prepared, const TileVisibility& vis, const Shader& shader, [[maybe_unused]] void* tileState,
-                   ShadeScratch<typename Shader::Scalar>& scratch, ColorBatch* colors) {
+                   const TileTriangle* prepared, const TileVisibility& vis, const Shader& shader,
+                   [[maybe_unused]] void* tileState, ShadeScratch<typename Shader::Scalar>& scratch,
+                   ColorBatch* colors) {
     using T = typename Shader::Scalar;
     scratch.slots.clear();
     scratch.slotOf.assign(triangles.size(), kNoTriangle);
@@ -205,7 +215,8 @@ uint64_t shadeTile(const FrameView& frame, const TileInfo& info, std::span<const
             for (int base = 0; base < kBatchLanes; base += kSimdLanes) {
                 const VInt take = lanesOf(fragments.mask, base);
                 for (int c = 0; c < 4; ++c)
-                    storeFloats(dst.rgba[c] + base, select(take, loadFloats(out.rgba[c] + base), loadFloats(dst.rgba[c] + base)));
+                    storeFloats(dst.rgba[c] + base,
+                                select(take, loadFloats(out.rgba[c] + base), loadFloats(dst.rgba[c] + base)));
             }
         }
         shaded += uint32_t(__builtin_popcount(fragments.mask));
@@ -230,7 +241,8 @@ uint64_t shadeTile(const FrameView& frame, const TileInfo& info, std::span<const
                 remaining &= ~lanes;
                 if (scratch.slotOf[id] == kNoTriangle) {
                     scratch.slotOf[id] = uint32_t(scratch.slots.size());
-                    prepareSlot(frame, *triangles[id], prepared[id], info.x0, info.y0, Shader::kVaryings, scratch.slots.emplace_back());
+                    prepareSlot(frame, *triangles[id], prepared[id], info.x0, info.y0, Shader::kVaryings,
+                                scratch.slots.emplace_back());
                 }
                 const uint32_t index = scratch.slotOf[id];
                 const SlotVaryings<T>& slot = scratch.slots[index];

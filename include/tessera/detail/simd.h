@@ -50,18 +50,23 @@ using NativeFloat = __m128;
 
 #define TESSERA_INLINE inline __attribute__((always_inline))
 
-
 // --- scalar (double) overloads ---------------------------------------------------------------
 inline double select(bool m, double a, double b) { return m ? a : b; }
 inline double vmax(double a, double b) { return a > b ? a : b; }
 inline double vmin(double a, double b) { return a < b ? a : b; }
 inline double vsqrt(double a) { return std::sqrt(a); }
 template <RsqrtMode>
-inline double vrsqrt(double a) { return 1.0 / std::sqrt(a); }
+inline double vrsqrt(double a) {
+    return 1.0 / std::sqrt(a);
+}
 template <RsqrtMode>
-inline double vrcp(double a) { return 1.0 / a; }
+inline double vrcp(double a) {
+    return 1.0 / a;
+}
 template <PowMode>
-inline double vpow(double x, double y) { return std::pow(x, y); }  // pow(0, 0) = 1, pow(0, y > 0) = 0
+inline double vpow(double x, double y) {
+    return std::pow(x, y);
+}  // pow(0, 0) = 1, pow(0, y > 0) = 0
 inline bool anyTrue(bool m) { return m; }
 inline bool allTrue(bool m) { return m; }
 inline uint32_t greaterBits(double a, double b) { return a > b; }
@@ -192,27 +197,35 @@ inline constexpr int kLanesPerStep = std::is_same_v<S, float> ? kSimdLanes : 1;
 
 template <class V>
 TESSERA_INLINE V broadcast(float f) {
-    if constexpr (std::is_same_v<V, double>) return double(f);
-    else return splat(f);
+    if constexpr (std::is_same_v<V, double>)
+        return double(f);
+    else
+        return splat(f);
 }
 
 // Pixel offsets within the 4x4 block of the step starting at batch lane `base`.
 template <class V>
 TESSERA_INLINE V blockLaneX(int base) {
-    if constexpr (std::is_same_v<V, double>) return double(base & 3);
-    else return __builtin_convertvector((laneIndex() + base) & 3, VFloat);
+    if constexpr (std::is_same_v<V, double>)
+        return double(base & 3);
+    else
+        return __builtin_convertvector((laneIndex() + base) & 3, VFloat);
 }
 template <class V>
 TESSERA_INLINE V blockLaneY(int base) {
-    if constexpr (std::is_same_v<V, double>) return double(base >> 2);
-    else return __builtin_convertvector((laneIndex() + base) >> 2, VFloat);
+    if constexpr (std::is_same_v<V, double>)
+        return double(base >> 2);
+    else
+        return __builtin_convertvector((laneIndex() + base) >> 2, VFloat);
 }
 
 // Lanes of the step starting at batch lane `base` whose bit is set in bits.
 template <class V>
 TESSERA_INLINE LaneMask<V> laneMaskOf(uint32_t bits, int base) {
-    if constexpr (std::is_same_v<V, double>) return ((bits >> base) & 1) != 0;
-    else return lanesOf(bits, base);
+    if constexpr (std::is_same_v<V, double>)
+        return ((bits >> base) & 1) != 0;
+    else
+        return lanesOf(bits, base);
 }
 
 // Writes v to the lanes of dst selected by take.
@@ -269,7 +282,6 @@ TESSERA_INLINE VFloat rcpEstimate(VFloat a) {
 #endif
 }
 
-
 // 1/x for x in (0, inf]: inf gives (nearly) 0 in every mode (the Newton step alone would give NaN there).
 template <RsqrtMode M>
 TESSERA_INLINE VFloat vrcp(VFloat a) {
@@ -277,8 +289,10 @@ TESSERA_INLINE VFloat vrcp(VFloat a) {
         return 1.0f / a;
     } else {
         const VFloat x = vmin(a, splat(std::numeric_limits<float>::max())), y = rcpEstimate(x);
-        if constexpr (M == RsqrtMode::Newton) return y + y * (1.0f - x * y);
-        else return y;
+        if constexpr (M == RsqrtMode::Newton)
+            return y + y * (1.0f - x * y);
+        else
+            return y;
     }
 }
 
@@ -295,10 +309,10 @@ TESSERA_INLINE VFloat vrsqrt(VFloat a) {
     }
 }
 
-// log2(x) for x > 0 normal (x = 0 gives about -127, finite): x = 2^e * m, m in [sqrt(1/2), sqrt(2)), ln(m) = 2 atanh(t),
-// t = (m - 1)/(m + 1), |t| < 0.172; the odd series is truncated after `terms` terms and evaluated
-// by Horner in t^2, with 2 / ln(2) folded into its coefficients. The split needs no compare: offset
-// by the bits of sqrt(1/2), the exponent field is e and the rest, offset back, is m's bits.
+// log2(x) for x > 0 normal (x = 0 gives about -127, finite): x = 2^e * m, m in [sqrt(1/2), sqrt(2)), ln(m) = 2
+// atanh(t), t = (m - 1)/(m + 1), |t| < 0.172; the odd series is truncated after `terms` terms and evaluated by Horner
+// in t^2, with 2 / ln(2) folded into its coefficients. The split needs no compare: offset by the bits of sqrt(1/2), the
+// exponent field is e and the rest, offset back, is m's bits.
 template <int kTerms>
 TESSERA_INLINE VFloat log2Poly(VFloat x) {
     constexpr int32_t kSqrtHalfBits = 0x3f3504f3;  // sqrt(1/2) rounded down: m < sqrt(2) stays below the series' bound
@@ -347,7 +361,8 @@ TESSERA_INLINE VFloat exp2Poly(VFloat z) {
     const VFloat f2 = f * f;
     // p = sum c_k f^k as sum over pairs (c_2j + c_2j+1 f) f^2j, the highest pair first.
     VFloat p = kDegree % 2 ? coefficient(kDegree - 1) + f * coefficient(kDegree) : splat(coefficient(kDegree));
-    for (int k = (kDegree % 2 ? kDegree - 3 : kDegree - 2); k >= 0; k -= 2) p = (coefficient(k) + f * coefficient(k + 1)) + f2 * p;
+    for (int k = (kDegree % 2 ? kDegree - 3 : kDegree - 2); k >= 0; k -= 2)
+        p = (coefficient(k) + f * coefficient(k + 1)) + f2 * p;
 #endif
 #if defined(__AVX512F__)
     return (VFloat)_mm512_scalef_ps((NativeFloat)p, (NativeFloat)n);
@@ -372,7 +387,9 @@ TESSERA_INLINE VInt encodeUnorm8(VFloat value) {
                                                    _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
     return __builtin_convertvector(y, VInt);  // y >= 1/2: truncation is floor
 #elif defined(__FMA__) && defined(__AVX__)
-    const auto fma = [](VFloat a, VFloat b, VFloat d) { return (VFloat)TESSERA_NATIVE(fmadd_ps)((NativeFloat)a, (NativeFloat)b, (NativeFloat)d); };
+    const auto fma = [](VFloat a, VFloat b, VFloat d) {
+        return (VFloat)TESSERA_NATIVE(fmadd_ps)((NativeFloat)a, (NativeFloat)b, (NativeFloat)d);
+    };
     const VInt k = __builtin_convertvector(fma(c, splat(255.0f), splat(0.5f)), VInt);  // y >= 1/2: truncation is floor
     const VInt over = fma(c, splat(255.0f), 0.5f - __builtin_convertvector(k, VFloat)) < 0.0f;
     return k + over;  // over is -1 where true
