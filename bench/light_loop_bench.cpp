@@ -271,7 +271,7 @@ std::unique_ptr<Setup> makeSetup(Kind kind, int count, const Fragments& fragment
     const int width = 1920, height = 1080;
     const tessera::Camera camera =
         tessera::lookAt({0.0, 0.0, 5.0}, {0.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, 0.7853981633974483, 0.1, tessera::kInfinity);
-    tessera::preparePhongFrame(s->scene, camera, width, height, 0.0f, s->frame);
+    tessera::preparePhongFrame(s->scene, s->scene.lights, camera, width, height, 0.0f, s->frame);
     tessera::TileInfo info{};
     info.x0 = 0;
     info.y0 = 0;

@@ -88,7 +88,7 @@ bool endsWith(std::string s, const std::string& suffix) {
 int renderCommand(int argc, const char** argv) {
     using namespace tessera;
     std::vector<std::string> positional;
-    std::string output, stats, camera, powName = "poly6", rsqrtName = "newton";
+    std::string output, stats, camera, powName = "poly6", rsqrtName = "newton", lightsName = "auto";
     // Numbers are read as text: ArgParse's %d takes "12abc" as 12 and "1e3" as 1.
     std::string widthText = "1280", heightText = "720", threadsText = "0", framesText = "0";
     float epsilon = 0;
@@ -116,6 +116,8 @@ int renderCommand(int argc, const char** argv) {
     ap.arg("--generic", &generic).help("use the generic light loop instead of the specialized one");
     ap.arg("--no-cull", &noCull).help("evaluate every light at every pixel (no per-tile light lists)");
     ap.arg("--epsilon %f:E", &epsilon).help("per-tile culling tolerance for lights without range (default 0: exact)");
+    ap.arg("--lights %s:SOURCE", &lightsName)
+        .help("auto (default: the scene's lights, or the camera rig when it has none), scene, rig");
     if (parseArguments(ap, argc, argv)) return 0;
     if (positional.size() > 1) throw UsageError("expected at most one scene file");
     if (output.empty()) throw UsageError("missing -o OUT (the output image)");
@@ -134,6 +136,14 @@ int renderCommand(int argc, const char** argv) {
     options.specialized = !generic;
     options.cullLights = !noCull;
     options.cullEpsilon = epsilon;
+    if (lightsName == "auto")
+        options.lights = tessera::LightSource::Auto;
+    else if (lightsName == "scene")
+        options.lights = tessera::LightSource::Scene;
+    else if (lightsName == "rig")
+        options.lights = tessera::LightSource::CameraRig;
+    else
+        throw UsageError("--lights must be auto, scene or rig, not '" + lightsName + "'");
     std::vector<double> cameraValues;
     if (!camera.empty()) {
         cameraValues = parseNumbers(camera, "--camera");
@@ -180,7 +190,9 @@ int renderCommand(int argc, const char** argv) {
         j["triangles"] = s.triangles;
         j["setup_triangles"] = s.setupTriangles;
         j["fragments_shaded"] = s.fragmentsShaded;
-        j["lights"] = scene.lights.size();
+        j["lights"] = tessera::frameLights(scene, view, options.lights).size();
+        j["camera_rig"] = options.lights == tessera::LightSource::CameraRig ||
+                          (options.lights == tessera::LightSource::Auto && scene.lights.empty());
         j["isa"] = reference ? "double reference" : tessera::phongIsaName();
         j["stage_ms"] = {{"vertex", s.vertexMs},
                          {"clip_setup_bin", s.setupBinMs},

@@ -361,7 +361,7 @@ TEST_CASE(
         // No pixel of a tile the cone test passes over is inside the cone, by ray casting in double.
         const Light& spot = scene.lights[0];
         PhongFrame frame;
-        preparePhongFrame(scene, camera, kSize, kSize, 0.0f, frame);
+        preparePhongFrame(scene, scene.lights, camera, kSize, kSize, 0.0f, frame);
         int unlitTiles = 0, checked = 0;
         for (int y0 = 0; y0 < kSize; y0 += kTileSize) {
             for (int x0 = 0; x0 < kSize; x0 += kTileSize) {
@@ -444,5 +444,40 @@ TEST_CASE("Emissive is added once, unlit, and the 8-bit pixel clamps E + color t
                 CHECK(c.x == Approx(0.875).epsilon(1e-6));
                 CHECK(c.z == Approx(2.625).epsilon(1e-6));  // RGBA32F is unclamped
             }
+    }
+}
+
+TEST_CASE("A scene without lights is lit by the camera rig, a key and a fill light fixed to the camera", "[phong]") {
+    // A plane facing the camera, N = the view direction's opposite, seen once down -Z and once down +X:
+    // the rig turns with the camera, so both show the same colour. With no specular, by the "One
+    // fragment" rule: sum over the rig of Ma La + Md Ld max(0, N.L), L = -normalize(direction in view space).
+    const double keyNdotL = 1.0 / std::sqrt(0.4 * 0.4 + 0.5 * 0.5 + 1.0),
+                 fillNdotL = 1.0 / std::sqrt(0.6 * 0.6 + 0.2 * 0.2 + 1.0);
+    const double ma = 0.5, md = 0.3;
+    const double expected = ma * 0.1 + md * 1.0 * keyNdotL + ma * 0.04 + md * 0.4 * fillNdotL;
+    struct View {
+        Camera camera;
+        glm::dvec3 centre, u, v;
+    };
+    const View views[] = {
+        {lookAt({0, 0, 0}, {0, 0, -1}, {0, 1, 0}, 0.8, 0.1, kInfinity), {0, 0, -5}, {2, 0, 0}, {0, 2, 0}},
+        {lookAt({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, 0.8, 0.1, kInfinity), {5, 0, 0}, {0, 0, 2}, {0, 2, 0}},
+    };
+    for (const View& view : views) {
+        Scene scene;
+        const uint32_t m =
+            test::addMaterial(scene, test::phongMaterial(glm::vec3(ma), glm::vec3(md), glm::vec3(0.0f), 1.0f));
+        test::addGeometry(scene, test::planeGeometry(view.centre, view.u, view.v), m);
+        for (const bool reference : {false, true}) {
+            PhongOptions options;
+            options.reference = reference;
+            const Framebuffer lit = test::renderImage(scene, view.camera, 32, 32, options, ColorFormat::RGBA32F);
+            INFO("looking along " << view.centre.x << ", " << view.centre.y << ", " << view.centre.z
+                                  << (reference ? ", reference" : ", fast path"));
+            for (int c = 0; c < 3; ++c) CHECK(test::pixelRGB32F(lit, 16, 16)[c] == Approx(expected).epsilon(1e-5));
+            options.lights = LightSource::Scene;  // the scene's lights only: none, so black
+            const Framebuffer unlit = test::renderImage(scene, view.camera, 32, 32, options, ColorFormat::RGBA32F);
+            CHECK(test::pixelRGB32F(unlit, 16, 16) == glm::dvec3(0.0));
+        }
     }
 }

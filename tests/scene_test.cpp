@@ -190,3 +190,29 @@ TEST_CASE("a loaded raw-JSON glTF feeds the scene helpers", "[scene]") {
     CHECK(cameraPosition(c).y == Approx(2));
     CHECK(cameraPosition(c).z == Approx(-10 + r / std::sin(std::numbers::pi / 8)));
 }
+
+TEST_CASE("frameLights: the scene's lights, or the camera rig turned with the camera when there are none", "[scene]") {
+    // A camera looking down +X with +Y up: view +X is world +Z, view +Y world +Y, view -Z world +X.
+    const Camera camera = lookAt({1, 2, 3}, {2, 2, 3}, {0, 1, 0}, 0.8, 0.1, kInfinity);
+    Scene scene;
+    const std::vector<Light> rig = frameLights(scene, camera);
+    REQUIRE(rig.size() == 2);
+    const glm::dvec3 key = glm::normalize(glm::dvec3(1.0, -0.5, 0.4)),
+                     fill = glm::normalize(glm::dvec3(1.0, 0.2, -0.6));
+    for (int c = 0; c < 3; ++c) {
+        CHECK(rig[0].direction[c] == Approx(key[c]).margin(1e-6));
+        CHECK(rig[1].direction[c] == Approx(fill[c]).margin(1e-6));
+        CHECK(rig[0].ambient[c] == 0.1f);
+        CHECK(rig[0].diffuse[c] == 1.0f);
+        CHECK(rig[0].specular[c] == 1.0f);
+        CHECK(rig[1].ambient[c] == 0.04f);
+        CHECK(rig[1].diffuse[c] == 0.4f);
+        CHECK(rig[1].specular[c] == 0.0f);
+    }
+    CHECK(rig[0].type == LightType::Directional);
+    CHECK(rig[1].type == LightType::Directional);
+    CHECK(frameLights(scene, camera, LightSource::Scene).empty());
+    scene.lights.push_back(Light{});
+    CHECK(frameLights(scene, camera).size() == 1);  // a scene with a light keeps its own
+    CHECK(frameLights(scene, camera, LightSource::CameraRig).size() == 2);
+}

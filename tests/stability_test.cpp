@@ -453,7 +453,7 @@ struct LaneResult {
 LaneResult shadeLanes(const Scene& scene, const std::vector<Lane>& lanes, const Camera& camera = flatCamera()) {
     REQUIRE(lanes.size() <= size_t(kBatchLanes));
     PhongFrame frame;
-    preparePhongFrame(scene, camera, kSize, kSize, 0.0f, frame);
+    preparePhongFrame(scene, scene.lights, camera, kSize, kSize, 0.0f, frame);
     PhongTileLights tile;
     TileInfo info{};
     info.x1 = kSize;

@@ -20,9 +20,10 @@ struct PhongOptions {
     bool reference = false;  // double-precision evaluation of every shading term
     PowMode pow = kDefaultPow;
     RsqrtMode rsqrt = kDefaultRsqrt;
-    bool specialized = true;  // false: one generic loop over all lights, no per-material shortcuts
-    bool cullLights = true;   // per-tile light lists
-    float cullEpsilon = 0;    // for lights without range: drop contributions below this (0 = exact)
+    bool specialized = true;                 // false: one generic loop over all lights, no per-material shortcuts
+    bool cullLights = true;                  // per-tile light lists
+    float cullEpsilon = 0;                   // for lights without range: drop contributions below this (0 = exact)
+    LightSource lights = LightSource::Auto;  // the scene's lights, or the camera rig when it has none
 };
 
 struct PhongStats {

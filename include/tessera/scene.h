@@ -92,6 +92,17 @@ Bounds sceneBounds(const Scene& scene);
 // The scene's camera, or the contract's default camera looking at the bounding box from +Z.
 Camera sceneCamera(const Scene& scene, double aspect);
 
+// Where a frame's light comes from (docs/scene-and-lighting.md, "Light when a scene brings none").
+enum class LightSource : uint8_t {
+    Auto,       // the scene's lights, or the camera rig when the scene has none
+    Scene,      // the scene's lights only (none: only emissive colour shows)
+    CameraRig,  // the camera rig only
+};
+
+// The lights a frame seen by camera is lit by, in world space: scene.lights, or the camera rig, two
+// grey directional lights fixed to the camera (a key light from the upper right, a dimmer fill from the left).
+std::vector<Light> frameLights(const Scene& scene, const Camera& camera, LightSource source = LightSource::Auto);
+
 // Draws for the rasterizer, pointing into scene (which must outlive them).
 std::vector<Draw> sceneDraws(const Scene& scene);
 

@@ -1,5 +1,7 @@
 #include "tessera/scene.h"
 
+#include "tessera/detail/vertex.h"  // safeNormalize
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -18,6 +20,28 @@ Bounds sceneBounds(const Scene& scene) {
         }
     }
     return b;
+}
+
+std::vector<Light> frameLights(const Scene& scene, const Camera& camera, LightSource source) {
+    if (source == LightSource::Scene || (source == LightSource::Auto && !scene.lights.empty())) return scene.lights;
+    // Travel directions in view space (looking down -Z, +Y up), taken to world space by the camera's rotation.
+    struct RigLight {
+        glm::dvec3 direction;
+        float ambient, diffuse, specular;
+    };
+    static constexpr RigLight kRig[] = {{{0.4, -0.5, -1.0}, 0.1f, 1.0f, 1.0f}, {{-0.6, 0.2, -1.0}, 0.04f, 0.4f, 0.0f}};
+    const glm::dmat3 worldFromView(camera.worldFromView);
+    std::vector<Light> lights;
+    for (const RigLight& r : kRig) {
+        Light light;
+        light.type = LightType::Directional;
+        light.direction = glm::vec3(safeNormalize(worldFromView * glm::normalize(r.direction)));
+        light.ambient = glm::vec3(r.ambient);
+        light.diffuse = glm::vec3(r.diffuse);
+        light.specular = glm::vec3(r.specular);
+        lights.push_back(light);
+    }
+    return lights;
 }
 
 Camera sceneCamera(const Scene& scene, double aspect) {

@@ -104,8 +104,8 @@ glm::vec<4, T> sampleTexture(const Texture& texture, T u, T v, T dudx, T dvdx, T
 template glm::vec<4, float> sampleTexture<float>(const Texture&, float, float, float, float, float, float);
 template glm::vec<4, double> sampleTexture<double>(const Texture&, double, double, double, double, double, double);
 
-void preparePhongFrame(const Scene& scene, const Camera& camera, int width, int height, float cullEpsilon,
-                       PhongFrame& frame) {
+void preparePhongFrame(const Scene& scene, std::span<const Light> lights, const Camera& camera, int width, int height,
+                       float cullEpsilon, PhongFrame& frame) {
     frame.lights.clear();
     frame.fragmentLights = 0;
     frame.scene = &scene;
@@ -117,7 +117,7 @@ void preparePhongFrame(const Scene& scene, const Camera& camera, int width, int 
     for (LightType type : {LightType::Directional, LightType::Point, LightType::Spot}) {
         if (type == LightType::Point) frame.firstPoint = uint32_t(frame.lights.size());
         if (type == LightType::Spot) frame.firstSpot = uint32_t(frame.lights.size());
-        for (const Light& light : scene.lights) {
+        for (const Light& light : lights) {
             if (light.type != type) continue;
             PhongLight p{};
             p.type = type;
@@ -219,7 +219,8 @@ const char* phongIsaName() { return isaName(selectedIsa()); }
 PhongStats renderPhong(Renderer& renderer, const Scene& scene, std::span<const Draw> draws, const Camera& camera,
                        const PhongOptions& options, Framebuffer& target) {
     PhongFrame frame;
-    preparePhongFrame(scene, camera, target.width, target.height, options.cullEpsilon, frame);
+    preparePhongFrame(scene, frameLights(scene, camera, options.lights), camera, target.width, target.height,
+                      options.cullEpsilon, frame);
     bool textured = false;
     for (const Material& m : scene.materials) textured |= m.baseColorTexture >= 0;
     if (options.reference) {

@@ -57,8 +57,9 @@ struct PhongTileLights {
 enum class TileCulling { Off, Reach, ReachAndCones };
 void cullLightsForTile(const PhongFrame& frame, const TileInfo& tile, TileCulling culling, PhongTileLights& out);
 
-void preparePhongFrame(const Scene& scene, const Camera& camera, int width, int height, float cullEpsilon,
-                       PhongFrame& out);
+// lights: the frame's (frameLights, scene.h), in world space.
+void preparePhongFrame(const Scene& scene, std::span<const Light> lights, const Camera& camera, int width, int height,
+                       float cullEpsilon, PhongFrame& out);
 
 // Bilinear / trilinear texture lookup with glTF wrap modes; lod from the UV derivatives (texels).
 template <class T>
