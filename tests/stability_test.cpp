@@ -348,6 +348,18 @@ TEST_CASE("Stability: a light 1e6 away", "[stability]") {
     checkCase(dim, Bound{1e-30, 2e-5, 1, 1e-6, 1e-6}, Bound{1e-30, 2e-6, 1, 2e-7, 2e-7});
 }
 
+TEST_CASE("Stability: a light 1e20 away, where d^2 overflows float", "[stability]") {
+    // The contract's attenuation there is 1e-20 to 1e-40 (d = 1e20): next to nothing, whichever of l and q
+    // is 0; the fast path once made it 1e30 where l or q was 0 (0 * inf = NaN, then max(NaN, 1e-30)).
+    for (const glm::vec3 attenuation : {glm::vec3(1, 0, 1), glm::vec3(1, 1, 0), glm::vec3(0, 0, 1)}) {
+        INFO("attenuation " << attenuation.x << ", " << attenuation.y << ", " << attenuation.z);
+        Scene s = flatScene(grey(8));
+        s.lights.push_back(pointLight({0, 6e19f, 8e19f}, {1, 1, 1}, {1, 1, 1}, {0.1f, 0.1f, 0.1f}, attenuation));
+        // Float cannot hold d^2 there: the fast path drops the light (what it adds, at most ~1e-19, is lost).
+        checkCase(s, Bound{1e-19, 2e-5, 1, 1e-6, 1e-6}, Bound{1e-30, 2e-6, 1, 2e-7, 2e-7});
+    }
+}
+
 TEST_CASE("Stability: a light 1e-6 from the surface", "[stability]") {
     Scene s = flatScene(grey(8));
     s.lights.push_back(

@@ -193,16 +193,23 @@ TESSERA_INLINE bool awayFromLight(V d2) {
            kAllLanes<V>;
 }
 
-// The distance to a point or spot light from d^2 = |d|^2: 0 at the light, d^2 itself where d^2 overflowed.
+// The distance to a point or spot light from d^2 = |d|^2: 0 at the light, FLT_MAX where d^2 overflowed.
 // away: awayFromLight(d2), which the caller may need as well.
 template <class V>
 TESSERA_INLINE V lightDistance(V d2, V inv, bool away) {
     const V dist = d2 * inv;  // inv = rsqrt(d2)
     if (!away) [[unlikely]] {
         const auto atLight = d2 <= 0.0f, huge = d2 >= std::numeric_limits<float>::infinity();
-        return select(huge, d2, select(atLight, broadcast<V>(0.0f), dist));
+        return select(huge, broadcast<V>(std::numeric_limits<float>::max()), select(atLight, broadcast<V>(0.0f), dist));
     }
     return dist;
+}
+
+// d^2 for attenuation: FLT_MAX where it overflowed, so that a zero coefficient times it is 0, not NaN
+// (0 * inf), and the attenuation of a light with l or q > 0 goes to 0 there.
+template <class V>
+TESSERA_INLINE V finiteDistance2(V d2) {
+    return vmin(d2, broadcast<V>(std::numeric_limits<float>::max()));
 }
 
 // The attenuation 1/(c + l d + q d^2) of a point or spot light, times its range window if it has a
@@ -226,7 +233,9 @@ TESSERA_INLINE void addUnlitLights(const PhongFrame& frame, const PhongTileLight
         const PhongLight& li = frame.lights[tile.lights[i]];
         const Vec3<V> d{li.position[0] - pos.x, li.position[1] - pos.y, li.position[2] - pos.z};
         const V d2 = dot(d, d);
-        const V att = attenuation<R>(li, lightDistance(d2, vrsqrt<R>(d2), awayFromLight(d2)), d2);
+        const bool away = awayFromLight(d2);
+        const V dist = lightDistance(d2, vrsqrt<R>(d2), away);
+        const V att = attenuation<R>(li, dist, away ? d2 : finiteDistance2(d2));
         ambient.x += att * li.ambient[0];
         ambient.y += att * li.ambient[1];
         ambient.z += att * li.ambient[2];
@@ -279,6 +288,7 @@ TESSERA_INLINE void addLights(const PhongLight* const* light, const LightInputs<
                 l[k] = {select(atLight, n.x, select(huge, zero, l[k].x)),
                         select(atLight, n.y, select(huge, zero, l[k].y)),
                         select(atLight, n.z, select(huge, zero, l[k].z))};
+                d2[k] = finiteDistance2(d2[k]);
             }
         }
         for (int k = 0; k < kCount; ++k) {
