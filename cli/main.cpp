@@ -191,8 +191,7 @@ int renderCommand(int argc, const char** argv) {
         j["setup_triangles"] = s.setupTriangles;
         j["fragments_shaded"] = s.fragmentsShaded;
         j["lights"] = tessera::frameLights(scene, view, options.lights).size();
-        j["camera_rig"] = options.lights == tessera::LightSource::CameraRig ||
-                          (options.lights == tessera::LightSource::Auto && scene.lights.empty());
+        j["camera_rig"] = tessera::usesCameraRig(scene, options.lights);
         j["isa"] = reference ? "double reference" : tessera::phongIsaName();
         j["stage_ms"] = {{"vertex", s.vertexMs},
                          {"clip_setup_bin", s.setupBinMs},

@@ -19,10 +19,11 @@
 # it; making them local can. Each object is checked afterwards (the build fails otherwise): no global,
 # weak or unique symbol outside those namespaces, and no COMDAT group.
 #
-# Run as a script (cmake -DNM=... -DREADELF=... -DOBJECTS=<o;...> -DKEEP=<prefix;...> -P this file),
+# Run as a script (cmake -DNM=... -DREADELF=... -DOBJECTS=<o;...> -DKEEP=<prefix,...> -P this file),
 # it performs that check. With TESSERA_ISA_TESTS set, each object's check is also a test.
 
 if(CMAKE_SCRIPT_MODE_FILE)
+  string(REPLACE "," ";" KEEP "${KEEP}")
   foreach(object IN LISTS OBJECTS)
     execute_process(COMMAND "${NM}" --defined-only "${object}" RESULT_VARIABLE rc OUTPUT_VARIABLE symbols
                     ERROR_VARIABLE err)
@@ -145,20 +146,20 @@ function(tessera_add_isa_objects target)
     endforeach()
 
     set(object "${CMAKE_CURRENT_BINARY_DIR}/tessera_isa/${target}_${stem}_${isa}${CMAKE_CXX_OUTPUT_EXTENSION}")
+    string(REPLACE ";" "," keep_arg "${keep}")  # one argument in a command list
+    set(check "${CMAKE_COMMAND}" "-DNM=${CMAKE_NM}" "-DREADELF=${CMAKE_READELF}" "-DOBJECTS=${object}"
+              "-DKEEP=${keep_arg}" -P "${TESSERA_ISA_CHECK_SCRIPT}")
     add_custom_command(OUTPUT "${object}"
       COMMAND "${CMAKE_COMMAND}" -E make_directory "${CMAKE_CURRENT_BINARY_DIR}/tessera_isa"
       COMMAND "${CMAKE_OBJCOPY}" --wildcard ${keep_args} --remove-section=.group "$<TARGET_OBJECTS:${raw}>" "${object}"
-      COMMAND "${CMAKE_COMMAND}" "-DNM=${CMAKE_NM}" "-DREADELF=${CMAKE_READELF}" "-DOBJECTS=${object}"
-              "-DKEEP=${keep}" -P "${TESSERA_ISA_CHECK_SCRIPT}"
+      COMMAND ${check}
       DEPENDS "$<TARGET_OBJECTS:${raw}>" ${raw} "${TESSERA_ISA_CHECK_SCRIPT}"
       COMMENT "Localizing the non-${ns} symbols of ${stem} (${isa})"
       VERBATIM)
     set_source_files_properties("${object}" PROPERTIES EXTERNAL_OBJECT TRUE GENERATED TRUE)
     target_sources(${target} PRIVATE "${object}")
     if(TESSERA_ISA_TESTS)  # Tessera's own build: the same check as a test, in every build type
-      add_test(NAME "isa symbols: ${target} ${stem} ${isa}"
-               COMMAND "${CMAKE_COMMAND}" "-DNM=${CMAKE_NM}" "-DREADELF=${CMAKE_READELF}" "-DOBJECTS=${object}"
-                       "-DKEEP=${keep}" -P "${TESSERA_ISA_CHECK_SCRIPT}")
+      add_test(NAME "isa symbols: ${target} ${stem} ${isa}" COMMAND ${check})
       set_tests_properties("isa symbols: ${target} ${stem} ${isa}" PROPERTIES LABELS isa)
     endif()
   endforeach()

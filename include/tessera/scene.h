@@ -99,6 +99,9 @@ enum class LightSource : uint8_t {
     CameraRig,  // the camera rig only
 };
 
+// Whether a frame is lit by the camera rig rather than by the scene's lights.
+bool usesCameraRig(const Scene& scene, LightSource source);
+
 // The lights a frame seen by camera is lit by, in world space: scene.lights, or the camera rig, two
 // grey directional lights fixed to the camera (a key light from the upper right, a dimmer fill from the left).
 std::vector<Light> frameLights(const Scene& scene, const Camera& camera, LightSource source = LightSource::Auto);

@@ -22,8 +22,12 @@ Bounds sceneBounds(const Scene& scene) {
     return b;
 }
 
+bool usesCameraRig(const Scene& scene, LightSource source) {
+    return source == LightSource::CameraRig || (source == LightSource::Auto && scene.lights.empty());
+}
+
 std::vector<Light> frameLights(const Scene& scene, const Camera& camera, LightSource source) {
-    if (source == LightSource::Scene || (source == LightSource::Auto && !scene.lights.empty())) return scene.lights;
+    if (!usesCameraRig(scene, source)) return scene.lights;
     // Travel directions in view space (looking down -Z, +Y up), taken to world space by the camera's rotation.
     struct RigLight {
         glm::dvec3 direction;
