@@ -68,6 +68,9 @@ add_library(tessera
   src/shading/phong.cpp
   src/io/scene.cpp
   src/io/gltf.cpp
+  src/io/gltf_document.cpp
+  src/io/gltf_accessors.cpp
+  src/io/texture_decode.cpp
   src/io/demo_scene.cpp
   src/io/image.cpp
   ${PROJECT_BINARY_DIR}/generated/demo_scene_data.cpp

@@ -14,293 +14,27 @@
 //  - the work a scene asks for (instanced triangles and vertices, decoded texture bytes) is added
 //    up from accessor counts and image headers and held to LoadLimits before anything that large
 //    is decoded or allocated.
+
 #include "tessera/gltf.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <map>
 #include <numbers>
 #include <optional>
-#include <sstream>
-#include <type_traits>
 #include <unordered_set>
 
-#include <nlohmann/json.hpp>
-#include <tiny_gltf.h>
+#include "io/gltf_internal.h"
 
 namespace tessera {
 namespace {
 
 namespace fs = std::filesystem;
-using Json = nlohmann::json;
+using namespace gltf;
 
-constexpr int kMaxJsonDepth = 64;                             // glTF itself needs ~6; extras get the rest
-constexpr uint64_t kMaxAccessorElements = uint64_t(1) << 26;  // 67M vertices/indices per accessor
-constexpr uint64_t kMaxUnbackedElements = uint64_t(1) << 20;  // accessors without a bufferView (zeros)
-constexpr uint64_t kMaxTextureTexels = uint64_t(1) << 26;     // 8192 x 8192
-constexpr int kMaxTextureSide = 1 << 15;
-constexpr uint64_t kMaxExternalFileBytes = uint64_t(1) << 32;
-
-// ---------------------------------------------------------------------------------------------
-// Messages
-
-std::string clip(std::string_view s, size_t max = 120) {
-    std::string out(s.substr(0, max));
-    if (s.size() > max) out += "...";
-    for (char& c : out)
-        if (static_cast<unsigned char>(c) < 0x20) c = ' ';
-    return out;
-}
-
-[[noreturn]] void fail(const std::string& file, const std::string& object, const std::string& what) {
-    throw SceneError(file + ": " + (object.empty() ? "" : object + ": ") + what);
-}
-
-std::string at(const char* array, size_t index) { return std::string(array) + "[" + std::to_string(index) + "]"; }
-
-// A total for messages: exact below 2^53 (totals are summed in double so that they cannot wrap).
-std::string amount(double v) {
-    if (v < 9007199254740992.0) return std::to_string(uint64_t(v));
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.3g", v);
-    return buf;
-}
-
-std::string sizeText(double bytes) {
-    char buf[48];
-    if (bytes >= double(1 << 30))
-        std::snprintf(buf, sizeof buf, "%.2f GiB", bytes / double(1 << 30));
-    else if (bytes >= double(1 << 20))
-        std::snprintf(buf, sizeof buf, "%.1f MiB", bytes / double(1 << 20));
-    else
-        std::snprintf(buf, sizeof buf, "%.0f bytes", bytes);
-    return buf;
-}
-
-// ---------------------------------------------------------------------------------------------
-// Pre-parse checks on the raw document
-
-// The JSON text of a GLB container (header and chunk layout checked), or the whole input.
-std::string_view jsonText(const std::string& file, const unsigned char* data, size_t size, bool& binary) {
-    binary = size >= 4 && std::memcmp(data, "glTF", 4) == 0;
-    if (!binary) return {reinterpret_cast<const char*>(data), size};
-    auto u32 = [&](size_t offset) {
-        return uint32_t(data[offset]) | uint32_t(data[offset + 1]) << 8 | uint32_t(data[offset + 2]) << 16 |
-               uint32_t(data[offset + 3]) << 24;
-    };
-    if (size < 20) fail(file, "GLB header", "the file is too short (" + std::to_string(size) + " bytes)");
-    if (u32(4) != 2) fail(file, "GLB header", "version " + std::to_string(u32(4)) + " is not 2");
-    const uint64_t length = u32(8);
-    if (length > size) fail(file, "GLB header", "length " + std::to_string(length) + " exceeds the file size");
-    const uint64_t jsonLength = u32(12);
-    if (u32(16) != 0x4E4F534Au) fail(file, "GLB chunk 0", "the first chunk is not JSON");
-    if (jsonLength == 0 || 20 + jsonLength > length) fail(file, "GLB chunk 0", "length exceeds the file");
-    if (jsonLength % 4 != 0) fail(file, "GLB chunk 0", "length is not a multiple of 4");
-    const uint64_t binStart = 20 + jsonLength;
-    if (binStart < length) {
-        if (binStart + 8 > length) fail(file, "GLB chunk 1", "truncated chunk header");
-        const uint64_t binLength = u32(size_t(binStart));
-        if (u32(size_t(binStart) + 4) != 0x004E4942u) fail(file, "GLB chunk 1", "the second chunk is not BIN");
-        if (binStart + 8 + binLength > length) fail(file, "GLB chunk 1", "length exceeds the file");
-        if (binLength % 4 != 0) fail(file, "GLB chunk 1", "length is not a multiple of 4");
-    }
-    std::string_view text(reinterpret_cast<const char*>(data) + 20, size_t(jsonLength));
-    while (!text.empty() && text.back() == '\0') text.remove_suffix(1);  // padded with NULs instead of spaces
-    return text;
-}
-
-// Caps nesting depth before any recursive parser (tinygltf's extras reader is one) sees the text.
-void checkJsonDepth(const std::string& file, std::string_view text) {
-    int depth = 0;
-    bool inString = false;
-    for (size_t i = 0; i < text.size(); ++i) {
-        const char c = text[i];
-        if (inString) {
-            if (c == '\\')
-                ++i;
-            else if (c == '"')
-                inString = false;
-        } else if (c == '"') {
-            inString = true;
-        } else if (c == '{' || c == '[') {
-            if (++depth > kMaxJsonDepth)
-                fail(file, "",
-                     "JSON nesting deeper than " + std::to_string(kMaxJsonDepth) + " levels (at byte " +
-                         std::to_string(i) + ")");
-        } else if (c == '}' || c == ']') {
-            --depth;
-        }
-    }
-}
-
-std::string percentDecode(const std::string& s) {
-    auto hex = [](char c) -> int {
-        if (c >= '0' && c <= '9') return c - '0';
-        if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-        if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-        return -1;
-    };
-    std::string out;
-    for (size_t i = 0; i < s.size(); ++i) {
-        if (s[i] == '%' && i + 2 < s.size() && hex(s[i + 1]) >= 0 && hex(s[i + 2]) >= 0) {
-            out += char(hex(s[i + 1]) * 16 + hex(s[i + 2]));
-            i += 2;
-        } else if (s[i] == '+') {
-            out += ' ';  // as tinygltf's decoder does
-        } else {
-            out += s[i];
-        }
-    }
-    return out;
-}
-
-// Checks buffers[].uri and images[].uri (data URIs are sized, file URIs must stay in the folder) and
-// bufferViews[].byteStride, on the raw JSON, so that the messages can name the object.
-void checkDocument(const std::string& file, const Json& root, const std::string& baseDir) {
-    auto check = [&](const char* array, bool isBuffer) {
-        const auto it = root.find(array);
-        if (it == root.end() || !it->is_array()) return;
-        for (size_t i = 0; i < it->size(); ++i) {
-            const Json& object = (*it)[i];
-            if (!object.is_object()) continue;  // tinygltf reports it
-            if (const auto lengthIt = object.find("byteLength");
-                isBuffer && lengthIt != object.end() && lengthIt->is_number() && !(lengthIt->get<double>() >= 1))
-                fail(file, at(array, i), "byteLength " + clip(lengthIt->dump()) + " is not at least 1");
-            const auto uriIt = object.find("uri");
-            if (uriIt == object.end()) continue;
-            const std::string name = at(array, i);
-            if (!uriIt->is_string()) fail(file, name, "uri is not a string");
-            const std::string& uri = uriIt->get_ref<const std::string&>();
-            if (uri.rfind("data:", 0) == 0) {
-                const size_t comma = uri.find(',');
-                if (comma == std::string::npos || comma < 12 || uri.compare(comma - 7, 7, ";base64") != 0)
-                    fail(file, name, "data URI is not base64");
-                if (isBuffer) {
-                    const auto lengthIt = object.find("byteLength");
-                    if (lengthIt != object.end() && lengthIt->is_number_unsigned()) {
-                        const uint64_t payload = (uint64_t(uri.size() - comma - 1) * 3 + 3) / 4;  // upper bound
-                        const uint64_t byteLength = lengthIt->get<uint64_t>();
-                        if (byteLength > payload)
-                            fail(file, name,
-                                 "byteLength " + std::to_string(byteLength) + " exceeds the data URI's payload");
-                    }
-                }
-                continue;
-            }
-            const std::string decoded = percentDecode(uri);
-            if (decoded.empty()) fail(file, name, "uri is empty");
-            const size_t colon = decoded.find(':'), slash = decoded.find_first_of("/\\");
-            if (colon != std::string::npos && (slash == std::string::npos || colon < slash))
-                fail(file, name, "uri '" + clip(uri) + "' has a scheme; only relative paths and data: URIs are read");
-            if (decoded[0] == '/' || decoded[0] == '\\' || decoded.find('\0') != std::string::npos)
-                fail(file, name,
-                     "uri '" + clip(uri) + "' is an absolute path; only files in the scene's folder are read");
-            size_t start = 0;
-            while (start <= decoded.size()) {
-                size_t end = decoded.find_first_of("/\\", start);
-                if (end == std::string::npos) end = decoded.size();
-                if (decoded.compare(start, end - start, "..") == 0)
-                    fail(file, name, "uri '" + clip(uri) + "' leaves the scene's folder ('..')");
-                start = end + 1;
-            }
-            if (baseDir.empty())
-                fail(file, name,
-                     "uri '" + clip(uri) + "' names an external file, but no folder was given to read it from");
-            std::error_code ec;
-            if (!fs::is_regular_file(fs::path(baseDir) / decoded, ec))
-                fail(file, name, "file '" + clip(uri) + "' not found in " + baseDir);
-        }
-    };
-    check("buffers", true);
-    check("images", false);
-    // bufferView strides: tinygltf rejects bad ones too, but without naming the view.
-    if (const auto it = root.find("bufferViews"); it != root.end() && it->is_array())
-        for (size_t i = 0; i < it->size(); ++i) {
-            const Json& view = (*it)[i];
-            if (!view.is_object()) continue;
-            const auto stride = view.find("byteStride");
-            if (stride == view.end()) continue;
-            if (!stride->is_number_unsigned() || stride->get<uint64_t>() < 4 || stride->get<uint64_t>() > 252 ||
-                stride->get<uint64_t>() % 4 != 0)
-                fail(file, at("bufferViews", i),
-                     "byteStride " + clip(stride->dump()) + " is not a multiple of 4 in [4, 252]");
-        }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Filesystem callbacks: no shell expansion, nothing outside the scene's folder.
-
-struct FsContext {
-    fs::path base;  // absolute, lexically normal, no trailing separator; empty = no file access
-};
-
-bool insideBase(const FsContext& ctx, const std::string& path) {
-    if (ctx.base.empty()) return false;
-    std::error_code ec;
-    const fs::path p = fs::absolute(fs::path(path), ec).lexically_normal();
-    if (ec) return false;
-    auto b = ctx.base.begin(), pi = p.begin();
-    for (; b != ctx.base.end(); ++b, ++pi)
-        if (pi == p.end() || *pi != *b) return false;
-    return pi != p.end();
-}
-
-bool fsFileExists(const std::string& path, void* user) {
-    const auto& ctx = *static_cast<const FsContext*>(user);
-    std::error_code ec;
-    return insideBase(ctx, path) && fs::is_regular_file(path, ec);
-}
-
-std::string fsExpandFilePath(const std::string& path, void*) { return path; }
-
-bool fsReadWholeFile(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
-    const auto& ctx = *static_cast<const FsContext*>(user);
-    if (!insideBase(ctx, path)) {
-        if (err) *err += "refused to read '" + clip(path) + "' outside the scene's folder\n";
-        return false;
-    }
-    std::ifstream in(path, std::ios::binary | std::ios::ate);
-    if (!in) {
-        if (err) *err += "cannot open '" + clip(path) + "'\n";
-        return false;
-    }
-    const std::streamoff size = in.tellg();
-    if (size < 0 || uint64_t(size) > kMaxExternalFileBytes) {
-        if (err) *err += "'" + clip(path) + "' is too large\n";
-        return false;
-    }
-    out->resize(size_t(size));
-    in.seekg(0);
-    if (size > 0 && !in.read(reinterpret_cast<char*>(out->data()), size)) {
-        if (err) *err += "cannot read '" + clip(path) + "'\n";
-        return false;
-    }
-    return true;
-}
-
-bool fsWriteWholeFile(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
-    if (err) *err += "the loader never writes files\n";
-    return false;
-}
-
-// Image "loader": keeps the encoded bytes for a later, checked decode. Images in a bufferView are
-// not touched at all here: tinygltf 2.7.0 hands them over without a range check.
-bool deferImage(tinygltf::Image* image, const int, std::string*, std::string*, int, int, const unsigned char* bytes,
-                int size, void*) {
-    if (image->bufferView >= 0) return true;
-    if (bytes && size > 0) image->image.assign(bytes, bytes + size);
-    image->as_is = true;
-    return true;
-}
-
-// ---------------------------------------------------------------------------------------------
 // Small helpers on tinygltf::Value
 
 const tinygltf::Value* member(const tinygltf::Value& v, const char* key) {
@@ -312,122 +46,6 @@ float toFloat(double v) {
     constexpr double kMax = std::numeric_limits<float>::max();
     return float(std::clamp(v, -kMax, kMax));
 }
-
-// ---------------------------------------------------------------------------------------------
-// Textures
-
-float srgbToLinear(float c) { return c <= 0.04045f ? c / 12.92f : float(std::pow((double(c) + 0.055) / 1.055, 2.4)); }
-
-// JPEG checks before stb_image decodes (both found by fuzz/fuzz_load). Walks the markers as
-// stb_image does (padding skipped between segments, stuffed bytes and restart markers inside
-// scans) and refuses, returning the message ("" when there is nothing to refuse):
-//  - a DHT table whose 16 code counts add up to more than 256: stb_image 2.27 (Debian 12's libstb)
-//    does not check it and writes past its 257-entry size and 256-entry value tables (2.28 does);
-//  - a frame with more texels than its bytes can encode: stb_image decodes missing entropy-coded
-//    data as zeros, so a few hundred bytes could ask for an 8192x8192 texture (1.3 GB of mip chain).
-//    Even a progressive greyscale scan spends at least 1 bit per 8x8 block (512 texels per byte).
-// It also sets width and height from the frame header, when there is one.
-constexpr uint64_t kMaxJpegTexelsPerByte = 1024;
-std::string checkJpeg(const unsigned char* bytes, size_t size, uint64_t& width, uint64_t& height) {
-    size_t pos = 0;
-    while (pos < size && bytes[pos] == 0xFF) ++pos;
-    if (pos == 0 || pos >= size || bytes[pos] != 0xD8) return "";  // not a JPEG (stb_image checks SOI first)
-    ++pos;
-    auto at = [&](size_t i) -> unsigned { return i < size ? bytes[i] : 0u; };  // stb_image reads 0 past the end
-    while (pos < size) {
-        if (bytes[pos] != 0xFF) {
-            ++pos;  // padding between segments, or entropy-coded data (FF 00 is a stuffed byte)
-            continue;
-        }
-        while (pos < size && bytes[pos] == 0xFF) ++pos;
-        if (pos >= size) break;
-        const unsigned marker = bytes[pos++];
-        if (marker == 0xD9) break;                                                             // EOI
-        if (marker == 0x00 || marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) continue;  // stuffing, TEM, RSTn
-        const size_t length = size_t(at(pos)) << 8 | at(pos + 1);
-        if (marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC) {  // SOFn
-            const uint64_t h = uint64_t(at(pos + 3)) << 8 | at(pos + 4), w = uint64_t(at(pos + 5)) << 8 | at(pos + 6);
-            width = w, height = h;
-            if (w * h > kMaxJpegTexelsPerByte * uint64_t(size))
-                return "JPEG frame " + std::to_string(w) + "x" + std::to_string(h) + " has more texels than its " +
-                       std::to_string(size) + " bytes can encode";
-        }
-        if (marker == 0xC4) {
-            long remaining = long(length) - 2;
-            size_t table = pos + 2;
-            while (remaining > 0) {
-                unsigned n = 0;
-                for (size_t i = 0; i < 16; ++i) n += at(table + 1 + i);
-                if (n > 256) return "JPEG Huffman table with " + std::to_string(n) + " codes (at most 256)";
-                table += 17 + n;
-                remaining -= long(17 + n);
-            }
-        }
-        pos += std::max<size_t>(length, 2);  // after SOS, its entropy-coded data is walked byte by byte
-    }
-    return "";
-}
-
-// Area-weighted box filter taps of one axis: destination texel i covers source [i*s, (i+1)*s).
-struct Tap {
-    int index;
-    float weight;
-};
-std::vector<std::vector<Tap>> boxTaps(int src, int dst) {
-    std::vector<std::vector<Tap>> taps(static_cast<size_t>(dst));
-    const double scale = double(src) / dst;
-    for (int i = 0; i < dst; ++i) {
-        const double lo = i * scale, hi = (i + 1) * scale;
-        for (int k = int(std::floor(lo)); k < src && k < hi; ++k) {
-            const double w = std::min<double>(hi, k + 1) - std::max<double>(lo, k);
-            if (w > 1e-12) taps[size_t(i)].push_back({k, float(w / scale)});
-        }
-    }
-    return taps;
-}
-
-Texture::Level downsample(const Texture::Level& src) {
-    Texture::Level dst;
-    dst.width = std::max(1, src.width / 2);
-    dst.height = std::max(1, src.height / 2);
-    const auto tx = boxTaps(src.width, dst.width), ty = boxTaps(src.height, dst.height);
-    std::vector<glm::vec4> rows(size_t(dst.width) * size_t(src.height));
-    for (int y = 0; y < src.height; ++y)
-        for (int x = 0; x < dst.width; ++x) {
-            glm::vec4 sum(0.0f);
-            for (const Tap& t : tx[size_t(x)])
-                sum += t.weight * src.texels[size_t(y) * size_t(src.width) + size_t(t.index)];
-            rows[size_t(y) * size_t(dst.width) + size_t(x)] = sum;
-        }
-    dst.texels.resize(size_t(dst.width) * size_t(dst.height));
-    for (int y = 0; y < dst.height; ++y)
-        for (int x = 0; x < dst.width; ++x) {
-            glm::vec4 sum(0.0f);
-            for (const Tap& t : ty[size_t(y)]) sum += t.weight * rows[size_t(t.index) * size_t(dst.width) + size_t(x)];
-            dst.texels[size_t(y) * size_t(dst.width) + size_t(x)] = sum;
-        }
-    return dst;
-}
-
-// Texels of a w x h level 0 and its mip chain, halved as downsample() halves them.
-uint64_t mipChainTexels(uint64_t w, uint64_t h) {
-    uint64_t sum = w * h;
-    while (w > 1 || h > 1) {
-        w = std::max<uint64_t>(1, w / 2), h = std::max<uint64_t>(1, h / 2);
-        sum += w * h;
-    }
-    return sum;
-}
-
-// ---------------------------------------------------------------------------------------------
-// The loader proper
-
-template <class V>  // float for attributes, uint32_t for indices: what the geometry keeps, so no wider copy
-struct AccessorData {
-    std::vector<V> values;  // count * components
-    size_t count = 0;
-    int components = 0;
-};
 
 class Loader {
 public:
@@ -447,7 +65,8 @@ private:
     tinygltf::Model& m_;
     Scene& scene_;
     const LoadLimits& limits_;
-    double textureBytes_ = 0;  // decoded so far, mip chains included
+    const Document doc_{file_, m_};
+    TextureBudget budget_{limits_.textureBytes};
     static constexpr uint32_t kSkipped = ~0u;
     std::map<std::pair<int, int>, uint32_t> geometryOf_;  // (mesh, primitive) -> Scene::geometries, or kSkipped
     std::map<int, int> textureOf_;                        // glTF texture -> Scene::textures
@@ -557,7 +176,7 @@ private:
         }
         if (size_t(src.source) >= m_.images.size())
             fail(object, "source " + std::to_string(src.source) + " does not exist");
-        Texture tex = decodeImage(size_t(src.source));
+        Texture tex = decodeImage(size_t(src.source), ColorSpace::Srgb);
         if (src.sampler >= 0) {
             if (size_t(src.sampler) >= m_.samplers.size())
                 fail(object, "sampler " + std::to_string(src.sampler) + " does not exist");
@@ -622,27 +241,13 @@ private:
         }
     }
 
-    // Refuses a w x h texture that is too large by itself, or that would take the scene's decoded
-    // textures past limits_.textureBytes.
-    void checkTextureSize(const std::string& object, uint64_t w, uint64_t h) const {
-        const std::string size = std::to_string(w) + "x" + std::to_string(h);
-        if (w > uint64_t(kMaxTextureSide) || h > uint64_t(kMaxTextureSide) || w * h > kMaxTextureTexels)
-            fail(object, "image " + size + " is too large (at most " + std::to_string(kMaxTextureTexels) + " texels, " +
-                             std::to_string(kMaxTextureSide) + " per side)");
-        const double total = textureBytes_ + double(sizeof(glm::vec4) * mipChainTexels(w, h));
-        if (total > double(limits_.textureBytes))
-            fail(object, "image " + size + " takes the scene's base colour textures to " + sizeText(total) +
-                             " decoded (16 B per texel, mip chains included), more than the limit of " +
-                             sizeText(double(limits_.textureBytes)));
-    }
-
-    Texture decodeImage(size_t index) {
+    Texture decodeImage(size_t index, ColorSpace space) {
         tinygltf::Image& img = m_.images[index];
         const std::string object = at("images", index);
         const unsigned char* bytes = nullptr;
         size_t size = 0;
         if (img.bufferView >= 0) {
-            const auto view = bufferViewBytes(img.bufferView, object);
+            const auto view = bufferViewBytes(doc_, img.bufferView, object);
             bytes = view.first;
             size = view.second;
         } else if (img.as_is && !img.image.empty()) {
@@ -651,287 +256,8 @@ private:
         } else {
             fail(object, img.uri.empty() ? "no image data" : "could not read '" + clip(img.uri) + "'");
         }
-        if (size > uint64_t(std::numeric_limits<int>::max())) fail(object, "encoded image too large");
-        uint64_t headerW = 0, headerH = 0;  // from the PNG, JPEG or BMP header: sizes are refused before decoding
-        static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-        if (size >= 24 && std::memcmp(bytes, kPng, 8) == 0) {
-            auto be32 = [&](size_t o) {
-                return uint64_t(bytes[o]) << 24 | uint64_t(bytes[o + 1]) << 16 | uint64_t(bytes[o + 2]) << 8 |
-                       bytes[o + 3];
-            };
-            headerW = be32(16), headerH = be32(20);
-            // stb_image 2.27 copies the first IDAT chunk into a buffer that it allocates only for a
-            // non-empty chunk: an empty one is a memcpy to null (UBSan; found by fuzz/fuzz_render).
-            for (uint64_t pos = 8; pos + 8 <= size; pos += 12 + be32(size_t(pos)))
-                if (std::memcmp(bytes + pos + 4, "IDAT", 4) == 0) {
-                    if (be32(size_t(pos)) == 0) fail(object, "the PNG's first IDAT chunk is empty");
-                    break;
-                }
-        }
-        if (const std::string bad = checkJpeg(bytes, size, headerW, headerH); !bad.empty()) fail(object, bad);
-        // Only PNG, JPEG (glTF's image formats) and BMP reach stb_image: its other decoders (TGA, PSD,
-        // GIF, HDR, PIC, PNM) are not glTF formats, and its TGA decoder turned a 1 KB file into a
-        // texture big enough to time out (found by fuzz/fuzz_render). An uncompressed BMP (stb_image
-        // reads no RLE BMP) needs at least 1 bit per texel; stb_image would read zeros for the rest.
-        const bool isPng = size >= 8 && std::memcmp(bytes, kPng, 8) == 0;
-        const bool isBmp = size >= 2 && bytes[0] == 'B' && bytes[1] == 'M';
-        size_t ff = 0;
-        while (ff < size && bytes[ff] == 0xFF) ++ff;
-        const bool isJpeg = ff > 0 && ff < size && bytes[ff] == 0xD8;
-        if (!isPng && !isJpeg && !isBmp) fail(object, "cannot decode the image (not a PNG, JPEG or BMP file)");
-        if (isBmp && size >= 26) {
-            auto le = [&](size_t o, int n) {
-                uint32_t v = 0;
-                for (int k = n - 1; k >= 0; --k) v = v << 8 | bytes[o + size_t(k)];
-                return v;
-            };
-            const bool core = le(14, 4) == 12;  // BITMAPCOREHEADER: 16-bit width and height
-            const uint64_t w = core ? le(18, 2) : uint64_t(std::abs(int64_t(int32_t(le(18, 4)))));
-            const uint64_t h = core ? le(20, 2) : uint64_t(std::abs(int64_t(int32_t(le(22, 4)))));
-            if (w * h > 8 * uint64_t(size))
-                fail(object, "BMP image " + std::to_string(w) + "x" + std::to_string(h) + " has more texels than its " +
-                                 std::to_string(size) + " bytes can hold");
-            headerW = w, headerH = h;
-        }
-        checkTextureSize(object, headerW, headerH);
-        tinygltf::Image decoded;
-        decoded.name = img.name;
-        std::string err, warn;
-        if (!tinygltf::LoadImageData(&decoded, int(index), &err, &warn, 0, 0, bytes, int(size), nullptr))
-            fail(object, "cannot decode the image (" + clip(err.empty() ? "unknown format" : err, 200) + ")");
-        const int w = decoded.width, h = decoded.height, comp = decoded.component, bits = decoded.bits;
-        if (w < 1 || h < 1) fail(object, "image " + std::to_string(w) + "x" + std::to_string(h) + " is empty");
-        checkTextureSize(object, uint64_t(w), uint64_t(h));  // again: the decoder is the authority on the size
-        textureBytes_ += double(sizeof(glm::vec4) * mipChainTexels(uint64_t(w), uint64_t(h)));
-        if (comp < 1 || comp > 4 || (bits != 8 && bits != 16) ||
-            decoded.image.size() != size_t(w) * size_t(h) * size_t(comp) * size_t(bits / 8))
-            fail(object, "unexpected decoded image layout");
-
-        static const auto lut = [] {
-            std::array<float, 256> t{};
-            for (int i = 0; i < 256; ++i) t[size_t(i)] = srgbToLinear(float(i) / 255.0f);
-            return t;
-        }();
-        Texture tex;
-        Texture::Level level;
-        level.width = w;
-        level.height = h;
-        level.texels.resize(size_t(w) * size_t(h));
-        const unsigned char* p = decoded.image.data();
-        for (size_t t = 0; t < level.texels.size(); ++t) {
-            float raw[4];
-            float lin[4];
-            for (int c = 0; c < comp; ++c) {
-                if (bits == 8) {
-                    const unsigned char v = p[t * size_t(comp) + size_t(c)];
-                    raw[c] = float(v) / 255.0f;
-                    lin[c] = lut[v];
-                } else {
-                    uint16_t v;
-                    std::memcpy(&v, p + (t * size_t(comp) + size_t(c)) * 2, 2);
-                    raw[c] = float(v) / 65535.0f;
-                    lin[c] = srgbToLinear(raw[c]);
-                }
-            }
-            glm::vec4& out = level.texels[t];
-            if (comp <= 2)
-                out = glm::vec4(lin[0], lin[0], lin[0], comp == 2 ? raw[1] : 1.0f);
-            else
-                out = glm::vec4(lin[0], lin[1], lin[2], comp == 4 ? raw[3] : 1.0f);  // alpha stays linear
-        }
-        tex.levels.push_back(std::move(level));
-        while (tex.levels.back().width > 1 || tex.levels.back().height > 1)
-            tex.levels.push_back(downsample(tex.levels.back()));
-        return tex;
+        return decodeTexture(file_, object, bytes, size, space, budget_);
     }
-
-    // --- Buffers and accessors -----------------------------------------------------------------
-
-    // The bytes of bufferViews[index], checked against its buffer.
-    std::pair<const unsigned char*, size_t> bufferViewBytes(int index, const std::string& user) const {
-        if (index < 0 || size_t(index) >= m_.bufferViews.size())
-            fail(user, "bufferView " + std::to_string(index) + " does not exist");
-        const tinygltf::BufferView& view = m_.bufferViews[size_t(index)];
-        const std::string object = user + ": " + at("bufferViews", size_t(index));
-        if (view.buffer < 0 || size_t(view.buffer) >= m_.buffers.size())
-            fail(object, "buffer " + std::to_string(view.buffer) + " does not exist");
-        const auto& data = m_.buffers[size_t(view.buffer)].data;
-        if (view.byteLength == 0) fail(object, "byteLength is 0");
-        if (view.byteOffset > data.size() || view.byteLength > data.size() - view.byteOffset)
-            fail(object, "byteOffset + byteLength (" + std::to_string(view.byteOffset) + " + " +
-                             std::to_string(view.byteLength) + ") exceeds " + at("buffers", size_t(view.buffer)) +
-                             " (" + std::to_string(data.size()) + " bytes)");
-        return {data.data() + view.byteOffset, view.byteLength};
-    }
-
-    static int componentSize(int type) {
-        switch (type) {
-            case TINYGLTF_COMPONENT_TYPE_BYTE:
-            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
-                return 1;
-            case TINYGLTF_COMPONENT_TYPE_SHORT:
-            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
-                return 2;
-            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
-            case TINYGLTF_COMPONENT_TYPE_FLOAT:
-                return 4;
-        }
-        return 0;  // INT and DOUBLE are not glTF 2.0 component types
-    }
-
-    static double readComponent(const unsigned char* p, int type, bool normalized) {
-        switch (type) {
-            case TINYGLTF_COMPONENT_TYPE_BYTE: {
-                int8_t v;
-                std::memcpy(&v, p, 1);
-                return normalized ? std::max(v / 127.0, -1.0) : v;
-            }
-            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
-                return normalized ? p[0] / 255.0 : p[0];
-            case TINYGLTF_COMPONENT_TYPE_SHORT: {
-                int16_t v;
-                std::memcpy(&v, p, 2);
-                return normalized ? std::max(v / 32767.0, -1.0) : v;
-            }
-            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-                uint16_t v;
-                std::memcpy(&v, p, 2);
-                return normalized ? v / 65535.0 : v;
-            }
-            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
-                uint32_t v;
-                std::memcpy(&v, p, 4);
-                return v;
-            }
-            default: {
-                float v;
-                std::memcpy(&v, p, 4);
-                return v;
-            }
-        }
-    }
-
-    static const char* typeName(int type) {
-        switch (type) {
-            case TINYGLTF_TYPE_SCALAR:
-                return "SCALAR";
-            case TINYGLTF_TYPE_VEC2:
-                return "VEC2";
-            case TINYGLTF_TYPE_VEC3:
-                return "VEC3";
-            case TINYGLTF_TYPE_VEC4:
-                return "VEC4";
-        }
-        return "a matrix type";
-    }
-
-    // Checks that `count` elements of `elementSize` bytes at `offset` with `stride` fit in `length` bytes.
-    void checkRange(uint64_t offset, uint64_t stride, uint64_t count, uint64_t elementSize, uint64_t length,
-                    const std::string& object, const std::string& view) const {
-        const bool fits =
-            offset <= length && elementSize <= length - offset &&
-            (count == 0 || (count - 1) <= (length - offset - elementSize) / std::max<uint64_t>(stride, 1));
-        if (!fits)
-            fail(object, "byteOffset + stride * (count - 1) + element size (" + std::to_string(offset) + " + " +
-                             std::to_string(stride) + " * " + std::to_string(count ? count - 1 : 0) + " + " +
-                             std::to_string(elementSize) + ") exceeds " + view + " (" + std::to_string(length) +
-                             " bytes)");
-    }
-
-    // Reads accessors[index], used by `user` as `role`, into V: uint32_t for indices (exact), else float.
-    template <class V>
-    AccessorData<V> readAccessor(int index, int expectedType, const std::string& user, const char* role) const {
-        constexpr bool isIndex = std::is_same_v<V, uint32_t>;
-        if (index < 0 || size_t(index) >= m_.accessors.size())
-            fail(user, std::string(role) + ": accessor " + std::to_string(index) + " does not exist");
-        const tinygltf::Accessor& a = m_.accessors[size_t(index)];
-        const std::string object = user + ": " + role + ": " + at("accessors", size_t(index));
-        if (a.type != expectedType)
-            fail(object, std::string("type is ") + typeName(a.type) + ", " + role + " needs " + typeName(expectedType));
-        const int csize = componentSize(a.componentType);
-        const bool allowed = isIndex ? (a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
-                                        a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ||
-                                        a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
-                                     : (csize > 0 && a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT);
-        if (!allowed) fail(object, "componentType " + std::to_string(a.componentType) + " is not allowed for " + role);
-        if (a.count == 0) fail(object, "count is 0");
-        if (a.count > kMaxAccessorElements || (a.bufferView < 0 && a.count > kMaxUnbackedElements))
-            fail(object, "count " + std::to_string(a.count) + " is too large");
-        const int n = tinygltf::GetNumComponentsInType(uint32_t(a.type));
-        const uint64_t elementSize = uint64_t(csize) * uint64_t(n);
-
-        AccessorData<V> out;
-        out.count = a.count;
-        out.components = n;
-        const unsigned char* base = nullptr;
-        uint64_t stride = elementSize;
-        if (a.bufferView >= 0) {  // range-checked before anything is allocated for count
-            const auto [bytes, length] = bufferViewBytes(a.bufferView, object);
-            const tinygltf::BufferView& view = m_.bufferViews[size_t(a.bufferView)];
-            if (view.byteStride != 0) {
-                if (view.byteStride < 4 || view.byteStride > 252 || view.byteStride % uint64_t(csize) != 0)
-                    fail(at("bufferViews", size_t(a.bufferView)),
-                         "byteStride " + std::to_string(view.byteStride) +
-                             " is not in [4, 252] or not a multiple of the component size");
-                if (view.byteStride < elementSize)
-                    fail(object, "byteStride " + std::to_string(view.byteStride) + " of " +
-                                     at("bufferViews", size_t(a.bufferView)) + " is smaller than the element size " +
-                                     std::to_string(elementSize));
-                stride = view.byteStride;
-            }
-            if (a.byteOffset % uint64_t(csize) != 0 || (view.byteOffset + a.byteOffset) % uint64_t(csize) != 0)
-                fail(object, "byteOffset is not aligned to the component size");
-            checkRange(a.byteOffset, stride, a.count, elementSize, length, object,
-                       at("bufferViews", size_t(a.bufferView)));
-            base = bytes + a.byteOffset;
-        }
-        out.values.assign(a.count * size_t(n), V(0));  // no bufferView: zeros (then sparse)
-        if (base) {
-            for (size_t i = 0; i < a.count; ++i)
-                for (int c = 0; c < n; ++c)
-                    out.values[i * size_t(n) + size_t(c)] =
-                        V(readComponent(base + i * stride + size_t(c) * size_t(csize), a.componentType, a.normalized));
-        }
-
-        if (a.sparse.isSparse) {
-            const auto& sp = a.sparse;
-            const std::string sparse = object + ".sparse";
-            if (sp.count < 1 || uint64_t(sp.count) > a.count)
-                fail(sparse, "count " + std::to_string(sp.count) + " is not in [1, " + std::to_string(a.count) + "]");
-            const int icType = sp.indices.componentType;
-            if (icType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && icType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
-                icType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
-                fail(sparse, "indices.componentType " + std::to_string(icType) + " is not an unsigned integer type");
-            if (sp.indices.byteOffset < 0 || sp.values.byteOffset < 0) fail(sparse, "negative byteOffset");
-            const int isize = componentSize(icType);
-            const auto [ibytes, ilength] = bufferViewBytes(sp.indices.bufferView, sparse + ".indices");
-            checkRange(uint64_t(sp.indices.byteOffset), uint64_t(isize), uint64_t(sp.count), uint64_t(isize), ilength,
-                       sparse + ".indices", at("bufferViews", size_t(sp.indices.bufferView)));
-            const auto [vbytes, vlength] = bufferViewBytes(sp.values.bufferView, sparse + ".values");
-            checkRange(uint64_t(sp.values.byteOffset), elementSize, uint64_t(sp.count), elementSize, vlength,
-                       sparse + ".values", at("bufferViews", size_t(sp.values.bufferView)));
-            double previous = -1;
-            for (int k = 0; k < sp.count; ++k) {
-                const double target =
-                    readComponent(ibytes + size_t(sp.indices.byteOffset) + size_t(k) * size_t(isize), icType, false);
-                if (target >= double(a.count) || target <= previous)
-                    fail(sparse, "index " + std::to_string(uint64_t(target)) + " at " + std::to_string(k) +
-                                     " is out of range or not strictly increasing");
-                previous = target;
-                for (int c = 0; c < n; ++c)
-                    out.values[size_t(target) * size_t(n) + size_t(c)] = V(readComponent(
-                        vbytes + size_t(sp.values.byteOffset) + size_t(k) * elementSize + size_t(c) * size_t(csize),
-                        a.componentType, a.normalized));
-            }
-        }
-
-        if (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT)
-            for (size_t i = 0; i < out.values.size(); ++i)
-                if (!std::isfinite(out.values[i]))
-                    fail(object, "element " + std::to_string(i / size_t(n)) + " has a NaN or infinite component");
-        return out;
-    }
-
     // --- Geometry ------------------------------------------------------------------------------
 
     // The geometry of meshes[mesh].primitives[prim], converted once; nullopt if it is skipped.
@@ -960,7 +286,7 @@ private:
         size_t vertexCount = 0;
         {
             const AccessorData<float> positions =
-                readAccessor<float>(pos->second, TINYGLTF_TYPE_VEC3, object, "POSITION");
+                readAccessor<float>(doc_, pos->second, TINYGLTF_TYPE_VEC3, object, "POSITION");
             vertexCount = positions.count;
             g.positions.resize(positions.count);
             for (size_t i = 0; i < positions.count; ++i)
@@ -975,7 +301,7 @@ private:
             const auto it = p.attributes.find(name);
             if (it == p.attributes.end()) return;
             constexpr int kComponents = std::decay_t<decltype(out)>::value_type::length();
-            const AccessorData<float> data = readAccessor<float>(it->second, type, object, name);
+            const AccessorData<float> data = readAccessor<float>(doc_, it->second, type, object, name);
             if (data.count != vertexCount)
                 fail(object, std::string(name) + " has " + std::to_string(data.count) + " elements, POSITION has " +
                                  std::to_string(vertexCount));
@@ -986,7 +312,8 @@ private:
         readAttribute("NORMAL", TINYGLTF_TYPE_VEC3, g.normals);
         readAttribute("TEXCOORD_0", TINYGLTF_TYPE_VEC2, g.uvs);
         if (p.indices >= 0) {
-            AccessorData<uint32_t> indices = readAccessor<uint32_t>(p.indices, TINYGLTF_TYPE_SCALAR, object, "indices");
+            AccessorData<uint32_t> indices =
+                readAccessor<uint32_t>(doc_, p.indices, TINYGLTF_TYPE_SCALAR, object, "indices");
             for (size_t i = 0; i < indices.count; ++i) {
                 const uint32_t v = indices.values[i];
                 if (v >= vertexCount)
@@ -1309,62 +636,10 @@ private:
 // `file`, if given, holds data: it is released once parsed (tinygltf keeps its own copy of the buffers).
 Scene load(const std::string& name, const unsigned char* data, size_t size, const std::string& baseDir,
            const LoadLimits& limits, std::vector<unsigned char>* file = nullptr) {
-    if (!data || size == 0) fail(name, "", "the file is empty");
-    if (size > std::numeric_limits<unsigned int>::max()) fail(name, "", "the file is larger than 4 GiB");
-    bool binary = false;
-    const std::string_view text = jsonText(name, data, size, binary);
-    checkJsonDepth(name, text);
-    Json root;
-    try {
-        root = Json::parse(text.begin(), text.end());
-    } catch (const Json::exception& e) {
-        fail(name, "", std::string("invalid JSON: ") + clip(e.what(), 200));
-    }
-    if (!root.is_object()) fail(name, "", "the JSON document is not an object");
-
-    FsContext ctx;
-    std::string base;
-    if (!baseDir.empty()) {
-        std::error_code ec;
-        ctx.base = fs::absolute(fs::path(baseDir), ec).lexically_normal();
-        if (ec) fail(name, "", "cannot resolve the folder '" + clip(baseDir) + "'");
-        if (!ctx.base.has_filename() && ctx.base.has_parent_path() && ctx.base != ctx.base.root_path())
-            ctx.base = ctx.base.parent_path();
-        base = ctx.base.string();
-    }
-    checkDocument(name, root, base);
-
-    tinygltf::TinyGLTF gltf;
-    gltf.SetFsCallbacks(
-        tinygltf::FsCallbacks{&fsFileExists, &fsExpandFilePath, &fsReadWholeFile, &fsWriteWholeFile, &ctx});
-    gltf.SetImageLoader(&deferImage, nullptr);
     tinygltf::Model model;
-    std::string err, warn;
-    bool ok = false;
-    try {  // tinygltf 2.7.0 can throw, e.g. std::out_of_range for a GLB buffer of byteLength 0 (fuzz_render)
-        ok = binary ? gltf.LoadBinaryFromMemory(&model, &err, &warn, data, unsigned(size), base)
-                    : gltf.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(data), unsigned(size),
-                                               base);
-    } catch (const std::exception& e) {
-        fail(name, "", std::string("glTF parse error: ") + clip(e.what(), 200));
-    }
-    if (file) std::vector<unsigned char>().swap(*file);
-    root = Json();
     Scene scene;
     scene.name = name;
-    auto lines = [](const std::string& s) {
-        std::vector<std::string> out;
-        std::istringstream in(s);
-        for (std::string line; std::getline(in, line);)
-            if (!line.empty()) out.push_back(clip(line, 300));
-        return out;
-    };
-    if (!ok) {
-        std::string message;
-        for (const std::string& line : lines(err)) message += (message.empty() ? "" : "; ") + line;
-        fail(name, "", "glTF parse error: " + (message.empty() ? std::string("unknown") : message));
-    }
-    for (const std::string& line : lines(err + warn)) scene.warnings.push_back(name + ": " + line);
+    parseDocument(name, data, size, baseDir, file, model, scene.warnings);
     Loader(name, model, scene, limits).run();
     return scene;
 }

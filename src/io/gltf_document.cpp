@@ -1,0 +1,326 @@
+// The glTF document before the loader reads it: GLB layout, JSON depth, URIs and strides checked on the
+// raw text, then parsed by tinygltf with filesystem callbacks confined to the scene's folder.
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "io/gltf_internal.h"
+
+namespace tessera::gltf {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+
+std::string clip(std::string_view s, size_t max) {
+    std::string out(s.substr(0, max));
+    if (s.size() > max) out += "...";
+    for (char& c : out)
+        if (static_cast<unsigned char>(c) < 0x20) c = ' ';
+    return out;
+}
+
+[[noreturn]] void fail(const std::string& file, const std::string& object, const std::string& what) {
+    throw SceneError(file + ": " + (object.empty() ? "" : object + ": ") + what);
+}
+
+std::string at(const char* array, size_t index) { return std::string(array) + "[" + std::to_string(index) + "]"; }
+
+// A total for messages: exact below 2^53 (totals are summed in double so that they cannot wrap).
+std::string amount(double v) {
+    if (v < 9007199254740992.0) return std::to_string(uint64_t(v));
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.3g", v);
+    return buf;
+}
+
+std::string sizeText(double bytes) {
+    char buf[48];
+    if (bytes >= double(1 << 30))
+        std::snprintf(buf, sizeof buf, "%.2f GiB", bytes / double(1 << 30));
+    else if (bytes >= double(1 << 20))
+        std::snprintf(buf, sizeof buf, "%.1f MiB", bytes / double(1 << 20));
+    else
+        std::snprintf(buf, sizeof buf, "%.0f bytes", bytes);
+    return buf;
+}
+
+namespace {
+
+constexpr int kMaxJsonDepth = 64;  // glTF itself needs ~6; extras get the rest
+constexpr uint64_t kMaxExternalFileBytes = uint64_t(1) << 32;
+
+// The JSON text of a GLB container (header and chunk layout checked), or the whole input.
+std::string_view jsonText(const std::string& file, const unsigned char* data, size_t size, bool& binary) {
+    binary = size >= 4 && std::memcmp(data, "glTF", 4) == 0;
+    if (!binary) return {reinterpret_cast<const char*>(data), size};
+    auto u32 = [&](size_t offset) {
+        return uint32_t(data[offset]) | uint32_t(data[offset + 1]) << 8 | uint32_t(data[offset + 2]) << 16 |
+               uint32_t(data[offset + 3]) << 24;
+    };
+    if (size < 20) fail(file, "GLB header", "the file is too short (" + std::to_string(size) + " bytes)");
+    if (u32(4) != 2) fail(file, "GLB header", "version " + std::to_string(u32(4)) + " is not 2");
+    const uint64_t length = u32(8);
+    if (length > size) fail(file, "GLB header", "length " + std::to_string(length) + " exceeds the file size");
+    const uint64_t jsonLength = u32(12);
+    if (u32(16) != 0x4E4F534Au) fail(file, "GLB chunk 0", "the first chunk is not JSON");
+    if (jsonLength == 0 || 20 + jsonLength > length) fail(file, "GLB chunk 0", "length exceeds the file");
+    if (jsonLength % 4 != 0) fail(file, "GLB chunk 0", "length is not a multiple of 4");
+    const uint64_t binStart = 20 + jsonLength;
+    if (binStart < length) {
+        if (binStart + 8 > length) fail(file, "GLB chunk 1", "truncated chunk header");
+        const uint64_t binLength = u32(size_t(binStart));
+        if (u32(size_t(binStart) + 4) != 0x004E4942u) fail(file, "GLB chunk 1", "the second chunk is not BIN");
+        if (binStart + 8 + binLength > length) fail(file, "GLB chunk 1", "length exceeds the file");
+        if (binLength % 4 != 0) fail(file, "GLB chunk 1", "length is not a multiple of 4");
+    }
+    std::string_view text(reinterpret_cast<const char*>(data) + 20, size_t(jsonLength));
+    while (!text.empty() && text.back() == '\0') text.remove_suffix(1);  // padded with NULs instead of spaces
+    return text;
+}
+
+// Caps nesting depth before any recursive parser (tinygltf's extras reader is one) sees the text.
+void checkJsonDepth(const std::string& file, std::string_view text) {
+    int depth = 0;
+    bool inString = false;
+    for (size_t i = 0; i < text.size(); ++i) {
+        const char c = text[i];
+        if (inString) {
+            if (c == '\\')
+                ++i;
+            else if (c == '"')
+                inString = false;
+        } else if (c == '"') {
+            inString = true;
+        } else if (c == '{' || c == '[') {
+            if (++depth > kMaxJsonDepth)
+                fail(file, "",
+                     "JSON nesting deeper than " + std::to_string(kMaxJsonDepth) + " levels (at byte " +
+                         std::to_string(i) + ")");
+        } else if (c == '}' || c == ']') {
+            --depth;
+        }
+    }
+}
+
+std::string percentDecode(const std::string& s) {
+    auto hex = [](char c) -> int {
+        if (c >= '0' && c <= '9') return c - '0';
+        if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+        if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+        return -1;
+    };
+    std::string out;
+    for (size_t i = 0; i < s.size(); ++i) {
+        if (s[i] == '%' && i + 2 < s.size() && hex(s[i + 1]) >= 0 && hex(s[i + 2]) >= 0) {
+            out += char(hex(s[i + 1]) * 16 + hex(s[i + 2]));
+            i += 2;
+        } else if (s[i] == '+') {
+            out += ' ';  // as tinygltf's decoder does
+        } else {
+            out += s[i];
+        }
+    }
+    return out;
+}
+
+// Checks buffers[].uri and images[].uri (data URIs are sized, file URIs must stay in the folder) and
+// bufferViews[].byteStride, on the raw JSON, so that the messages can name the object.
+void checkDocument(const std::string& file, const Json& root, const std::string& baseDir) {
+    auto check = [&](const char* array, bool isBuffer) {
+        const auto it = root.find(array);
+        if (it == root.end() || !it->is_array()) return;
+        for (size_t i = 0; i < it->size(); ++i) {
+            const Json& object = (*it)[i];
+            if (!object.is_object()) continue;  // tinygltf reports it
+            if (const auto lengthIt = object.find("byteLength");
+                isBuffer && lengthIt != object.end() && lengthIt->is_number() && !(lengthIt->get<double>() >= 1))
+                fail(file, at(array, i), "byteLength " + clip(lengthIt->dump()) + " is not at least 1");
+            const auto uriIt = object.find("uri");
+            if (uriIt == object.end()) continue;
+            const std::string name = at(array, i);
+            if (!uriIt->is_string()) fail(file, name, "uri is not a string");
+            const std::string& uri = uriIt->get_ref<const std::string&>();
+            if (uri.rfind("data:", 0) == 0) {
+                const size_t comma = uri.find(',');
+                if (comma == std::string::npos || comma < 12 || uri.compare(comma - 7, 7, ";base64") != 0)
+                    fail(file, name, "data URI is not base64");
+                if (isBuffer) {
+                    const auto lengthIt = object.find("byteLength");
+                    if (lengthIt != object.end() && lengthIt->is_number_unsigned()) {
+                        const uint64_t payload = (uint64_t(uri.size() - comma - 1) * 3 + 3) / 4;  // upper bound
+                        const uint64_t byteLength = lengthIt->get<uint64_t>();
+                        if (byteLength > payload)
+                            fail(file, name,
+                                 "byteLength " + std::to_string(byteLength) + " exceeds the data URI's payload");
+                    }
+                }
+                continue;
+            }
+            const std::string decoded = percentDecode(uri);
+            if (decoded.empty()) fail(file, name, "uri is empty");
+            const size_t colon = decoded.find(':'), slash = decoded.find_first_of("/\\");
+            if (colon != std::string::npos && (slash == std::string::npos || colon < slash))
+                fail(file, name, "uri '" + clip(uri) + "' has a scheme; only relative paths and data: URIs are read");
+            if (decoded[0] == '/' || decoded[0] == '\\' || decoded.find('\0') != std::string::npos)
+                fail(file, name,
+                     "uri '" + clip(uri) + "' is an absolute path; only files in the scene's folder are read");
+            size_t start = 0;
+            while (start <= decoded.size()) {
+                size_t end = decoded.find_first_of("/\\", start);
+                if (end == std::string::npos) end = decoded.size();
+                if (decoded.compare(start, end - start, "..") == 0)
+                    fail(file, name, "uri '" + clip(uri) + "' leaves the scene's folder ('..')");
+                start = end + 1;
+            }
+            if (baseDir.empty())
+                fail(file, name,
+                     "uri '" + clip(uri) + "' names an external file, but no folder was given to read it from");
+            std::error_code ec;
+            if (!fs::is_regular_file(fs::path(baseDir) / decoded, ec))
+                fail(file, name, "file '" + clip(uri) + "' not found in " + baseDir);
+        }
+    };
+    check("buffers", true);
+    check("images", false);
+    // bufferView strides: tinygltf rejects bad ones too, but without naming the view.
+    if (const auto it = root.find("bufferViews"); it != root.end() && it->is_array())
+        for (size_t i = 0; i < it->size(); ++i) {
+            const Json& view = (*it)[i];
+            if (!view.is_object()) continue;
+            const auto stride = view.find("byteStride");
+            if (stride == view.end()) continue;
+            if (!stride->is_number_unsigned() || stride->get<uint64_t>() < 4 || stride->get<uint64_t>() > 252 ||
+                stride->get<uint64_t>() % 4 != 0)
+                fail(file, at("bufferViews", i),
+                     "byteStride " + clip(stride->dump()) + " is not a multiple of 4 in [4, 252]");
+        }
+}
+
+// Filesystem callbacks: no shell expansion, nothing outside the scene's folder.
+
+struct FsContext {
+    fs::path base;  // absolute, lexically normal, no trailing separator; empty = no file access
+};
+
+bool insideBase(const FsContext& ctx, const std::string& path) {
+    if (ctx.base.empty()) return false;
+    std::error_code ec;
+    const fs::path p = fs::absolute(fs::path(path), ec).lexically_normal();
+    if (ec) return false;
+    auto b = ctx.base.begin(), pi = p.begin();
+    for (; b != ctx.base.end(); ++b, ++pi)
+        if (pi == p.end() || *pi != *b) return false;
+    return pi != p.end();
+}
+
+bool fsFileExists(const std::string& path, void* user) {
+    const auto& ctx = *static_cast<const FsContext*>(user);
+    std::error_code ec;
+    return insideBase(ctx, path) && fs::is_regular_file(path, ec);
+}
+
+std::string fsExpandFilePath(const std::string& path, void*) { return path; }
+
+bool fsReadWholeFile(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
+    const auto& ctx = *static_cast<const FsContext*>(user);
+    if (!insideBase(ctx, path)) {
+        if (err) *err += "refused to read '" + clip(path) + "' outside the scene's folder\n";
+        return false;
+    }
+    std::ifstream in(path, std::ios::binary | std::ios::ate);
+    if (!in) {
+        if (err) *err += "cannot open '" + clip(path) + "'\n";
+        return false;
+    }
+    const std::streamoff size = in.tellg();
+    if (size < 0 || uint64_t(size) > kMaxExternalFileBytes) {
+        if (err) *err += "'" + clip(path) + "' is too large\n";
+        return false;
+    }
+    out->resize(size_t(size));
+    in.seekg(0);
+    if (size > 0 && !in.read(reinterpret_cast<char*>(out->data()), size)) {
+        if (err) *err += "cannot read '" + clip(path) + "'\n";
+        return false;
+    }
+    return true;
+}
+
+bool fsWriteWholeFile(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+    if (err) *err += "the loader never writes files\n";
+    return false;
+}
+
+// Image "loader": keeps the encoded bytes for a later, checked decode. Images in a bufferView are
+// not touched at all here: tinygltf 2.7.0 hands them over without a range check.
+bool deferImage(tinygltf::Image* image, const int, std::string*, std::string*, int, int, const unsigned char* bytes,
+                int size, void*) {
+    if (image->bufferView >= 0) return true;
+    if (bytes && size > 0) image->image.assign(bytes, bytes + size);
+    image->as_is = true;
+    return true;
+}
+
+}  // namespace
+
+void parseDocument(const std::string& name, const unsigned char* data, size_t size, const std::string& baseDir,
+                   std::vector<unsigned char>* file, tinygltf::Model& model, std::vector<std::string>& warnings) {
+    if (!data || size == 0) fail(name, "", "the file is empty");
+    if (size > std::numeric_limits<unsigned int>::max()) fail(name, "", "the file is larger than 4 GiB");
+    bool binary = false;
+    const std::string_view text = jsonText(name, data, size, binary);
+    checkJsonDepth(name, text);
+    Json root;
+    try {
+        root = Json::parse(text.begin(), text.end());
+    } catch (const Json::exception& e) {
+        fail(name, "", std::string("invalid JSON: ") + clip(e.what(), 200));
+    }
+    if (!root.is_object()) fail(name, "", "the JSON document is not an object");
+
+    FsContext ctx;
+    std::string base;
+    if (!baseDir.empty()) {
+        std::error_code ec;
+        ctx.base = fs::absolute(fs::path(baseDir), ec).lexically_normal();
+        if (ec) fail(name, "", "cannot resolve the folder '" + clip(baseDir) + "'");
+        if (!ctx.base.has_filename() && ctx.base.has_parent_path() && ctx.base != ctx.base.root_path())
+            ctx.base = ctx.base.parent_path();
+        base = ctx.base.string();
+    }
+    checkDocument(name, root, base);
+
+    tinygltf::TinyGLTF gltf;
+    gltf.SetFsCallbacks(
+        tinygltf::FsCallbacks{&fsFileExists, &fsExpandFilePath, &fsReadWholeFile, &fsWriteWholeFile, &ctx});
+    gltf.SetImageLoader(&deferImage, nullptr);
+    std::string err, warn;
+    bool ok = false;
+    try {  // tinygltf 2.7.0 can throw, e.g. std::out_of_range for a GLB buffer of byteLength 0 (fuzz_render)
+        ok = binary ? gltf.LoadBinaryFromMemory(&model, &err, &warn, data, unsigned(size), base)
+                    : gltf.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(data), unsigned(size),
+                                               base);
+    } catch (const std::exception& e) {
+        fail(name, "", std::string("glTF parse error: ") + clip(e.what(), 200));
+    }
+    if (file) std::vector<unsigned char>().swap(*file);
+    root = Json();
+    auto lines = [](const std::string& s) {
+        std::vector<std::string> out;
+        std::istringstream in(s);
+        for (std::string line; std::getline(in, line);)
+            if (!line.empty()) out.push_back(clip(line, 300));
+        return out;
+    };
+    if (!ok) {
+        std::string message;
+        for (const std::string& line : lines(err)) message += (message.empty() ? "" : "; ") + line;
+        fail(name, "", "glTF parse error: " + (message.empty() ? std::string("unknown") : message));
+    }
+}
+
+}  // namespace tessera::gltf

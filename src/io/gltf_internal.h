@@ -1,0 +1,73 @@
+// Internals of the glTF loader (gltf.cpp), one file per thing a file is checked for: the raw document
+// before and during parsing (gltf_document.cpp), buffers and accessors (gltf_accessors.cpp), and
+// images (texture_decode.cpp). Every failure throws SceneError naming the file, the object and the problem.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include <tiny_gltf.h>
+
+#include "tessera/scene.h"
+
+namespace tessera::gltf {
+
+inline constexpr uint64_t kMaxAccessorElements = uint64_t(1) << 26;  // 67M vertices/indices per accessor
+inline constexpr uint64_t kMaxUnbackedElements = uint64_t(1) << 20;  // accessors without a bufferView (zeros)
+
+// --- Messages (gltf_document.cpp) ---
+std::string clip(std::string_view s, size_t max = 120);  // at most max characters, control characters blanked
+[[noreturn]] void fail(const std::string& file, const std::string& object, const std::string& what);
+std::string at(const char* array, size_t index);  // "array[index]"
+std::string amount(double v);                     // a count summed in double, exact below 2^53
+std::string sizeText(double bytes);               // "1.5 MiB"
+
+// --- The document (gltf_document.cpp) ---
+// Parses data (JSON or GLB) after the checks tinygltf lacks; external URIs resolve against baseDir and
+// must stay inside it. `file`, if given, holds data: it is released once parsed. tinygltf's warnings
+// are appended to warnings.
+void parseDocument(const std::string& name, const unsigned char* data, size_t size, const std::string& baseDir,
+                   std::vector<unsigned char>* file, tinygltf::Model& model, std::vector<std::string>& warnings);
+
+// --- Buffers and accessors (gltf_accessors.cpp) ---
+struct Document {
+    const std::string& file;  // for messages
+    const tinygltf::Model& model;
+};
+
+// The bytes of bufferViews[index], checked against its buffer; user names who asks, for messages.
+std::pair<const unsigned char*, size_t> bufferViewBytes(const Document& doc, int index, const std::string& user);
+
+template <class V>  // float for attributes, uint32_t for indices: what the geometry keeps, so no wider copy
+struct AccessorData {
+    std::vector<V> values;  // count * components
+    size_t count = 0;
+    int components = 0;
+};
+
+// Reads accessors[index], used by `user` as `role` (for messages), into V: uint32_t for indices
+// (exact), else float. Range, stride, alignment, sparse and finiteness are checked.
+template <class V>
+AccessorData<V> readAccessor(const Document& doc, int index, int expectedType, const std::string& user,
+                             const char* role);
+
+// --- Images (texture_decode.cpp) ---
+enum class ColorSpace : uint8_t {
+    Srgb,    // colour images: rgb sRGB-decoded to linear, alpha linear
+    Linear,  // data images (normal, occlusion): every channel as stored
+};
+
+// The decoded bytes a scene's textures may take, and what they take so far (16 B per texel, mips included).
+struct TextureBudget {
+    uint64_t limitBytes = 0;
+    double usedBytes = 0;
+};
+
+// Decodes a PNG, JPEG or BMP image (object names it in messages) into a texture with its mip chain.
+// Sizes are checked against the header before decoding and against budget before anything is allocated.
+Texture decodeTexture(const std::string& file, const std::string& object, const unsigned char* bytes, size_t size,
+                      ColorSpace space, TextureBudget& budget);
+
+}  // namespace tessera::gltf
