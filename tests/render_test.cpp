@@ -236,7 +236,7 @@ TEST_CASE("shareTiles gives each worker the tiles it binned, within its part of 
 }
 
 TEST_CASE("the tile stage's timings add up: per-tile times within the stage's wall-clock", "[render][threads]") {
-    // Tiles are timed with tileTicks() and converted to ms against steady_clock over the whole stage:
+    // Tiles are timed with tileTicks(), and the stage's sums converted to ms against steady_clock over it:
     // each thread's tiles lie within the stage, so their sum is at most threads x its wall-clock.
     const BusyScene scene(7);
     const Camera camera = lookAt({1, 2, 6}, {0, 0, -10}, {0, 1, 0}, 1.1, 0.1, kInfinity);
@@ -251,12 +251,13 @@ TEST_CASE("the tile stage's timings add up: per-tile times within the stage's wa
         CHECK(stats.rasterMs > 0);
         CHECK(stats.shadeMs > 0);
         CHECK(stats.rasterMs + stats.shadeMs <= threads * stats.tilesMs * 1.001);
-        float costs = 0;
+        // The schedule's per-tile costs are the same ticks, kept unconverted: only their ratios order tiles.
+        size_t timed = 0;
         for (float cost : renderer.state().schedule.cost) {
-            CHECK((cost >= 0 && cost <= stats.tilesMs * 1.001));
-            costs += cost;
+            CHECK(cost >= 0);
+            timed += cost > 0;
         }
-        CHECK(costs == Approx(stats.rasterMs + stats.shadeMs).epsilon(1e-3));  // the same ticks, per tile
+        CHECK(timed == renderer.state().schedule.cost.size());  // every tile ran, and took time
     }
 }
 

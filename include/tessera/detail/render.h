@@ -68,7 +68,7 @@ struct TileSchedule {
     std::vector<int> firsts;  // worker w's share of order: [firsts[w], firsts[w + 1])
     std::vector<int> owner,
         shares;               // per tile, reused: the worker that binned most of its triangles; order's next order
-    std::vector<float> cost;  // per tile: the previous frame's raster + shade time, ms
+    std::vector<float> cost;  // per tile: the previous frame's raster + shade time, in ticks (only ratios matter)
     int costColumns = 0;      // the tilesX cost was measured with (a new layout starts from row order)
 };
 
@@ -136,7 +136,7 @@ void render(Renderer& handle, const Camera& camera, std::span<const Draw> draws,
         }
         resolveTile<OpaqueShader<Shader>>(renderer.bins.grid, info, scratch.visibility, scratch.colors, target);
         const uint64_t t2 = tileTicks();
-        renderer.schedule.cost[size_t(tile)] = float(ticksBetween(t0, t2));  // in ms below
+        renderer.schedule.cost[size_t(tile)] = float(ticksBetween(t0, t2));
         scratch.rasterTicks += ticksBetween(t0, t1);
         scratch.shadeTicks += ticksBetween(t1, t2);
     });
@@ -144,7 +144,6 @@ void render(Renderer& handle, const Camera& camera, std::span<const Draw> draws,
     stats.tilesMs = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
     const uint64_t stageTicks = ticksBetween(startTicks, tileTicks());
     const double msPerTick = stageTicks > 0 ? stats.tilesMs / double(stageTicks) : 0.0;
-    for (float& cost : renderer.schedule.cost) cost = float(cost * msPerTick);  // every tile ran this frame
     for (auto& s : renderer.scratch) {
         stats.fragmentsShaded += s->fragments;
         stats.rasterMs += double(s->rasterTicks) * msPerTick;
