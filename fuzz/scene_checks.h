@@ -40,7 +40,7 @@ inline void checkScene(const tessera::Scene& s) {
     for (const auto& m : s.materials) {
         TESSERA_FUZZ_REQUIRE(finite3(m.ambient) && finite3(m.diffuse) && finite3(m.specular) && finite3(m.emissive));
         TESSERA_FUZZ_REQUIRE(std::isfinite(m.shininess) && m.shininess >= 0);
-        TESSERA_FUZZ_REQUIRE(m.baseColorTexture >= -1 && m.baseColorTexture < int(s.textures.size()));
+        TESSERA_FUZZ_REQUIRE(m.baseColorTexture.index >= -1 && m.baseColorTexture.index < int(s.textures.size()));
     }
     for (const auto& t : s.textures) {
         TESSERA_FUZZ_REQUIRE(!t.levels.empty());

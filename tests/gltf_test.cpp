@@ -121,7 +121,7 @@ TEST_CASE("minimal triangle: geometry, identity instance, glTF default material"
     CHECK(m.shininess == 1.0f);            // 2/1 - 2 = 0, clamped to 1
     CHECK(m.emissive == glm::vec3(0.0f));
     CHECK_FALSE(m.doubleSided);
-    CHECK(m.baseColorTexture == -1);
+    CHECK(m.baseColorTexture.index == -1);
     CHECK_FALSE(s.camera.has_value());
     CHECK(s.lights.empty());
 }
@@ -487,9 +487,9 @@ TEST_CASE("base colour texture: sRGB decode, mip chain, sampler", "[gltf]") {
     d.scene({d.node({{"mesh", 0}})});
     const Scene s = loadText(d.gltf());
     REQUIRE(s.textures.size() == 2);
-    CHECK(s.materials[0].baseColorTexture == 0);
-    CHECK(s.materials[1].baseColorTexture == 1);
-    CHECK(s.materials[2].baseColorTexture == 0);
+    CHECK(s.materials[0].baseColorTexture.index == 0);
+    CHECK(s.materials[1].baseColorTexture.index == 1);
+    CHECK(s.materials[2].baseColorTexture.index == 0);
 
     const Texture& t = s.textures[0];
     CHECK(t.wrapS == Wrap::ClampToEdge);
@@ -779,7 +779,7 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
         fs::current_path(dir.path);
         const std::string message = errorOf([&] { loadGltf(path); });
         fs::current_path(cwd);
-        expect(message, {"poc.gltf", "images[0]"});
+        CHECK(message == "<no error>");  // no texture reads the image, so it need not exist
         CHECK_FALSE(fs::exists(dir.path / "poc"));
     }
     SECTION("missing external buffer and image files") {
@@ -789,10 +789,18 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
         doc["buffers"] = json::array({{{"byteLength", 36}, {"uri", "missing.bin"}}});
         const std::string path = dir.write("miss.gltf", doc.dump()).string();
         expect(errorOf([&] { loadGltf(path); }), {"miss.gltf", "buffers[0]", "missing.bin"});
+        // An image is required only where the contract reads it: a base colour texture's, not a
+        // metallic-roughness texture's (nor an image no texture uses).
         Doc e = triangleDoc();
         e.j["images"] = json::array({{{"uri", "missing.png"}}});
+        e.j["textures"] = json::array({{{"source", 0}}});
+        e.j["materials"] = json::array({{{"pbrMetallicRoughness", {{"metallicRoughnessTexture", {{"index", 0}}}}}}});
+        e.j["meshes"][0]["primitives"][0]["material"] = 0;
         const std::string path2 = dir.write("miss2.gltf", e.gltf()).string();
-        expect(errorOf([&] { loadGltf(path2); }), {"miss2.gltf", "images[0]", "missing.png"});
+        CHECK(errorOf([&] { loadGltf(path2); }) == "<no error>");
+        e.j["materials"][0]["pbrMetallicRoughness"] = {{"baseColorTexture", {{"index", 0}}}};
+        const std::string path3 = dir.write("miss3.gltf", e.gltf()).string();
+        expect(errorOf([&] { loadGltf(path3); }), {"miss3.gltf", "images[0]", "missing.png"});
     }
     SECTION("data URI shorter than byteLength") {
         Doc d = triangleDoc();

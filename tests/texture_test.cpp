@@ -211,7 +211,7 @@ Scene checkerFloor() {
     Scene s;
     s.textures.push_back(checkerTexture(64, 64, 8));
     Material m = phongMaterial({1, 1, 1}, {0, 0, 0}, {0, 0, 0}, 1);
-    m.baseColorTexture = 0;
+    m.baseColorTexture.index = 0;
     addGeometry(s, planeGeometry({0, 0, -99}, {0, 0, 100}, {20, 0, 0}, {200, 40}), addMaterial(s, m));
     s.lights.push_back(directionalLight({0, -1, 0}, {0, 0, 0}, {0, 0, 0}, {1, 1, 1}));
     return s;

@@ -19,6 +19,8 @@ struct Mesh {
     std::span<const glm::vec3> normals;    // model space; empty = flat face normals
     std::span<const glm::vec2> uvs;        // TEXCOORD_0; empty = none
     std::span<const uint32_t> indices;     // triangle list; empty = positions taken in threes
+    std::span<const glm::vec2> uvs1;       // TEXCOORD_1; empty = none
+    std::span<const glm::vec4> colors;     // COLOR_0, linear RGBA; empty = none (white)
 };
 
 struct Draw {

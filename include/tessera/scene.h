@@ -20,6 +20,8 @@ struct Geometry {
     std::vector<glm::vec3> positions;
     std::vector<glm::vec3> normals;  // empty = flat face normals
     std::vector<glm::vec2> uvs;      // TEXCOORD_0; empty = none
+    std::vector<glm::vec2> uvs1;     // TEXCOORD_1; empty = none (or no texture of its materials reads it)
+    std::vector<glm::vec4> colors;   // COLOR_0 as linear RGBA; empty = none (white)
     std::vector<uint32_t> indices;   // empty = non-indexed
 };
 
@@ -47,10 +49,32 @@ struct Texture {
     Filter mipFilter = Filter::Linear;  // between levels
 };
 
+// A material's use of a texture: which one, the UV set it reads, and KHR_texture_transform's map of that set.
+struct TextureRef {
+    int index = -1;               // into Scene::textures; -1 = none
+    uint8_t texCoord = 0;         // 0: TEXCOORD_0 (Geometry::uvs), 1: TEXCOORD_1 (Geometry::uvs1)
+    bool transformed = false;     // false: transform is the identity
+    glm::mat3x2 transform{1.0f};  // uv' = transform * (u, v, 1), that is T * R * S
+};
+
+enum class AlphaMode : uint8_t { Opaque, Mask, Blend };
+
+// Phong coefficients as docs/scene-and-lighting.md resolves them from a glTF material. Per fragment,
+// diffuse and ambient are multiplied by the base colour's texel and COLOR_0, emissive by its texel,
+// the ambient term by occlusion, and (specular-glossiness) specular and shininess follow its texture.
 struct Material {
-    glm::vec3 ambient{1.0f}, diffuse{1.0f}, specular{0.0f}, emissive{0.0f};
+    glm::vec3 ambient{1.0f}, diffuse{1.0f}, specular{0.0f}, emissive{0.0f};  // emissive: strength included
     float shininess = 1.0f;
-    int baseColorTexture = -1;  // index into Scene::textures, or -1
+    glm::vec4 baseColor{1.0f};  // baseColorFactor (or diffuseFactor): the unlit colour, and alpha
+    TextureRef baseColorTexture, emissiveTexture, occlusionTexture;
+    float occlusionStrength = 1.0f;
+    TextureRef specularGlossinessTexture;  // KHR_materials_pbrSpecularGlossiness's, sRGB rgb + linear alpha
+    bool specularFromTexture = false;      // specular *= its rgb (no explicit extras.phong.specular)
+    bool shininessFromTexture = false;     // shininess from roughness 1 - glossiness * its alpha, per fragment
+    float glossiness = 1.0f;               // glossinessFactor (shininessFromTexture)
+    AlphaMode alphaMode = AlphaMode::Opaque;
+    float alphaCutoff = 0.5f;  // Mask
+    bool unlit = false;        // KHR_materials_unlit: the colour is the base colour, no light
     bool doubleSided = false;
 };
 
@@ -76,6 +100,14 @@ struct Scene {
     std::optional<Camera> camera;       // the first camera node, when there is one
     std::vector<std::string> warnings;  // skipped primitives and the like
 };
+
+// Phong shininess for a glTF roughness r (clamped to [0, 1]): 2 / max(a^2, 1e-4) - 2 with a = r^2, in [1, 2048].
+template <class T>
+T shininessForRoughness(T roughness) {
+    const T r = roughness > T(0) ? (roughness < T(1) ? roughness : T(1)) : T(0), a = r * r, a2 = a * a;
+    const T s = T(2) / (a2 > T(1e-4) ? a2 : T(1e-4)) - T(2);
+    return s > T(1) ? (s < T(2048) ? s : T(2048)) : T(1);
+}
 
 // A file that cannot be used. The message names the file, the glTF object and the problem,
 // for example "scene.gltf: accessors[3]: byteOffset + count * stride exceeds bufferViews[1]".
@@ -105,6 +137,9 @@ bool usesCameraRig(const Scene& scene, LightSource source);
 // The lights a frame seen by camera is lit by, in world space: scene.lights, or the camera rig, two
 // grey directional lights fixed to the camera (a key light from the upper right, a dimmer fill from the left).
 std::vector<Light> frameLights(const Scene& scene, const Camera& camera, LightSource source = LightSource::Auto);
+
+// Whether a texture of m reads TEXCOORD_1.
+bool readsTexCoord1(const Material& m);
 
 // Draws for the rasterizer, pointing into scene (which must outlive them).
 std::vector<Draw> sceneDraws(const Scene& scene);

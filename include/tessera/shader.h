@@ -26,6 +26,8 @@ enum Varying : uint32_t {
     kVaryPosition = 1,  // world-space position
     kVaryNormal = 2,    // world-space normal (and the face normal)
     kVaryUV = 4,        // TEXCOORD_0 and its screen-space derivatives
+    kVaryUV1 = 8,       // TEXCOORD_1 and its derivatives, where the draw has them
+    kVaryColor = 16,    // COLOR_0, where the draw has it
 };
 
 // One triangle visible in a tile, prepared at its first visible block: what interpolation needs, and
@@ -36,19 +38,22 @@ struct SlotVaryings {
     double q[3], q1[3], q2[3];
     // Each varying component as {value at vertex 0 of the screen triangle, change to vertex 1, to vertex 2}
     // (the screen triangle is the source triangle, or a piece of it cut by clipping).
-    T position[3][3], normal[3][3], uv[2][3];
+    T position[3][3], normal[3][3], uv[2][3], uv1[2][3], color[4][3];
     T faceNormal[3];                     // kVaryNormal: unit geometric normal, front side
     uint32_t draw, primitive, material;  // index of the Draw, triangle index within the draw, Draw::material
+    uint32_t varyings;                   // the shader's varyings that the draw has (kVaryUV1, kVaryColor may lack)
     bool backFacing;
 };
 
 // A batch of up to 16 fragments of one material: the pixels of one 4x4 block, structure of arrays.
-// The lanes may come from different triangles (everything but the material is per lane).
+// The lanes may come from different triangles (everything but the material and the varyings present
+// is per lane).
 template <class T>
 struct Fragments {
     uint32_t mask = 0;                           // bit i set: lane i is covered and visible
     int x0 = 0, y0 = 0;                          // pixel of lane 0; lane i is pixel (x0 + i % 4, y0 + i / 4)
     uint32_t material = 0;                       // Draw::material of every lane
+    uint32_t varyings = 0;                       // the varyings every lane has (SlotVaryings::varyings)
     uint32_t backFacing = 0;                     // bit i set: lane i's triangle is back-facing
     const SlotVaryings<T>* triangles = nullptr;  // the tile's visible triangles, indexed by `triangle`
     alignas(64) uint32_t triangle[kBatchLanes];  // lane i's triangle: triangles[triangle[i]] (lanes in mask only)
@@ -57,6 +62,10 @@ struct Fragments {
     alignas(64) T uv[2][kBatchLanes];            // kVaryUV
     alignas(64) T duvdx[2][kBatchLanes];         // kVaryUV: d(uv)/dx per pixel
     alignas(64) T duvdy[2][kBatchLanes];
+    alignas(64) T uv1[2][kBatchLanes];     // kVaryUV1
+    alignas(64) T duv1dx[2][kBatchLanes];  // kVaryUV1: d(uv1)/dx per pixel
+    alignas(64) T duv1dy[2][kBatchLanes];
+    alignas(64) T color[4][kBatchLanes];  // kVaryColor
 
     // The triangle of lane i, which must be in mask: its draw, primitive and face normal.
     const SlotVaryings<T>& triangleOf(int lane) const { return triangles[triangle[lane]]; }

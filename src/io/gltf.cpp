@@ -69,7 +69,7 @@ private:
     TextureBudget budget_{limits_.textureBytes};
     static constexpr uint32_t kSkipped = ~0u;
     std::map<std::pair<int, int>, uint32_t> geometryOf_;  // (mesh, primitive) -> Scene::geometries, or kSkipped
-    std::map<int, int> textureOf_;                        // glTF texture -> Scene::textures
+    std::map<std::pair<int, int>, int> textureOf_;        // (glTF texture, ColorSpace) -> Scene::textures
     int defaultMaterial_ = -1;
     std::vector<int> parent_;
     bool warnedSkin_ = false;
@@ -81,8 +81,11 @@ private:
         scene_.warnings.push_back(file_ + ": " + object + ": " + what);
     }
 
+    // The extensions docs/scene-and-lighting.md defines; any other one a file requires is refused.
     void checkExtensions() {
-        static const std::unordered_set<std::string> supported = {"KHR_lights_punctual", "KHR_mesh_quantization"};
+        static const std::unordered_set<std::string> supported = {
+            "KHR_lights_punctual", "KHR_mesh_quantization",           "KHR_texture_transform",
+            "KHR_materials_unlit", "KHR_materials_emissive_strength", "KHR_materials_pbrSpecularGlossiness"};
         for (const std::string& ext : m_.extensionsRequired)
             if (!supported.count(ext)) fail("extensionsRequired", "extension '" + clip(ext) + "' is not supported");
     }
@@ -119,35 +122,129 @@ private:
 
     // --- Materials -----------------------------------------------------------------------------
 
+    double number(const tinygltf::Value& v, const char* key, double fallback, const std::string& object,
+                  const std::string& what) const {
+        const tinygltf::Value* n = member(v, key);
+        if (!n) return fallback;
+        if (!n->IsNumber() || !std::isfinite(n->GetNumberAsDouble())) fail(object, what + " is not a number");
+        return n->GetNumberAsDouble();
+    }
+
+    // An array of `size` finite numbers at v[key], or fallback.
+    std::vector<double> numbers(const tinygltf::Value& v, const char* key, std::vector<double> fallback,
+                                const std::string& object, const std::string& what) const {
+        const tinygltf::Value* a = member(v, key);
+        if (!a) return fallback;
+        if (!a->IsArray() || a->ArrayLen() != fallback.size())
+            fail(object, what + " is not an array of " + std::to_string(fallback.size()) + " numbers");
+        for (size_t i = 0; i < fallback.size(); ++i) {
+            const tinygltf::Value& e = a->Get(int(i));
+            if (!e.IsNumber() || !std::isfinite(e.GetNumberAsDouble()))
+                fail(object, what + " is not an array of " + std::to_string(fallback.size()) + " numbers");
+            fallback[i] = e.GetNumberAsDouble();
+        }
+        return fallback;
+    }
+
     Material convertMaterial(size_t index) {
         const tinygltf::Material& src = m_.materials[index];
         const std::string object = at("materials", index);
         const auto& pbr = src.pbrMetallicRoughness;
         Material mat;
-        const glm::vec3 base = factor3(pbr.baseColorFactor, 4, object, "pbrMetallicRoughness.baseColorFactor");
-        if (!std::isfinite(pbr.roughnessFactor)) fail(object, "roughnessFactor is not finite");
-        const double roughness = std::clamp(pbr.roughnessFactor, 0.0, 1.0);
         const tinygltf::Value* phong = phongOf(src.extras, object);
-
-        mat.diffuse = readVec3(phong, "diffuse", object).value_or(base);
+        const auto extension = [&](const char* name) -> const tinygltf::Value* {
+            const auto it = src.extensions.find(name);
+            if (it == src.extensions.end()) return nullptr;
+            if (!it->second.IsObject()) fail(object, std::string("extensions.") + name + " is not an object");
+            return &it->second;
+        };
+        const tinygltf::Value* specGloss = extension("KHR_materials_pbrSpecularGlossiness");
+        glm::vec4 base;
+        double roughness;
+        glm::vec3 defaultSpecular;
+        if (specGloss) {  // replaces metallic-roughness
+            const std::string what = "KHR_materials_pbrSpecularGlossiness.";
+            const std::vector<double> d =
+                numbers(*specGloss, "diffuseFactor", {1, 1, 1, 1}, object, what + "diffuseFactor");
+            const std::vector<double> sp =
+                numbers(*specGloss, "specularFactor", {1, 1, 1}, object, what + "specularFactor");
+            mat.glossiness = float(
+                std::clamp(number(*specGloss, "glossinessFactor", 1.0, object, what + "glossinessFactor"), 0.0, 1.0));
+            base = {toFloat(d[0]), toFloat(d[1]), toFloat(d[2]), toFloat(d[3])};
+            defaultSpecular = {toFloat(sp[0]), toFloat(sp[1]), toFloat(sp[2])};
+            roughness = 1.0 - mat.glossiness;
+            if (const tinygltf::Value* t = member(*specGloss, "diffuseTexture"))
+                mat.baseColorTexture = textureRef(*t, object, what + "diffuseTexture", ColorSpace::Srgb);
+            if (const tinygltf::Value* t = member(*specGloss, "specularGlossinessTexture"))
+                mat.specularGlossinessTexture =
+                    textureRef(*t, object, what + "specularGlossinessTexture", ColorSpace::Srgb);
+        } else {
+            const glm::vec3 rgb = factor3(pbr.baseColorFactor, 4, object, "pbrMetallicRoughness.baseColorFactor");
+            base = {rgb, toFloat(pbr.baseColorFactor[3])};
+            if (!std::isfinite(pbr.roughnessFactor)) fail(object, "roughnessFactor is not finite");
+            roughness = std::clamp(pbr.roughnessFactor, 0.0, 1.0);
+            defaultSpecular = glm::vec3(float((1.0 - roughness) * 0.5));
+            if (pbr.baseColorTexture.index >= 0)
+                mat.baseColorTexture = textureRef(pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord,
+                                                  pbr.baseColorTexture.extensions, object,
+                                                  "pbrMetallicRoughness.baseColorTexture", ColorSpace::Srgb);
+        }
+        mat.baseColor = base;
+        mat.diffuse = readVec3(phong, "diffuse", object).value_or(glm::vec3(base));
         mat.ambient = readVec3(phong, "ambient", object).value_or(mat.diffuse);
-        mat.specular = readVec3(phong, "specular", object).value_or(glm::vec3(float((1.0 - roughness) * 0.5)));
-        const double a = roughness * roughness;
-        mat.shininess = float(std::clamp(2.0 / std::max(a * a, 1e-4) - 2.0, 1.0, 2048.0));
+        const std::optional<glm::vec3> specular = readVec3(phong, "specular", object);
+        mat.specular = specular.value_or(defaultSpecular);
+        mat.specularFromTexture = mat.specularGlossinessTexture.index >= 0 && !specular;
+        mat.shininess = shininessForRoughness(roughness);
+        mat.shininessFromTexture = mat.specularGlossinessTexture.index >= 0;
         if (const tinygltf::Value* s = phong ? member(*phong, "shininess") : nullptr) {
             if (!s->IsNumber() || !std::isfinite(s->GetNumberAsDouble()))
                 fail(object, "extras.phong.shininess is not a number");
             mat.shininess = toFloat(std::max(0.0, s->GetNumberAsDouble()));
+            mat.shininessFromTexture = false;
         }
-        mat.emissive = factor3(src.emissiveFactor, 3, object, "emissiveFactor");
+        double strength = 1.0;
+        if (const tinygltf::Value* e = extension("KHR_materials_emissive_strength")) {
+            strength = number(*e, "emissiveStrength", 1.0, object, "KHR_materials_emissive_strength.emissiveStrength");
+            if (strength < 0) fail(object, "KHR_materials_emissive_strength.emissiveStrength is negative");
+        }
+        const glm::dvec3 emissive(factor3(src.emissiveFactor, 3, object, "emissiveFactor"));
+        for (int c = 0; c < 3; ++c) mat.emissive[c] = toFloat(emissive[c] * strength);
+        if (src.emissiveTexture.index >= 0)
+            mat.emissiveTexture =
+                textureRef(src.emissiveTexture.index, src.emissiveTexture.texCoord, src.emissiveTexture.extensions,
+                           object, "emissiveTexture", ColorSpace::Srgb);
+        if (src.occlusionTexture.index >= 0) {
+            if (!std::isfinite(src.occlusionTexture.strength)) fail(object, "occlusionTexture.strength is not finite");
+            mat.occlusionStrength = toFloat(src.occlusionTexture.strength);
+            mat.occlusionTexture =
+                textureRef(src.occlusionTexture.index, src.occlusionTexture.texCoord, src.occlusionTexture.extensions,
+                           object, "occlusionTexture", ColorSpace::Linear);
+        }
+        if (src.normalTexture.index >= 0) warnNormalMap(object);
+        if (src.alphaMode == "MASK") {
+            mat.alphaMode = AlphaMode::Mask;
+            if (!std::isfinite(src.alphaCutoff)) fail(object, "alphaCutoff is not finite");
+            mat.alphaCutoff = toFloat(src.alphaCutoff);
+        } else if (src.alphaMode == "BLEND") {
+            mat.alphaMode = AlphaMode::Blend;
+        } else if (!src.alphaMode.empty() && src.alphaMode != "OPAQUE") {
+            fail(object, "alphaMode '" + clip(src.alphaMode) + "' is not OPAQUE, MASK or BLEND");
+        }
+        if (mat.alphaMode != AlphaMode::Opaque) warnAlpha(object, src.alphaMode);
+        mat.unlit = extension("KHR_materials_unlit") != nullptr;
         mat.doubleSided = src.doubleSided;
-        if (pbr.baseColorTexture.index >= 0) {
-            if (pbr.baseColorTexture.texCoord != 0)
-                warn(object, "baseColorTexture uses TEXCOORD_" + std::to_string(pbr.baseColorTexture.texCoord) +
-                                 "; only TEXCOORD_0 is read");
-            mat.baseColorTexture = texture(pbr.baseColorTexture.index, object);
-        }
         return mat;
+    }
+
+    bool warnedNormalMap_ = false, warnedAlpha_ = false;
+    void warnNormalMap(const std::string& object) {
+        if (!warnedNormalMap_) warn(object, "normal maps are not applied yet (the interpolated normal is used)");
+        warnedNormalMap_ = true;
+    }
+    void warnAlpha(const std::string& object, const std::string& mode) {
+        if (!warnedAlpha_) warn(object, "alphaMode " + mode + " is not applied yet (drawn as OPAQUE)");
+        warnedAlpha_ = true;
     }
 
     uint32_t defaultMaterial() {
@@ -164,19 +261,61 @@ private:
 
     // --- Textures ------------------------------------------------------------------------------
 
-    int texture(int index, const std::string& user) {
+    // A material's texture reference: textures[index] read through UV set texCoord, transformed by
+    // KHR_texture_transform when `extensions` has it (its texCoord overrides). role names it in messages.
+    TextureRef textureRef(int index, int texCoord, const tinygltf::ExtensionMap& extensions, const std::string& user,
+                          const std::string& role, ColorSpace space) {
+        TextureRef ref;
+        if (const auto it = extensions.find("KHR_texture_transform"); it != extensions.end()) {
+            const tinygltf::Value& t = it->second;
+            const std::string what = role + ".extensions.KHR_texture_transform.";
+            const std::vector<double> offset = numbers(t, "offset", {0, 0}, user, what + "offset");
+            const std::vector<double> scale = numbers(t, "scale", {1, 1}, user, what + "scale");
+            const double rotation = number(t, "rotation", 0.0, user, what + "rotation");
+            if (member(t, "texCoord")) texCoord = int(number(t, "texCoord", 0.0, user, what + "texCoord"));
+            const double c = std::cos(rotation), s = std::sin(rotation);
+            // uv' = T R S uv, R = [[cos, sin], [-sin, cos]] on the column (u, v) (docs/scene-and-lighting.md).
+            const glm::dmat3x2 m(c * scale[0], -s * scale[0], s * scale[1], c * scale[1], offset[0], offset[1]);
+            ref.transform = glm::mat3x2(m);
+            for (int col = 0; col < 3; ++col)
+                for (int row = 0; row < 2; ++row)
+                    if (!std::isfinite(ref.transform[col][row])) fail(user, what + " overflows float");
+            ref.transformed = m != glm::dmat3x2(1.0);
+        }
+        if (texCoord < 0 || texCoord > 1)
+            fail(user, role + ".texCoord " + std::to_string(texCoord) + " is not supported (only TEXCOORD_0 and _1)");
+        ref.texCoord = uint8_t(texCoord);
+        ref.index = texture(index, user, role, space);
+        return ref;
+    }
+    // The same from an extension's textureInfo object.
+    TextureRef textureRef(const tinygltf::Value& info, const std::string& user, const std::string& role,
+                          ColorSpace space) {
+        const tinygltf::Value* index = member(info, "index");
+        if (!index || !index->IsInt()) fail(user, role + ".index is not an integer");
+        tinygltf::ExtensionMap extensions;
+        if (const tinygltf::Value* e = member(info, "extensions"); e && e->IsObject())
+            for (const std::string& key : e->Keys()) extensions[key] = e->Get(key);
+        return textureRef(index->GetNumberAsInt(), int(number(info, "texCoord", 0.0, user, role + ".texCoord")),
+                          extensions, user, role, space);
+    }
+
+    // Scene::textures index of glTF texture `index` decoded in `space`, decoding it on first use; -1
+    // for a texture without an image source (an extension image), with a warning.
+    int texture(int index, const std::string& user, const std::string& role, ColorSpace space) {
         if (index < 0 || size_t(index) >= m_.textures.size())
-            fail(user, "baseColorTexture.index " + std::to_string(index) + " does not exist");
-        if (auto it = textureOf_.find(index); it != textureOf_.end()) return it->second;
+            fail(user, role + ".index " + std::to_string(index) + " does not exist");
+        const auto key = std::make_pair(index, int(space));
+        if (auto it = textureOf_.find(key); it != textureOf_.end()) return it->second;
         const tinygltf::Texture& src = m_.textures[size_t(index)];
         const std::string object = at("textures", size_t(index));
         if (src.source < 0) {
-            warn(object, "no image source (an extension image?); the base colour texture is ignored");
-            return textureOf_[index] = -1;
+            warn(object, "no image source (an extension image?); " + role + " is ignored");
+            return textureOf_[key] = -1;
         }
         if (size_t(src.source) >= m_.images.size())
             fail(object, "source " + std::to_string(src.source) + " does not exist");
-        Texture tex = decodeImage(size_t(src.source), ColorSpace::Srgb);
+        Texture tex = decodeImage(size_t(src.source), space);
         if (src.sampler >= 0) {
             if (size_t(src.sampler) >= m_.samplers.size())
                 fail(object, "sampler " + std::to_string(src.sampler) + " does not exist");
@@ -184,7 +323,7 @@ private:
         }
         const int result = int(scene_.textures.size());
         scene_.textures.push_back(std::move(tex));
-        return textureOf_[index] = result;
+        return textureOf_[key] = result;
     }
 
     void applySampler(const tinygltf::Sampler& s, const std::string& object, Texture& tex) const {
@@ -254,7 +393,7 @@ private:
             bytes = img.image.data();
             size = img.image.size();
         } else {
-            fail(object, img.uri.empty() ? "no image data" : "could not read '" + clip(img.uri) + "'");
+            fail(object, img.uri.empty() ? "no image data" : "file '" + clip(img.uri) + "' not found or not readable");
         }
         return decodeTexture(file_, object, bytes, size, space, budget_);
     }
@@ -311,6 +450,22 @@ private:
         };
         readAttribute("NORMAL", TINYGLTF_TYPE_VEC3, g.normals);
         readAttribute("TEXCOORD_0", TINYGLTF_TYPE_VEC2, g.uvs);
+        readAttribute("TEXCOORD_1", TINYGLTF_TYPE_VEC2, g.uvs1);
+        if (const auto color = p.attributes.find("COLOR_0"); color != p.attributes.end()) {
+            // VEC3 or VEC4 (alpha 1); normalized integers decode to [0, 1] (readAccessor).
+            const int type = size_t(color->second) < m_.accessors.size() &&
+                                     m_.accessors[size_t(color->second)].type == TINYGLTF_TYPE_VEC3
+                                 ? TINYGLTF_TYPE_VEC3
+                                 : TINYGLTF_TYPE_VEC4;
+            const AccessorData<float> data = readAccessor<float>(doc_, color->second, type, object, "COLOR_0");
+            if (data.count != vertexCount)
+                fail(object, "COLOR_0 has " + std::to_string(data.count) + " elements, POSITION has " +
+                                 std::to_string(vertexCount));
+            g.colors.assign(data.count, glm::vec4(1.0f));
+            for (size_t i = 0; i < data.count; ++i)
+                for (int c = 0; c < data.components; ++c)
+                    g.colors[i][c] = data.values[i * size_t(data.components) + size_t(c)];
+        }
         if (p.indices >= 0) {
             AccessorData<uint32_t> indices =
                 readAccessor<uint32_t>(doc_, p.indices, TINYGLTF_TYPE_SCALAR, object, "indices");

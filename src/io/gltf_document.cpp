@@ -176,6 +176,9 @@ void checkDocument(const std::string& file, const Json& root, const std::string&
                     fail(file, name, "uri '" + clip(uri) + "' leaves the scene's folder ('..')");
                 start = end + 1;
             }
+            // An image file need not exist until the loader decodes it: only the images that
+            // docs/scene-and-lighting.md reads are required (gltf.cpp, decodeImage).
+            if (!isBuffer) continue;
             if (baseDir.empty())
                 fail(file, name,
                      "uri '" + clip(uri) + "' names an external file, but no folder was given to read it from");

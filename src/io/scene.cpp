@@ -22,6 +22,13 @@ Bounds sceneBounds(const Scene& scene) {
     return b;
 }
 
+bool readsTexCoord1(const Material& m) {
+    for (const TextureRef* t :
+         {&m.baseColorTexture, &m.emissiveTexture, &m.occlusionTexture, &m.specularGlossinessTexture})
+        if (t->index >= 0 && t->texCoord == 1) return true;
+    return false;
+}
+
 bool usesCameraRig(const Scene& scene, LightSource source) {
     return source == LightSource::CameraRig || (source == LightSource::Auto && scene.lights.empty());
 }
@@ -81,10 +88,12 @@ std::vector<Draw> sceneDraws(const Scene& scene) {
         d.mesh.positions = g.positions;
         d.mesh.normals = g.normals;
         d.mesh.uvs = g.uvs;
+        d.mesh.colors = g.colors;
         d.mesh.indices = g.indices;
         d.worldFromModel = inst.worldFromModel;
-        const bool doubleSided = inst.material < scene.materials.size() && scene.materials[inst.material].doubleSided;
-        d.cull = doubleSided ? CullMode::None : CullMode::Back;
+        const Material* m = inst.material < scene.materials.size() ? &scene.materials[inst.material] : nullptr;
+        if (m && readsTexCoord1(*m)) d.mesh.uvs1 = g.uvs1;  // else no shader reads it: not interpolated
+        d.cull = m && m->doubleSided ? CullMode::None : CullMode::Back;
         d.material = inst.material;
         draws.push_back(d);
     }

@@ -221,8 +221,10 @@ PhongStats renderPhong(Renderer& renderer, const Scene& scene, std::span<const D
     PhongFrame frame;
     preparePhongFrame(scene, frameLights(scene, camera, options.lights), camera, target.width, target.height,
                       options.cullEpsilon, frame);
+    // The textured shader when anything varies over a material: a texture, or COLOR_0.
     bool textured = false;
-    for (const Material& m : scene.materials) textured |= m.baseColorTexture >= 0;
+    for (const Material& m : scene.materials) textured |= m.baseColorTexture.index >= 0 || hasSurfaceMaps(m);
+    for (const Draw& d : draws) textured |= !d.mesh.colors.empty();
     if (options.reference) {
         // Double precision everywhere; culling only where it is exact (range) or what epsilon allows.
         auto run = [&]<bool kTextured>() {

@@ -416,18 +416,42 @@ TESSERA_INLINE Vec3<V> normalizeOr(const Vec3<V>& v, Fallback&& fallback, float 
 // Threshold below which an interpolated normal counts as (near) zero: |n| < 1e-6.
 inline constexpr float kTinyNormal2 = 1e-12f;
 
-// The fragment's colour from its light sums (the contract's E + Ma T sum(att La) + Md T sum(att spot Ld
-// N.L) + Ms sum(att spot Ls pow), T the texture's colour). No NaN or Inf leaves here.
+// A fragment's material terms that vary per lane (docs/scene-and-lighting.md, "Real-world assets"): the
+// base colour's texel times COLOR_0 (it multiplies Ma and Md), E with its texel, the occlusion factor
+// of the ambient term, Ms (with a specular-glossiness texel) and the shininess.
 template <class V>
-TESSERA_INLINE Vec3<V> combinePhong(const Material& material, LightSums<V> sum, const Vec3<V>& texture) {
+struct SurfaceLanes {
+    Vec3<V> base, emissive;
+    V occlusion;
+    Vec3<V> specular;
+    V shininess;
+};
+
+// The fragment's colour from its light sums (the contract's E + Ma T ao sum(att La) + Md T sum(att spot
+// Ld N.L) + Ms sum(att spot Ls pow), T the base colour's texel x COLOR_0). Surface is Vec3<V> (T only:
+// E, Ms constant, ao 1) or SurfaceLanes<V>. No NaN or Inf leaves here.
+template <class V, class Surface>
+TESSERA_INLINE Vec3<V> combinePhong(const Material& material, LightSums<V> sum, const Surface& surface) {
     auto combine = [&] {
         Vec3<V> c;
-        c.x = material.emissive.x + (material.ambient.x * texture.x) * sum.ambient.x +
-              (material.diffuse.x * texture.x) * sum.diffuse.x + material.specular.x * sum.specular.x;
-        c.y = material.emissive.y + (material.ambient.y * texture.y) * sum.ambient.y +
-              (material.diffuse.y * texture.y) * sum.diffuse.y + material.specular.y * sum.specular.y;
-        c.z = material.emissive.z + (material.ambient.z * texture.z) * sum.ambient.z +
-              (material.diffuse.z * texture.z) * sum.diffuse.z + material.specular.z * sum.specular.z;
+        if constexpr (std::is_same_v<Surface, SurfaceLanes<V>>) {
+            const Vec3<V>& t = surface.base;
+            const V ao = surface.occlusion;
+            c.x = surface.emissive.x + (material.ambient.x * t.x) * (sum.ambient.x * ao) +
+                  (material.diffuse.x * t.x) * sum.diffuse.x + surface.specular.x * sum.specular.x;
+            c.y = surface.emissive.y + (material.ambient.y * t.y) * (sum.ambient.y * ao) +
+                  (material.diffuse.y * t.y) * sum.diffuse.y + surface.specular.y * sum.specular.y;
+            c.z = surface.emissive.z + (material.ambient.z * t.z) * (sum.ambient.z * ao) +
+                  (material.diffuse.z * t.z) * sum.diffuse.z + surface.specular.z * sum.specular.z;
+        } else {
+            const Vec3<V>& texture = surface;
+            c.x = material.emissive.x + (material.ambient.x * texture.x) * sum.ambient.x +
+                  (material.diffuse.x * texture.x) * sum.diffuse.x + material.specular.x * sum.specular.x;
+            c.y = material.emissive.y + (material.ambient.y * texture.y) * sum.ambient.y +
+                  (material.diffuse.y * texture.y) * sum.diffuse.y + material.specular.y * sum.specular.y;
+            c.z = material.emissive.z + (material.ambient.z * texture.z) * sum.ambient.z +
+                  (material.diffuse.z * texture.z) * sum.diffuse.z + material.specular.z * sum.specular.z;
+        }
         return c;
     };
     Vec3<V> c = combine();
@@ -454,10 +478,11 @@ TESSERA_INLINE Vec3<V> combinePhong(const Material& material, LightSums<V> sum, 
 
 // Shades lanes of type V (VFloat: all 16 lanes at once; double: one lane). Inputs per lane; faceNormal()
 // gives the unit geometric normals (front side), called only where an interpolated normal is (near) zero.
-template <bool kSpecialized, PowMode P, RsqrtMode R, class V, class FaceNormal>
+// surface: the base colour's texel (Vec3<V>) or every per-lane material term (SurfaceLanes<V>).
+template <bool kSpecialized, PowMode P, RsqrtMode R, class V, class FaceNormal, class Surface>
 TESSERA_INLINE Vec3<V> shadePhong(const PhongFrame& frame, const Material& material, const PhongTileLights& tile,
                                   const Vec3<V>& pos, Vec3<V> n, FaceNormal&& faceNormal, LaneMask<V> flipNormal,
-                                  const Vec3<V>& texture) {
+                                  const Surface& texture) {
     using S = LaneScalar<V>;
     const V zero = broadcast<V>(0.0f);  // (not sum{}: GCC zeroes that with a slow rep stos)
     LightSums<V> sum{{zero, zero, zero}, {zero, zero, zero}, {zero, zero, zero}};
@@ -480,9 +505,11 @@ TESSERA_INLINE Vec3<V> shadePhong(const PhongFrame& frame, const Material& mater
     const Vec3<V> view = normalizeOr<R>(
         toEye, [&] { return n; }, 0.0f);
     // Libm is the exact path (the reference's); the generic loop is the unspecialized baseline.
-    const SpecularPower<V> power{broadcast<V>(material.shininess),
-                                 kSpecialized && P != PowMode::Libm ? integerExponent(material.shininess) : kNotInteger,
-                                 material.shininess > 0.0f ? 0.0f : -1.0f};  // pow(0, 0) = 1: every lit lane needs it
+    SpecularPower<V> power{broadcast<V>(material.shininess),
+                           kSpecialized && P != PowMode::Libm ? integerExponent(material.shininess) : kNotInteger,
+                           material.shininess > 0.0f ? 0.0f : -1.0f};  // pow(0, 0) = 1: every lit lane needs it
+    if constexpr (std::is_same_v<Surface, SurfaceLanes<V>>)
+        if (material.shininessFromTexture) power = {texture.shininess, kNotInteger, 0.0f};  // shininess >= 1
     const LightInputs<V> in{pos, n, view, 2.0f * dot(n, view)};
     if (kSpecialized && material.specular == glm::vec3(0.0f)) {
         addTileLights<kSpecialized, false, false, P, R>(frame, tile, in, power, sum);
@@ -501,11 +528,76 @@ TESSERA_INLINE Vec3<V> shadePhong(const PhongFrame& frame, const Material& mater
 
     return combinePhong(material, sum, texture);
 }
-// The shader functor. Scalar float: 16-lane SIMD; Scalar double: the reference, lane by lane.
+// A material texture's sample for lane `lane` of f: its UV set, through KHR_texture_transform (the
+// derivatives too, by the transform's linear part).
+template <class T>
+glm::vec<4, T> sampleMaterialTexture(const Scene& scene, const TextureRef& ref, const Fragments<T>& f, int lane) {
+    const bool set1 = ref.texCoord == 1;
+    if (set1 && !(f.varyings & kVaryUV1)) return sampleTexture<T>(scene.textures[size_t(ref.index)], 0, 0, 0, 0, 0, 0);
+    T u = set1 ? f.uv1[0][lane] : f.uv[0][lane], v = set1 ? f.uv1[1][lane] : f.uv[1][lane];
+    T dudx = set1 ? f.duv1dx[0][lane] : f.duvdx[0][lane], dvdx = set1 ? f.duv1dx[1][lane] : f.duvdx[1][lane];
+    T dudy = set1 ? f.duv1dy[0][lane] : f.duvdy[0][lane], dvdy = set1 ? f.duv1dy[1][lane] : f.duvdy[1][lane];
+    if (ref.transformed) {
+        const glm::mat3x2& m = ref.transform;
+        const auto apply = [&](T& x, T& y, T w) {
+            const T nx = T(m[0][0]) * x + T(m[1][0]) * y + w * T(m[2][0]);
+            y = T(m[0][1]) * x + T(m[1][1]) * y + w * T(m[2][1]);
+            x = nx;
+        };
+        apply(u, v, T(1));
+        apply(dudx, dvdx, T(0));
+        apply(dudy, dvdy, T(0));
+    }
+    return sampleTexture<T>(scene.textures[size_t(ref.index)], u, v, dudx, dvdx, dudy, dvdy);
+}
+
+// The per-lane material terms of lane `lane` (SurfaceLanes), and the base colour's alpha.
+template <class T>
+struct SurfaceSample {
+    T base[4], emissive[3], occlusion, specular[3], shininess;
+};
+template <class T>
+SurfaceSample<T> sampleSurface(const Scene& scene, const Material& m, const Fragments<T>& f, int lane) {
+    SurfaceSample<T> s{{1, 1, 1, 1},
+                       {m.emissive.x, m.emissive.y, m.emissive.z},
+                       1,
+                       {m.specular.x, m.specular.y, m.specular.z},
+                       m.shininess};
+    if (m.baseColorTexture.index >= 0) {
+        const glm::vec<4, T> t = sampleMaterialTexture(scene, m.baseColorTexture, f, lane);
+        for (int c = 0; c < 4; ++c) s.base[c] = t[c];
+    }
+    if (f.varyings & kVaryColor)
+        for (int c = 0; c < 4; ++c) s.base[c] *= f.color[c][lane];
+    s.base[3] *= T(m.baseColor.w);
+    if (m.emissiveTexture.index >= 0) {
+        const glm::vec<4, T> t = sampleMaterialTexture(scene, m.emissiveTexture, f, lane);
+        for (int c = 0; c < 3; ++c) s.emissive[c] *= t[c];
+    }
+    if (m.occlusionTexture.index >= 0)
+        s.occlusion =
+            T(1) + T(m.occlusionStrength) * (sampleMaterialTexture(scene, m.occlusionTexture, f, lane).x - T(1));
+    if (m.specularGlossinessTexture.index >= 0) {
+        const glm::vec<4, T> t = sampleMaterialTexture(scene, m.specularGlossinessTexture, f, lane);
+        if (m.specularFromTexture)
+            for (int c = 0; c < 3; ++c) s.specular[c] *= t[c];
+        if (m.shininessFromTexture) s.shininess = shininessForRoughness(T(1) - T(m.glossiness) * t.w);
+    }
+    return s;
+}
+
+// Whether a material reads anything per lane beyond the base colour's texel (SurfaceLanes).
+inline bool hasSurfaceMaps(const Material& m) {
+    return m.emissiveTexture.index >= 0 || m.occlusionTexture.index >= 0 || m.specularGlossinessTexture.index >= 0;
+}
+
+// The shader functor. Scalar float: 16-lane SIMD; Scalar double: the reference, lane by lane. kTextured:
+// some material reads a texture or COLOR_0 (the varyings they need are interpolated only then).
 template <class ScalarT, bool kTextured, bool kSpecialized = true, PowMode P = kDefaultPow, RsqrtMode R = kDefaultRsqrt>
 struct PhongShader {
     using Scalar = ScalarT;
-    static constexpr uint32_t kVaryings = kVaryPosition | kVaryNormal | (kTextured ? kVaryUV : 0u);
+    static constexpr uint32_t kVaryings =
+        kVaryPosition | kVaryNormal | (kTextured ? kVaryUV | kVaryUV1 | kVaryColor : 0u);
     static constexpr bool kOpaque = true;  // alpha is 1
     using TileState = PhongTileLights;
 
@@ -520,28 +612,40 @@ struct PhongShader {
     }
 
     void shade(const Fragments<Scalar>& f, const TileState& tile, ColorBatch& out) const {
-        const Material& material = frame->scene->materials[f.material];
+        const Scene& scene = *frame->scene;
+        const Material& material = scene.materials[f.material];
         const uint32_t flip = material.doubleSided ? f.backFacing : 0u;
-        const Texture* texture = kTextured && material.baseColorTexture >= 0
-                                     ? &frame->scene->textures[size_t(material.baseColorTexture)]
-                                     : nullptr;
+        // What varies per lane: nothing (constant material), the base colour (texel, COLOR_0), or more.
+        const bool perLane = kTextured && (material.baseColorTexture.index >= 0 || (f.varyings & kVaryColor) ||
+                                           hasSurfaceMaps(material));
+        const bool maps = kTextured && hasSurfaceMaps(material);
         if constexpr (std::is_same_v<Scalar, double>) {
             for (int lane = 0; lane < kBatchLanes; ++lane) {
                 if (!(f.mask >> lane & 1)) continue;
-                Vec3<double> tex{1.0, 1.0, 1.0};
-                if (texture) {
-                    const auto t = sampleTexture<double>(*texture, f.uv[0][lane], f.uv[1][lane], f.duvdx[0][lane],
-                                                         f.duvdx[1][lane], f.duvdy[0][lane], f.duvdy[1][lane]);
-                    tex = {t.x, t.y, t.z};
+                const SurfaceSample<double> m = perLane ? sampleSurface(scene, material, f, lane)
+                                                        : SurfaceSample<double>{{1, 1, 1, 1}, {}, 1, {}, 0};
+                const Vec3<double> base{m.base[0], m.base[1], m.base[2]};
+                if (material.unlit) {
+                    store(out, lane, toFloat(material.baseColor.x * base.x), toFloat(material.baseColor.y * base.y),
+                          toFloat(material.baseColor.z * base.z));
+                    continue;
                 }
                 const auto faceNormal = [&] {
                     const auto& t = f.triangleOf(lane);
                     return Vec3<double>{t.faceNormal[0], t.faceNormal[1], t.faceNormal[2]};
                 };
-                const Vec3<double> c = shadePhong<kSpecialized, P, R>(
-                    *frame, material, tile, Vec3<double>{f.position[0][lane], f.position[1][lane], f.position[2][lane]},
-                    Vec3<double>{f.normal[0][lane], f.normal[1][lane], f.normal[2][lane]}, faceNormal,
-                    (flip >> lane & 1) != 0, tex);
+                const Vec3<double> pos{f.position[0][lane], f.position[1][lane], f.position[2][lane]};
+                const Vec3<double> n{f.normal[0][lane], f.normal[1][lane], f.normal[2][lane]};
+                const bool flipped = (flip >> lane & 1) != 0;
+                const Vec3<double> c =
+                    maps ? shadePhong<kSpecialized, P, R>(
+                               *frame, material, tile, pos, n, faceNormal, flipped,
+                               SurfaceLanes<double>{base,
+                                                    {m.emissive[0], m.emissive[1], m.emissive[2]},
+                                                    m.occlusion,
+                                                    {m.specular[0], m.specular[1], m.specular[2]},
+                                                    m.shininess})
+                         : shadePhong<kSpecialized, P, R>(*frame, material, tile, pos, n, faceNormal, flipped, base);
                 store(out, lane, toFloat(c.x), toFloat(c.y), toFloat(c.z));
             }
         } else {
@@ -550,17 +654,34 @@ struct PhongShader {
             for (int base = 0; base < kBatchLanes; base += kSimdLanes) {
                 const uint32_t stepMask = (f.mask >> base) & kStepMask;
                 if (!stepMask) continue;
-                Vec3<VFloat> tex{splat(1.0f), splat(1.0f), splat(1.0f)};
-                if (texture) {
+                const VFloat one = splat(1.0f);
+                Vec3<VFloat> tex{one, one, one};
+                SurfaceLanes<VFloat> surface{};
+                if (perLane) {
+                    surface = {tex,
+                               {splat(material.emissive.x), splat(material.emissive.y), splat(material.emissive.z)},
+                               one,
+                               {splat(material.specular.x), splat(material.specular.y), splat(material.specular.z)},
+                               splat(material.shininess)};
                     for (int i = 0; i < kSimdLanes; ++i) {
                         if (!(stepMask >> i & 1)) continue;
-                        const int lane = base + i;
-                        const auto t = sampleTexture<float>(*texture, f.uv[0][lane], f.uv[1][lane], f.duvdx[0][lane],
-                                                            f.duvdx[1][lane], f.duvdy[0][lane], f.duvdy[1][lane]);
-                        tex.x[i] = t.x;
-                        tex.y[i] = t.y;
-                        tex.z[i] = t.z;
+                        const SurfaceSample<float> m = sampleSurface(scene, material, f, base + i);
+                        tex.x[i] = m.base[0], tex.y[i] = m.base[1], tex.z[i] = m.base[2];
+                        surface.emissive.x[i] = m.emissive[0], surface.emissive.y[i] = m.emissive[1];
+                        surface.emissive.z[i] = m.emissive[2];
+                        surface.occlusion[i] = m.occlusion;
+                        surface.specular.x[i] = m.specular[0], surface.specular.y[i] = m.specular[1];
+                        surface.specular.z[i] = m.specular[2];
+                        surface.shininess[i] = m.shininess;
                     }
+                    surface.base = tex;
+                }
+                if (material.unlit) {
+                    storeFloats(out.rgba[0] + base, material.baseColor.x * tex.x);
+                    storeFloats(out.rgba[1] + base, material.baseColor.y * tex.y);
+                    storeFloats(out.rgba[2] + base, material.baseColor.z * tex.z);
+                    storeFloats(out.rgba[3] + base, one);
+                    continue;
                 }
                 auto lanes = [&](const float(&v)[3][kBatchLanes]) {
                     return Vec3<VFloat>{loadFloats(v[0] + base), loadFloats(v[1] + base), loadFloats(v[2] + base)};
@@ -576,12 +697,15 @@ struct PhongShader {
                     }
                     return v;
                 };
-                const Vec3<VFloat> c = shadePhong<kSpecialized, P, R>(
-                    *frame, material, tile, lanes(f.position), lanes(f.normal), faceNormal, lanesOf(flip, base), tex);
+                const Vec3<VFloat> c =
+                    maps ? shadePhong<kSpecialized, P, R>(*frame, material, tile, lanes(f.position), lanes(f.normal),
+                                                          faceNormal, lanesOf(flip, base), surface)
+                         : shadePhong<kSpecialized, P, R>(*frame, material, tile, lanes(f.position), lanes(f.normal),
+                                                          faceNormal, lanesOf(flip, base), tex);
                 storeFloats(out.rgba[0] + base, c.x);  // finite: shadePhong saturates
                 storeFloats(out.rgba[1] + base, c.y);
                 storeFloats(out.rgba[2] + base, c.z);
-                storeFloats(out.rgba[3] + base, splat(1.0f));
+                storeFloats(out.rgba[3] + base, one);
             }
         }
     }

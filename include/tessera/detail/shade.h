@@ -88,13 +88,23 @@ void prepareSlot(const FrameView& frame, const SetupTriangle& tri, const TileTri
             for (int c = 0; c < 3; ++c) setup(nc[c], s.normal[c]);
         }
     }
-    if (varyings & kVaryUV) {
-        const auto& uvs = draw.mesh.uvs;
-        for (int c = 0; c < 2; ++c) {
+    // A vertex attribute of the source corners, component by component.
+    auto setupAttribute = [&](const auto& values, auto& out) {
+        for (size_t c = 0; c < std::size(out); ++c) {
             double a[3];
-            for (int k = 0; k < 3; ++k) a[k] = uvs.empty() ? 0.0 : double(uvs[corner[k]][c]);
-            setup(a, s.uv[c]);
+            for (int k = 0; k < 3; ++k) a[k] = values.empty() ? 0.0 : double(values[corner[k]][int(c)]);
+            setup(a, out[c]);
         }
+    };
+    s.varyings = varyings & ~(kVaryUV1 | kVaryColor);
+    if (varyings & kVaryUV) setupAttribute(draw.mesh.uvs, s.uv);
+    if ((varyings & kVaryUV1) && !draw.mesh.uvs1.empty()) {
+        setupAttribute(draw.mesh.uvs1, s.uv1);
+        s.varyings |= kVaryUV1;
+    }
+    if ((varyings & kVaryColor) && !draw.mesh.colors.empty()) {
+        setupAttribute(draw.mesh.colors, s.color);
+        s.varyings |= kVaryColor;
     }
 }
 
@@ -118,17 +128,23 @@ TESSERA_INLINE void interpolateStep(const SlotVaryings<T>& s, uint32_t index, co
         for (int c = 0; c < 3; ++c) put(f.position[c] + base, lerp(s.position[c]));
     if (varyings & kVaryNormal)
         for (int c = 0; c < 3; ++c) put(f.normal[c] + base, lerp(s.normal[c]));
-    if (varyings & kVaryUV) {
+    if (varyings & (kVaryUV | kVaryUV1)) {
         // d(lk)/dx = (dqk/dx - lk * dq/dx) / q
         const V dl1dx = (pq1.dx - l1 * pq.dx) * w, dl1dy = (pq1.dy - l1 * pq.dy) * w;
         const V dl2dx = (pq2.dx - l2 * pq.dx) * w, dl2dy = (pq2.dy - l2 * pq.dy) * w;
-        for (int c = 0; c < 2; ++c) {
-            const T(&a)[3] = s.uv[c];
-            put(f.uv[c] + base, lerp(a));
-            put(f.duvdx[c] + base, dl1dx * a[1] + dl2dx * a[2]);
-            put(f.duvdy[c] + base, dl1dy * a[1] + dl2dy * a[2]);
-        }
+        auto uvSet = [&](const T(&uv)[2][3], T(&out)[2][kBatchLanes], T(&dx)[2][kBatchLanes], T(&dy)[2][kBatchLanes]) {
+            for (int c = 0; c < 2; ++c) {
+                const T(&a)[3] = uv[c];
+                put(out[c] + base, lerp(a));
+                put(dx[c] + base, dl1dx * a[1] + dl2dx * a[2]);
+                put(dy[c] + base, dl1dy * a[1] + dl2dy * a[2]);
+            }
+        };
+        if (varyings & kVaryUV) uvSet(s.uv, f.uv, f.duvdx, f.duvdy);
+        if ((varyings & kVaryUV1) && (s.varyings & kVaryUV1)) uvSet(s.uv1, f.uv1, f.duv1dx, f.duv1dy);
     }
+    if ((varyings & kVaryColor) && (s.varyings & kVaryColor))
+        for (int c = 0; c < 4; ++c) put(f.color[c] + base, lerp(s.color[c]));
     put(f.triangle + base, index);
 }
 
@@ -151,6 +167,7 @@ void interpolate(const SlotVaryings<T>& s, uint32_t index, int bx, int by, uint3
     }
     f.mask |= lanes;
     f.material = s.material;
+    f.varyings = s.varyings;
     f.backFacing = (f.backFacing & ~lanes) | (s.backFacing ? lanes : 0u);
 }
 
@@ -246,7 +263,7 @@ uint64_t shadeTile(const FrameView& frame, const TileInfo& info, std::span<const
                 }
                 const uint32_t index = scratch.slotOf[id];
                 const SlotVaryings<T>& slot = scratch.slots[index];
-                if (fragments.mask && slot.material != fragments.material) {
+                if (fragments.mask && (slot.material != fragments.material || slot.varyings != fragments.varyings)) {
                     flush(fragments, colors[blockIndex], firstBatch);
                     firstBatch = false;
                 }

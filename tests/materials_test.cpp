@@ -1,0 +1,294 @@
+// Real-world glTF materials as docs/scene-and-lighting.md ("Real-world assets") defines them, each
+// rendered from a small document and checked at pixel centres against the contract's equations
+// evaluated here in double: base colour x texture x COLOR_0, both UV sets, KHR_texture_transform,
+// emissive textures and strength, occlusion, unlit and specular-glossiness materials, quantized
+// attributes, and which images and extensions a file may leave out or require.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <functional>
+#include <numbers>
+#include <random>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "support/gltf_builder.h"
+#include "support/scenes.h"
+#include "tessera/gltf.h"
+#include "tessera/phong.h"
+
+using namespace tessera;
+using namespace tessera::test;
+using namespace tessera::gltf_builder;
+
+namespace {
+
+constexpr int kSize = 8;  // image and texture: 8 x 8, one texel per pixel
+
+double srgbDecode(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
+
+// An 8x8 RGBA8 image of distinct values, as bytes (row 0 first) and as [0, 1] values.
+struct Image {
+    std::vector<uint8_t> bytes;
+    glm::dvec4 at(int x, int y) const {
+        const uint8_t* p = &bytes[size_t(y * kSize + x) * 4];
+        return glm::dvec4(p[0], p[1], p[2], p[3]) / 255.0;
+    }
+};
+Image randomImage(uint32_t seed) {
+    std::mt19937 rng(seed);
+    Image img;
+    for (int i = 0; i < kSize * kSize * 4; ++i) img.bytes.push_back(uint8_t(rng() % 256));
+    return img;
+}
+
+// A document with a camera at the origin looking down -Z (yfov 90 degrees) and a quad at z = -4 that
+// fills the 8x8 image: pixel (x, y) sees world point (x + 0.5 - 4, 4 - y - 0.5, -4), where
+// TEXCOORD_0 = ((x + 0.5) / 8, (y + 0.5) / 8). The quad's primitive takes `attributes` on top.
+struct QuadScene {
+    Doc d;
+    json primitive;
+    QuadScene() {
+        const std::vector<glm::vec3> p = {{-4, 4, -4}, {-4, -4, -4}, {4, -4, -4}, {4, 4, -4}};
+        const std::vector<glm::vec3> n(4, glm::vec3(0, 0, 1));
+        const std::vector<glm::vec2> uv = {{0, 0}, {0, 1}, {1, 1}, {1, 0}};
+        primitive = {{"attributes", {{"POSITION", d.vec3(p)}, {"NORMAL", d.vec3(n)}, {"TEXCOORD_0", d.vec2(uv)}}},
+                     {"indices", d.indices(std::vector<uint16_t>{0, 1, 2, 0, 2, 3}, kUShort)}};
+        d.camera({{"type", "perspective"}, {"perspective", {{"yfov", std::numbers::pi / 2}, {"znear", 0.5}}}});
+    }
+    // Adds image and texture (nearest filtering: each pixel reads its own texel); returns the texture.
+    int texture(const Image& img) {
+        d.j["samplers"] = json::array({{{"magFilter", 9728}, {"minFilter", 9728}}});
+        const int view = d.view(png(kSize, kSize, 6, 8, img.bytes));
+        d.j["images"].push_back({{"bufferView", view}, {"mimeType", "image/png"}});
+        d.j["textures"].push_back({{"source", int(d.j["images"].size()) - 1}, {"sampler", 0}});
+        return int(d.j["textures"].size()) - 1;
+    }
+    // A directional light along -Z onto the quad (N.L = 1), with the given ambient, diffuse, specular.
+    void light(glm::dvec3 ambient, glm::dvec3 diffuse, glm::dvec3 specular) {
+        const int l = d.light({{"type", "directional"},
+                               {"extras",
+                                {{"phong",
+                                  {{"ambient", {ambient.x, ambient.y, ambient.z}},
+                                   {"diffuse", {diffuse.x, diffuse.y, diffuse.z}},
+                                   {"specular", {specular.x, specular.y, specular.z}}}}}}});
+        lightNodes.push_back(d.node({{"extensions", {{"KHR_lights_punctual", {{"light", l}}}}}}));
+    }
+    Scene load(const json& material) {
+        Doc doc = d;
+        json prim = primitive;
+        prim["material"] = doc.material(material);
+        doc.mesh(prim);
+        std::vector<int> roots = {doc.node({{"camera", 0}}), doc.node({{"mesh", 0}})};
+        roots.insert(roots.end(), lightNodes.begin(), lightNodes.end());
+        doc.scene(roots);
+        const std::string text = doc.gltf();
+        return loadGltfFromMemory("quad.gltf", reinterpret_cast<const unsigned char*>(text.data()), text.size(), "");
+    }
+    std::vector<int> lightNodes;
+};
+
+// Renders scene (reference and fast path, float output) and checks every pixel against want(x, y).
+void checkPixels(const Scene& scene, const std::function<glm::dvec3(int, int)>& want,
+                 LightSource lights = LightSource::Auto) {
+    REQUIRE(scene.camera);
+    for (bool reference : {true, false}) {
+        PhongOptions options;
+        options.reference = reference;
+        options.lights = lights;
+        const Framebuffer fb = renderImage(scene, *scene.camera, kSize, kSize, options, ColorFormat::RGBA32F);
+        const double tolerance = reference ? 1e-5 : 2e-4;
+        for (int y = 0; y < kSize; ++y)
+            for (int x = 0; x < kSize; ++x) {
+                const glm::dvec3 expected = want(x, y), got = pixelRGB32F(fb, x, y);  // (float output: unclamped)
+                INFO((reference ? "reference" : "fast")
+                     << " pixel (" << x << ", " << y << "): got " << got.x << " " << got.y << " " << got.z
+                     << ", expected " << expected.x << " " << expected.y << " " << expected.z);
+                CHECK(glm::all(glm::lessThanEqual(glm::abs(got - expected), glm::dvec3(tolerance))));
+            }
+    }
+}
+
+glm::dvec3 srgbRgb(const glm::dvec4& t) { return {srgbDecode(t.x), srgbDecode(t.y), srgbDecode(t.z)}; }
+
+// The world point pixel (x, y) sees.
+glm::dvec3 pointAt(int x, int y) { return {x + 0.5 - 4, 4 - y - 0.5, -4}; }
+
+}  // namespace
+
+TEST_CASE("Base colour = baseColorFactor x texel (sRGB-decoded) x COLOR_0, lighting diffuse and ambient",
+          "[materials]") {
+    QuadScene q;
+    const Image img = randomImage(1);
+    const int tex = q.texture(img);
+    // COLOR_0 affine in position, so that any interpolation over the quad gives exactly this function.
+    auto colour = [](glm::dvec3 p) { return glm::dvec4(0.5 + p.x / 10, 0.6 - p.y / 10, 0.3 + p.x / 20, 1); };
+    std::vector<glm::vec4> colours;
+    for (glm::dvec3 p : {glm::dvec3(-4, 4, -4), {-4, -4, -4}, {4, -4, -4}, {4, 4, -4}}) colours.push_back(colour(p));
+    q.primitive["attributes"]["COLOR_0"] = q.d.accessor(q.d.view(bytesOf(colours)), kFloat, 4, "VEC4");
+    q.light({0.25, 0.25, 0.25}, {0.5, 0.5, 0.5}, {0, 0, 0});
+    const glm::dvec3 factor(0.9, 0.7, 0.5);
+    const Scene scene =
+        q.load({{"pbrMetallicRoughness",
+                 {{"baseColorFactor", {factor.x, factor.y, factor.z, 1}}, {"baseColorTexture", {{"index", tex}}}}}});
+    checkPixels(scene, [&](int x, int y) {
+        const glm::dvec3 base = factor * srgbRgb(img.at(x, y)) * glm::dvec3(colour(pointAt(x, y)));
+        return base * 0.25 + base * 0.5;  // Ma La + Md Ld (N.L = 1), Ma = Md = base
+    });
+}
+
+TEST_CASE("COLOR_0 as normalized unsigned bytes (VEC3: alpha 1) multiplies an explicit extras.phong diffuse",
+          "[materials]") {
+    QuadScene q;
+    const std::vector<uint8_t> rgb = {255, 0, 0, 0, 0, 255, 0, 0, 0, 0, 255, 0, 255, 255, 255, 0};  // VEC3, stride 4
+    q.primitive["attributes"]["COLOR_0"] = q.d.accessor(q.d.view(rgb, 4), kUByte, 4, "VEC3", {{"normalized", true}});
+    q.light({0, 0, 0}, {1, 1, 1}, {0, 0, 0});
+    const Scene scene = q.load({{"extras", {{"phong", {{"diffuse", {0.5, 0.5, 0.5}}}}}}});
+    REQUIRE(scene.geometries[0].colors.size() == 4);
+    CHECK(scene.geometries[0].colors[1] == glm::vec4(0, 1, 0, 1));
+    // Triangles (0, 1, 2) and (0, 2, 3): barycentrics of the pixel's point in the triangle it lies in.
+    const glm::dvec3 c[4] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 1}};
+    const glm::dvec2 v[4] = {{-4, 4}, {-4, -4}, {4, -4}, {4, 4}};
+    checkPixels(scene, [&](int x, int y) {
+        const glm::dvec2 p(pointAt(x, y));
+        const bool lower = p.x - v[0].x < v[0].y - p.y;  // below the diagonal from vertex 0 to vertex 2
+        const int a = 0, b = lower ? 1 : 2, e = lower ? 2 : 3;
+        auto area = [](glm::dvec2 p0, glm::dvec2 p1, glm::dvec2 p2) {
+            return (p1.x - p0.x) * (p2.y - p0.y) - (p2.x - p0.x) * (p1.y - p0.y);
+        };
+        const double total = area(v[a], v[b], v[e]);
+        const double la = area(p, v[b], v[e]) / total, lb = area(v[a], p, v[e]) / total, le = 1 - la - lb;
+        return 0.5 * (la * c[a] + lb * c[b] + le * c[e]);
+    });
+}
+
+TEST_CASE("Textures read TEXCOORD_1 through KHR_texture_transform: uv' = T R S uv", "[materials]") {
+    QuadScene q;
+    const Image img = randomImage(2);
+    const int tex = q.texture(img);
+    // TEXCOORD_1 = TEXCOORD_0 mirrored in u; the transform rotates it by 90 degrees and offsets it by 2 texels.
+    const std::vector<glm::vec2> uv1 = {{1, 0}, {1, 1}, {0, 1}, {0, 0}};
+    q.primitive["attributes"]["TEXCOORD_1"] = q.d.vec2(uv1);
+    q.light({0, 0, 0}, {1, 1, 1}, {0, 0, 0});
+    const double rotation = std::numbers::pi / 2;
+    const Scene scene =
+        q.load({{"pbrMetallicRoughness",
+                 {{"baseColorTexture",
+                   {{"index", tex},
+                    {"texCoord", 1},
+                    {"extensions", {{"KHR_texture_transform", {{"offset", {0.25, 0}}, {"rotation", rotation}}}}}}}}}});
+    REQUIRE(scene.materials[0].baseColorTexture.texCoord == 1);
+    checkPixels(scene, [&](int x, int y) {
+        const double u = 1 - (x + 0.5) / kSize, v = (y + 0.5) / kSize;  // TEXCOORD_1 at the pixel centre
+        const double c = std::cos(rotation), s = std::sin(rotation);
+        const double u2 = c * u + s * v + 0.25, v2 = -s * u + c * v;  // R acting on the column (u, v), then T
+        const int tx = int(std::floor(u2 * kSize)) & (kSize - 1), ty = int(std::floor(v2 * kSize)) & (kSize - 1);
+        return srgbRgb(img.at(tx, ty));
+    });
+}
+
+TEST_CASE("Emissive = emissiveFactor x emissiveTexture (sRGB-decoded) x emissiveStrength, added unlit", "[materials]") {
+    QuadScene q;
+    const Image img = randomImage(3);
+    const int tex = q.texture(img);
+    const Scene scene = q.load({{"pbrMetallicRoughness", {{"baseColorFactor", {0, 0, 0, 1}}}},
+                                {"emissiveFactor", {0.5, 0.25, 1}},
+                                {"emissiveTexture", {{"index", tex}}},
+                                {"extensions", {{"KHR_materials_emissive_strength", {{"emissiveStrength", 2}}}}}});
+    checkPixels(
+        scene, [&](int x, int y) { return glm::dvec3(1, 0.5, 2) * srgbRgb(img.at(x, y)); }, LightSource::Scene);
+}
+
+TEST_CASE("Occlusion (linear red channel) scales the ambient term only: ao = 1 + strength (r - 1)", "[materials]") {
+    QuadScene q;
+    const Image img = randomImage(4);
+    const int tex = q.texture(img);
+    q.light({0.5, 0.5, 0.5}, {0.25, 0.25, 0.25}, {0, 0, 0});
+    const Scene scene = q.load({{"pbrMetallicRoughness", {{"baseColorFactor", {1, 0.5, 0.25, 1}}}},
+                                {"occlusionTexture", {{"index", tex}, {"strength", 0.75}}}});
+    checkPixels(scene, [&](int x, int y) {
+        const double ao = 1 + 0.75 * (img.at(x, y).x - 1);  // not sRGB-decoded: occlusion is data
+        return glm::dvec3(1, 0.5, 0.25) * (0.5 * ao + 0.25);
+    });
+}
+
+TEST_CASE("KHR_materials_unlit: the colour is the base colour, lights and emissive ignored", "[materials]") {
+    QuadScene q;
+    const Image img = randomImage(5);
+    const int tex = q.texture(img);
+    q.light({1, 1, 1}, {1, 1, 1}, {1, 1, 1});
+    const Scene scene = q.load(
+        {{"pbrMetallicRoughness", {{"baseColorFactor", {0.5, 1, 0.75, 1}}, {"baseColorTexture", {{"index", tex}}}}},
+         {"emissiveFactor", {1, 1, 1}},
+         {"extensions", {{"KHR_materials_unlit", json::object()}}}});
+    checkPixels(scene, [&](int x, int y) { return glm::dvec3(0.5, 1, 0.75) * srgbRgb(img.at(x, y)); });
+}
+
+TEST_CASE("KHR_materials_pbrSpecularGlossiness: diffuse texture, specular and shininess from its texture",
+          "[materials]") {
+    QuadScene q;
+    const Image diffuse = randomImage(6), sg = randomImage(7);
+    const int dt = q.texture(diffuse), st = q.texture(sg);
+    q.light({0, 0, 0}, {0.5, 0.5, 0.5}, {1, 1, 1});
+    const Scene scene = q.load({{"extensions",
+                                 {{"KHR_materials_pbrSpecularGlossiness",
+                                   {{"diffuseFactor", {0.8, 0.6, 0.4, 1}},
+                                    {"diffuseTexture", {{"index", dt}}},
+                                    {"specularFactor", {0.5, 0.25, 1}},
+                                    {"glossinessFactor", 0.9},
+                                    {"specularGlossinessTexture", {{"index", st}}}}}}}});
+    REQUIRE(scene.materials[0].shininessFromTexture);
+    checkPixels(scene, [&](int x, int y) {
+        const glm::dvec3 md = glm::dvec3(0.8, 0.6, 0.4) * srgbRgb(diffuse.at(x, y));
+        const glm::dvec4 t = sg.at(x, y);
+        const glm::dvec3 ms = glm::dvec3(0.5, 0.25, 1) * srgbRgb(t);  // rgb sRGB, alpha linear
+        const double r = 1 - 0.9 * t.w, a = r * r;
+        const double shininess = std::clamp(2 / std::max(a * a, 1e-4) - 2, 1.0, 2048.0);
+        // N = L = (0, 0, 1): R = N; V points from the surface point to the camera at the origin.
+        const glm::dvec3 view = glm::normalize(-pointAt(x, y));
+        return md * 0.5 + ms * std::pow(view.z, shininess);
+    });
+}
+
+TEST_CASE("KHR_mesh_quantization: normalized short positions and byte normals", "[materials]") {
+    QuadScene q;
+    // POSITION as normalized shorts scaled by the node (4 x the unit square), NORMAL as normalized bytes.
+    const std::vector<int16_t> p = {-32767, 32767,  -32767, 0, -32767, -32767, -32767, 0,
+                                    32767,  -32767, -32767, 0, 32767,  32767,  -32767, 0};
+    const std::vector<int8_t> n = {0, 0, 127, 0, 0, 0, 127, 0, 0, 0, 127, 0, 0, 0, 127, 0};
+    q.primitive["attributes"]["POSITION"] = q.d.accessor(
+        q.d.view(bytesOf(p), 8), kShort, 4, "VEC3", {{"normalized", true}, {"min", {-1, -1, -1}}, {"max", {1, 1, -1}}});
+    q.primitive["attributes"]["NORMAL"] =
+        q.d.accessor(q.d.view(bytesOf(n), 4), kByte, 4, "VEC3", {{"normalized", true}});
+    q.d.j["extensionsUsed"].push_back("KHR_mesh_quantization");
+    q.d.j["extensionsRequired"] = {"KHR_mesh_quantization"};
+    q.light({0, 0, 0}, {1, 1, 1}, {0, 0, 0});
+    Scene scene = q.load({{"pbrMetallicRoughness", {{"baseColorFactor", {0.5, 0.25, 1, 1}}}}});
+    REQUIRE(scene.instances.size() == 1);
+    scene.instances[0].worldFromModel = glm::scale(glm::mat4(1.0f), glm::vec3(4.0f));
+    checkPixels(scene, [&](int, int) { return glm::dvec3(0.5, 0.25, 1); });
+}
+
+TEST_CASE("Only the images the contract reads are required; unsupported required extensions are refused",
+          "[materials][gltf]") {
+    QuadScene q;
+    q.d.j["images"] = json::array({{{"uri", "nowhere/missing.png"}}});
+    q.d.j["textures"] = json::array({{{"source", 0}}});
+    auto errorOf = [&](const json& material) -> std::string {
+        try {
+            q.load(material);
+        } catch (const SceneError& e) {
+            return e.what();
+        }
+        return "";
+    };
+    // (Data URIs only: the document is loaded from memory without a folder, so a file URI cannot be read.)
+    CHECK_THAT(errorOf({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}),
+               Catch::Contains("images[0]"));
+    CHECK_THAT(errorOf({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}, {"texCoord", 2}}}}}}),
+               Catch::Contains("texCoord 2"));
+    q.d.j["images"] = json::array({{{"bufferView", q.d.view({1, 2, 3, 4})}, {"mimeType", "image/png"}}});
+    CHECK(errorOf({{"pbrMetallicRoughness", {{"metallicRoughnessTexture", {{"index", 0}}}}}}).empty());
+    q.d.j["extensionsRequired"] = {"KHR_materials_unlit", "KHR_materials_volume"};
+    CHECK_THAT(errorOf(json::object()), Catch::Contains("KHR_materials_volume"));
+}
