@@ -48,14 +48,22 @@ Image randomImage(uint32_t seed) {
 struct QuadScene {
     Doc d;
     json primitive;
-    QuadScene() {
-        const std::vector<glm::vec3> p = {{-4, 4, -4}, {-4, -4, -4}, {4, -4, -4}, {4, 4, -4}};
-        const std::vector<glm::vec3> n(4, glm::vec3(0, 0, 1));
-        const std::vector<glm::vec2> uv = {{0, 0}, {0, 1}, {1, 1}, {1, 0}};
-        primitive = {{"attributes", {{"POSITION", d.vec3(p)}, {"NORMAL", d.vec3(n)}, {"TEXCOORD_0", d.vec2(uv)}}},
-                     {"indices", d.indices(std::vector<uint16_t>{0, 1, 2, 0, 2, 3}, kUShort)}};
+    std::vector<std::pair<json, json>> moreQuads;  // (primitive, material), drawn after the first quad
+    explicit QuadScene(double z = -4) {
+        primitive = quad(z);
         d.camera({{"type", "perspective"}, {"perspective", {{"yfov", std::numbers::pi / 2}, {"znear", 0.5}}}});
     }
+    // A quad at depth z that exactly fills the view, TEXCOORD_0 as above; or, with left > -1, only the
+    // part of the view right of image x = (1 + left) * 4.
+    json quad(double z, double left = -1) {
+        const float h = float(-z), l = float(left * -z);
+        const std::vector<glm::vec3> p = {{l, h, z}, {l, -h, z}, {h, -h, z}, {h, h, z}};
+        const std::vector<glm::vec3> n(4, glm::vec3(0, 0, 1));
+        const std::vector<glm::vec2> uv = {{0, 0}, {0, 1}, {1, 1}, {1, 0}};
+        return {{"attributes", {{"POSITION", d.vec3(p)}, {"NORMAL", d.vec3(n)}, {"TEXCOORD_0", d.vec2(uv)}}},
+                {"indices", d.indices(std::vector<uint16_t>{0, 1, 2, 0, 2, 3}, kUShort)}};
+    }
+    void addQuad(double z, const json& material, double left = -1) { moreQuads.emplace_back(quad(z, left), material); }
     // Adds image and texture (nearest filtering: each pixel reads its own texel); returns the texture.
     int texture(const Image& img) {
         d.j["samplers"] = json::array({{{"magFilter", 9728}, {"minFilter", 9728}}});
@@ -80,6 +88,10 @@ struct QuadScene {
         prim["material"] = doc.material(material);
         doc.mesh(prim);
         std::vector<int> roots = {doc.node({{"camera", 0}}), doc.node({{"mesh", 0}})};
+        for (auto [quadPrimitive, material] : moreQuads) {
+            quadPrimitive["material"] = doc.material(material);
+            roots.push_back(doc.node({{"mesh", doc.mesh(quadPrimitive)}}));
+        }
         roots.insert(roots.end(), lightNodes.begin(), lightNodes.end());
         doc.scene(roots);
         const std::string text = doc.gltf();
@@ -291,4 +303,75 @@ TEST_CASE("Only the images the contract reads are required; unsupported required
     CHECK(errorOf({{"pbrMetallicRoughness", {{"metallicRoughnessTexture", {{"index", 0}}}}}}).empty());
     q.d.j["extensionsRequired"] = {"KHR_materials_unlit", "KHR_materials_volume"};
     CHECK_THAT(errorOf(json::object()), Catch::Contains("KHR_materials_volume"));
+}
+
+namespace {
+json unlitColour(glm::dvec4 c) {
+    return {{"pbrMetallicRoughness", {{"baseColorFactor", {c.x, c.y, c.z, c.w}}}},
+            {"extensions", {{"KHR_materials_unlit", json::object()}}}};
+}
+}  // namespace
+
+TEST_CASE("alphaMode MASK: fragments with alpha below alphaCutoff neither shade nor hide what lies behind",
+          "[materials]") {
+    QuadScene q;
+    Image img = randomImage(8);
+    const int tex = q.texture(img);
+    q.addQuad(-6, unlitColour({0, 1, 0, 1}));  // behind, drawn after: it shows through the holes
+    const double cutoff = 0.4;
+    json cutout = unlitColour({1, 1, 1, 0.8});
+    cutout["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", tex}};
+    cutout["alphaMode"] = "MASK";
+    cutout["alphaCutoff"] = cutoff;
+    const Scene scene = q.load(cutout);
+    int holes = 0;
+    for (int y = 0; y < kSize; ++y)
+        for (int x = 0; x < kSize; ++x) holes += 0.8 * img.at(x, y).w < cutoff;
+    REQUIRE(holes > 10);  // both kinds of pixel are there to see
+    REQUIRE(holes < 54);
+    checkPixels(scene, [&](int x, int y) {
+        const glm::dvec4 t = img.at(x, y);
+        return 0.8 * t.w >= cutoff ? srgbRgb(t) : glm::dvec3(0, 1, 0);  // alpha = factor x texel alpha
+    });
+}
+
+TEST_CASE("alphaMode BLEND: drawn after the opaque surfaces in scene order, src * a + dst * (1 - a)", "[materials]") {
+    const glm::dvec3 green(0, 1, 0), red(1, 0, 0), blue(0, 0, 1);
+    for (bool redFirst : {true, false}) {
+        QuadScene q(-6);  // the opaque background, first in scene order
+        json red50 = unlitColour({1, 0, 0, 0.5}), blue25 = unlitColour({0, 0, 1, 0.25});
+        red50["alphaMode"] = blue25["alphaMode"] = "BLEND";
+        // Red in front of blue; the scene order, not depth, decides which is blended over which.
+        if (redFirst) {
+            q.addQuad(-4, red50);
+            q.addQuad(-5, blue25);
+        } else {
+            q.addQuad(-5, blue25);
+            q.addQuad(-4, red50);
+        }
+        q.addQuad(-7, unlitColour({1, 1, 1, 1}));  // opaque, behind the background: hidden, whatever its order
+        const Scene scene = q.load(unlitColour({0, 1, 0, 1}));
+        const glm::dvec3 want =
+            redFirst ? 0.25 * blue + 0.75 * (0.5 * red + 0.5 * green) : 0.5 * red + 0.5 * (0.25 * blue + 0.75 * green);
+        INFO("red drawn " << (redFirst ? "first" : "second"));
+        checkPixels(scene, [&](int, int) { return want; });
+        // Deterministic: one thread and two give the same bits.
+        Renderer one(1);
+        Framebuffer a, b;
+        resizeFramebuffer(a, 37, 29, ColorFormat::RGBA32F);
+        resizeFramebuffer(b, 37, 29, ColorFormat::RGBA32F);
+        const std::vector<Draw> draws = sceneDraws(scene);
+        renderPhong(one, scene, draws, *scene.camera, {}, a);
+        renderPhong(testRenderer(), scene, draws, *scene.camera, {}, b);
+        CHECK(a.rgba32f == b.rgba32f);
+    }
+}
+
+TEST_CASE("alphaMode BLEND over the black background, and hidden by a nearer opaque surface", "[materials]") {
+    QuadScene q(-5);
+    q.addQuad(-4, unlitColour({0, 0, 1, 1}), 0.0);  // opaque, nearer, on the right half only, drawn after
+    json red50 = unlitColour({1, 0, 0, 0.5});
+    red50["alphaMode"] = "BLEND";
+    const Scene scene = q.load(red50);
+    checkPixels(scene, [&](int x, int) { return x < kSize / 2 ? glm::dvec3(0.5, 0, 0) : glm::dvec3(0, 0, 1); });
 }

@@ -8,9 +8,12 @@
 //       void shade(const Fragments<float>& f, ColorBatch& out) const;  // fill the lanes in f.mask
 //   };
 //
-// It may declare `static constexpr bool kOpaque = true;` when it writes alpha 1 in every lane (the
-// resolve then skips encoding alpha). Optionally it keeps per-tile state (for example the lights that
-// can reach the tile):
+// It may declare `static constexpr bool kOpaque = true;` when the framebuffer's alpha is 1 (the resolve
+// then skips encoding alpha). It may route draws by material to an alpha-tested or a blended pass:
+//       DrawPass passOf(uint32_t material) const;
+//       uint32_t alphaTest(const Fragments<float>& f) const;   // AlphaTested: the lanes of f.mask to keep
+// A Blended draw's shade() writes its coverage alpha in rgba[3]. Optionally it keeps per-tile state (for example the
+// lights that can reach the tile):
 //       struct TileState { ... };
 //       void beginTile(const TileInfo& tile, TileState& state) const;
 //       void shade(const Fragments<float>& f, const TileState& state, ColorBatch& out) const;
@@ -73,6 +76,14 @@ struct Fragments {
 
 struct alignas(64) ColorBatch {
     float rgba[4][kBatchLanes];
+};
+
+// How a draw's fragments reach the framebuffer (PassShader).
+enum class DrawPass : uint8_t {
+    Opaque,       // depth-tested and written
+    AlphaTested,  // as Opaque, for the fragments the shader's alphaTest keeps; the others hide nothing
+    Blended,      // after every other draw, in draw order: depth-tested against them, writing no depth;
+                  // dst = src.rgb * a + dst * (1 - a), with src and a clamped to [0, 1]
 };
 
 // The pixel rectangle of a tile and the depth range of what is visible in it.

@@ -231,20 +231,15 @@ private:
         } else if (!src.alphaMode.empty() && src.alphaMode != "OPAQUE") {
             fail(object, "alphaMode '" + clip(src.alphaMode) + "' is not OPAQUE, MASK or BLEND");
         }
-        if (mat.alphaMode != AlphaMode::Opaque) warnAlpha(object, src.alphaMode);
         mat.unlit = extension("KHR_materials_unlit") != nullptr;
         mat.doubleSided = src.doubleSided;
         return mat;
     }
 
-    bool warnedNormalMap_ = false, warnedAlpha_ = false;
+    bool warnedNormalMap_ = false;
     void warnNormalMap(const std::string& object) {
         if (!warnedNormalMap_) warn(object, "normal maps are not applied yet (the interpolated normal is used)");
         warnedNormalMap_ = true;
-    }
-    void warnAlpha(const std::string& object, const std::string& mode) {
-        if (!warnedAlpha_) warn(object, "alphaMode " + mode + " is not applied yet (drawn as OPAQUE)");
-        warnedAlpha_ = true;
     }
 
     uint32_t defaultMaterial() {

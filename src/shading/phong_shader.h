@@ -598,11 +598,37 @@ struct PhongShader {
     using Scalar = ScalarT;
     static constexpr uint32_t kVaryings =
         kVaryPosition | kVaryNormal | (kTextured ? kVaryUV | kVaryUV1 | kVaryColor : 0u);
-    static constexpr bool kOpaque = true;  // alpha is 1
+    static constexpr bool kOpaque = true;  // the framebuffer's alpha is 1 (a BLEND material's rgba[3] is its coverage)
     using TileState = PhongTileLights;
 
     const PhongFrame* frame = nullptr;
     bool cullLights = true;
+
+    // MASK materials are alpha-tested, BLEND ones blended (docs/scene-and-lighting.md, "alphaMode").
+    DrawPass passOf(uint32_t material) const {
+        const AlphaMode mode = frame->scene->materials[material].alphaMode;
+        return mode == AlphaMode::Mask    ? DrawPass::AlphaTested
+               : mode == AlphaMode::Blend ? DrawPass::Blended
+                                          : DrawPass::Opaque;
+    }
+    // The lanes whose alpha (base.a: factor x texel x COLOR_0) is at least the material's cutoff.
+    uint32_t alphaTest(const Fragments<Scalar>& f) const {
+        const Material& m = frame->scene->materials[f.material];
+        uint32_t keep = 0;
+        for (uint32_t k = f.mask; k; k &= k - 1) {
+            const int lane = __builtin_ctz(k);
+            keep |= uint32_t(baseAlpha(m, f, lane) >= Scalar(m.alphaCutoff)) << lane;
+        }
+        return keep;
+    }
+    Scalar baseAlpha(const Material& m, const Fragments<Scalar>& f, int lane) const {
+        Scalar a = Scalar(m.baseColor.w);
+        if constexpr (kTextured) {
+            if (m.baseColorTexture.index >= 0) a *= sampleMaterialTexture(*frame->scene, m.baseColorTexture, f, lane).w;
+            if (f.varyings & kVaryColor) a *= f.color[3][lane];
+        }
+        return a;
+    }
 
     // The cone test is the specialized fast path's; the reference and the generic baseline evaluate every cone.
     static constexpr TileCulling kCulling =
@@ -619,12 +645,15 @@ struct PhongShader {
         const bool perLane = kTextured && (material.baseColorTexture.index >= 0 || (f.varyings & kVaryColor) ||
                                            hasSurfaceMaps(material));
         const bool maps = kTextured && hasSurfaceMaps(material);
+        const bool blend = material.alphaMode == AlphaMode::Blend;  // rgba[3] = base.a, the blend's coverage
         if constexpr (std::is_same_v<Scalar, double>) {
             for (int lane = 0; lane < kBatchLanes; ++lane) {
                 if (!(f.mask >> lane & 1)) continue;
-                const SurfaceSample<double> m = perLane ? sampleSurface(scene, material, f, lane)
-                                                        : SurfaceSample<double>{{1, 1, 1, 1}, {}, 1, {}, 0};
+                const SurfaceSample<double> m =
+                    perLane ? sampleSurface(scene, material, f, lane)
+                            : SurfaceSample<double>{{1, 1, 1, material.baseColor.w}, {}, 1, {}, 0};
                 const Vec3<double> base{m.base[0], m.base[1], m.base[2]};
+                out.rgba[3][lane] = blend ? float(m.base[3]) : 1.0f;  // (store() below leaves it)
                 if (material.unlit) {
                     store(out, lane, toFloat(material.baseColor.x * base.x), toFloat(material.baseColor.y * base.y),
                           toFloat(material.baseColor.z * base.z));
@@ -656,6 +685,7 @@ struct PhongShader {
                 if (!stepMask) continue;
                 const VFloat one = splat(1.0f);
                 Vec3<VFloat> tex{one, one, one};
+                VFloat alpha = splat(blend ? material.baseColor.w : 1.0f);
                 SurfaceLanes<VFloat> surface{};
                 if (perLane) {
                     surface = {tex,
@@ -673,6 +703,7 @@ struct PhongShader {
                         surface.specular.x[i] = m.specular[0], surface.specular.y[i] = m.specular[1];
                         surface.specular.z[i] = m.specular[2];
                         surface.shininess[i] = m.shininess;
+                        if (blend) alpha[i] = m.base[3];
                     }
                     surface.base = tex;
                 }
@@ -680,7 +711,7 @@ struct PhongShader {
                     storeFloats(out.rgba[0] + base, material.baseColor.x * tex.x);
                     storeFloats(out.rgba[1] + base, material.baseColor.y * tex.y);
                     storeFloats(out.rgba[2] + base, material.baseColor.z * tex.z);
-                    storeFloats(out.rgba[3] + base, one);
+                    storeFloats(out.rgba[3] + base, alpha);
                     continue;
                 }
                 auto lanes = [&](const float(&v)[3][kBatchLanes]) {
@@ -705,7 +736,7 @@ struct PhongShader {
                 storeFloats(out.rgba[0] + base, c.x);  // finite: shadePhong saturates
                 storeFloats(out.rgba[1] + base, c.y);
                 storeFloats(out.rgba[2] + base, c.z);
-                storeFloats(out.rgba[3] + base, one);
+                storeFloats(out.rgba[3] + base, alpha);
             }
         }
     }
@@ -720,7 +751,6 @@ struct PhongShader {
         out.rgba[0][lane] = r;
         out.rgba[1][lane] = g;
         out.rgba[2][lane] = b;
-        out.rgba[3][lane] = 1.0f;
     }
 };
 

@@ -9,6 +9,6 @@
 
 namespace tessera::TESSERA_ISA_NAMESPACE {
 
-extern const Kernels kKernels = {rasterTileKernel, renderPhongKernel};
+extern const Kernels kKernels = {rasterTileKernel, coverTriangleKernel, tileCoverageKernel, renderPhongKernel};
 
 }  // namespace tessera::TESSERA_ISA_NAMESPACE

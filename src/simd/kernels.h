@@ -18,7 +18,13 @@ struct PhongOptions;  // tessera/phong.h
 struct Kernels {
     // The raster stage's tile (raster.h: rasterTile).
     TileCoverage (*rasterTile)(const TileGrid&, const FrameView&, int tileX, int tileY,
-                               std::span<const SetupTriangle* const>, TileTriangle* prepared, TileVisibility&);
+                               std::span<const SetupTriangle* const>, const uint8_t* skip, TileTriangle* prepared,
+                               TileVisibility&);
+    // One triangle's coverage of a tile (raster.h: coverTriangle).
+    bool (*coverTriangle)(const TileGrid&, const FrameView&, int tileX, int tileY, const SetupTriangle&,
+                          TileTriangle& prepared, float* depth);
+    // What a tile's visibility holds (raster.h: tileCoverage).
+    TileCoverage (*tileCoverage)(const TileVisibility&);
     // A whole frame of the Phong shader's fast path (phong.h: renderPhong).
     void (*renderPhong)(Renderer&, const PhongFrame&, std::span<const Draw>, const Camera&, const PhongOptions&,
                         bool textured, Framebuffer&);

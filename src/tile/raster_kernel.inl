@@ -82,6 +82,63 @@ struct HierarchicalZ {
     float tile;
 };
 
+// Sets up triangle st (slot `slot` of the tile's list) for the tile whose first pixel is (ox, oy), of
+// tileW x tileH pixels: its in-tile edges, depth plane and bounds, and prepared. False if it misses the tile.
+TESSERA_INLINE bool triangleInTile(const TileGrid& grid, const FrameView& frame, const SetupTriangle& st, uint32_t slot,
+                                   int ox, int oy, int tileW, int tileH, TriangleInTile& t, TileTriangle& out) {
+    const int64_t cx = int64_t(ox) * kSubpixelScale + kSubpixelScale / 2;
+    const int64_t cy = int64_t(oy) * kSubpixelScale + kSubpixelScale / 2;
+    constexpr int64_t kSpan = int64_t(kTileSize - 1) * kSubpixelScale;
+    t.slot = slot;
+    const PixelBounds bounds = pixelBounds(st, grid.width, grid.height);
+    t.loX = std::max(bounds.minX - ox, 0);
+    t.hiX = std::min(bounds.maxX - ox, tileW - 1);
+    t.loY = std::max(bounds.minY - oy, 0);
+    t.hiY = std::min(bounds.maxY - oy, tileH - 1);
+    if (t.loX > t.hiX || t.loY > t.hiY) return false;
+    bool rejected = false;
+    for (int k = 0; k < 3; ++k) {
+        const Edge e = edgeFunction(st, k);
+        const int64_t value = e.a * cx + e.b * cy + e.c;
+        const int64_t lo = value + (std::min<int64_t>(e.a, 0) + std::min<int64_t>(e.b, 0)) * kSpan;
+        const int64_t hi = value + (std::max<int64_t>(e.a, 0) + std::max<int64_t>(e.b, 0)) * kSpan;
+        rejected |= hi < 0;
+        t.edges[k] = lo >= 0 ? TileEdge{0, 0, 0} : TileEdge{e.a, e.b, int32_t(value >> kSubpixelBits)};
+    }
+    if (rejected) return false;
+    // In double, anchored at this tile's first pixel centre (vertex 0 may be 2^14 px away).
+    out.inverseArea = inverseDoubleArea(st);
+    const ScreenBarycentrics<double> b = screenBarycentrics<double>(st, out.inverseArea);
+    const VertexDepths& d = out.depths = vertexDepths(frame, st);
+    const double depthAt[3] = {d.depth[0], d.depth[1], d.depth[2]};
+    const Plane<double> depth = planeThrough(b, depthAt);
+    t.depth = {float(depth(ox + 0.5 - b.x0, oy + 0.5 - b.y0)), float(depth.dx), float(depth.dy)};
+    // Inside the triangle the depth is a convex combination of the vertices'; the float plane adds
+    // at most a few roundings of its largest term within the tile.
+    const float slack =
+        8.0f * 0x1p-24f * (std::abs(t.depth.at0) + (kTileSize - 1) * (std::abs(t.depth.dx) + std::abs(t.depth.dy)));
+    t.nearest = std::min(std::max({d.depth[0], d.depth[1], d.depth[2]}), 1.0f) + slack;
+    return true;
+}
+
+// Coverage and depth of step `step` (kSimdLanes pixels) of the 4x4 block at tile pixel (i, j), whose
+// first pixel has edge values at0..at2 and depth z0 (RegionBlocks): the one place they are computed, so
+// that rasterBlock and coverTriangleKernel agree to the bit.
+TESSERA_INLINE VInt blockStep(const TriangleInTile& t, const EdgeLanes& lanes, int32_t at0, int32_t at1, int32_t at2,
+                              float z0, int step, int i, int j, bool clip, int lastX, int lastY, VFloat& z) {
+    const VInt lane = laneIndex() + step * kSimdLanes;
+    const VInt lx = lane & 3, ly = lane >> 2;
+    VInt inside = ((at0 + lanes.pixel[0][step]) | (at1 + lanes.pixel[1][step]) | (at2 + lanes.pixel[2][step])) >= 0;
+    if (clip) inside &= (lx + i <= lastX) & (ly + j <= lastY);
+    // Clamped to the depth range like GL's window depth: a vertex clamped into the guard band
+    // (setup.cpp) can make the plane extrapolate slightly beyond [0, 1].
+    z = vmin(
+        vmax(z0 + t.depth.dx * __builtin_convertvector(lx, VFloat) + t.depth.dy * __builtin_convertvector(ly, VFloat),
+             splat(0.0f)),
+        splat(1.0f));
+    return inside;
+}
+
 // Coverage, depth test and write of the 4x4 block at tile pixel (i, j), block b of its region, kSimdLanes
 // pixels at a time.
 // clip: the block crosses the framebuffer's edge, at tile pixel (lastX, lastY). (Pixels inside the
@@ -102,16 +159,8 @@ TESSERA_INLINE void rasterBlock(const TriangleInTile& t, const EdgeLanes& lanes,
     VFloat farthest = splat(1.0f);
     for (int step = 0; step < kSteps; ++step) {
         const int base = step * kSimdLanes;
-        const VInt lane = laneIndex() + base;
-        const VInt lx = lane & 3, ly = lane >> 2;
-        VInt inside = ((at0 + lanes.pixel[0][step]) | (at1 + lanes.pixel[1][step]) | (at2 + lanes.pixel[2][step])) >= 0;
-        if (clip) inside &= (lx + i <= lastX) & (ly + j <= lastY);
-        // Clamped to the depth range like GL's window depth: a vertex clamped into the guard band
-        // (setup.cpp) can make the plane extrapolate slightly beyond [0, 1].
-        const VFloat z = vmin(vmax(z0 + t.depth.dx * __builtin_convertvector(lx, VFloat) +
-                                       t.depth.dy * __builtin_convertvector(ly, VFloat),
-                                   splat(0.0f)),
-                              splat(1.0f));
+        VFloat z;
+        const VInt inside = blockStep(t, lanes, at0, at1, at2, z0, step, i, j, clip, lastX, lastY, z);
         float* depth = vis.depth + first + base;
         uint32_t* slots = vis.triangle + first + base;
         const VFloat old = loadFloats(depth);
@@ -167,16 +216,34 @@ TESSERA_INLINE bool blockInside(const TileEdge (&edges)[3], int i, int j, int si
 
 }  // namespace
 
+// What is visible in vis: pixel count and depth range.
+TileCoverage tileCoverageKernel(const TileVisibility& vis) {
+    VInt count{};
+    VFloat nearest = splat(0.0f), farthest = splat(1.0f);
+    for (int p = 0; p < kTileSize * kTileSize; p += kSimdLanes) {
+        const VInt visible = loadInts(vis.triangle + p) != int32_t(kNoTriangle);
+        const VFloat d = loadFloats(vis.depth + p);
+        count -= visible;
+        nearest = vmax(nearest, select(visible, d, splat(0.0f)));
+        farthest = vmin(farthest, select(visible, d, splat(1.0f)));
+    }
+    TileCoverage coverage{0, 0.0f, 1.0f};
+    for (int i = 0; i < kSimdLanes; ++i) {
+        coverage.visiblePixels += count[i];
+        coverage.nearDepth = std::max(coverage.nearDepth, nearest[i]);
+        coverage.farDepth = std::min(coverage.farDepth, farthest[i]);
+    }
+    if (coverage.visiblePixels == 0) coverage.farDepth = 0.0f;
+    return coverage;
+}
+
 TileCoverage rasterTileKernel(const TileGrid& grid, const FrameView& frame, int tileX, int tileY,
-                              std::span<const SetupTriangle* const> triangles, TileTriangle* prepared,
-                              TileVisibility& vis) {
+                              std::span<const SetupTriangle* const> triangles, const uint8_t* skip,
+                              TileTriangle* prepared, TileVisibility& vis) {
     std::fill(std::begin(vis.depth), std::end(vis.depth), 0.0f);
     std::fill(std::begin(vis.triangle), std::end(vis.triangle), kNoTriangle);
     const int ox = tileX * kTileSize, oy = tileY * kTileSize;
     const int tileW = std::min(kTileSize, grid.width - ox), tileH = std::min(kTileSize, grid.height - oy);
-    const int64_t cx = int64_t(ox) * kSubpixelScale + kSubpixelScale / 2;
-    const int64_t cy = int64_t(oy) * kSubpixelScale + kSubpixelScale / 2;
-    constexpr int64_t kSpan = int64_t(kTileSize - 1) * kSubpixelScale;
 
     // Set up the triangles that reach the tile, then rasterize them nearest first (a stable sort
     // on their nearest depth) so that hierarchical Z rejects what lies behind: the cost of a stack drawn
@@ -191,39 +258,10 @@ TileCoverage rasterTileKernel(const TileGrid& grid, const FrameView& frame, int 
             __builtin_prefetch(reinterpret_cast<const char*>(triangles[s + kPrefetchAhead]) + sizeof(SetupTriangle) -
                                1);
         }
-        const SetupTriangle& st = *triangles[s];
+        if (skip && skip[s]) continue;
         TriangleInTile t;
-        t.slot = uint32_t(s);
-        const PixelBounds bounds = pixelBounds(st, grid.width, grid.height);
-        t.loX = std::max(bounds.minX - ox, 0);
-        t.hiX = std::min(bounds.maxX - ox, tileW - 1);
-        t.loY = std::max(bounds.minY - oy, 0);
-        t.hiY = std::min(bounds.maxY - oy, tileH - 1);
-        if (t.loX > t.hiX || t.loY > t.hiY) continue;
-        bool rejected = false;
-        for (int k = 0; k < 3; ++k) {
-            const Edge e = edgeFunction(st, k);
-            const int64_t value = e.a * cx + e.b * cy + e.c;
-            const int64_t lo = value + (std::min<int64_t>(e.a, 0) + std::min<int64_t>(e.b, 0)) * kSpan;
-            const int64_t hi = value + (std::max<int64_t>(e.a, 0) + std::max<int64_t>(e.b, 0)) * kSpan;
-            rejected |= hi < 0;
-            t.edges[k] = lo >= 0 ? TileEdge{0, 0, 0} : TileEdge{e.a, e.b, int32_t(value >> kSubpixelBits)};
-        }
-        if (rejected) continue;
-        // In double, anchored at this tile's first pixel centre (vertex 0 may be 2^14 px away).
-        TileTriangle& out = prepared[s];
-        out.inverseArea = inverseDoubleArea(st);
-        const ScreenBarycentrics<double> b = screenBarycentrics<double>(st, out.inverseArea);
-        const VertexDepths& d = out.depths = vertexDepths(frame, st);
-        const double depthAt[3] = {d.depth[0], d.depth[1], d.depth[2]};
-        const Plane<double> depth = planeThrough(b, depthAt);
-        t.depth = {float(depth(ox + 0.5 - b.x0, oy + 0.5 - b.y0)), float(depth.dx), float(depth.dy)};
-        // Inside the triangle the depth is a convex combination of the vertices'; the float plane adds
-        // at most a few roundings of its largest term within the tile.
-        const float slack =
-            8.0f * 0x1p-24f * (std::abs(t.depth.at0) + (kTileSize - 1) * (std::abs(t.depth.dx) + std::abs(t.depth.dy)));
-        t.nearest = std::min(std::max({d.depth[0], d.depth[1], d.depth[2]}), 1.0f) + slack;
-        live.push_back(t);
+        if (triangleInTile(grid, frame, *triangles[s], uint32_t(s), ox, oy, tileW, tileH, t, prepared[s]))
+            live.push_back(t);
     }
     keys.resize(live.size());
     order.resize(live.size());
@@ -289,24 +327,40 @@ TileCoverage rasterTileKernel(const TileGrid& grid, const FrameView& frame, int 
         if (regionsChanged) hiZ.tile = *std::min_element(std::begin(hiZ.region), std::end(hiZ.region));
     }
 
-    // What is visible: pixel count and depth range.
-    VInt count{};
-    VFloat nearest = splat(0.0f), farthest = splat(1.0f);
-    for (int p = 0; p < kTileSize * kTileSize; p += kSimdLanes) {
-        const VInt visible = loadInts(vis.triangle + p) != int32_t(kNoTriangle);
-        const VFloat d = loadFloats(vis.depth + p);
-        count -= visible;
-        nearest = vmax(nearest, select(visible, d, splat(0.0f)));
-        farthest = vmin(farthest, select(visible, d, splat(1.0f)));
+    return tileCoverageKernel(vis);
+}
+
+// The pixels of tile (tileX, tileY) that triangle tri covers, with their depths, exactly as
+// rasterTileKernel computes them (blockStep), block order: depth[p] = -1 where it does not cover.
+// prepared receives its TileTriangle. Returns false (and writes nothing) if it misses the tile.
+bool coverTriangleKernel(const TileGrid& grid, const FrameView& frame, int tileX, int tileY, const SetupTriangle& tri,
+                         TileTriangle& prepared, float* depth) {
+    const int ox = tileX * kTileSize, oy = tileY * kTileSize;
+    const int tileW = std::min(kTileSize, grid.width - ox), tileH = std::min(kTileSize, grid.height - oy);
+    TriangleInTile t;
+    if (!triangleInTile(grid, frame, tri, 0, ox, oy, tileW, tileH, t, prepared)) return false;
+    std::fill(depth, depth + kTileSize * kTileSize, -1.0f);
+    const EdgeLanes lanes = edgeLanes(t.edges);
+    for (int j16 = t.loY & ~15; j16 <= t.hiY; j16 += 16) {
+        for (int i16 = t.loX & ~15; i16 <= t.hiX; i16 += 16) {
+            if (blockOutside(t.edges, i16, j16, 16)) continue;
+            RegionBlocks blocks;
+            regionBlocks(t, lanes, i16, j16, blocks);
+            for (int b = 0; b < 16; ++b) {
+                const int i = i16 + 4 * (b & 3), j = j16 + 4 * (b >> 2);
+                if (i > t.hiX || j > t.hiY || i + 3 < t.loX || j + 3 < t.loY) continue;
+                const bool clip = i + 3 >= tileW || j + 3 >= tileH;
+                float* out = depth + tileOffset(i, j);
+                for (int step = 0; step < kSteps; ++step) {
+                    VFloat z;
+                    const VInt inside = blockStep(t, lanes, blocks.edge[0][b], blocks.edge[1][b], blocks.edge[2][b],
+                                                  blocks.depth[b], step, i, j, clip, tileW - 1, tileH - 1, z);
+                    storeFloats(out + step * kSimdLanes, select(inside, z, splat(-1.0f)));
+                }
+            }
+        }
     }
-    TileCoverage coverage{0, 0.0f, 1.0f};
-    for (int i = 0; i < kSimdLanes; ++i) {
-        coverage.visiblePixels += count[i];
-        coverage.nearDepth = std::max(coverage.nearDepth, nearest[i]);
-        coverage.farDepth = std::min(coverage.farDepth, farthest[i]);
-    }
-    if (coverage.visiblePixels == 0) coverage.farDepth = 0.0f;
-    return coverage;
+    return true;
 }
 
 }  // namespace TESSERA_ISA_NAMESPACE

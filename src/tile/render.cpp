@@ -177,9 +177,11 @@ FrameView frameView(const FrameBins& bins, std::span<const Draw> draws) {
     return {draws, bins.vertices, bins.projected, bins.chunks, bins.firstChunk, bins.trianglesPerChunk};
 }
 
-TileInfo rasterizeTile(const FrameBins& r, const FrameView& frame, int tile, TileScratch& scratch) {
+TileInfo rasterizeTile(const FrameBins& r, const FrameView& frame, int tile, const uint8_t* drawPass,
+                       TileScratch& scratch) {
     const int tileX = tile % r.grid.tilesX, tileY = tile / r.grid.tilesX;
     scratch.triangles.clear();
+    scratch.deferred = false;
     for (const Chunk& chunk : r.chunks)
         for (uint16_t index : chunk.bin(tile)) scratch.triangles.push_back(&chunk.triangles[index]);
     TileInfo info{tileX * kTileSize,
@@ -192,8 +194,16 @@ TileInfo rasterizeTile(const FrameBins& r, const FrameView& frame, int tile, Til
                   true};
     if (scratch.triangles.empty()) return info;  // resolveTile writes the background
     if (scratch.prepared.size() < scratch.triangles.size()) scratch.prepared.resize(scratch.triangles.size());
+    if (drawPass) {
+        scratch.pass.resize(scratch.triangles.size());
+        for (size_t s = 0; s < scratch.triangles.size(); ++s) {
+            scratch.pass[s] = drawPass[scratch.triangles[s]->draw];
+            scratch.deferred |= scratch.pass[s] != uint8_t(DrawPass::Opaque);
+        }
+    }
     const TileCoverage coverage =
-        rasterTile(r.grid, frame, tileX, tileY, scratch.triangles, scratch.prepared.data(), scratch.visibility);
+        rasterTile(r.grid, frame, tileX, tileY, scratch.triangles, scratch.deferred ? scratch.pass.data() : nullptr,
+                   scratch.prepared.data(), scratch.visibility);
     info.visiblePixels = coverage.visiblePixels;
     info.nearDepth = coverage.nearDepth;
     info.farDepth = coverage.farDepth;

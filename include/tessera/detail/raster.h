@@ -42,9 +42,20 @@ struct TileTriangle {
 };
 
 // Rasterizes triangles (in draw order, from frame's chunks) into vis; tile (tileX, tileY) of the grid. On equal depth
-// the triangle drawn first stays. prepared[s] receives TileTriangle of triangles[s] if it reaches the tile. Compiled
-// once per instruction set; the widest the CPU has runs.
+// the triangle drawn first stays. prepared[s] receives TileTriangle of triangles[s] if it reaches the tile. skip
+// (may be null): triangles[s] with skip[s] != 0 are left out (alpha-tested and blended ones, drawn later by
+// render.h). Compiled once per instruction set; the widest the CPU has runs.
 TileCoverage rasterTile(const TileGrid& grid, const FrameView& frame, int tileX, int tileY,
-                        std::span<const SetupTriangle* const> triangles, TileTriangle* prepared, TileVisibility& vis);
+                        std::span<const SetupTriangle* const> triangles, const uint8_t* skip, TileTriangle* prepared,
+                        TileVisibility& vis);
+
+// The pixels of the tile that tri covers and their depths, exactly as rasterTile computes them, in
+// TileVisibility's block order: depth[p] = -1 where tri does not cover p. prepared receives its
+// TileTriangle. False (depth untouched) if tri misses the tile.
+bool coverTriangle(const TileGrid& grid, const FrameView& frame, int tileX, int tileY, const SetupTriangle& tri,
+                   TileTriangle& prepared, float (&depth)[kTileSize * kTileSize]);
+
+// Counts what vis holds: visible pixels and their depth range.
+TileCoverage tileCoverage(const TileVisibility& vis);
 
 }  // namespace tessera

@@ -29,6 +29,9 @@ struct TileScratch {
     ColorBatch colors[kTileSize * kTileSize / kBatchLanes];  // one per 4x4 block, block order
     std::vector<const SetupTriangle*> triangles;
     std::vector<TileTriangle> prepared;  // per triangle: what the raster stage hands the shade stage (grows only)
+    std::vector<uint8_t> pass;           // per triangle: its DrawPass, when a draw of the frame is not Opaque
+    bool deferred = false;               // the tile has alpha-tested or blended triangles
+    alignas(64) float cover[kTileSize * kTileSize];  // coverTriangle's output, for those
     ShadeScratch<float> shade;
     ShadeScratch<double> referenceShade;  // for shaders with Scalar = double
     uint64_t fragments = 0;
@@ -97,7 +100,10 @@ void shareTiles(RendererState& renderer);
 FrameView frameView(const FrameBins& bins, std::span<const Draw> draws);
 
 // Collects the tile's triangles from the bins, resolves visibility, and reports what is visible.
-TileInfo rasterizeTile(const FrameBins& bins, const FrameView& frame, int tile, TileScratch& scratch);
+// drawPass (per draw, DrawPass; null: all Opaque): the triangles of other passes are left out and
+// flagged in scratch.pass.
+TileInfo rasterizeTile(const FrameBins& bins, const FrameView& frame, int tile, const uint8_t* drawPass,
+                       TileScratch& scratch);
 
 inline namespace TESSERA_ISA_NAMESPACE {
 
@@ -114,6 +120,18 @@ void render(Renderer& handle, const Camera& camera, std::span<const Draw> draws,
         typename TileStateOf<Shader>::type state;
     };
     std::vector<WorkerState> states(size_t(renderer.pool.threadCount()));
+    // Per draw, its DrawPass; empty when every draw is Opaque.
+    std::vector<uint8_t> drawPass;
+    if constexpr (PassShader<Shader>) {
+        bool any = false;
+        for (const Draw& d : draws) any |= shader.passOf(d.material) != DrawPass::Opaque;
+        if (any)
+            for (const Draw& d : draws) drawPass.push_back(uint8_t(shader.passOf(d.material)));
+    }
+    // One fragment batch per worker for the alpha-tested and blended passes.
+    std::vector<std::unique_ptr<Fragments<typename Shader::Scalar>>> passFragments(states.size());
+    if (!drawPass.empty())
+        for (auto& f : passFragments) f = std::make_unique<Fragments<typename Shader::Scalar>>();
     const auto start = Clock::now();
     const uint64_t startTicks = tileTicks();
     renderer.pool.parallelForPreferring(renderer.schedule.firsts, [&](int item, int worker) {
@@ -121,7 +139,24 @@ void render(Renderer& handle, const Camera& camera, std::span<const Draw> draws,
         DenormalsAreZero ftz;
         TileScratch& scratch = *renderer.scratch[size_t(worker)];
         const uint64_t t0 = tileTicks();
-        const TileInfo info = rasterizeTile(renderer.bins, frame, tile, scratch);
+        TileInfo info =
+            rasterizeTile(renderer.bins, frame, tile, drawPass.empty() ? nullptr : drawPass.data(), scratch);
+        bool blended = false;
+        if constexpr (PassShader<Shader>) {
+            if (scratch.deferred) {
+                auto& f = *passFragments[size_t(worker)];
+                alphaTestTile(frame, renderer.bins.grid, info, scratch.triangles, scratch.pass.data(),
+                              scratch.prepared.data(), scratch.cover, f, scratch.visibility, shader);
+                const TileCoverage c = tileCoverage(scratch.visibility);
+                info.visiblePixels = c.visiblePixels;
+                info.nearDepth = c.nearDepth;
+                info.farDepth = c.farDepth;
+                info.empty = c.visiblePixels == 0;
+                blended = blendedReach<typename Shader::Scalar>(frame, renderer.bins.grid, info, scratch.triangles,
+                                                                scratch.pass.data(), scratch.prepared.data(),
+                                                                scratch.cover, scratch.visibility);
+            }
+        }
         const uint64_t t1 = tileTicks();
         if (!info.empty) {
             if constexpr (TileStateShader<Shader>) shader.beginTile(info, states[size_t(worker)].state);
@@ -133,6 +168,11 @@ void render(Renderer& handle, const Camera& camera, std::span<const Draw> draws,
             }();
             scratch.fragments += shadeTile(frame, info, scratch.triangles, scratch.prepared.data(), scratch.visibility,
                                            shader, &states[size_t(worker)].state, shadeScratch, scratch.colors);
+            if (blended)
+                scratch.fragments +=
+                    blendTile(frame, renderer.bins.grid, info, scratch.triangles, scratch.pass.data(),
+                              scratch.prepared.data(), scratch.cover, *passFragments[size_t(worker)],
+                              scratch.visibility, shader, &states[size_t(worker)].state, scratch.colors);
         }
         resolveTile<OpaqueShader<Shader>>(renderer.bins.grid, info, scratch.visibility, scratch.colors, target);
         const uint64_t t2 = tileTicks();

@@ -2,6 +2,7 @@
 // calls the shader (tessera/shader.h) once per 4x4 block and material.
 #pragma once
 #include <algorithm>
+#include <concepts>
 #include <cmath>
 #include <cstdint>
 #include <span>
@@ -277,6 +278,150 @@ uint64_t shadeTile(const FrameView& frame, const TileInfo& info, std::span<const
         }
     }
     if (pending) flush(*pending, *pendingColors, pendingFirst);
+    return shaded;
+}
+
+// A shader that routes draws to passes (shader.h: passOf, alphaTest).
+template <class S>
+concept PassShader = requires(const S& s, uint32_t material, const Fragments<typename S::Scalar>& f) {
+    { s.passOf(material) } -> std::same_as<DrawPass>;
+    { s.alphaTest(f) } -> std::same_as<uint32_t>;
+};
+
+// Marks a pixel that only blended fragments reached: resolveTile writes its colour, its depth stays 0.
+inline constexpr uint32_t kBlendedOnly = kNoTriangle - 1;
+
+// Calls visit(block, lanes) for each 4x4 block of the tile where the pixels of `cover` (coverTriangle's,
+// -1 = not covered) pass test(z, depth, slot) against vis, lanes as a 16-bit mask.
+template <class Test, class Visit>
+void forCoveredBlocks(const TileInfo& info, const float* cover, const TileVisibility& vis, Test&& test, Visit&& visit) {
+    const int blocksX = (info.x1 - info.x0 + kBlockSize - 1) / kBlockSize;
+    const int blocksY = (info.y1 - info.y0 + kBlockSize - 1) / kBlockSize;
+    for (int by = 0; by < blocksY; ++by)
+        for (int bx = 0; bx < blocksX; ++bx) {
+            const int block = by * kBlocksPerTileRow + bx, first = block * kBatchLanes;
+            uint32_t lanes = 0;
+            for (int i = 0; i < kBatchLanes; ++i)
+                lanes |= uint32_t(cover[first + i] >= 0.0f &&
+                                  test(cover[first + i], vis.depth[first + i], vis.triangle[first + i]))
+                         << i;
+            if (lanes) visit(block, bx, by, lanes);
+        }
+}
+
+// The tile's AlphaTested triangles (pass[s]), in list order: each fragment that passes the depth test
+// (rasterTile's, the earlier triangle winning ties) and the shader's alphaTest enters vis.
+template <PassShader Shader>
+void alphaTestTile(const FrameView& frame, const TileGrid& grid, const TileInfo& info,
+                   std::span<const SetupTriangle* const> triangles, const uint8_t* pass, TileTriangle* prepared,
+                   float (&cover)[kTileSize * kTileSize], Fragments<typename Shader::Scalar>& f, TileVisibility& vis,
+                   const Shader& shader) {
+    using T = typename Shader::Scalar;
+    const int tileX = info.x0 / kTileSize, tileY = info.y0 / kTileSize;
+    for (size_t s = 0; s < triangles.size(); ++s) {
+        if (pass[s] != uint8_t(DrawPass::AlphaTested)) continue;
+        if (!coverTriangle(grid, frame, tileX, tileY, *triangles[s], prepared[s], cover)) continue;
+        SlotVaryings<T> slot;
+        bool slotReady = false;
+        const uint32_t id = uint32_t(s);
+        forCoveredBlocks(
+            info, cover, vis,
+            [&](float z, float depth, uint32_t other) { return z > depth || (z == depth && id < other); },
+            [&](int block, int bx, int by, uint32_t lanes) {
+                if (!slotReady)
+                    prepareSlot(frame, *triangles[s], prepared[s], info.x0, info.y0, Shader::kVaryings, slot);
+                slotReady = true;
+                f.mask = 0;
+                f.backFacing = 0;
+                f.x0 = info.x0 + bx * kBlockSize;
+                f.y0 = info.y0 + by * kBlockSize;
+                f.triangles = &slot;
+                interpolate(slot, 0, bx * kBlockSize, by * kBlockSize, Shader::kVaryings, lanes, f);
+                const uint32_t keep = shader.alphaTest(f) & lanes;
+                const int first = block * kBatchLanes;
+                for (uint32_t k = keep; k; k &= k - 1) {
+                    const int i = __builtin_ctz(k);
+                    vis.depth[first + i] = cover[first + i];
+                    vis.triangle[first + i] = id;
+                }
+            });
+    }
+}
+
+// Widens info to the pixels the tile's Blended triangles reach in front of vis (so that a shader's
+// per-tile state, for example its light list, covers them); returns whether any does.
+template <class Scalar>
+bool blendedReach(const FrameView& frame, const TileGrid& grid, TileInfo& info,
+                  std::span<const SetupTriangle* const> triangles, const uint8_t* pass, TileTriangle* prepared,
+                  float (&cover)[kTileSize * kTileSize], const TileVisibility& vis) {
+    const int tileX = info.x0 / kTileSize, tileY = info.y0 / kTileSize;
+    bool any = false;
+    for (size_t s = 0; s < triangles.size(); ++s) {
+        if (pass[s] != uint8_t(DrawPass::Blended)) continue;
+        if (!coverTriangle(grid, frame, tileX, tileY, *triangles[s], prepared[s], cover)) continue;
+        forCoveredBlocks(
+            info, cover, vis, [](float z, float depth, uint32_t) { return z > depth; },
+            [&](int block, int, int, uint32_t lanes) {
+                for (uint32_t k = lanes; k; k &= k - 1) {
+                    const float z = cover[block * kBatchLanes + __builtin_ctz(k)];
+                    info.nearDepth = any || !info.empty ? std::max(info.nearDepth, z) : z;
+                    info.farDepth = any || !info.empty ? std::min(info.farDepth, z) : z;
+                    any = true;
+                }
+            });
+    }
+    if (any) info.empty = false;
+    return any;
+}
+
+// The tile's Blended triangles, in list order, over the shaded colours: each fragment in front of vis
+// (strictly: on equal depth the earlier, opaque surface stays) is shaded and blended into colors.
+template <class Shader>
+uint64_t blendTile(const FrameView& frame, const TileGrid& grid, const TileInfo& info,
+                   std::span<const SetupTriangle* const> triangles, const uint8_t* pass, TileTriangle* prepared,
+                   float (&cover)[kTileSize * kTileSize], Fragments<typename Shader::Scalar>& f, TileVisibility& vis,
+                   const Shader& shader, [[maybe_unused]] void* tileState, ColorBatch* colors) {
+    using T = typename Shader::Scalar;
+    const int tileX = info.x0 / kTileSize, tileY = info.y0 / kTileSize;
+    uint64_t shaded = 0;
+    alignas(64) ColorBatch out;
+    for (size_t s = 0; s < triangles.size(); ++s) {
+        if (pass[s] != uint8_t(DrawPass::Blended)) continue;
+        if (!coverTriangle(grid, frame, tileX, tileY, *triangles[s], prepared[s], cover)) continue;
+        SlotVaryings<T> slot;
+        bool slotReady = false;
+        forCoveredBlocks(
+            info, cover, vis, [](float z, float depth, uint32_t) { return z > depth; },
+            [&](int block, int bx, int by, uint32_t lanes) {
+                if (!slotReady)
+                    prepareSlot(frame, *triangles[s], prepared[s], info.x0, info.y0, Shader::kVaryings, slot);
+                slotReady = true;
+                f.mask = 0;
+                f.backFacing = 0;
+                f.x0 = info.x0 + bx * kBlockSize;
+                f.y0 = info.y0 + by * kBlockSize;
+                f.triangles = &slot;
+                interpolate(slot, 0, bx * kBlockSize, by * kBlockSize, Shader::kVaryings, lanes, f);
+                if constexpr (TileStateShader<Shader>)
+                    shader.shade(f, *static_cast<const typename Shader::TileState*>(tileState), out);
+                else
+                    shader.shade(f, out);
+                ColorBatch& dst = colors[block];
+                uint32_t* ids = vis.triangle + block * kBatchLanes;
+                for (uint32_t k = lanes; k; k &= k - 1) {
+                    const int i = __builtin_ctz(k);
+                    const float a = std::clamp(out.rgba[3][i], 0.0f, 1.0f);
+                    const bool covered = ids[i] != kNoTriangle;
+                    for (int c = 0; c < 3; ++c) {
+                        const float under = covered ? dst.rgba[c][i] : 0.0f;  // the background is black
+                        dst.rgba[c][i] = std::clamp(out.rgba[c][i], 0.0f, 1.0f) * a + under * (1.0f - a);
+                    }
+                    dst.rgba[3][i] = 1.0f;
+                    if (!covered) ids[i] = kBlendedOnly;
+                }
+                shaded += uint32_t(__builtin_popcount(lanes));
+            });
+    }
     return shaded;
 }
 
