@@ -11,6 +11,7 @@
 #include <random>
 
 #include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtx/quaternion.hpp>
 
 #include "support/gltf_builder.h"
 #include "support/scenes.h"
@@ -49,6 +50,7 @@ struct QuadScene {
     Doc d;
     json primitive;
     std::vector<std::pair<json, json>> moreQuads;  // (primitive, material), drawn after the first quad
+    json node = json::object();                    // more members of the first quad's node (a transform)
     explicit QuadScene(double z = -4) {
         primitive = quad(z);
         d.camera({{"type", "perspective"}, {"perspective", {{"yfov", std::numbers::pi / 2}, {"znear", 0.5}}}});
@@ -87,7 +89,9 @@ struct QuadScene {
         json prim = primitive;
         prim["material"] = doc.material(material);
         doc.mesh(prim);
-        std::vector<int> roots = {doc.node({{"camera", 0}}), doc.node({{"mesh", 0}})};
+        json quadNode = node;
+        quadNode["mesh"] = 0;
+        std::vector<int> roots = {doc.node({{"camera", 0}}), doc.node(quadNode)};
         for (auto [quadPrimitive, material] : moreQuads) {
             quadPrimitive["material"] = doc.material(material);
             roots.push_back(doc.node({{"mesh", doc.mesh(quadPrimitive)}}));
@@ -374,4 +378,67 @@ TEST_CASE("alphaMode BLEND over the black background, and hidden by a nearer opa
     red50["alphaMode"] = "BLEND";
     const Scene scene = q.load(red50);
     checkPixels(scene, [&](int x, int) { return x < kSize / 2 ? glm::dvec3(0.5, 0, 0) : glm::dvec3(0, 0, 1); });
+}
+
+namespace {
+
+// A constant normal map: every texel is `rgb`. The quad's tangent frame, derived from its positions and
+// TEXCOORD_0 (u to the right, v down the image): T' = +X, w = +1 (B = +Y, the map's +Y is up).
+struct NormalMapCase {
+    QuadScene q;
+    glm::dvec3 n;  // the map's normal, (2 texel - 1) with scale 1
+    json material;
+    NormalMapCase() {
+        const uint8_t rgb[3] = {170, 200, 230};
+        Image img;
+        for (int i = 0; i < kSize * kSize; ++i) img.bytes.insert(img.bytes.end(), {rgb[0], rgb[1], rgb[2], 255});
+        n = glm::normalize(glm::dvec3(rgb[0], rgb[1], rgb[2]) * (2.0 / 255) - 1.0);
+        material = {{"normalTexture", {{"index", q.texture(img)}}}, {"doubleSided", true}};
+        // Diffuse only, from the upper right front: N.L tells the tilt's x and y apart.
+        const glm::dvec3 toLight = glm::normalize(glm::dvec3(1, 1, 1));
+        const int l = q.d.light(
+            {{"type", "directional"}, {"extras", {{"phong", {{"ambient", {0, 0, 0}}, {"specular", {0, 0, 0}}}}}}});
+        // The light's node turns (0, 0, -1) into -toLight: a rotation about (1, -1, 0) by acos(1/sqrt(3)).
+        const glm::dquat r = glm::rotation(glm::dvec3(0, 0, -1), -toLight);
+        q.lightNodes.push_back(
+            q.d.node({{"rotation", {r.x, r.y, r.z, r.w}}, {"extensions", {{"KHR_lights_punctual", {{"light", l}}}}}}));
+    }
+    // Every pixel sees diffuse max(0, N.L) for the world-space normal N.
+    void check(const glm::dvec3& normal) {
+        const Scene scene = q.load(material);
+        const double want = std::max(0.0, glm::dot(normal, glm::normalize(glm::dvec3(1, 1, 1))));
+        checkPixels(scene, [&](int, int) { return glm::dvec3(want); });
+    }
+};
+
+}  // namespace
+
+TEST_CASE("Normal maps: N = normalize(T n.x + B n.y + N0 n.z) in the triangle's own tangent frame", "[materials]") {
+    NormalMapCase c;
+    c.check(c.n);  // T = +X, B = +Y, N0 = +Z
+}
+
+TEST_CASE("Normal maps: TANGENT's xyz through the model matrix and its w", "[materials]") {
+    for (float w : {1.0f, -1.0f}) {
+        NormalMapCase c;
+        const std::vector<glm::vec4> tangents(4, glm::vec4(1, 0, 0, w));
+        c.q.primitive["attributes"]["TANGENT"] = c.q.d.accessor(c.q.d.view(bytesOf(tangents)), kFloat, 4, "VEC4");
+        INFO("w = " << w);
+        c.check({c.n.x, w * c.n.y, c.n.z});  // B = w cross(N0, T) = w (+Y)
+    }
+}
+
+TEST_CASE("Normal maps on a mirrored instance keep their bumps: B = w sign(det) cross(N0, T)", "[materials]") {
+    NormalMapCase c;
+    c.q.node = {{"scale", {-1, 1, 1}}};  // the quad onto itself, mirrored in x: T = -X, N0 = +Z, B = +Y
+    c.check({-c.n.x, c.n.y, c.n.z});
+}
+
+TEST_CASE("Normal maps on the back face of a double-sided material: N0, T and B negated", "[materials]") {
+    NormalMapCase c;
+    // The quad turned half about Y: its back faces the camera. World T = -X, N0 = -Z, B = cross(N0, T) =
+    // +Y; negated for the back face: T = +X, B = -Y, N0 = +Z.
+    c.q.primitive["attributes"]["POSITION"] = c.q.d.vec3({{-4, 4, 4}, {-4, -4, 4}, {4, -4, 4}, {4, 4, 4}});  // z = +4
+    c.q.node = {{"rotation", {0, 1, 0, 0}}};
+    c.check({c.n.x, -c.n.y, c.n.z});
 }

@@ -22,7 +22,9 @@ struct Geometry {
     std::vector<glm::vec2> uvs;      // TEXCOORD_0; empty = none
     std::vector<glm::vec2> uvs1;     // TEXCOORD_1; empty = none (or no texture of its materials reads it)
     std::vector<glm::vec4> colors;   // COLOR_0 as linear RGBA; empty = none (white)
-    std::vector<uint32_t> indices;   // empty = non-indexed
+    std::vector<glm::vec4>
+        tangents;  // TANGENT (xyz, w = +-1); empty = derived per triangle where a normal map needs them
+    std::vector<uint32_t> indices;  // empty = non-indexed
 };
 
 // One placement of a geometry (a node's primitive).
@@ -68,6 +70,8 @@ struct Material {
     glm::vec4 baseColor{1.0f};  // baseColorFactor (or diffuseFactor): the unlit colour, and alpha
     TextureRef baseColorTexture, emissiveTexture, occlusionTexture;
     float occlusionStrength = 1.0f;
+    TextureRef normalTexture;  // linear; tangent space
+    float normalScale = 1.0f;
     TextureRef specularGlossinessTexture;  // KHR_materials_pbrSpecularGlossiness's, sRGB rgb + linear alpha
     bool specularFromTexture = false;      // specular *= its rgb (no explicit extras.phong.specular)
     bool shininessFromTexture = false;     // shininess from roughness 1 - glossiness * its alpha, per fragment

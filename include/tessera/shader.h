@@ -31,6 +31,7 @@ enum Varying : uint32_t {
     kVaryUV = 4,        // TEXCOORD_0 and its screen-space derivatives
     kVaryUV1 = 8,       // TEXCOORD_1 and its derivatives, where the draw has them
     kVaryColor = 16,    // COLOR_0, where the draw has it
+    kVaryTangent = 32,  // world-space tangent T' and w * sign(det(model)), where the draw needs them
 };
 
 // One triangle visible in a tile, prepared at its first visible block: what interpolation needs, and
@@ -41,7 +42,7 @@ struct SlotVaryings {
     double q[3], q1[3], q2[3];
     // Each varying component as {value at vertex 0 of the screen triangle, change to vertex 1, to vertex 2}
     // (the screen triangle is the source triangle, or a piece of it cut by clipping).
-    T position[3][3], normal[3][3], uv[2][3], uv1[2][3], color[4][3];
+    T position[3][3], normal[3][3], uv[2][3], uv1[2][3], color[4][3], tangent[4][3];
     T faceNormal[3];                     // kVaryNormal: unit geometric normal, front side
     uint32_t draw, primitive, material;  // index of the Draw, triangle index within the draw, Draw::material
     uint32_t varyings;                   // the shader's varyings that the draw has (kVaryUV1, kVaryColor may lack)
@@ -68,7 +69,8 @@ struct Fragments {
     alignas(64) T uv1[2][kBatchLanes];     // kVaryUV1
     alignas(64) T duv1dx[2][kBatchLanes];  // kVaryUV1: d(uv1)/dx per pixel
     alignas(64) T duv1dy[2][kBatchLanes];
-    alignas(64) T color[4][kBatchLanes];  // kVaryColor
+    alignas(64) T color[4][kBatchLanes];    // kVaryColor
+    alignas(64) T tangent[4][kBatchLanes];  // kVaryTangent: T' (not normalized) and its handedness w
 
     // The triangle of lane i, which must be in mask: its draw, primitive and face normal.
     const SlotVaryings<T>& triangleOf(int lane) const { return triangles[triangle[lane]]; }

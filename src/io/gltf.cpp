@@ -221,7 +221,12 @@ private:
                 textureRef(src.occlusionTexture.index, src.occlusionTexture.texCoord, src.occlusionTexture.extensions,
                            object, "occlusionTexture", ColorSpace::Linear);
         }
-        if (src.normalTexture.index >= 0) warnNormalMap(object);
+        if (src.normalTexture.index >= 0) {
+            if (!std::isfinite(src.normalTexture.scale)) fail(object, "normalTexture.scale is not finite");
+            mat.normalScale = toFloat(src.normalTexture.scale);
+            mat.normalTexture = textureRef(src.normalTexture.index, src.normalTexture.texCoord,
+                                           src.normalTexture.extensions, object, "normalTexture", ColorSpace::Linear);
+        }
         if (src.alphaMode == "MASK") {
             mat.alphaMode = AlphaMode::Mask;
             if (!std::isfinite(src.alphaCutoff)) fail(object, "alphaCutoff is not finite");
@@ -234,12 +239,6 @@ private:
         mat.unlit = extension("KHR_materials_unlit") != nullptr;
         mat.doubleSided = src.doubleSided;
         return mat;
-    }
-
-    bool warnedNormalMap_ = false;
-    void warnNormalMap(const std::string& object) {
-        if (!warnedNormalMap_) warn(object, "normal maps are not applied yet (the interpolated normal is used)");
-        warnedNormalMap_ = true;
     }
 
     uint32_t defaultMaterial() {
@@ -446,6 +445,7 @@ private:
         readAttribute("NORMAL", TINYGLTF_TYPE_VEC3, g.normals);
         readAttribute("TEXCOORD_0", TINYGLTF_TYPE_VEC2, g.uvs);
         readAttribute("TEXCOORD_1", TINYGLTF_TYPE_VEC2, g.uvs1);
+        readAttribute("TANGENT", TINYGLTF_TYPE_VEC4, g.tangents);
         if (const auto color = p.attributes.find("COLOR_0"); color != p.attributes.end()) {
             // VEC3 or VEC4 (alpha 1); normalized integers decode to [0, 1] (readAccessor).
             const int type = size_t(color->second) < m_.accessors.size() &&

@@ -24,7 +24,7 @@ Bounds sceneBounds(const Scene& scene) {
 
 bool readsTexCoord1(const Material& m) {
     for (const TextureRef* t :
-         {&m.baseColorTexture, &m.emissiveTexture, &m.occlusionTexture, &m.specularGlossinessTexture})
+         {&m.baseColorTexture, &m.emissiveTexture, &m.occlusionTexture, &m.normalTexture, &m.specularGlossinessTexture})
         if (t->index >= 0 && t->texCoord == 1) return true;
     return false;
 }
@@ -93,6 +93,10 @@ std::vector<Draw> sceneDraws(const Scene& scene) {
         d.worldFromModel = inst.worldFromModel;
         const Material* m = inst.material < scene.materials.size() ? &scene.materials[inst.material] : nullptr;
         if (m && readsTexCoord1(*m)) d.mesh.uvs1 = g.uvs1;  // else no shader reads it: not interpolated
+        if (m && m->normalTexture.index >= 0) {             // else no tangent frame is set up or interpolated
+            d.mesh.tangents = g.tangents;
+            d.mesh.tangentUVs = int8_t(m->normalTexture.texCoord);
+        }
         d.cull = m && m->doubleSided ? CullMode::None : CullMode::Back;
         d.material = inst.material;
         draws.push_back(d);

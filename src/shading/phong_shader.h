@@ -588,7 +588,34 @@ SurfaceSample<T> sampleSurface(const Scene& scene, const Material& m, const Frag
 
 // Whether a material reads anything per lane beyond the base colour's texel (SurfaceLanes).
 inline bool hasSurfaceMaps(const Material& m) {
-    return m.emissiveTexture.index >= 0 || m.occlusionTexture.index >= 0 || m.specularGlossinessTexture.index >= 0;
+    return m.emissiveTexture.index >= 0 || m.occlusionTexture.index >= 0 || m.normalTexture.index >= 0 ||
+           m.specularGlossinessTexture.index >= 0;
+}
+
+// Lane `lane`'s normal through the material's normal map (docs/scene-and-lighting.md, "Normal map"), from
+// the interpolated normal n: N0 = n / |n|, T = Gram-Schmidt of T' against N0, B = w s cross(N0, T) (w s:
+// f.tangent[3]), N = normalize(T n.x + B n.y + N0 n.z) with n = (2 texel - 1) (scale, scale, 1). Returned
+// for the front side (shadePhong negates it on back faces, as it would N0, T and B). n itself where the
+// map does not apply: no tangent frame, a (near) zero n, or a T that vanishes.
+template <class T>
+glm::vec<3, T> normalMapped(const Scene& scene, const Material& m, const Fragments<T>& f, int lane, glm::vec<3, T> n) {
+    if (!(f.varyings & kVaryTangent)) return n;
+    const T len2 = glm::dot(n, n);
+    if (!(len2 > T(kTinyNormal2)) || !(len2 < std::numeric_limits<T>::max())) return n;
+    const glm::vec<3, T> n0 = n / std::sqrt(len2);
+    const glm::vec<3, T> t0(f.tangent[0][lane], f.tangent[1][lane], f.tangent[2][lane]);
+    const glm::vec<3, T> t1 = t0 - n0 * glm::dot(n0, t0);
+    const T t2 = glm::dot(t1, t1);
+    // Vanishing: T' is 0 (no frame at this triangle), parallel to N0, or beyond float range.
+    if (!(t2 > T(1e-12) * glm::dot(t0, t0)) || !(t2 < std::numeric_limits<T>::max())) return n;
+    const glm::vec<3, T> tangent = t1 / std::sqrt(t2);
+    const glm::vec<3, T> bitangent = f.tangent[3][lane] * glm::cross(n0, tangent);
+    const glm::vec<4, T> texel = sampleMaterialTexture(scene, m.normalTexture, f, lane);
+    const T scale = T(m.normalScale);
+    const glm::vec<3, T> mapped = tangent * ((T(2) * texel.x - T(1)) * scale) +
+                                  bitangent * ((T(2) * texel.y - T(1)) * scale) + n0 * (T(2) * texel.z - T(1));
+    const T m2 = glm::dot(mapped, mapped);
+    return m2 > T(kTinyNormal2) && m2 < std::numeric_limits<T>::max() ? mapped / std::sqrt(m2) : n;
 }
 
 // The shader functor. Scalar float: 16-lane SIMD; Scalar double: the reference, lane by lane. kTextured:
@@ -597,7 +624,7 @@ template <class ScalarT, bool kTextured, bool kSpecialized = true, PowMode P = k
 struct PhongShader {
     using Scalar = ScalarT;
     static constexpr uint32_t kVaryings =
-        kVaryPosition | kVaryNormal | (kTextured ? kVaryUV | kVaryUV1 | kVaryColor : 0u);
+        kVaryPosition | kVaryNormal | (kTextured ? kVaryUV | kVaryUV1 | kVaryColor | kVaryTangent : 0u);
     static constexpr bool kOpaque = true;  // the framebuffer's alpha is 1 (a BLEND material's rgba[3] is its coverage)
     using TileState = PhongTileLights;
 
@@ -664,7 +691,10 @@ struct PhongShader {
                     return Vec3<double>{t.faceNormal[0], t.faceNormal[1], t.faceNormal[2]};
                 };
                 const Vec3<double> pos{f.position[0][lane], f.position[1][lane], f.position[2][lane]};
-                const Vec3<double> n{f.normal[0][lane], f.normal[1][lane], f.normal[2][lane]};
+                glm::dvec3 interpolated(f.normal[0][lane], f.normal[1][lane], f.normal[2][lane]);
+                if (kTextured && material.normalTexture.index >= 0)
+                    interpolated = normalMapped(scene, material, f, lane, interpolated);
+                const Vec3<double> n{interpolated.x, interpolated.y, interpolated.z};
                 const bool flipped = (flip >> lane & 1) != 0;
                 const Vec3<double> c =
                     maps ? shadePhong<kSpecialized, P, R>(
@@ -684,6 +714,11 @@ struct PhongShader {
                 const uint32_t stepMask = (f.mask >> base) & kStepMask;
                 if (!stepMask) continue;
                 const VFloat one = splat(1.0f);
+                auto lanes = [&](const float(&v)[3][kBatchLanes]) {
+                    return Vec3<VFloat>{loadFloats(v[0] + base), loadFloats(v[1] + base), loadFloats(v[2] + base)};
+                };
+                Vec3<VFloat> normal = lanes(f.normal);
+                const bool normalMap = kTextured && material.normalTexture.index >= 0;
                 Vec3<VFloat> tex{one, one, one};
                 VFloat alpha = splat(blend ? material.baseColor.w : 1.0f);
                 SurfaceLanes<VFloat> surface{};
@@ -704,6 +739,11 @@ struct PhongShader {
                         surface.specular.z[i] = m.specular[2];
                         surface.shininess[i] = m.shininess;
                         if (blend) alpha[i] = m.base[3];
+                        if (normalMap) {
+                            const glm::vec3 n = normalMapped(scene, material, f, base + i,
+                                                             glm::vec3(normal.x[i], normal.y[i], normal.z[i]));
+                            normal.x[i] = n.x, normal.y[i] = n.y, normal.z[i] = n.z;
+                        }
                     }
                     surface.base = tex;
                 }
@@ -714,9 +754,6 @@ struct PhongShader {
                     storeFloats(out.rgba[3] + base, alpha);
                     continue;
                 }
-                auto lanes = [&](const float(&v)[3][kBatchLanes]) {
-                    return Vec3<VFloat>{loadFloats(v[0] + base), loadFloats(v[1] + base), loadFloats(v[2] + base)};
-                };
                 const auto faceNormal = [&] {  // lanes outside the mask: any finite value
                     Vec3<VFloat> v{splat(0.0f), splat(0.0f), splat(1.0f)};
                     for (int i = 0; i < kSimdLanes; ++i) {
@@ -729,10 +766,10 @@ struct PhongShader {
                     return v;
                 };
                 const Vec3<VFloat> c =
-                    maps ? shadePhong<kSpecialized, P, R>(*frame, material, tile, lanes(f.position), lanes(f.normal),
-                                                          faceNormal, lanesOf(flip, base), surface)
-                         : shadePhong<kSpecialized, P, R>(*frame, material, tile, lanes(f.position), lanes(f.normal),
-                                                          faceNormal, lanesOf(flip, base), tex);
+                    maps ? shadePhong<kSpecialized, P, R>(*frame, material, tile, lanes(f.position), normal, faceNormal,
+                                                          lanesOf(flip, base), surface)
+                         : shadePhong<kSpecialized, P, R>(*frame, material, tile, lanes(f.position), normal, faceNormal,
+                                                          lanesOf(flip, base), tex);
                 storeFloats(out.rgba[0] + base, c.x);  // finite: shadePhong saturates
                 storeFloats(out.rgba[1] + base, c.y);
                 storeFloats(out.rgba[2] + base, c.z);

@@ -27,6 +27,27 @@ struct ShadeScratch {
 
 inline namespace TESSERA_ISA_NAMESPACE {
 
+// The object-space tangent T' and handedness w of a triangle (corner indices) from its positions and
+// UV set: T' = (e1 dv2 - e2 dv1) / det, w = -sign(dot(cross(N0o, T'), (e2 du1 - e1 du2) / det)), det =
+// du1 dv2 - du2 dv1 (the minus because glTF's v runs down the image, a normal map's +Y up). (0, 0, 0, 1)
+// where |det| < 1e-20 or the mesh lacks the UV set: no normal map there.
+inline glm::vec4 triangleTangent(const Mesh& mesh, const uint32_t (&corner)[3], bool uv1) {
+    const std::span<const glm::vec2> uvs = uv1 ? mesh.uvs1 : mesh.uvs;
+    if (uvs.empty()) return {0, 0, 0, 1};
+    const glm::dvec3 p0(mesh.positions[corner[0]]), p1(mesh.positions[corner[1]]), p2(mesh.positions[corner[2]]);
+    const glm::dvec2 t0(uvs[corner[0]]), t1(uvs[corner[1]]), t2(uvs[corner[2]]);
+    const glm::dvec3 e1 = p1 - p0, e2 = p2 - p0;
+    const glm::dvec2 d1 = t1 - t0, d2 = t2 - t0;
+    const double det = d1.x * d2.y - d2.x * d1.y;
+    if (!(std::abs(det) >= 1e-20)) return {0, 0, 0, 1};
+    const glm::dvec3 tangent = (e1 * d2.y - e2 * d1.y) / det, bitangent = (e2 * d1.x - e1 * d2.x) / det;
+    const glm::dvec3 face = glm::cross(e1, e2);
+    const double w = glm::dot(glm::cross(face, tangent), bitangent) > 0 ? -1.0 : 1.0;
+    const glm::vec3 t(tangent);
+    if (!std::isfinite(t.x) || !std::isfinite(t.y) || !std::isfinite(t.z)) return {0, 0, 0, 1};
+    return {t, float(w)};
+}
+
 template <class T>
 void prepareSlot(const FrameView& frame, const SetupTriangle& tri, const TileTriangle& prepared, int tileX0, int tileY0,
                  uint32_t varyings, SlotVaryings<T>& s) {
@@ -97,7 +118,7 @@ void prepareSlot(const FrameView& frame, const SetupTriangle& tri, const TileTri
             setup(a, out[c]);
         }
     };
-    s.varyings = varyings & ~(kVaryUV1 | kVaryColor);
+    s.varyings = varyings & ~(kVaryUV1 | kVaryColor | kVaryTangent);
     if (varyings & kVaryUV) setupAttribute(draw.mesh.uvs, s.uv);
     if ((varyings & kVaryUV1) && !draw.mesh.uvs1.empty()) {
         setupAttribute(draw.mesh.uvs1, s.uv1);
@@ -106,6 +127,28 @@ void prepareSlot(const FrameView& frame, const SetupTriangle& tri, const TileTri
     if ((varyings & kVaryColor) && !draw.mesh.colors.empty()) {
         setupAttribute(draw.mesh.colors, s.color);
         s.varyings |= kVaryColor;
+    }
+    if ((varyings & kVaryTangent) && (!draw.mesh.tangents.empty() || draw.mesh.tangentUVs >= 0)) {
+        const glm::dmat3 model(glm::dmat4(draw.worldFromModel));
+        const double handedness = vo.mirrored ? -1.0 : 1.0;  // sign(det(model)): mirrored instances keep their bumps
+        if (!draw.mesh.tangents.empty()) {                   // TANGENT: xyz through mat3(model), interpolated
+            double t[4][3];
+            for (int k = 0; k < 3; ++k) {
+                const glm::vec4& v = draw.mesh.tangents[corner[k]];
+                const glm::dvec3 w = model * glm::dvec3(v);
+                for (int c = 0; c < 3; ++c) t[c][k] = w[c];
+                t[3][k] = double(v.w) * handedness;
+            }
+            for (int c = 0; c < 4; ++c) setup(t[c], s.tangent[c]);
+        } else {  // the triangle's own, constant over it (docs/scene-and-lighting.md, "Normal map")
+            const glm::vec4 frame = triangleTangent(draw.mesh, corner, draw.mesh.tangentUVs == 1);
+            const glm::dvec3 w = model * glm::dvec3(frame);
+            for (int c = 0; c < 4; ++c) {
+                s.tangent[c][0] = T(c < 3 ? w[c] : double(frame.w) * handedness);
+                s.tangent[c][1] = s.tangent[c][2] = T(0);
+            }
+        }
+        s.varyings |= kVaryTangent;
     }
 }
 
@@ -146,6 +189,8 @@ TESSERA_INLINE void interpolateStep(const SlotVaryings<T>& s, uint32_t index, co
     }
     if ((varyings & kVaryColor) && (s.varyings & kVaryColor))
         for (int c = 0; c < 4; ++c) put(f.color[c] + base, lerp(s.color[c]));
+    if ((varyings & kVaryTangent) && (s.varyings & kVaryTangent))
+        for (int c = 0; c < 4; ++c) put(f.tangent[c] + base, lerp(s.tangent[c]));
     put(f.triangle + base, index);
 }
 
