@@ -122,7 +122,7 @@ endif()
 # scenes/ with them, so scenes can be generated before and independently of the renderer.
 add_library(tessera_scene_builders STATIC tools/scenes/scene_builders.cpp)
 target_include_directories(tessera_scene_builders PUBLIC tools)
-target_link_libraries(tessera_scene_builders PUBLIC TinyGLTF::TinyGLTF)
+target_link_libraries(tessera_scene_builders PUBLIC TinyGLTF::TinyGLTF tessera)
 target_compile_options(tessera_scene_builders PRIVATE -Wall -Wextra)
 if(TESSERA_BUILD_CLI)
   add_executable(tessera_make_scenes tools/make_scenes.cpp)

@@ -5,6 +5,8 @@
 //   TESSERA_GENERATED_SCENES_DIR/*.glb         large generated meshes in the build tree (mesh_1m)
 //   the built-in tessera::demoScene()          "demo_builtin"
 //   buildOverdrawScene(1)                      "overdraw_1", one layer of overdraw_32
+//   buildMaterialsScene()                      "materials", every real-world material feature, as
+//                                              variants: default (all), no_<feature> (one left out), none
 // plus, for the built-in demo scene, a variant with cullEpsilon = 1/256 and one with the generic
 // light loop. TESSERA_BENCH_SCENES=a.glb:b.gltf (file paths) replaces the globbed list.
 //
@@ -339,8 +341,27 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "frame_bench: skipping the built-in demo scene: %s\n", e.what());
     }
 
+    // The real-world materials scene, whole and with one feature at a time left out (its cost:
+    // Frame/materials/default minus Frame/materials/no_<feature>), after the scenes Scaling/ runs.
+    std::vector<std::pair<const char*, std::unique_ptr<LoadedScene>>> materials;
+    {
+        using tessera::demo::MaterialsFeatures;
+        const std::pair<const char*, MaterialsFeatures> variants[] = {
+            {"default", {}},
+            {"no_normal_map", {.normalMap = false}},
+            {"no_occlusion", {.occlusion = false}},
+            {"no_vertex_colours", {.vertexColours = false}},
+            {"no_mask", {.mask = false}},
+            {"no_blend", {.blend = false}},
+            {"none", {false, false, false, false, false, false}},
+        };
+        for (const auto& [variant, features] : variants)
+            materials.emplace_back(variant, prepare("materials", tessera::demo::buildMaterialsScene(features)));
+    }
+
     const tessera::PhongOptions defaults;
     for (const auto& s : scenes) registerFrame(s.get(), "default", defaults);
+    for (const auto& [variant, scene] : materials) registerFrame(scene.get(), variant, defaults);
     for (const auto& s : scenes) {
         const LoadedScene* scene = s.get();
         auto context = std::make_shared<std::unique_ptr<ScalingContext>>();

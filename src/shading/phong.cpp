@@ -45,11 +45,15 @@ T wrapCoordinate(T u, Wrap wrap) {
     return std::clamp(u, T(0), T(1));
 }
 
+// Callers pass indices of coordinates already reduced by wrapCoordinate, in [-1, size]: those wrap
+// without a division (the remainders cost more than the rest of a bilinear fetch).
 int wrapIndex(int i, int size, Wrap wrap) {
     switch (wrap) {
         case Wrap::Repeat:
+            if (i >= -size && i < 2 * size) return i < 0 ? i + size : i >= size ? i - size : i;
             return ((i % size) + size) % size;
         case Wrap::MirroredRepeat: {
+            if (i >= -size && i < 2 * size) return i < 0 ? -1 - i : i >= size ? 2 * size - 1 - i : i;
             const int period = 2 * size, k = ((i % period) + period) % period;
             return k < size ? k : period - 1 - k;
         }

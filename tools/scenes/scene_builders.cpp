@@ -693,4 +693,148 @@ size_t countTriangles(const tinygltf::Model& model) {
     return triangles;
 }
 
+namespace {
+
+// A side x side texture from texel(i, j) -> linear RGBA, with its box-filtered mip chain (as the loader
+// builds one: this scene does not go through a file).
+template <class Texel>
+Texture proceduralTexture(int side, Texel&& texel) {
+    Texture t;
+    for (int size = side; size >= 1; size /= 2) {
+        Texture::Level level;
+        level.width = level.height = size;
+        level.texels.resize(size_t(size) * size_t(size));
+        if (size == side) {
+            for (int j = 0; j < size; ++j)
+                for (int i = 0; i < size; ++i) level.texels[size_t(j * size + i)] = texel(i, j);
+        } else {
+            const Texture::Level& up = t.levels.back();
+            for (int j = 0; j < size; ++j)
+                for (int i = 0; i < size; ++i) {
+                    glm::vec4 sum(0.0f);
+                    for (int k = 0; k < 4; ++k) sum += up.texels[size_t((2 * j + k / 2) * up.width + 2 * i + k % 2)];
+                    level.texels[size_t(j * size + i)] = sum * 0.25f;
+                }
+        }
+        t.levels.push_back(std::move(level));
+    }
+    return t;
+}
+
+Geometry toGeometry(const MeshData& mesh, double uvScale) {
+    Geometry g;
+    for (uint32_t v = 0; v < mesh.vertexCount(); ++v) {
+        const float* p = &mesh.positions[size_t(v) * 3];
+        g.positions.emplace_back(p[0], p[1], p[2]);
+        g.normals.emplace_back(mesh.normals[size_t(v) * 3], mesh.normals[size_t(v) * 3 + 1],
+                               mesh.normals[size_t(v) * 3 + 2]);
+        g.uvs.emplace_back(float(p[0] * uvScale), float(p[2] * uvScale));  // planar, from x and z
+    }
+    g.indices = mesh.indices;
+    return g;
+}
+
+uint32_t addInstance(Scene& scene, Geometry g, const Material& m, const glm::mat4& worldFromModel) {
+    scene.geometries.push_back(std::move(g));
+    scene.materials.push_back(m);
+    scene.instances.push_back(
+        {uint32_t(scene.geometries.size() - 1), uint32_t(scene.materials.size() - 1), worldFromModel});
+    return uint32_t(scene.instances.size() - 1);
+}
+
+glm::mat4 translation(Vec3 t) {
+    glm::mat4 m(1.0f);
+    m[3] = glm::vec4(float(t.x), float(t.y), float(t.z), 1.0f);
+    return m;
+}
+
+}  // namespace
+
+Scene buildMaterialsScene(const MaterialsFeatures& features) {
+    Scene scene;
+    scene.name = "materials";
+    const int kSide = 256;
+    // Floor: checker base colour, bumps (a height field sin(x) sin(y) as normals), grid-line occlusion.
+    Material floor;
+    floor.specular = glm::vec3(0.25f);
+    floor.shininess = 32;
+    if (features.textures) {
+        scene.textures.push_back(proceduralTexture(kSide, [](int i, int j) {
+            const bool dark = ((i / 32) + (j / 32)) % 2 != 0;
+            return dark ? glm::vec4(0.15f, 0.12f, 0.1f, 1) : glm::vec4(0.8f, 0.75f, 0.6f, 1);
+        }));
+        floor.baseColorTexture.index = 0;
+        if (features.normalMap) {
+            scene.textures.push_back(proceduralTexture(kSide, [](int i, int j) {
+                const double k = 2 * kPi / 32, a = 0.6;  // slope amplitude
+                const Vec3 n =
+                    normalize({-a * std::cos(k * i) * std::sin(k * j), a * std::sin(k * i) * std::cos(k * j), 1});
+                return glm::vec4(float(n.x * 0.5 + 0.5), float(n.y * 0.5 + 0.5), float(n.z * 0.5 + 0.5), 1);
+            }));
+            floor.normalTexture.index = int(scene.textures.size()) - 1;
+        }
+        if (features.occlusion) {
+            scene.textures.push_back(proceduralTexture(kSide, [](int i, int j) {
+                const float ao = (i % 32 < 2 || j % 32 < 2) ? 0.3f : 1.0f;
+                return glm::vec4(ao, ao, ao, 1);
+            }));
+            floor.occlusionTexture.index = int(scene.textures.size()) - 1;
+        }
+    }
+    addInstance(scene, toGeometry(makeFloor(12, 48), 0.25), floor, glm::mat4(1.0f));
+
+    // Spheres with vertex colours (a hue per vertex from its height and angle).
+    Material white;
+    white.specular = glm::vec3(0.5f);
+    white.shininess = 64;
+    for (int k = 0; k < 12; ++k) {
+        MeshData sphere = makeSphere(0.8, 48, 24);
+        Geometry g = toGeometry(sphere, 1.0);
+        if (features.vertexColours)
+            for (const glm::vec3& p : g.positions) {
+                const Vec3 c = hsv(std::atan2(p.z, p.x) / (2 * kPi) + k / 12.0, 0.7, 0.6 + 0.4 * p.y / 0.8);
+                g.colors.emplace_back(float(c.x), float(c.y), float(c.z), 1.0f);
+            }
+        const double angle = 2 * kPi * k / 12;
+        addInstance(scene, std::move(g), white, translation({6 * std::cos(angle), 0.8, 6 * std::sin(angle)}));
+    }
+
+    // Cut-out panels (MASK): alpha from a grid of round holes, drawn from both sides.
+    Material panel;
+    panel.diffuse = panel.ambient = glm::vec3(0.3f, 0.6f, 0.25f);
+    panel.doubleSided = true;
+    if (features.textures) {
+        scene.textures.push_back(proceduralTexture(kSide, [](int i, int j) {
+            const double x = (i % 64) - 31.5, y = (j % 64) - 31.5;
+            return glm::vec4(1, 1, 1, x * x + y * y < 20.0 * 20.0 ? 0.0f : 1.0f);
+        }));
+        panel.baseColorTexture.index = int(scene.textures.size()) - 1;
+    }
+    if (features.mask) panel.alphaMode = AlphaMode::Mask;
+    for (int k = 0; k < 4; ++k) {
+        MeshData quad;
+        addPatch(quad, {-1.5, 0, 0}, {3, 0, 0}, {0, 3, 0}, 4, 4);
+        Geometry g = toGeometry(quad, 1.0);
+        for (size_t v = 0; v < g.uvs.size(); ++v)  // u along x, v down from the top edge
+            g.uvs[v] = glm::vec2((g.positions[v].x + 1.5f) / 3.0f, 1.0f - g.positions[v].y / 3.0f);
+        addInstance(scene, std::move(g), panel, translation({-4.5 + 3 * k, 0, -3}));
+    }
+
+    // Glass panes (BLEND), in front of everything, drawn last.
+    Material glass;
+    glass.diffuse = glass.ambient = glm::vec3(0.4f, 0.6f, 0.9f);
+    glass.specular = glm::vec3(0.8f);
+    glass.shininess = 128;
+    glass.baseColor.w = 0.35f;
+    if (features.blend) glass.alphaMode = AlphaMode::Blend;
+    for (int k = 0; k < 2; ++k) {
+        MeshData quad;
+        addPatch(quad, {-2.5, 0, 0}, {5, 0, 0}, {0, 3.5, 0}, 4, 4);
+        addInstance(scene, toGeometry(quad, 1.0), glass, translation({-2.8 + 5.6 * k, 0, 3.5}));
+    }
+
+    scene.camera = lookAt({0, 6.5, 15}, {0, 0.8, 0}, {0, 1, 0}, 0.8, 0.1, 100);
+    return scene;
+}
+
 }  // namespace tessera::demo

@@ -13,6 +13,8 @@
 
 #include <tiny_gltf.h>
 
+#include "tessera/scene.h"
+
 namespace tessera::demo {
 
 // The shadow-mapping demo layout: a 40x40-cell floor and six coloured cuboids (~7.8k triangles),
@@ -55,5 +57,14 @@ std::string serializeModel(const tinygltf::Model& model, bool binary);
 
 // Triangles drawn by the default scene of model (every node instance of every triangle primitive).
 size_t countTriangles(const tinygltf::Model& model);
+
+// Every real-world material feature at once, as a Scene (its textures are procedural): a floor with a
+// checker base colour, a normal map and an occlusion map; spheres with COLOR_0; MASK cut-out panels
+// (alpha from a texture); BLEND glass panes in front. No lights: the camera rig lights it. frame_bench
+// times it whole and with one feature at a time left out.
+struct MaterialsFeatures {
+    bool normalMap = true, occlusion = true, vertexColours = true, mask = true, blend = true, textures = true;
+};
+Scene buildMaterialsScene(const MaterialsFeatures& features = {});
 
 }  // namespace tessera::demo
