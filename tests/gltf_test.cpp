@@ -798,6 +798,9 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
         e.j["meshes"][0]["primitives"][0]["material"] = 0;
         const std::string path2 = dir.write("miss2.gltf", e.gltf()).string();
         CHECK(errorOf([&] { loadGltf(path2); }) == "<no error>");
+        const Scene loaded = loadGltf(path2);  // tinygltf's own warning is passed on, with the file's name
+        REQUIRE(loaded.warnings.size() >= 1);
+        CHECK_THAT(loaded.warnings[0], Catch::Contains("miss2.gltf") && Catch::Contains("missing.png"));
         e.j["materials"][0]["pbrMetallicRoughness"] = {{"baseColorTexture", {{"index", 0}}}};
         const std::string path3 = dir.write("miss3.gltf", e.gltf()).string();
         expect(errorOf([&] { loadGltf(path3); }), {"miss3.gltf", "images[0]", "missing.png"});

@@ -324,6 +324,7 @@ void parseDocument(const std::string& name, const unsigned char* data, size_t si
         for (const std::string& line : lines(err)) message += (message.empty() ? "" : "; ") + line;
         fail(name, "", "glTF parse error: " + (message.empty() ? std::string("unknown") : message));
     }
+    for (const std::string& line : lines(err + warn)) warnings.push_back(name + ": " + line);
 }
 
 }  // namespace tessera::gltf
