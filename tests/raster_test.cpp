@@ -375,7 +375,7 @@ PlaneResult checkPlane(const Camera& camera, int width, int height, const glm::d
     }
     const std::vector<uint32_t> indices = {0, 1, 2, 0, 2, 3};
     Draw draw;
-    draw.mesh = Mesh{positions, {}, uvs, indices};
+    draw.mesh = Mesh{.positions = positions, .uvs = uvs, .indices = indices};
     draw.cull = CullMode::None;
     Renderer renderer(2);
     Framebuffer fb = makeTarget(width, height);

@@ -122,8 +122,10 @@ struct BusyScene {
         const size_t split[4] = {0, 9000 * 3, 18000 * 3, indices.size()};
         for (int d = 0; d < 3; ++d) {
             Draw draw;
-            draw.mesh = Mesh{positions, normals, uvs,
-                             std::span<const uint32_t>(indices).subspan(split[d], split[d + 1] - split[d])};
+            draw.mesh = Mesh{.positions = positions,
+                             .normals = normals,
+                             .uvs = uvs,
+                             .indices = std::span<const uint32_t>(indices).subspan(split[d], split[d + 1] - split[d])};
             draw.cull = d == 1 ? CullMode::Back : CullMode::None;
             draw.material = uint32_t(d);
             if (d == 2) draw.worldFromModel = glm::scale(glm::mat4(1.0f), glm::vec3(-1, 1, 1));
@@ -328,8 +330,8 @@ TEST_CASE("two parallel planes 1e-3 apart at distance 100 resolve correctly with
             }
             const std::vector<uint32_t> nearIdx = {0, 1, 2, 0, 2, 3}, farIdx = {4, 5, 6, 4, 6, 7};
             Draw nearDraw, farDraw;
-            nearDraw.mesh = Mesh{positions, {}, {}, nearIdx};
-            farDraw.mesh = Mesh{positions, {}, {}, farIdx};
+            nearDraw.mesh = Mesh{.positions = positions, .indices = nearIdx};
+            farDraw.mesh = Mesh{.positions = positions, .indices = farIdx};
             nearDraw.cull = farDraw.cull = CullMode::None;
             for (int order = 0; order < 2; ++order) {
                 const std::vector<Draw> draws =
@@ -392,7 +394,7 @@ TEST_CASE("a draw of several chunks clipped by the near plane renders as the sam
         }
     REQUIRE(trianglesPerChunk(indices.size() / 3) == 1024);
     Draw whole;
-    whole.mesh = Mesh{positions, {}, {}, indices};
+    whole.mesh = Mesh{.positions = positions, .indices = indices};
     whole.cull = CullMode::None;
     std::vector<Draw> parts(4, whole);
     const size_t quarter = indices.size() / 4;
@@ -435,8 +437,8 @@ TEST_CASE("a layer 1e-3 above a huge ground plane stays in front out to the hori
                         layerIdx.push_back(tri[(k + rotation) % 3] + 4);
                     }
                 Draw ground, layer;
-                ground.mesh = Mesh{positions, {}, {}, groundIdx};
-                layer.mesh = Mesh{positions, {}, {}, layerIdx};
+                ground.mesh = Mesh{.positions = positions, .indices = groundIdx};
+                layer.mesh = Mesh{.positions = positions, .indices = layerIdx};
                 ground.cull = layer.cull = CullMode::None;
                 const std::vector<Draw> draws =
                     order == 0 ? std::vector<Draw>{ground, layer} : std::vector<Draw>{layer, ground};
@@ -604,7 +606,7 @@ TEST_CASE("NaN and Inf vertex positions skip their triangles without touching th
                                         glm::vec3(0, 0, -inf)};
     const std::vector<uint32_t> indices = {3, 1, 2, 0, 4, 2, 0, 1, 5, 6, 1, 2, 0, 7, 2, 0, 1, 2, 3, 4, 5};
     Draw draw;
-    draw.mesh = Mesh{positions, {}, {}, indices};
+    draw.mesh = Mesh{.positions = positions, .indices = indices};
     draw.cull = CullMode::None;
     Framebuffer fb = makeTarget(width, height);
     renderOne(renderer, pixelCamera(), draw, UVShader{}, fb);

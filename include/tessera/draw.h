@@ -15,13 +15,13 @@ enum class CullMode : uint8_t {
 
 // Vertex data of one draw, owned by the caller.
 struct Mesh {
-    std::span<const glm::vec3> positions;  // model space
-    std::span<const glm::vec3> normals;    // model space; empty = flat face normals
-    std::span<const glm::vec2> uvs;        // TEXCOORD_0; empty = none
-    std::span<const uint32_t> indices;     // triangle list; empty = positions taken in threes
-    std::span<const glm::vec2> uvs1;       // TEXCOORD_1; empty = none
-    std::span<const glm::vec4> colors;     // COLOR_0, linear RGBA; empty = none (white)
-    std::span<const glm::vec4> tangents;   // TANGENT (xyz model space, w = +-1); empty = derived per triangle
+    std::span<const glm::vec3> positions = {};  // model space
+    std::span<const glm::vec3> normals = {};    // model space; empty = flat face normals
+    std::span<const glm::vec2> uvs = {};        // TEXCOORD_0; empty = none
+    std::span<const uint32_t> indices = {};     // triangle list; empty = positions taken in threes
+    std::span<const glm::vec2> uvs1 = {};       // TEXCOORD_1; empty = none
+    std::span<const glm::vec4> colors = {};     // COLOR_0, linear RGBA; empty = none (white)
+    std::span<const glm::vec4> tangents = {};   // TANGENT (xyz model space, w = +-1); empty = derived per triangle
     int8_t tangentUVs = -1;  // without tangents: the UV set (0, 1) they are derived from; -1 = no tangents needed
 };
 

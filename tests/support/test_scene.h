@@ -122,7 +122,7 @@ struct TriangleSoup {
     std::vector<glm::vec3> positions;
     std::vector<uint32_t> indices;
     size_t triangleCount() const { return indices.size() / 3; }
-    Mesh mesh() const { return Mesh{positions, {}, {}, indices}; }
+    Mesh mesh() const { return Mesh{.positions = positions, .indices = indices}; }
 };
 
 // Per-pixel number of triangles of `soup` covering the pixel: each triangle is rendered alone (the
@@ -133,7 +133,8 @@ inline std::vector<int> coverageCounts(Renderer& renderer, const Camera& camera,
     Framebuffer fb = makeTarget(width, height);
     for (size_t t = 0; t < soup.triangleCount(); ++t) {
         Draw draw;
-        draw.mesh = Mesh{soup.positions, {}, {}, std::span<const uint32_t>(soup.indices).subspan(3 * t, 3)};
+        draw.mesh =
+            Mesh{.positions = soup.positions, .indices = std::span<const uint32_t>(soup.indices).subspan(3 * t, 3)};
         draw.cull = cull;
         renderOne(renderer, camera, draw, IdShader{}, fb);
         for (int y = 0; y < height; ++y)
