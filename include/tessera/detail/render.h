@@ -152,9 +152,8 @@ void render(Renderer& handle, const Camera& camera, std::span<const Draw> draws,
                 info.nearDepth = c.nearDepth;
                 info.farDepth = c.farDepth;
                 info.empty = c.visiblePixels == 0;
-                blended = blendedReach<typename Shader::Scalar>(frame, renderer.bins.grid, info, scratch.triangles,
-                                                                scratch.pass.data(), scratch.prepared.data(),
-                                                                scratch.cover, scratch.visibility);
+                blended = blendedReach(frame, renderer.bins.grid, info, scratch.triangles, scratch.pass.data(),
+                                       scratch.prepared.data(), scratch.cover, scratch.visibility);
             }
         }
         const uint64_t t1 = tileTicks();

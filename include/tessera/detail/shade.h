@@ -5,6 +5,7 @@
 #include <concepts>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <type_traits>
 #include <vector>
@@ -43,9 +44,10 @@ inline glm::vec4 triangleTangent(const Mesh& mesh, const uint32_t (&corner)[3], 
     const glm::dvec3 tangent = (e1 * d2.y - e2 * d1.y) / det, bitangent = (e2 * d1.x - e1 * d2.x) / det;
     const glm::dvec3 face = glm::cross(e1, e2);
     const double w = glm::dot(glm::cross(face, tangent), bitangent) > 0 ? -1.0 : 1.0;
-    const glm::vec3 t(tangent);
-    if (!std::isfinite(t.x) || !std::isfinite(t.y) || !std::isfinite(t.z)) return {0, 0, 0, 1};
-    return {t, float(w)};
+    constexpr double kMax = std::numeric_limits<float>::max();
+    if (!(std::abs(tangent.x) <= kMax && std::abs(tangent.y) <= kMax && std::abs(tangent.z) <= kMax))
+        return {0, 0, 0, 1};  // beyond float (or NaN): no normal map, rather than an overflowing conversion
+    return {glm::vec3(tangent), float(w)};
 }
 
 template <class T>
@@ -130,13 +132,18 @@ void prepareSlot(const FrameView& frame, const SetupTriangle& tri, const TileTri
     }
     if ((varyings & kVaryTangent) && (!draw.mesh.tangents.empty() || draw.mesh.tangentUVs >= 0)) {
         const glm::dmat3 model(glm::dmat4(draw.worldFromModel));
+        // T' beyond float saturates (and the normal map then leaves it out, normalMapped).
+        const auto saturate = [](double v) {
+            constexpr double kMax = std::numeric_limits<float>::max();
+            return std::clamp(v, -kMax, kMax);
+        };
         const double handedness = vo.mirrored ? -1.0 : 1.0;  // sign(det(model)): mirrored instances keep their bumps
         if (!draw.mesh.tangents.empty()) {                   // TANGENT: xyz through mat3(model), interpolated
             double t[4][3];
             for (int k = 0; k < 3; ++k) {
                 const glm::vec4& v = draw.mesh.tangents[corner[k]];
                 const glm::dvec3 w = model * glm::dvec3(v);
-                for (int c = 0; c < 3; ++c) t[c][k] = w[c];
+                for (int c = 0; c < 3; ++c) t[c][k] = saturate(w[c]);
                 t[3][k] = double(v.w) * handedness;
             }
             for (int c = 0; c < 4; ++c) setup(t[c], s.tangent[c]);
@@ -144,7 +151,7 @@ void prepareSlot(const FrameView& frame, const SetupTriangle& tri, const TileTri
             const glm::vec4 frame = triangleTangent(draw.mesh, corner, draw.mesh.tangentUVs == 1);
             const glm::dvec3 w = model * glm::dvec3(frame);
             for (int c = 0; c < 4; ++c) {
-                s.tangent[c][0] = T(c < 3 ? w[c] : double(frame.w) * handedness);
+                s.tangent[c][0] = T(c < 3 ? saturate(w[c]) : double(frame.w) * handedness);
                 s.tangent[c][1] = s.tangent[c][2] = T(0);
             }
         }
@@ -336,8 +343,20 @@ concept PassShader = requires(const S& s, uint32_t material, const Fragments<typ
 // Marks a pixel that only blended fragments reached: resolveTile writes its colour, its depth stays 0.
 inline constexpr uint32_t kBlendedOnly = kNoTriangle - 1;
 
-// Calls visit(block, lanes) for each 4x4 block of the tile where the pixels of `cover` (coverTriangle's,
-// -1 = not covered) pass test(z, depth, slot) against vis, lanes as a 16-bit mask.
+// The triangles of the tile whose pass[s] is `which`, in list order, that reach it: for each, its
+// coverage and depths (coverTriangle) in cover, then visit(s). prepared[s] is filled on the way.
+template <class Visit>
+void forPassTriangles(const FrameView& frame, const TileGrid& grid, const TileInfo& info,
+                      std::span<const SetupTriangle* const> triangles, const uint8_t* pass, DrawPass which,
+                      TileTriangle* prepared, float (&cover)[kTileSize * kTileSize], Visit&& visit) {
+    const int tileX = info.x0 / kTileSize, tileY = info.y0 / kTileSize;
+    for (size_t s = 0; s < triangles.size(); ++s)
+        if (pass[s] == uint8_t(which) && coverTriangle(grid, frame, tileX, tileY, *triangles[s], prepared[s], cover))
+            visit(s);
+}
+
+// Calls visit(block, bx, by, lanes) for each 4x4 block (bx, by) of the tile where pixels of `cover`
+// (coverTriangle's, -1 = not covered) pass test(z, depth, slot) against vis; lanes: a 16-bit mask.
 template <class Test, class Visit>
 void forCoveredBlocks(const TileInfo& info, const float* cover, const TileVisibility& vis, Test&& test, Visit&& visit) {
     const int blocksX = (info.x1 - info.x0 + kBlockSize - 1) / kBlockSize;
@@ -354,6 +373,33 @@ void forCoveredBlocks(const TileInfo& info, const float* cover, const TileVisibi
         }
 }
 
+// One triangle's fragments for the alpha-tested and blended passes, a block at a time: its slot is
+// prepared on the first block (most triangles of a pass are hidden or miss), then each block's lanes
+// interpolated into f.
+template <class T>
+struct TriangleBatches {
+    const FrameView& frame;
+    const TileInfo& info;
+    const SetupTriangle& triangle;
+    const TileTriangle& prepared;
+    uint32_t varyings;
+    Fragments<T>& f;
+    SlotVaryings<T> slot{};
+    bool ready = false;
+
+    Fragments<T>& block(int bx, int by, uint32_t lanes) {
+        if (!ready) prepareSlot(frame, triangle, prepared, info.x0, info.y0, varyings, slot);
+        ready = true;
+        f.mask = 0;
+        f.backFacing = 0;
+        f.x0 = info.x0 + bx * kBlockSize;
+        f.y0 = info.y0 + by * kBlockSize;
+        f.triangles = &slot;
+        interpolate(slot, 0, bx * kBlockSize, by * kBlockSize, varyings, lanes, f);
+        return f;
+    }
+};
+
 // The tile's AlphaTested triangles (pass[s]), in list order: each fragment that passes the depth test
 // (rasterTile's, the earlier triangle winning ties) and the shader's alphaTest enters vis.
 template <PassShader Shader>
@@ -361,96 +407,66 @@ void alphaTestTile(const FrameView& frame, const TileGrid& grid, const TileInfo&
                    std::span<const SetupTriangle* const> triangles, const uint8_t* pass, TileTriangle* prepared,
                    float (&cover)[kTileSize * kTileSize], Fragments<typename Shader::Scalar>& f, TileVisibility& vis,
                    const Shader& shader) {
-    using T = typename Shader::Scalar;
-    const int tileX = info.x0 / kTileSize, tileY = info.y0 / kTileSize;
-    for (size_t s = 0; s < triangles.size(); ++s) {
-        if (pass[s] != uint8_t(DrawPass::AlphaTested)) continue;
-        if (!coverTriangle(grid, frame, tileX, tileY, *triangles[s], prepared[s], cover)) continue;
-        SlotVaryings<T> slot;
-        bool slotReady = false;
+    forPassTriangles(frame, grid, info, triangles, pass, DrawPass::AlphaTested, prepared, cover, [&](size_t s) {
+        TriangleBatches<typename Shader::Scalar> batches{frame, info, *triangles[s], prepared[s], Shader::kVaryings, f};
         const uint32_t id = uint32_t(s);
         forCoveredBlocks(
             info, cover, vis,
             [&](float z, float depth, uint32_t other) { return z > depth || (z == depth && id < other); },
             [&](int block, int bx, int by, uint32_t lanes) {
-                if (!slotReady)
-                    prepareSlot(frame, *triangles[s], prepared[s], info.x0, info.y0, Shader::kVaryings, slot);
-                slotReady = true;
-                f.mask = 0;
-                f.backFacing = 0;
-                f.x0 = info.x0 + bx * kBlockSize;
-                f.y0 = info.y0 + by * kBlockSize;
-                f.triangles = &slot;
-                interpolate(slot, 0, bx * kBlockSize, by * kBlockSize, Shader::kVaryings, lanes, f);
-                const uint32_t keep = shader.alphaTest(f) & lanes;
-                const int first = block * kBatchLanes;
+                const uint32_t keep = shader.alphaTest(batches.block(bx, by, lanes)) & lanes;
                 for (uint32_t k = keep; k; k &= k - 1) {
-                    const int i = __builtin_ctz(k);
-                    vis.depth[first + i] = cover[first + i];
-                    vis.triangle[first + i] = id;
+                    const int p = block * kBatchLanes + __builtin_ctz(k);
+                    vis.depth[p] = cover[p];
+                    vis.triangle[p] = id;
                 }
             });
-    }
+    });
 }
 
 // Widens info to the pixels the tile's Blended triangles reach in front of vis (so that a shader's
 // per-tile state, for example its light list, covers them); returns whether any does.
-template <class Scalar>
-bool blendedReach(const FrameView& frame, const TileGrid& grid, TileInfo& info,
-                  std::span<const SetupTriangle* const> triangles, const uint8_t* pass, TileTriangle* prepared,
-                  float (&cover)[kTileSize * kTileSize], const TileVisibility& vis) {
-    const int tileX = info.x0 / kTileSize, tileY = info.y0 / kTileSize;
+inline bool blendedReach(const FrameView& frame, const TileGrid& grid, TileInfo& info,
+                         std::span<const SetupTriangle* const> triangles, const uint8_t* pass, TileTriangle* prepared,
+                         float (&cover)[kTileSize * kTileSize], const TileVisibility& vis) {
     bool any = false;
-    for (size_t s = 0; s < triangles.size(); ++s) {
-        if (pass[s] != uint8_t(DrawPass::Blended)) continue;
-        if (!coverTriangle(grid, frame, tileX, tileY, *triangles[s], prepared[s], cover)) continue;
+    forPassTriangles(frame, grid, info, triangles, pass, DrawPass::Blended, prepared, cover, [&](size_t) {
         forCoveredBlocks(
             info, cover, vis, [](float z, float depth, uint32_t) { return z > depth; },
             [&](int block, int, int, uint32_t lanes) {
                 for (uint32_t k = lanes; k; k &= k - 1) {
                     const float z = cover[block * kBatchLanes + __builtin_ctz(k)];
-                    info.nearDepth = any || !info.empty ? std::max(info.nearDepth, z) : z;
-                    info.farDepth = any || !info.empty ? std::min(info.farDepth, z) : z;
+                    const bool first = !any && info.empty;
+                    info.nearDepth = first ? z : std::max(info.nearDepth, z);
+                    info.farDepth = first ? z : std::min(info.farDepth, z);
                     any = true;
                 }
             });
-    }
+    });
     if (any) info.empty = false;
     return any;
 }
 
 // The tile's Blended triangles, in list order, over the shaded colours: each fragment in front of vis
 // (strictly: on equal depth the earlier, opaque surface stays) is shaded and blended into colors.
+// Returns the number of fragments shaded.
 template <class Shader>
 uint64_t blendTile(const FrameView& frame, const TileGrid& grid, const TileInfo& info,
                    std::span<const SetupTriangle* const> triangles, const uint8_t* pass, TileTriangle* prepared,
                    float (&cover)[kTileSize * kTileSize], Fragments<typename Shader::Scalar>& f, TileVisibility& vis,
                    const Shader& shader, [[maybe_unused]] void* tileState, ColorBatch* colors) {
-    using T = typename Shader::Scalar;
-    const int tileX = info.x0 / kTileSize, tileY = info.y0 / kTileSize;
     uint64_t shaded = 0;
     alignas(64) ColorBatch out;
-    for (size_t s = 0; s < triangles.size(); ++s) {
-        if (pass[s] != uint8_t(DrawPass::Blended)) continue;
-        if (!coverTriangle(grid, frame, tileX, tileY, *triangles[s], prepared[s], cover)) continue;
-        SlotVaryings<T> slot;
-        bool slotReady = false;
+    forPassTriangles(frame, grid, info, triangles, pass, DrawPass::Blended, prepared, cover, [&](size_t s) {
+        TriangleBatches<typename Shader::Scalar> batches{frame, info, *triangles[s], prepared[s], Shader::kVaryings, f};
         forCoveredBlocks(
             info, cover, vis, [](float z, float depth, uint32_t) { return z > depth; },
             [&](int block, int bx, int by, uint32_t lanes) {
-                if (!slotReady)
-                    prepareSlot(frame, *triangles[s], prepared[s], info.x0, info.y0, Shader::kVaryings, slot);
-                slotReady = true;
-                f.mask = 0;
-                f.backFacing = 0;
-                f.x0 = info.x0 + bx * kBlockSize;
-                f.y0 = info.y0 + by * kBlockSize;
-                f.triangles = &slot;
-                interpolate(slot, 0, bx * kBlockSize, by * kBlockSize, Shader::kVaryings, lanes, f);
+                const Fragments<typename Shader::Scalar>& fragments = batches.block(bx, by, lanes);
                 if constexpr (TileStateShader<Shader>)
-                    shader.shade(f, *static_cast<const typename Shader::TileState*>(tileState), out);
+                    shader.shade(fragments, *static_cast<const typename Shader::TileState*>(tileState), out);
                 else
-                    shader.shade(f, out);
+                    shader.shade(fragments, out);
                 ColorBatch& dst = colors[block];
                 uint32_t* ids = vis.triangle + block * kBatchLanes;
                 for (uint32_t k = lanes; k; k &= k - 1) {
@@ -466,7 +482,7 @@ uint64_t blendTile(const FrameView& frame, const TileGrid& grid, const TileInfo&
                 }
                 shaded += uint32_t(__builtin_popcount(lanes));
             });
-    }
+    });
     return shaded;
 }
 
