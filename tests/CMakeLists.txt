@@ -4,7 +4,7 @@ include(Catch)
 # One test binary; each *_test.cpp is the specification of one stage or module.
 file(GLOB TESSERA_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(tessera_tests main.cpp ${TESSERA_TEST_SOURCES} support/simd_errors.cpp)
-target_link_libraries(tessera_tests PRIVATE tessera Catch2::Catch2 TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO
+target_link_libraries(tessera_tests PRIVATE tessera tessera_scene_builders Catch2::Catch2 TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO
                                             nlohmann_json::nlohmann_json)
 target_compile_options(tessera_tests PRIVATE -Wall -Wextra)
 target_include_directories(tessera_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)

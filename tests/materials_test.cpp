@@ -14,8 +14,10 @@
 #include <glm/gtx/quaternion.hpp>
 
 #include "support/gltf_builder.h"
+#include "scenes/scene_builders.h"
 #include "support/scenes.h"
 #include "tessera/gltf.h"
+#include "tessera/image.h"
 #include "tessera/phong.h"
 
 using namespace tessera;
@@ -441,4 +443,18 @@ TEST_CASE("Normal maps on the back face of a double-sided material: N0, T and B 
     c.q.primitive["attributes"]["POSITION"] = c.q.d.vec3({{-4, 4, 4}, {-4, -4, 4}, {4, -4, 4}, {4, 4, 4}});  // z = +4
     c.q.node = {{"rotation", {0, 1, 0, 0}}};
     c.check({c.n.x, -c.n.y, c.n.z});
+}
+
+TEST_CASE("Every material feature at once: the fast path within one 8-bit unit of the double reference",
+          "[materials][slow]") {
+    // frame_bench's materials scene: textured, normal- and occlusion-mapped floor, vertex colours, MASK
+    // panels and BLEND glass under the camera rig. (An alpha test at a texel exactly at the cutoff may
+    // decide differently in float and double: a few pixels may differ by more.)
+    const Scene scene = tessera::demo::buildMaterialsScene();
+    const Framebuffer ref = renderImage(scene, *scene.camera, 320, 180, referenceOptions(), ColorFormat::RGBA8);
+    const Framebuffer fast = renderImage(scene, *scene.camera, 320, 180, PhongOptions{}, ColorFormat::RGBA8);
+    const ImageDifference d = compareImages(fast, ref);
+    INFO("max " << d.maxAbs << ", above 1 unit: " << d.fractionAbove1 * 100 << " %");
+    CHECK(d.fractionAbove1 <= 0.002);
+    CHECK(d.rmse <= 0.5);
 }

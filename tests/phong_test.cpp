@@ -204,6 +204,51 @@ TEST_CASE("Phong reference path on a tessellated sphere is close to the analytic
     CHECK(worst <= 4);
 }
 
+TEST_CASE("A sphere without lights under the camera rig matches the analytic sphere lit by the rig", "[phong]") {
+    // The rig as the contract's table gives it, written out here: travel directions in view space, taken
+    // to world space by the camera's rotation; grey ambient, diffuse and specular.
+    const Scene scene = sphereScene();
+    REQUIRE(scene.lights.empty());
+    const Camera camera = sphereCamera();
+    struct RigRow {
+        glm::dvec3 direction;
+        double ambient, diffuse, specular;
+    };
+    std::vector<Light> rig;
+    for (const RigRow& r : {RigRow{{0.4, -0.5, -1.0}, 0.1, 1.0, 1.0}, RigRow{{-0.6, 0.2, -1.0}, 0.04, 0.4, 0.0}}) {
+        Light l;
+        l.type = LightType::Directional;
+        l.direction = glm::vec3(glm::normalize(glm::dmat3(camera.worldFromView) * glm::normalize(r.direction)));
+        l.ambient = glm::vec3(float(r.ambient));
+        l.diffuse = glm::vec3(float(r.diffuse));
+        l.specular = glm::vec3(float(r.specular));
+        rig.push_back(l);
+    }
+    const glm::dvec3 eye(camera.worldFromView[3]);
+    for (bool reference : {true, false}) {
+        PhongOptions options;
+        options.reference = reference;
+        const Framebuffer fb = renderImage(scene, camera, kSize, kSize, options, ColorFormat::RGBA8);
+        int checked = 0, worst = 0;
+        for (int y = 4; y < kSize; y += 8)
+            for (int x = 4; x < kSize; x += 8) {
+                if (!depthWritten(fb, x, y)) continue;
+                const Ray ray = pixelRay(camera, kSize, kSize, x, y);
+                const double b = glm::dot(ray.origin, ray.direction), c = glm::dot(ray.origin, ray.origin) - 1;
+                const double disc = b * b - c;
+                if (disc < 0.05) continue;  // near the silhouette the tessellation differs most
+                const glm::dvec3 P = ray.origin + (-b - std::sqrt(disc)) * ray.direction;
+                const glm::dvec3 want = refShade(P, glm::normalize(P), eye, refMaterial(scene.materials[0]), rig);
+                const glm::ivec3 got = pixelRGB8(fb, x, y);
+                for (int k = 0; k < 3; ++k) worst = std::max(worst, std::abs(got[k] - refUnorm8(want[k])));
+                ++checked;
+            }
+        INFO((reference ? "reference" : "fast path") << ": worst " << worst << " over " << checked << " pixels");
+        CHECK(checked > 300);
+        CHECK(worst <= 4);  // the 64x32 tessellation against the ideal sphere, as with the scene's own lights
+    }
+}
+
 // --- single-light values on a plane facing the camera, read from an RGBA32F framebuffer ----------
 
 namespace {
