@@ -675,3 +675,60 @@ TEST_CASE("a framebuffer of one pixel and one of the largest width render", "[re
         CHECK(n == w * h);
     }
 }
+
+TEST_CASE("render checks its input first: short attribute spans and unsized targets are refused, naming them",
+          "[render]") {
+    const std::vector<glm::vec3> positions = {{0, 0, -2}, {1, 0, -2}, {0, 1, -2}, {1, 1, -2}};
+    const std::vector<uint32_t> indices = {0, 1, 2, 1, 3, 2};
+    const std::vector<glm::vec3> threeNormals(3, glm::vec3(0, 0, 1));
+    const std::vector<glm::vec2> threeUVs(3, glm::vec2(0));
+    const std::vector<glm::vec4> threeFours(3, glm::vec4(1));
+    Framebuffer fb = makeTarget(16, 16);
+    Renderer renderer(1);
+    auto errorOf = [&](const Draw& bad) -> std::string {
+        const Draw draws[] = {Draw{Mesh{.positions = positions, .indices = indices}}, bad};
+        try {
+            render(renderer, pixelCamera(), std::span<const Draw>(draws), BusyShader{}, fb);
+        } catch (const std::invalid_argument& e) {
+            return e.what();
+        }
+        return "";
+    };
+    Draw draw;
+    draw.mesh = Mesh{.positions = positions, .indices = indices};
+    CHECK(errorOf(draw).empty());
+    struct Case {
+        const char* what;
+        Mesh mesh;
+    };
+    const Case cases[] = {
+        {"normals has 3 elements", Mesh{.positions = positions, .normals = threeNormals, .indices = indices}},
+        {"uvs has 3 elements", Mesh{.positions = positions, .uvs = threeUVs, .indices = indices}},
+        {"uvs1 has 3 elements", Mesh{.positions = positions, .indices = indices, .uvs1 = threeUVs}},
+        {"colors has 3 elements", Mesh{.positions = positions, .indices = indices, .colors = threeFours}},
+        {"tangents has 3 elements", Mesh{.positions = positions, .indices = indices, .tangents = threeFours}},
+        {"tangentUVs is 2", Mesh{.positions = positions, .indices = indices, .tangentUVs = 2}},
+    };
+    for (const Case& c : cases) {
+        draw.mesh = c.mesh;
+        const std::string message = errorOf(draw);
+        INFO(message);
+        CHECK_THAT(message, Catch::Contains("draws[1]") && Catch::Contains(c.what));
+    }
+    Framebuffer unsized;
+    const Draw one[] = {Draw{Mesh{.positions = positions, .indices = indices}}};
+    CHECK_THROWS_AS(render(renderer, pixelCamera(), std::span<const Draw>(one), BusyShader{}, unsized),
+                    std::invalid_argument);
+}
+
+TEST_CASE("render skips triangles with an index beyond positions, and counts them", "[render]") {
+    const std::vector<glm::vec3> positions = {pixelPoint(2, 2, 16, 16), pixelPoint(14, 2, 16, 16),
+                                              pixelPoint(2, 14, 16, 16)};
+    const std::vector<uint32_t> indices = {0, 2, 1, 0, 7, 1, 3, 2, 1};  // the last two reach past positions
+    const Draw draws[] = {Draw{Mesh{.positions = positions, .indices = indices}, glm::mat4(1.0f), CullMode::None}};
+    Framebuffer fb = makeTarget(16, 16);
+    Renderer renderer(1);
+    render(renderer, pixelCamera(), std::span<const Draw>(draws), BusyShader{}, fb);
+    CHECK(renderer.stats().skippedTriangles == 2);
+    CHECK(renderer.stats().setupTriangles == 1);
+}

@@ -7,14 +7,15 @@ namespace tessera {
 
 // What the last frame did, and where its time went.
 struct RenderStats {
-    uint64_t triangles = 0;        // source triangles submitted
-    uint64_t setupTriangles = 0;   // screen triangles after culling and clipping
-    uint64_t fragmentsShaded = 0;  // shader lanes run (each visible pixel once)
-    double vertexMs = 0;           // wall-clock per front-end stage
-    double setupBinMs = 0;         // clip + setup + bin
-    double tilesMs = 0;            // raster + shade + framebuffer, wall-clock
-    double rasterMs = 0;           // summed over threads
-    double shadeMs = 0;            // summed over threads
+    uint64_t triangles = 0;         // source triangles submitted
+    uint64_t setupTriangles = 0;    // screen triangles after culling and clipping
+    uint64_t skippedTriangles = 0;  // source triangles with an index beyond positions or a non-finite vertex
+    uint64_t fragmentsShaded = 0;   // shader lanes run (each visible pixel once)
+    double vertexMs = 0;            // wall-clock per front-end stage
+    double setupBinMs = 0;          // clip + setup + bin
+    double tilesMs = 0;             // raster + shade + framebuffer, wall-clock
+    double rasterMs = 0;            // summed over threads
+    double shadeMs = 0;             // summed over threads
 };
 
 struct RendererState;  // tessera/detail/render.h

@@ -14,6 +14,7 @@ void Chunk::clear(int tileCount) {
     clipped.clear();
     binned.clear();
     binStart.assign(size_t(tileCount) + 1, 0);
+    skipped = 0;
 }
 
 namespace {

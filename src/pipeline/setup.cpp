@@ -118,9 +118,11 @@ void projectVertices(const Draw& draw, const VertexOutput& vertices, size_t begi
     }
 }
 
-void setupTriangles(const Draw& draw, uint32_t drawIndex, const VertexOutput& vertices,
-                    std::span<const ProjectedVertex> projected, size_t first, size_t last, const SetupParams& params,
-                    std::vector<SetupTriangle>& out, std::vector<VertexDepths>& clipped) {
+uint32_t setupTriangles(const Draw& draw, uint32_t drawIndex, const VertexOutput& vertices,
+                        std::span<const ProjectedVertex> projected, size_t first, size_t last,
+                        const SetupParams& params, std::vector<SetupTriangle>& out,
+                        std::vector<VertexDepths>& clipped) {
+    uint32_t skipped = 0;
     for (size_t t = first; t < last; ++t) {
         uint32_t index[3], codes[3];
         bool usable = true;
@@ -130,6 +132,7 @@ void setupTriangles(const Draw& draw, uint32_t drawIndex, const VertexOutput& ve
             if (!usable) break;  // out-of-range index or non-finite vertex: the triangle is skipped
             codes[k] = projected[index[k]].outcode;
         }
+        skipped += !usable;
         if (!usable || (codes[0] & codes[1] & codes[2])) continue;
         ScreenVertex s[kMaxClipVertices];
         int count = 3;
@@ -148,6 +151,7 @@ void setupTriangles(const Draw& draw, uint32_t drawIndex, const VertexOutput& ve
         for (int k = 1; k + 1 < count; ++k)
             emit(s, k, cut, draw, drawIndex, vertices.mirrored, t, params, out, clipped);
     }
+    return skipped;
 }
 
 void clippedBarycentrics(const Draw& draw, const VertexOutput& vertices, const SetupTriangle& t, float (&bary)[3][2]) {

@@ -1,6 +1,8 @@
 #include "tessera/render.h"
 
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 #include <utility>
 
 namespace tessera {
@@ -34,9 +36,43 @@ constexpr size_t kMaxVerticesPerJob = 8192;  // a chunk's vertex range is split 
 
 }  // namespace
 
+namespace {
+
+// render()'s input checks (render.h): every per-vertex span of a draw is empty or covers its positions,
+// and the target's buffers match its size; else std::invalid_argument, before anything runs.
+void checkInput(std::span<const Draw> draws, const Framebuffer& target) {
+    auto fail = [](const std::string& what) { throw std::invalid_argument("tessera::render: " + what); };
+    for (size_t d = 0; d < draws.size(); ++d) {
+        const Mesh& m = draws[d].mesh;
+        const std::string name = "draws[" + std::to_string(d) + "]: ";
+        auto check = [&](size_t size, const char* what) {
+            if (size != 0 && size < m.positions.size())
+                fail(name + what + " has " + std::to_string(size) + " elements, fewer than its " +
+                     std::to_string(m.positions.size()) + " positions");
+        };
+        check(m.normals.size(), "normals");
+        check(m.uvs.size(), "uvs");
+        check(m.uvs1.size(), "uvs1");
+        check(m.colors.size(), "colors");
+        check(m.tangents.size(), "tangents");
+        if (m.tangentUVs < -1 || m.tangentUVs > 1)
+            fail(name + "tangentUVs is " + std::to_string(m.tangentUVs) + ", not -1, 0 or 1");
+    }
+    const size_t pixels = size_t(std::max(target.width, 0)) * size_t(std::max(target.height, 0));
+    const size_t colour = target.format == ColorFormat::RGBA8 ? target.rgba8.size() : target.rgba32f.size();
+    if (target.width < 1 || target.height < 1 || target.width > kMaxFramebufferSize ||
+        target.height > kMaxFramebufferSize || colour != pixels * 4 ||
+        (!target.depth.empty() && target.depth.size() != pixels))
+        fail("the target is " + std::to_string(target.width) + "x" + std::to_string(target.height) +
+             " with buffers of another size (size it with resizeFramebuffer)");
+}
+
+}  // namespace
+
 void prepareFrame(RendererState& r, const Camera& camera, std::span<const Draw> draws, uint32_t varyings,
                   Framebuffer& target) {
     using Clock = std::chrono::steady_clock;
+    checkInput(draws, target);
     r.stats = RenderStats{};
     r.bins.grid = makeTileGrid(target.width, target.height);
     const int threads = r.pool.threadCount();
@@ -113,8 +149,8 @@ void prepareFrame(RendererState& r, const Camera& camera, std::span<const Draw> 
         const Range& c = chunkJobs[size_t(job - 1)];
         Chunk& chunk = r.bins.chunks[size_t(job - 1)];
         chunk.clear(r.bins.grid.count());
-        setupTriangles(draws[c.draw], c.draw, r.bins.vertices[c.draw], r.bins.projected[c.draw], c.begin, c.end, params,
-                       chunk.triangles, chunk.clipped);
+        chunk.skipped = setupTriangles(draws[c.draw], c.draw, r.bins.vertices[c.draw], r.bins.projected[c.draw],
+                                       c.begin, c.end, params, chunk.triangles, chunk.clipped);
         binTriangles(r.bins.grid, chunk);
         std::vector<uint32_t>& here = r.scratch[size_t(worker)]->binnedHere;
         for (size_t t = 0; t < tiles; ++t) here[t] += chunk.binStart[t + 1] - chunk.binStart[t];
@@ -123,7 +159,10 @@ void prepareFrame(RendererState& r, const Camera& camera, std::span<const Draw> 
     shareTiles(r);
     r.stats.setupBinMs = since(start);
     r.stats.triangles = frameTriangles;
-    for (const Chunk& c : r.bins.chunks) r.stats.setupTriangles += c.triangles.size();
+    for (const Chunk& c : r.bins.chunks) {
+        r.stats.setupTriangles += c.triangles.size();
+        r.stats.skippedTriangles += c.skipped;
+    }
 }
 
 // Each tile goes to the worker that binned most of its triangles, unless that worker already holds its

@@ -42,6 +42,7 @@ struct Chunk {
     // order. (A vector per tile and chunk cost more in headers and slack than the indices themselves.)
     std::vector<uint16_t> binned;
     std::vector<uint32_t> binStart;  // tile count + 1 entries
+    uint32_t skipped = 0;            // source triangles setup skipped (an index out of range, a non-finite vertex)
     std::span<const uint16_t> bin(int tile) const {
         return {binned.data() + binStart[size_t(tile)], binned.data() + binStart[size_t(tile) + 1]};
     }

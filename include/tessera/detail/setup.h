@@ -74,10 +74,11 @@ void projectVertices(const Draw& draw, const VertexOutput& vertices, size_t begi
 
 // Appends the screen triangles of triangles [first, last) of a draw to out, and the VertexDepths of
 // those cut by clipping to clipped (at most 65536: SetupTriangle::clipped); `projected` holds every
-// vertex of the draw (projectVertices). Triangles with an out-of-range index or an unusable vertex are skipped.
-void setupTriangles(const Draw& draw, uint32_t drawIndex, const VertexOutput& vertices,
-                    std::span<const ProjectedVertex> projected, size_t first, size_t last, const SetupParams& params,
-                    std::vector<SetupTriangle>& out, std::vector<VertexDepths>& clipped);
+// vertex of the draw (projectVertices). Triangles with an out-of-range index or an unusable vertex are
+// skipped; returns how many.
+uint32_t setupTriangles(const Draw& draw, uint32_t drawIndex, const VertexOutput& vertices,
+                        std::span<const ProjectedVertex> projected, size_t first, size_t last,
+                        const SetupParams& params, std::vector<SetupTriangle>& out, std::vector<VertexDepths>& clipped);
 
 // sourceBarycentrics of a clipped triangle: the same clip as setupTriangles' again (against vertices.volume),
 // in IEEE arithmetic whatever the caller's FTZ/DAZ mode (the tile stages flush denormals, setup does not).
