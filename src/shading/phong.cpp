@@ -77,9 +77,14 @@ glm::vec<4, T> fetchLevel(const Texture& texture, int level, T u, T v, Filter fi
     const T fx = x - T(0.5), fy = y - T(0.5);
     const T x0 = std::floor(fx), y0 = std::floor(fy);
     const T ax = fx - x0, ay = fy - y0;
-    const int i = int(x0), j = int(y0);
-    return (texel(i, j) * (T(1) - ax) + texel(i + 1, j) * ax) * (T(1) - ay) +
-           (texel(i, j + 1) * (T(1) - ax) + texel(i + 1, j + 1) * ax) * ay;
+    // The two columns and rows, each wrapped once.
+    const size_t i0 = size_t(wrapIndex(int(x0), l.width, texture.wrapS)),
+                 i1 = size_t(wrapIndex(int(x0) + 1, l.width, texture.wrapS));
+    const glm::vec4* row0 = &l.texels[size_t(wrapIndex(int(y0), l.height, texture.wrapT)) * size_t(l.width)];
+    const glm::vec4* row1 = &l.texels[size_t(wrapIndex(int(y0) + 1, l.height, texture.wrapT)) * size_t(l.width)];
+    using V4 = glm::vec<4, T>;
+    return (V4(row0[i0]) * (T(1) - ax) + V4(row0[i1]) * ax) * (T(1) - ay) +
+           (V4(row1[i0]) * (T(1) - ax) + V4(row1[i1]) * ax) * ay;
 }
 
 }  // namespace

@@ -618,6 +618,32 @@ glm::vec<3, T> normalMapped(const Scene& scene, const Material& m, const Fragmen
     return m2 > T(kTinyNormal2) && m2 < std::numeric_limits<T>::max() ? mapped / std::sqrt(m2) : n;
 }
 
+// normalMapped for kSimdLanes lanes at once, from their normal-map texels (t, as sampled) and tangents
+// (T' and w s): the same operations, with the fall-backs as selects.
+template <class V>
+TESSERA_INLINE Vec3<V> normalMappedLanes(const Vec3<V>& n, const Vec3<V>& t0, V w, const Vec3<V>& texel, float scale) {
+    const V big = broadcast<V>(std::numeric_limits<float>::max());
+    const V len2 = dot(n, n);
+    const auto usable = (len2 > kTinyNormal2) & (len2 < big);
+    const V len = vsqrt(len2);
+    const Vec3<V> n0{n.x / len, n.y / len, n.z / len};
+    const V d = dot(n0, t0);
+    const Vec3<V> t1{t0.x - n0.x * d, t0.y - n0.y * d, t0.z - n0.z * d};
+    const V t2 = dot(t1, t1);
+    const auto frame = (t2 > 1e-12f * dot(t0, t0)) & (t2 < big);
+    const V tl = vsqrt(t2);
+    const Vec3<V> tangent{t1.x / tl, t1.y / tl, t1.z / tl};
+    const Vec3<V> bitangent{w * (n0.y * tangent.z - n0.z * tangent.y), w * (n0.z * tangent.x - n0.x * tangent.z),
+                            w * (n0.x * tangent.y - n0.y * tangent.x)};
+    const V mx = (2.0f * texel.x - 1.0f) * scale, my = (2.0f * texel.y - 1.0f) * scale, mz = 2.0f * texel.z - 1.0f;
+    const Vec3<V> mapped{tangent.x * mx + bitangent.x * my + n0.x * mz, tangent.y * mx + bitangent.y * my + n0.y * mz,
+                         tangent.z * mx + bitangent.z * my + n0.z * mz};
+    const V m2 = dot(mapped, mapped);
+    const auto take = usable & frame & (m2 > kTinyNormal2) & (m2 < big);
+    const V ml = vsqrt(m2);
+    return {select(take, mapped.x / ml, n.x), select(take, mapped.y / ml, n.y), select(take, mapped.z / ml, n.z)};
+}
+
 // The shader functor. Scalar float: 16-lane SIMD; Scalar double: the reference, lane by lane. kTextured:
 // some material reads a texture or COLOR_0 (the varyings they need are interpolated only then).
 template <class ScalarT, bool kTextured, bool kSpecialized = true, PowMode P = kDefaultPow, RsqrtMode R = kDefaultRsqrt>
@@ -718,7 +744,8 @@ struct PhongShader {
                     return Vec3<VFloat>{loadFloats(v[0] + base), loadFloats(v[1] + base), loadFloats(v[2] + base)};
                 };
                 Vec3<VFloat> normal = lanes(f.normal);
-                const bool normalMap = kTextured && material.normalTexture.index >= 0;
+                const bool normalMap = kTextured && material.normalTexture.index >= 0 && (f.varyings & kVaryTangent);
+                Vec3<VFloat> normalTexel{splat(0.5f), splat(0.5f), splat(1.0f)};  // (lanes outside the mask)
                 Vec3<VFloat> tex{one, one, one};
                 VFloat alpha = splat(blend ? material.baseColor.w : 1.0f);
                 SurfaceLanes<VFloat> surface{};
@@ -740,11 +767,15 @@ struct PhongShader {
                         surface.shininess[i] = m.shininess;
                         if (blend) alpha[i] = m.base[3];
                         if (normalMap) {
-                            const glm::vec3 n = normalMapped(scene, material, f, base + i,
-                                                             glm::vec3(normal.x[i], normal.y[i], normal.z[i]));
-                            normal.x[i] = n.x, normal.y[i] = n.y, normal.z[i] = n.z;
+                            const glm::vec4 t = sampleMaterialTexture(scene, material.normalTexture, f, base + i);
+                            normalTexel.x[i] = t.x, normalTexel.y[i] = t.y, normalTexel.z[i] = t.z;
                         }
                     }
+                    if (normalMap)
+                        normal = normalMappedLanes(normal,
+                                                   {loadFloats(f.tangent[0] + base), loadFloats(f.tangent[1] + base),
+                                                    loadFloats(f.tangent[2] + base)},
+                                                   loadFloats(f.tangent[3] + base), normalTexel, material.normalScale);
                     surface.base = tex;
                 }
                 if (material.unlit) {
