@@ -1,7 +1,7 @@
 // The generated seed corpus: small glTF documents exercising each loader feature (valid ones), one
 // document per validation rule (broken ones), GLB variants and the shipped scenes. Used by
 // fuzz/make_corpus.cpp (which writes them into a folder for the fuzzers) and by
-// tests/fuzz_regression_test.cpp (which loads them in memory). Header-only; the documents are built
+// tests/io/fuzz_regression_test.cpp (which loads them in memory). Header-only; the documents are built
 // with tests/support/gltf_builder.h (nlohmann/json, GLM).
 //
 // Each seed is a fuzz input (see fuzz_input.h: raw JSON, raw GLB, or 0x01 JSON 0x00 BIN) with the

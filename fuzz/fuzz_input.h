@@ -1,5 +1,5 @@
 // How a fuzz input becomes a document for tessera::loadGltfFromMemory. Shared by the fuzz targets
-// and tests/fuzz_regression_test.cpp, so that a saved crash input replays exactly as it was fuzzed.
+// and tests/io/fuzz_regression_test.cpp, so that a saved crash input replays exactly as it was fuzzed.
 //
 // The first byte decides:
 //   "glTF..."        a raw GLB container, passed through unchanged (header and chunk fuzzing);

@@ -1,7 +1,7 @@
 // Writes the seed corpus (corpus_seeds.h, plus seeds that need stb_image_write) into a folder:
 //   tessera-fuzz-make-corpus OUT_DIR [SCENES_DIR]
 // then loads every seed once and reports how many load and how many are refused, flagging any
-// seed whose outcome differs from the expected one (tests/fuzz_regression_test.cpp enforces it).
+// seed whose outcome differs from the expected one (tests/io/fuzz_regression_test.cpp enforces it).
 #include <cstdio>
 #include <filesystem>
 #include <fstream>

@@ -1,8 +1,9 @@
 find_package(Catch2 2 REQUIRED)
 include(Catch)
 
-# One test binary; each *_test.cpp is the specification of one stage or module.
-file(GLOB TESSERA_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+# One test binary; each */*_test.cpp is the specification of one stage or module, in a folder named as
+# the source folder it tests (pipeline/, tile/, shading/, io/, simd/, threads/; cli/ for the command).
+file(GLOB_RECURSE TESSERA_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_executable(tessera_tests main.cpp ${TESSERA_TEST_SOURCES} support/simd_errors.cpp)
 target_link_libraries(tessera_tests PRIVATE tessera tessera_scene_builders Catch2::Catch2 TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO
                                             nlohmann_json::nlohmann_json)

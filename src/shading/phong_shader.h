@@ -92,7 +92,7 @@ enum class LoopKind { Directional, Point, Spot, Generic };
 inline constexpr uint32_t kNotInteger = ~0u;
 
 // x[k]^n by repeated squaring; x^0 = 1. Within n ulps (each squaring doubles the base's relative error):
-// 1.1e-6 at n = 32, closer than Poly6, up to 1e-5 at n = 256 (tests/simd_test.cpp).
+// 1.1e-6 at n = 32, closer than Poly6, up to 1e-5 at n = 256 (tests/simd/simd_test.cpp).
 // In place, for kCount values at once: their multiplications interleave. The product starts at the
 // lowest set bit's power and no square follows the highest: x^32 is 5 multiplications, x^48 six.
 template <int kCount, class V>

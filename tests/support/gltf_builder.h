@@ -1,7 +1,7 @@
 // glTF documents built in memory: a JSON document plus one binary buffer, written as .gltf (data
 // URI), .glb or the fuzzers' assembled-GLB input, and the small images (uncompressed PNG, BMP, a
-// JPEG) they embed. Shared by tests/gltf_test.cpp and fuzz/corpus_seeds.h (the seed corpus, also
-// loaded by tests/fuzz_regression_test.cpp). Header-only; needs nlohmann/json and GLM.
+// JPEG) they embed. Shared by tests/io/gltf_test.cpp and fuzz/corpus_seeds.h (the seed corpus, also
+// loaded by tests/io/fuzz_regression_test.cpp). Header-only; needs nlohmann/json and GLM.
 #pragma once
 #include <array>
 #include <cstdint>

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "../fuzz/corpus_seeds.h"
-#include "../fuzz/fuzz_input.h"
+#include "../../fuzz/corpus_seeds.h"
+#include "../../fuzz/fuzz_input.h"
 #include "tessera/gltf.h"
 #include "tessera/scene.h"
 
