@@ -90,7 +90,6 @@ set_target_properties(tessera PROPERTIES POSITION_INDEPENDENT_CODE ON)
 tessera_add_isa_objects(tessera SOURCE src/simd/kernels.cpp NAMESPACE isa)
 target_compile_options(tessera PRIVATE -Wno-psabi)
 target_compile_options(tessera PUBLIC $<$<COMPILE_LANGUAGE:CXX>:-Wno-psabi>)
-target_compile_definitions(tessera PUBLIC GLM_FORCE_XYZW_ONLY)
 
 # Installation and the exported CMake package (find_package(tessera)).
 include(CMakePackageConfigHelpers)

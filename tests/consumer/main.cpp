@@ -59,6 +59,9 @@ Check check(const tessera::Framebuffer& fb, const uint8_t (&colour)[4]) {
 }  // namespace
 
 int main() {
+    // The package imposes no GLM configuration: a consumer's own code keeps GLM's colour names.
+    const glm::vec3 colour(0.25f, 0.5f, 1.0f);
+    if (colour.r != 0.25f || colour.b != 1.0f) return 1;
     const int size = 32;
     tessera::Framebuffer fb;
     if (!tessera::resizeFramebuffer(fb, size, size, tessera::ColorFormat::RGBA8)) return 1;
