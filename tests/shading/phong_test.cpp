@@ -173,30 +173,45 @@ TEST_CASE("Phong fast path matches the reference path within one 8-bit unit", "[
     }
 }
 
-TEST_CASE("Phong reference path on a tessellated sphere is close to the analytic sphere", "[phong]") {
-    // The contract shades the tessellated surface (interpolated corner normals); against the ideal
-    // sphere (ray-sphere intersection, exact normal) the 64x32 tessellation leaves a few 8-bit units.
-    Scene scene = sphereScene();
-    addLights(scene, Lights::Point, false);
-    addLights(scene, Lights::Directional, false);
-    const Camera camera = sphereCamera();
-    const Framebuffer ref = renderImage(scene, camera, kSize, kSize, referenceOptions(), ColorFormat::RGBA8);
+namespace {
+
+// The largest 8-bit difference between fb (sphereScene through sphereCamera) and the ideal unit sphere
+// (ray-sphere intersection, exact normal) shaded by refShade with `lights`, on an 8-pixel grid away from
+// the silhouette; checked counts the pixels compared.
+int worstAgainstAnalyticSphere(const Scene& scene, const Camera& camera, const Framebuffer& fb,
+                               const std::vector<Light>& lights, int& checked) {
     const glm::dvec3 eye(camera.worldFromView[3]);
-    int checked = 0, worst = 0;
+    int worst = 0;
+    checked = 0;
     for (int y = 4; y < kSize; y += 8)
         for (int x = 4; x < kSize; x += 8) {
-            if (!depthWritten(ref, x, y)) continue;
+            if (!depthWritten(fb, x, y)) continue;
             const Ray ray = pixelRay(camera, kSize, kSize, x, y);
             // |o + t d|^2 = 1
             const double b = glm::dot(ray.origin, ray.direction), c = glm::dot(ray.origin, ray.origin) - 1;
             const double disc = b * b - c;
             if (disc < 0.05) continue;  // near the silhouette the tessellation differs most
             const glm::dvec3 P = ray.origin + (-b - std::sqrt(disc)) * ray.direction;
-            const glm::dvec3 want = refShade(P, glm::normalize(P), eye, refMaterial(scene.materials[0]), scene.lights);
-            const glm::ivec3 got = pixelRGB8(ref, x, y);
+            const glm::dvec3 want = refShade(P, glm::normalize(P), eye, refMaterial(scene.materials[0]), lights);
+            const glm::ivec3 got = pixelRGB8(fb, x, y);
             for (int k = 0; k < 3; ++k) worst = std::max(worst, std::abs(got[k] - refUnorm8(want[k])));
             ++checked;
         }
+    return worst;
+}
+
+}  // namespace
+
+TEST_CASE("Phong reference path on a tessellated sphere is close to the analytic sphere", "[phong]") {
+    // The contract shades the tessellated surface (interpolated corner normals); against the ideal
+    // sphere the 64x32 tessellation leaves a few 8-bit units.
+    Scene scene = sphereScene();
+    addLights(scene, Lights::Point, false);
+    addLights(scene, Lights::Directional, false);
+    const Camera camera = sphereCamera();
+    const Framebuffer ref = renderImage(scene, camera, kSize, kSize, referenceOptions(), ColorFormat::RGBA8);
+    int checked = 0;
+    const int worst = worstAgainstAnalyticSphere(scene, camera, ref, scene.lights, checked);
     INFO("worst " << worst);
     if (std::getenv("TESSERA_TEST_VERBOSE"))
         WARN("tessellated vs analytic sphere: worst " << worst << " over " << checked << " pixels");
@@ -224,25 +239,12 @@ TEST_CASE("A sphere without lights under the camera rig matches the analytic sph
         l.specular = glm::vec3(float(r.specular));
         rig.push_back(l);
     }
-    const glm::dvec3 eye(camera.worldFromView[3]);
     for (bool reference : {true, false}) {
         PhongOptions options;
         options.reference = reference;
         const Framebuffer fb = renderImage(scene, camera, kSize, kSize, options, ColorFormat::RGBA8);
-        int checked = 0, worst = 0;
-        for (int y = 4; y < kSize; y += 8)
-            for (int x = 4; x < kSize; x += 8) {
-                if (!depthWritten(fb, x, y)) continue;
-                const Ray ray = pixelRay(camera, kSize, kSize, x, y);
-                const double b = glm::dot(ray.origin, ray.direction), c = glm::dot(ray.origin, ray.origin) - 1;
-                const double disc = b * b - c;
-                if (disc < 0.05) continue;  // near the silhouette the tessellation differs most
-                const glm::dvec3 P = ray.origin + (-b - std::sqrt(disc)) * ray.direction;
-                const glm::dvec3 want = refShade(P, glm::normalize(P), eye, refMaterial(scene.materials[0]), rig);
-                const glm::ivec3 got = pixelRGB8(fb, x, y);
-                for (int k = 0; k < 3; ++k) worst = std::max(worst, std::abs(got[k] - refUnorm8(want[k])));
-                ++checked;
-            }
+        int checked = 0;
+        const int worst = worstAgainstAnalyticSphere(scene, camera, fb, rig, checked);
         INFO((reference ? "reference" : "fast path") << ": worst " << worst << " over " << checked << " pixels");
         CHECK(checked > 300);
         CHECK(worst <= 4);  // the 64x32 tessellation against the ideal sphere, as with the scene's own lights
