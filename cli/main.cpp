@@ -151,6 +151,12 @@ int renderCommand(int argc, const char** argv) {
             throw UsageError("--camera takes 6, 9 or 10 comma-separated numbers");
     }
 
+    try {  // before the scene is read: a render whose image cannot be written is not started
+        tessera::checkImageOutput(output);
+    } catch (const tessera::ImageError& e) {
+        throw UsageError(e.what());
+    }
+
     const tessera::Scene scene = positional.empty() ? tessera::demoScene() : tessera::loadGltf(positional[0]);
     for (const std::string& w : scene.warnings) std::cerr << "tessera: warning: " << w << "\n";
     tessera::Camera view = tessera::sceneCamera(scene, double(width) / height);

@@ -16,6 +16,11 @@ struct ImageError : std::runtime_error {
 // so a failure never leaves a broken file in place of an old one. Throws ImageError.
 void writeImage(const std::string& path, const Framebuffer& fb);
 
+// Whether writeImage(path, ...) can succeed, checked without writing: a format OpenImageIO writes for
+// its extension, an existing folder, and no existing file its owner made read-only (which writeImage's
+// rename would replace). Throws ImageError naming path and the reason.
+void checkImageOutput(const std::string& path);
+
 // Reads an image into an RGBA8 framebuffer. Throws ImageError.
 Framebuffer readImage(const std::string& path);
 

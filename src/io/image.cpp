@@ -25,6 +25,25 @@ OIIO::ImageBuf wrap(const Framebuffer& fb) {
 
 }  // namespace
 
+void checkImageOutput(const std::string& path) {
+    namespace fs = std::filesystem;
+    const fs::path target(path);
+    std::error_code ec;
+    const fs::file_status status = fs::status(target, ec);
+    const bool exists = !ec && fs::exists(status);
+    if (exists && fs::is_directory(status)) throw ImageError(path + ": is a folder");
+    if (!OIIO::ImageOutput::create(path)) {
+        OIIO::geterror();  // (clears OIIO's message: the reason given here is the user's)
+        throw ImageError(path + ": no image format is known for this extension (use .png, .jpg, .tif, .exr, ...)");
+    }
+    const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+    if (!fs::is_directory(folder, ec)) throw ImageError(path + ": the folder '" + folder.string() + "' does not exist");
+    if (::access(folder.c_str(), W_OK) != 0)
+        throw ImageError(path + ": the folder '" + folder.string() + "' is not writable");
+    if (exists && (status.permissions() & fs::perms::owner_write) == fs::perms::none)
+        throw ImageError(path + ": the file is read-only; it is not replaced");
+}
+
 void writeImage(const std::string& path, const Framebuffer& fb) {
     namespace fs = std::filesystem;
     auto out = OIIO::ImageOutput::create(path);

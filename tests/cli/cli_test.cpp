@@ -112,9 +112,33 @@ TEST_CASE("a missing or corrupt scene exits 1 and leaves the old output untouche
         CHECK(r.err.find(scene.filename().string()) != std::string::npos);
         CHECK(slurp(out) == "previous image");
     }
-    // An output that cannot be written is an input error too, and leaves no temporary file behind.
-    const Run r = runCli("render -o '" + (dir / "no_such_dir" / "x.png").string() + "' --width 8 --height 8");
-    CHECK(r.exitCode == 1);
+}
+
+TEST_CASE("an output that cannot be written is a usage error found before the scene is read", "[cli]") {
+    const fs::path dir = scratchDir();
+    const fs::path missing = dir / "no_such_scene.gltf";  // never looked at: each run exits on its output first
+    const fs::path readOnly = dir / "keep.png";
+    {
+        std::ofstream old(readOnly, std::ios::binary);
+        old << "previous image";
+    }
+    fs::permissions(readOnly, fs::perms::owner_read | fs::perms::group_read | fs::perms::others_read);
+    const std::pair<fs::path, const char*> cases[] = {
+        {dir / "x.xyz", "no image format"},
+        {dir / "no_such_dir" / "x.png", "does not exist"},
+        {readOnly, "read-only"},
+        {dir, "is a folder"},
+    };
+    for (const auto& [out, reason] : cases) {
+        INFO(out.string());
+        const Run r = runCli("render '" + missing.string() + "' -o '" + out.string() + "' --width 8 --height 8");
+        CHECK(r.exitCode == 2);
+        CHECK(r.err.find(out.string()) != std::string::npos);
+        CHECK(r.err.find(reason) != std::string::npos);
+        CHECK(r.err.find("no_such_scene") == std::string::npos);
+    }
+    CHECK(slurp(readOnly) == "previous image");
+    fs::permissions(readOnly, fs::perms::owner_write, fs::perm_options::add);  // (so that the folder can go)
 }
 
 TEST_CASE("version and help succeed", "[cli]") {
