@@ -185,9 +185,8 @@ private:
             roughness = std::clamp(pbr.roughnessFactor, 0.0, 1.0);
             defaultSpecular = glm::vec3(float((1.0 - roughness) * 0.5));
             if (pbr.baseColorTexture.index >= 0)
-                mat.baseColorTexture = textureRef(pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord,
-                                                  pbr.baseColorTexture.extensions, object,
-                                                  "pbrMetallicRoughness.baseColorTexture", ColorSpace::Srgb);
+                mat.baseColorTexture =
+                    textureRef(pbr.baseColorTexture, object, "pbrMetallicRoughness.baseColorTexture", ColorSpace::Srgb);
         }
         mat.baseColor = base;
         mat.diffuse = readVec3(phong, "diffuse", object).value_or(glm::vec3(base));
@@ -211,21 +210,16 @@ private:
         const glm::dvec3 emissive(factor3(src.emissiveFactor, 3, object, "emissiveFactor"));
         for (int c = 0; c < 3; ++c) mat.emissive[c] = toFloat(emissive[c] * strength);
         if (src.emissiveTexture.index >= 0)
-            mat.emissiveTexture =
-                textureRef(src.emissiveTexture.index, src.emissiveTexture.texCoord, src.emissiveTexture.extensions,
-                           object, "emissiveTexture", ColorSpace::Srgb);
+            mat.emissiveTexture = textureRef(src.emissiveTexture, object, "emissiveTexture", ColorSpace::Srgb);
         if (src.occlusionTexture.index >= 0) {
             if (!std::isfinite(src.occlusionTexture.strength)) fail(object, "occlusionTexture.strength is not finite");
             mat.occlusionStrength = toFloat(src.occlusionTexture.strength);
-            mat.occlusionTexture =
-                textureRef(src.occlusionTexture.index, src.occlusionTexture.texCoord, src.occlusionTexture.extensions,
-                           object, "occlusionTexture", ColorSpace::Linear);
+            mat.occlusionTexture = textureRef(src.occlusionTexture, object, "occlusionTexture", ColorSpace::Linear);
         }
         if (src.normalTexture.index >= 0) {
             if (!std::isfinite(src.normalTexture.scale)) fail(object, "normalTexture.scale is not finite");
             mat.normalScale = toFloat(src.normalTexture.scale);
-            mat.normalTexture = textureRef(src.normalTexture.index, src.normalTexture.texCoord,
-                                           src.normalTexture.extensions, object, "normalTexture", ColorSpace::Linear);
+            mat.normalTexture = textureRef(src.normalTexture, object, "normalTexture", ColorSpace::Linear);
         }
         if (src.alphaMode == "MASK") {
             mat.alphaMode = AlphaMode::Mask;
@@ -281,6 +275,11 @@ private:
         ref.texCoord = uint8_t(texCoord);
         ref.index = texture(index, user, role, space);
         return ref;
+    }
+    // The same from one of tinygltf's textureInfo structs (TextureInfo, OcclusionTextureInfo, NormalTextureInfo).
+    template <class Info>
+    TextureRef textureRef(const Info& info, const std::string& user, const std::string& role, ColorSpace space) {
+        return textureRef(info.index, info.texCoord, info.extensions, user, role, space);
     }
     // The same from an extension's textureInfo object.
     TextureRef textureRef(const tinygltf::Value& info, const std::string& user, const std::string& role,

@@ -551,6 +551,18 @@ glm::vec<4, T> sampleMaterialTexture(const Scene& scene, const TextureRef& ref, 
     return sampleTexture<T>(scene.textures[size_t(ref.index)], u, v, dudx, dvdx, dudy, dvdy);
 }
 
+// Lane `lane`'s base colour beyond Ma and Md: the texel times COLOR_0, and in alpha also baseColorFactor's
+// (base.a, which MASK tests and BLEND blends by).
+template <class T>
+glm::vec<4, T> baseColorLane(const Scene& scene, const Material& m, const Fragments<T>& f, int lane) {
+    glm::vec<4, T> base(T(1));
+    if (m.baseColorTexture.index >= 0) base = sampleMaterialTexture(scene, m.baseColorTexture, f, lane);
+    if (f.varyings & kVaryColor)
+        for (int c = 0; c < 4; ++c) base[c] *= f.color[c][lane];
+    base.w *= T(m.baseColor.w);
+    return base;
+}
+
 // The per-lane material terms of lane `lane` (SurfaceLanes), and the base colour's alpha.
 template <class T>
 struct SurfaceSample {
@@ -563,13 +575,8 @@ SurfaceSample<T> sampleSurface(const Scene& scene, const Material& m, const Frag
                        1,
                        {m.specular.x, m.specular.y, m.specular.z},
                        m.shininess};
-    if (m.baseColorTexture.index >= 0) {
-        const glm::vec<4, T> t = sampleMaterialTexture(scene, m.baseColorTexture, f, lane);
-        for (int c = 0; c < 4; ++c) s.base[c] = t[c];
-    }
-    if (f.varyings & kVaryColor)
-        for (int c = 0; c < 4; ++c) s.base[c] *= f.color[c][lane];
-    s.base[3] *= T(m.baseColor.w);
+    const glm::vec<4, T> base = baseColorLane(scene, m, f, lane);
+    for (int c = 0; c < 4; ++c) s.base[c] = base[c];
     if (m.emissiveTexture.index >= 0) {
         const glm::vec<4, T> t = sampleMaterialTexture(scene, m.emissiveTexture, f, lane);
         for (int c = 0; c < 3; ++c) s.emissive[c] *= t[c];
@@ -592,37 +599,17 @@ inline bool hasSurfaceMaps(const Material& m) {
            m.specularGlossinessTexture.index >= 0;
 }
 
-// Lane `lane`'s normal through the material's normal map (docs/scene-and-lighting.md, "Normal map"), from
-// the interpolated normal n: N0 = n / |n|, T = Gram-Schmidt of T' against N0, B = w s cross(N0, T) (w s:
-// f.tangent[3]), N = normalize(T n.x + B n.y + N0 n.z) with n = (2 texel - 1) (scale, scale, 1). Returned
-// for the front side (shadePhong negates it on back faces, as it would N0, T and B). n itself where the
-// map does not apply: no tangent frame, a (near) zero n, or a T that vanishes.
-template <class T>
-glm::vec<3, T> normalMapped(const Scene& scene, const Material& m, const Fragments<T>& f, int lane, glm::vec<3, T> n) {
-    if (!(f.varyings & kVaryTangent)) return n;
-    const T len2 = glm::dot(n, n);
-    if (!(len2 > T(kTinyNormal2)) || !(len2 < std::numeric_limits<T>::max())) return n;
-    const glm::vec<3, T> n0 = n / std::sqrt(len2);
-    const glm::vec<3, T> t0(f.tangent[0][lane], f.tangent[1][lane], f.tangent[2][lane]);
-    const glm::vec<3, T> t1 = t0 - n0 * glm::dot(n0, t0);
-    const T t2 = glm::dot(t1, t1);
-    // Vanishing: T' is 0 (no frame at this triangle), parallel to N0, or beyond float range.
-    if (!(t2 > T(1e-12) * glm::dot(t0, t0)) || !(t2 < std::numeric_limits<T>::max())) return n;
-    const glm::vec<3, T> tangent = t1 / std::sqrt(t2);
-    const glm::vec<3, T> bitangent = f.tangent[3][lane] * glm::cross(n0, tangent);
-    const glm::vec<4, T> texel = sampleMaterialTexture(scene, m.normalTexture, f, lane);
-    const T scale = T(m.normalScale);
-    const glm::vec<3, T> mapped = tangent * ((T(2) * texel.x - T(1)) * scale) +
-                                  bitangent * ((T(2) * texel.y - T(1)) * scale) + n0 * (T(2) * texel.z - T(1));
-    const T m2 = glm::dot(mapped, mapped);
-    return m2 > T(kTinyNormal2) && m2 < std::numeric_limits<T>::max() ? mapped / std::sqrt(m2) : n;
-}
-
-// normalMapped for kSimdLanes lanes at once, from their normal-map texels (t, as sampled) and tangents
-// (T' and w s): the same operations, with the fall-backs as selects.
+// Normals through the material's normal map (docs/scene-and-lighting.md, "Normal map"), for lanes of
+// type V (VFloat, or one double lane), from the interpolated normal n, the lanes' tangents (T' and w s,
+// Fragments::tangent) and normal-map texels: N0 = n / |n|, T = Gram-Schmidt of T' against N0,
+// B = w s cross(N0, T), N = normalize(T m.x + B m.y + N0 m.z) with m = (2 texel - 1) (scale, scale, 1).
+// Returned for the front side (shadePhong negates it on back faces, as it would N0, T and B). n itself
+// where the map does not apply: a (near) zero n, a T that vanishes (T' = 0: no frame at this
+// triangle, parallel to N0, or beyond float), or a mapped normal that comes out (near) zero.
 template <class V>
 TESSERA_INLINE Vec3<V> normalMappedLanes(const Vec3<V>& n, const Vec3<V>& t0, V w, const Vec3<V>& texel, float scale) {
-    const V big = broadcast<V>(std::numeric_limits<float>::max());
+    using S = LaneScalar<V>;
+    const S big = std::numeric_limits<S>::max();
     const V len2 = dot(n, n);
     const auto usable = (len2 > kTinyNormal2) & (len2 < big);
     const V len = vsqrt(len2);
@@ -630,7 +617,7 @@ TESSERA_INLINE Vec3<V> normalMappedLanes(const Vec3<V>& n, const Vec3<V>& t0, V 
     const V d = dot(n0, t0);
     const Vec3<V> t1{t0.x - n0.x * d, t0.y - n0.y * d, t0.z - n0.z * d};
     const V t2 = dot(t1, t1);
-    const auto frame = (t2 > 1e-12f * dot(t0, t0)) & (t2 < big);
+    const auto frame = (t2 > S(1e-12) * dot(t0, t0)) & (t2 < big);
     const V tl = vsqrt(t2);
     const Vec3<V> tangent{t1.x / tl, t1.y / tl, t1.z / tl};
     const Vec3<V> bitangent{w * (n0.y * tangent.z - n0.z * tangent.y), w * (n0.z * tangent.x - n0.x * tangent.z),
@@ -670,17 +657,9 @@ struct PhongShader {
         uint32_t keep = 0;
         for (uint32_t k = f.mask; k; k &= k - 1) {
             const int lane = __builtin_ctz(k);
-            keep |= uint32_t(baseAlpha(m, f, lane) >= Scalar(m.alphaCutoff)) << lane;
+            keep |= uint32_t(baseColorLane(*frame->scene, m, f, lane).w >= Scalar(m.alphaCutoff)) << lane;
         }
         return keep;
-    }
-    Scalar baseAlpha(const Material& m, const Fragments<Scalar>& f, int lane) const {
-        Scalar a = Scalar(m.baseColor.w);
-        if constexpr (kTextured) {
-            if (m.baseColorTexture.index >= 0) a *= sampleMaterialTexture(*frame->scene, m.baseColorTexture, f, lane).w;
-            if (f.varyings & kVaryColor) a *= f.color[3][lane];
-        }
-        return a;
     }
 
     // The cone test is the specialized fast path's; the reference and the generic baseline evaluate every cone.
@@ -717,10 +696,12 @@ struct PhongShader {
                     return Vec3<double>{t.faceNormal[0], t.faceNormal[1], t.faceNormal[2]};
                 };
                 const Vec3<double> pos{f.position[0][lane], f.position[1][lane], f.position[2][lane]};
-                glm::dvec3 interpolated(f.normal[0][lane], f.normal[1][lane], f.normal[2][lane]);
-                if (kTextured && material.normalTexture.index >= 0)
-                    interpolated = normalMapped(scene, material, f, lane, interpolated);
-                const Vec3<double> n{interpolated.x, interpolated.y, interpolated.z};
+                Vec3<double> n{f.normal[0][lane], f.normal[1][lane], f.normal[2][lane]};
+                if (kTextured && material.normalTexture.index >= 0 && (f.varyings & kVaryTangent)) {
+                    const glm::dvec4 t = sampleMaterialTexture(scene, material.normalTexture, f, lane);
+                    n = normalMappedLanes<double>(n, {f.tangent[0][lane], f.tangent[1][lane], f.tangent[2][lane]},
+                                                  f.tangent[3][lane], {t.x, t.y, t.z}, material.normalScale);
+                }
                 const bool flipped = (flip >> lane & 1) != 0;
                 const Vec3<double> c =
                     maps ? shadePhong<kSpecialized, P, R>(

@@ -243,10 +243,7 @@ TileInfo rasterizeTile(const FrameBins& r, const FrameView& frame, int tile, con
     const TileCoverage coverage =
         rasterTile(r.grid, frame, tileX, tileY, scratch.triangles, scratch.deferred ? scratch.pass.data() : nullptr,
                    scratch.prepared.data(), scratch.visibility);
-    info.visiblePixels = coverage.visiblePixels;
-    info.nearDepth = coverage.nearDepth;
-    info.farDepth = coverage.farDepth;
-    info.empty = coverage.visiblePixels == 0;
+    setCoverage(info, coverage);
     return info;
 }
 

@@ -58,4 +58,12 @@ bool coverTriangle(const TileGrid& grid, const FrameView& frame, int tileX, int 
 // Counts what vis holds: visible pixels and their depth range.
 TileCoverage tileCoverage(const TileVisibility& vis);
 
+// info's visible pixels and depth range from coverage.
+inline void setCoverage(TileInfo& info, const TileCoverage& coverage) {
+    info.visiblePixels = coverage.visiblePixels;
+    info.nearDepth = coverage.nearDepth;
+    info.farDepth = coverage.farDepth;
+    info.empty = coverage.visiblePixels == 0;
+}
+
 }  // namespace tessera

@@ -3,6 +3,7 @@
 //   vertex (vertex.h) -> clip (clip.h) -> setup (setup.h) -> bin (bin.h)     compiled, parallel front end
 //   -> per tile: raster (raster.h) -> shade (shade.h) -> framebuffer        template on the shader
 #pragma once
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <chrono>
@@ -123,10 +124,9 @@ void render(Renderer& handle, const Camera& camera, std::span<const Draw> draws,
     // Per draw, its DrawPass; empty when every draw is Opaque.
     std::vector<uint8_t> drawPass;
     if constexpr (PassShader<Shader>) {
-        bool any = false;
-        for (const Draw& d : draws) any |= shader.passOf(d.material) != DrawPass::Opaque;
-        if (any)
-            for (const Draw& d : draws) drawPass.push_back(uint8_t(shader.passOf(d.material)));
+        for (const Draw& d : draws) drawPass.push_back(uint8_t(shader.passOf(d.material)));
+        if (std::all_of(drawPass.begin(), drawPass.end(), [](uint8_t p) { return p == uint8_t(DrawPass::Opaque); }))
+            drawPass.clear();
     }
     // One fragment batch per worker for the alpha-tested and blended passes.
     std::vector<std::unique_ptr<Fragments<typename Shader::Scalar>>> passFragments(states.size());
@@ -147,11 +147,7 @@ void render(Renderer& handle, const Camera& camera, std::span<const Draw> draws,
                 auto& f = *passFragments[size_t(worker)];
                 alphaTestTile(frame, renderer.bins.grid, info, scratch.triangles, scratch.pass.data(),
                               scratch.prepared.data(), scratch.cover, f, scratch.visibility, shader);
-                const TileCoverage c = tileCoverage(scratch.visibility);
-                info.visiblePixels = c.visiblePixels;
-                info.nearDepth = c.nearDepth;
-                info.farDepth = c.farDepth;
-                info.empty = c.visiblePixels == 0;
+                setCoverage(info, tileCoverage(scratch.visibility));
                 blended = blendedReach(frame, renderer.bins.grid, info, scratch.triangles, scratch.pass.data(),
                                        scratch.prepared.data(), scratch.cover, scratch.visibility);
             }
