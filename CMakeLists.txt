@@ -63,9 +63,11 @@ add_library(tessera
   src/tile/raster.cpp
   src/tile/framebuffer.cpp
   src/tile/render.cpp
+  src/tile/shadow.cpp
   src/threads/scheduler.cpp
   src/simd/dispatch.cpp
   src/shading/phong.cpp
+  src/shading/shadow_rays.cpp
   src/io/scene.cpp
   src/io/gltf.cpp
   src/io/gltf_document.cpp

@@ -51,6 +51,7 @@
 #include "tessera/phong.h"
 #include "tessera/render.h"
 #include "tessera/scene.h"
+#include "tessera/shadow.h"
 
 #ifndef TESSERA_SCENES_DIR
 #define TESSERA_SCENES_DIR "scenes"
@@ -110,7 +111,7 @@ void renderFrames(benchmark::State& state, const FrameConfig& config) {
     if (!context && !(context = makeContext(state, s, config.options, config.threads))) return;
     tessera::Renderer& renderer = context->renderer;
     tessera::Framebuffer& fb = context->fb;
-    double vertex = 0, setupBin = 0, tiles = 0, raster = 0, shade = 0, fragmentLights = 0;
+    double vertex = 0, setupBin = 0, tiles = 0, raster = 0, shade = 0, shadow = 0, fragmentLights = 0;
     uint64_t triangles = 0, setupTriangles = 0, fragments = 0;
     for (auto _ : state) {
         const tessera::PhongStats ps = tessera::renderPhong(renderer, s.scene, s.draws, s.camera, config.options, fb);
@@ -120,6 +121,7 @@ void renderFrames(benchmark::State& state, const FrameConfig& config) {
         tiles += r.tilesMs;
         raster += r.rasterMs;
         shade += r.shadeMs;
+        shadow += r.shadowMs;
         fragmentLights += double(ps.fragmentLights);
         triangles = r.triangles;
         setupTriangles = r.setupTriangles;
@@ -135,6 +137,7 @@ void renderFrames(benchmark::State& state, const FrameConfig& config) {
     state.counters["tiles_ms"] = C(tiles, C::kAvgIterations);
     state.counters["raster_ms"] = C(raster, C::kAvgIterations);
     state.counters["shade_ms"] = C(shade, C::kAvgIterations);
+    state.counters["shadow_ms"] = C(shadow, C::kAvgIterations);
     state.counters["triangles"] = C(double(triangles));
     state.counters["setup_tris"] = C(double(setupTriangles));
     state.counters["fragments"] = C(double(fragments));
@@ -259,6 +262,29 @@ void renderScaling(benchmark::State& state, const LoadedScene& s, std::unique_pt
     state.counters["cross_cpu_ns"] = median(lineNs);
 }
 
+// The depth-only pass's fill rate: one spot light's 2048 x 2048 map, filled by a quad facing it, on 1 thread.
+void depthFill(benchmark::State& state) {
+    constexpr int kSize = 2048;
+    static const glm::vec3 corners[] = {{-2, -2, 0}, {2, -2, 0}, {2, 2, 0}, {-2, -2, 0}, {2, 2, 0}, {-2, 2, 0}};
+    tessera::Scene scene;
+    scene.materials.emplace_back();
+    tessera::Draw quad;
+    quad.mesh.positions = corners;
+    tessera::Light light;
+    light.type = tessera::LightType::Spot;
+    light.position = {0, 0, 1};
+    light.direction = {0, 0, -1};
+    light.outerConeAngle = 0.5f;  // the cone, with its 1-texel border, lies inside the quad
+    const tessera::Camera camera = tessera::lookAt({0, 0, 3}, {0, 0, 0}, {0, 1, 0}, 0.8, 0.1, 10);
+    tessera::Renderer renderer(1);
+    tessera::ShadowMap map;
+    tessera::renderShadowMap(renderer, scene, {&quad, 1}, light, camera, 1.0, kSize, map);  // warm-up
+    for (auto _ : state) tessera::renderShadowMap(renderer, scene, {&quad, 1}, light, camera, 1.0, kSize, map);
+    using C = benchmark::Counter;
+    state.counters["texels_per_ns"] = C(double(kSize) * kSize * 1e-9, C::kIsIterationInvariantRate);
+    benchmark::DoNotOptimize(map.depth.data());
+}
+
 bool isSceneFile(const std::filesystem::path& p, bool glbOnly) {
     const std::string ext = p.extension().string();
     return ext == ".glb" || (!glbOnly && ext == ".gltf");
@@ -333,13 +359,26 @@ int main(int argc, char** argv) {
     } catch (const std::exception& e) {
         std::fprintf(stderr, "frame_bench: skipping overdraw_1: %s\n", e.what());
     }
+    // The built-in demo scene without its shadows, as the speed goals measure it; with them in demo_shadows.
     const LoadedScene* demo = nullptr;
+    std::unique_ptr<LoadedScene> demoShadows, spheresShadows;
     try {
-        scenes.push_back(prepare("demo_builtin", tessera::demoScene()));
+        tessera::Scene unshadowed = tessera::demoScene();
+        for (tessera::Light& light : unshadowed.lights) light.castsShadows = false;
+        scenes.push_back(prepare("demo_builtin", std::move(unshadowed)));
         demo = scenes.back().get();
+        demoShadows = prepare("demo_shadows", tessera::demoScene());
     } catch (const std::exception& e) {
         std::fprintf(stderr, "frame_bench: skipping the built-in demo scene: %s\n", e.what());
     }
+    // spheres_64 with 8 of its point lights casting (cube maps).
+    for (const auto& s : scenes)
+        if (s->name == "spheres_64") {
+            tessera::Scene eight = s->scene;
+            for (size_t i = 0; i < eight.lights.size(); i += std::max<size_t>(1, eight.lights.size() / 8))
+                eight.lights[i].castsShadows = true;
+            spheresShadows = prepare("spheres_64_shadows_8", std::move(eight));
+        }
 
     // The real-world materials scene, whole and with one feature at a time left out (its cost:
     // Frame/materials/default minus Frame/materials/no_<feature>), after the scenes Scaling/ runs.
@@ -378,6 +417,15 @@ int main(int argc, char** argv) {
         generic.specialized = false;
         registerFrame(demo, "generic", generic);
     }
+    // Shadows: the map rebuilt every frame (its cost; the cache across frames off), and kept (a static scene).
+    tessera::PhongOptions rebuilt = defaults;
+    rebuilt.keepShadowMaps = false;
+    for (const auto* s : {demoShadows.get(), spheresShadows.get()}) {
+        if (!s) continue;
+        registerFrame(s, "rebuilt", rebuilt);
+        registerFrame(s, "kept", defaults);
+    }
+    benchmark::RegisterBenchmark("ShadowFill/full_quad", depthFill)->Unit(benchmark::kMillisecond)->UseRealTime();
     if (scenes.empty()) std::fprintf(stderr, "frame_bench: no scene could be loaded: nothing to run\n");
 
     benchmark::AddCustomContext("phong_isa", tessera::phongIsaName());

@@ -91,6 +91,8 @@ int renderCommand(int argc, const char** argv) {
     std::string output, stats, camera, powName = "poly6", rsqrtName = "newton", lightsName = "auto";
     // Numbers are read as text: ArgParse's %d takes "12abc" as 12 and "1e3" as 1.
     std::string widthText = "1280", heightText = "720", threadsText = "0", framesText = "0";
+    std::string shadowMapText = std::to_string(tessera::kDefaultShadowMapSize);
+    bool shadows = false, noShadows = false;
     float epsilon = 0;
     bool reference = false, generic = false, noCull = false;
 
@@ -118,6 +120,11 @@ int renderCommand(int argc, const char** argv) {
     ap.arg("--epsilon %f:E", &epsilon).help("per-tile culling tolerance for lights without range (default 0: exact)");
     ap.arg("--lights %s:SOURCE", &lightsName)
         .help("auto (default: the scene's lights, or the camera rig when it has none), scene, rig");
+    ap.arg("--shadows", &shadows).help("every light casts shadows, the camera rig's included");
+    ap.arg("--no-shadows", &noShadows).help("no light casts shadows (default: those with extras.phong.shadows)");
+    ap.arg("--shadow-map %s:N", &shadowMapText)
+        .help("texels per side of each shadow map and cube face (default " +
+              std::to_string(tessera::kDefaultShadowMapSize) + ")");
     if (parseArguments(ap, argc, argv)) return 0;
     if (positional.size() > 1) throw UsageError("expected at most one scene file");
     if (output.empty()) throw UsageError("missing -o OUT (the output image)");
@@ -129,6 +136,11 @@ int renderCommand(int argc, const char** argv) {
     if (frames < 0) throw UsageError("--frames must be >= 0");
     if (!stats.empty() && stats != "json") throw UsageError("--stats supports only 'json'");
     if (!(epsilon >= 0 && epsilon < 1)) throw UsageError("--epsilon must be in [0, 1)");
+    if (shadows && noShadows) throw UsageError("--shadows and --no-shadows contradict each other");
+    const int shadowMapSize = parseInteger(shadowMapText, "--shadow-map");
+    if (shadowMapSize < tessera::kMinShadowMapSize || shadowMapSize > tessera::kMaxShadowMapSize)
+        throw UsageError("--shadow-map must be in [" + std::to_string(tessera::kMinShadowMapSize) + ", " +
+                         std::to_string(tessera::kMaxShadowMapSize) + "], not " + shadowMapText);
     tessera::PhongOptions options;
     options.reference = reference;
     options.pow = parsePow(powName);
@@ -136,6 +148,8 @@ int renderCommand(int argc, const char** argv) {
     options.specialized = !generic;
     options.cullLights = !noCull;
     options.cullEpsilon = epsilon;
+    options.shadows = shadows ? tessera::Shadows::All : noShadows ? tessera::Shadows::Off : tessera::Shadows::PerLight;
+    options.shadowMapSize = shadowMapSize;
     if (lightsName == "auto")
         options.lights = tessera::LightSource::Auto;
     else if (lightsName == "scene")
@@ -203,7 +217,9 @@ int renderCommand(int argc, const char** argv) {
                          {"clip_setup_bin", s.setupBinMs},
                          {"tiles_wall", s.tilesMs},
                          {"raster_thread_sum", s.rasterMs},
-                         {"shade_thread_sum", s.shadeMs}};
+                         {"shade_thread_sum", s.shadeMs},
+                         {"shadow_maps", s.shadowMs}};
+        j["shadow_maps"] = {{"rendered", s.shadowMapsRendered}, {"kept", s.shadowMapsKept}};
         std::cout << j.dump(2) << "\n";
     } else if (frames > 0) {
         std::printf("%d frames at %dx%d on %d threads: median %.3f ms, min %.3f ms per frame\n", int(times.size()),

@@ -25,7 +25,8 @@ Scene loadGltf(const std::string& path, const LoadLimits& limits = {});
 Scene loadGltfFromMemory(const std::string& name, const unsigned char* data, size_t size, const std::string& baseDir,
                          const LoadLimits& limits = {});
 
-// The built-in default scene: the spotlight demo layout, scenes/demo_spot.gltf.
+// The built-in default scene: the spotlight demo layout, scenes/demo_spot.gltf, with its spotlight casting
+// shadows (shadow.h), which the shipped file's does not.
 Scene demoScene();
 
 }  // namespace tessera

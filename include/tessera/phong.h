@@ -8,6 +8,7 @@
 #include "tessera/precision.h"
 #include "tessera/renderer.h"
 #include "tessera/scene.h"
+#include "tessera/shadow.h"
 
 namespace tessera {
 
@@ -15,6 +16,13 @@ namespace tessera {
 // (tessera report); the generic loop is built with it only.
 inline constexpr PowMode kDefaultPow = PowMode::Poly6;
 inline constexpr RsqrtMode kDefaultRsqrt = RsqrtMode::Newton;
+
+// Which lights cast shadows (docs/scene-and-lighting.md, "Shadows").
+enum class Shadows : uint8_t {
+    PerLight,  // those with Light::castsShadows (extras.phong.shadows)
+    All,       // every light, the camera rig's included
+    Off,
+};
 
 struct PhongOptions {
     bool reference = false;  // double-precision evaluation of every shading term
@@ -24,6 +32,11 @@ struct PhongOptions {
     bool cullLights = true;                  // per-tile light lists
     float cullEpsilon = 0;                   // for lights without range: drop contributions below this (0 = exact)
     LightSource lights = LightSource::Auto;  // the scene's lights, or the camera rig when it has none
+    Shadows shadows = Shadows::PerLight;
+    int shadowMapSize = kDefaultShadowMapSize;  // texels per side of each map and cube face (shadow.h)
+    // Reuse a light's map while the light, the draws (spans, transforms, materials) and the camera are those
+    // of the frame that rendered it. Vertex data changed in place under the same spans is not noticed.
+    bool keepShadowMaps = true;
 };
 
 struct PhongStats {

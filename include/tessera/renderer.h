@@ -16,6 +16,8 @@ struct RenderStats {
     double tilesMs = 0;             // raster + shade + framebuffer, wall-clock
     double rasterMs = 0;            // summed over threads
     double shadeMs = 0;             // summed over threads
+    double shadowMs = 0;            // shadow maps (renderPhong): depth passes and fitting, wall-clock
+    uint32_t shadowMapsRendered = 0, shadowMapsKept = 0;  // this frame's: rendered anew, kept from an earlier frame
 };
 
 struct RendererState;  // tessera/detail/render.h

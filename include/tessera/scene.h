@@ -92,6 +92,7 @@ struct Light {
     float constant = 1, linear = 0, quadratic = 1;                   // attenuation 1/(c + l*d + q*d^2)
     float range = 0;                                                 // > 0: nothing beyond it; 0 = unbounded
     float innerConeAngle = 0, outerConeAngle = 0.7853981633974483f;  // radians (spot)
+    bool castsShadows = false;  // extras.phong.shadows (shadow.h)
 };
 
 struct Scene {

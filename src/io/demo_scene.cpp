@@ -9,6 +9,11 @@ namespace tessera {
 extern const unsigned char kDemoSceneGltf[];
 extern const size_t kDemoSceneGltfSize;
 
-Scene demoScene() { return loadGltfFromMemory("demo_spot.gltf", kDemoSceneGltf, kDemoSceneGltfSize, ""); }
+// Its spotlight casts shadows, as the file's does not (the shipped file stays the unshadowed benchmark scene).
+Scene demoScene() {
+    Scene scene = loadGltfFromMemory("demo_spot.gltf", kDemoSceneGltf, kDemoSceneGltfSize, "");
+    for (Light& light : scene.lights) light.castsShadows = true;
+    return scene;
+}
 
 }  // namespace tessera

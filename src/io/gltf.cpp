@@ -751,6 +751,10 @@ private:
         light.ambient = readVec3(phong, "ambient", object).value_or(0.1f * radiance);
         light.diffuse = readVec3(phong, "diffuse", object).value_or(radiance);
         light.specular = readVec3(phong, "specular", object).value_or(radiance);
+        if (const tinygltf::Value* shadows = phong ? member(*phong, "shadows") : nullptr) {
+            if (!shadows->IsBool()) fail(object, "extras.phong.shadows is not a boolean");
+            light.castsShadows = shadows->Get<bool>();
+        }
         if (light.type == LightType::Directional) {
             light.constant = 1, light.linear = 0, light.quadratic = 0;  // ignored: att = 1
         } else {

@@ -1,5 +1,7 @@
 #include "shading/phong_shader.h"
 
+#include <bit>
+#include <chrono>
 #include <stdexcept>
 
 #include "tessera/cpu.h"
@@ -126,10 +128,12 @@ void preparePhongFrame(const Scene& scene, std::span<const Light> lights, const 
     for (LightType type : {LightType::Directional, LightType::Point, LightType::Spot}) {
         if (type == LightType::Point) frame.firstPoint = uint32_t(frame.lights.size());
         if (type == LightType::Spot) frame.firstSpot = uint32_t(frame.lights.size());
-        for (const Light& light : lights) {
+        for (uint32_t source = 0; source < lights.size(); ++source) {
+            const Light& light = lights[source];
             if (light.type != type) continue;
             PhongLight p{};
             p.type = type;
+            p.source = source;
             const glm::vec3 axis = safeNormalize(glm::dvec3(light.direction));
             for (int c = 0; c < 3; ++c) {
                 p.position[c] = light.position[c];
@@ -225,11 +229,88 @@ void cullLightsForTile(const PhongFrame& frame, const TileInfo& tile, TileCullin
 
 const char* phongIsaName() { return isaName(selectedIsa()); }
 
+namespace {
+
+// What a light's shadow map is rendered from: the light, the map's size, the view, and per draw its spans,
+// transform and material (its alpha mode and cutoff).
+std::vector<uint64_t> shadowKey(const Scene& scene, std::span<const Draw> draws, const Light& light, int size,
+                                const Camera& camera, double aspect) {
+    std::vector<uint64_t> key;
+    const auto add = [&](double v) { key.push_back(std::bit_cast<uint64_t>(v)); };
+    const auto addSpan = [&](auto span) {
+        key.push_back(uint64_t(reinterpret_cast<uintptr_t>(span.data())));
+        key.push_back(span.size());
+    };
+    key.push_back(uint64_t(light.type));
+    for (int c = 0; c < 3; ++c) add(light.position[c]), add(light.direction[c]);
+    add(light.range), add(light.innerConeAngle), add(light.outerConeAngle);
+    key.push_back(uint64_t(size));
+    for (int c = 0; c < 4; ++c)
+        for (int r = 0; r < 4; ++r) add(camera.worldFromView[c][r]);
+    add(camera.yfov), add(camera.znear), add(camera.zfar), add(aspect);
+    for (const Draw& d : draws) {
+        addSpan(d.mesh.positions), addSpan(d.mesh.indices), addSpan(d.mesh.uvs), addSpan(d.mesh.uvs1);
+        addSpan(d.mesh.colors);
+        for (int c = 0; c < 4; ++c)
+            for (int r = 0; r < 4; ++r) add(d.worldFromModel[c][r]);
+        key.push_back(d.material);
+        if (d.material < scene.materials.size()) {
+            const Material& m = scene.materials[d.material];
+            key.push_back(uint64_t(m.alphaMode));
+            add(m.alphaCutoff);
+        }
+    }
+    return key;
+}
+
+// Sets the shadow of each light of frame that casts one (options.shadows): a map on the fast path (kept from
+// an earlier frame where shadowKey is unchanged), rays for the reference.
+void prepareShadows(Renderer& renderer, const Scene& scene, std::span<const Draw> draws, std::span<const Light> lights,
+                    const Camera& camera, double aspect, const PhongOptions& options, PhongFrame& frame,
+                    ShadowRays& rays, RenderStats& stats) {
+    const auto casts = [&](const Light& l) {
+        return options.shadows == Shadows::All || (options.shadows == Shadows::PerLight && l.castsShadows);
+    };
+    if (std::none_of(lights.begin(), lights.end(), casts)) return;
+    const auto start = std::chrono::steady_clock::now();
+    if (options.reference) {
+        buildShadowRays(scene, draws, rays);
+        for (PhongLight& p : frame.lights)
+            if (casts(lights[p.source])) p.shadowRays = &rays;
+    } else {
+        RendererState& r = renderer.state();
+        r.shadowMaps.resize(lights.size());
+        r.shadowKeys.resize(lights.size());
+        for (PhongLight& p : frame.lights) {
+            const Light& light = lights[p.source];
+            if (!casts(light)) continue;
+            ShadowMap& map = r.shadowMaps[p.source];
+            std::vector<uint64_t> key = shadowKey(scene, draws, light, options.shadowMapSize, camera, aspect);
+            if (options.keepShadowMaps && key == r.shadowKeys[p.source]) {
+                stats.shadowMapsKept += map.rendered != 0;
+            } else {
+                r.shadowKeys[p.source].clear();  // (until the map is whole)
+                renderShadowMap(renderer, scene, draws, light, camera, aspect, options.shadowMapSize, map);
+                r.shadowKeys[p.source] = std::move(key);
+                stats.shadowMapsRendered += map.rendered != 0;
+            }
+            if (map.rendered) p.shadowMap = &map;
+        }
+    }
+    stats.shadowMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
 PhongStats renderPhong(Renderer& renderer, const Scene& scene, std::span<const Draw> draws, const Camera& camera,
                        const PhongOptions& options, Framebuffer& target) {
+    const std::vector<Light> lights = frameLights(scene, camera, options.lights);
     PhongFrame frame;
-    preparePhongFrame(scene, frameLights(scene, camera, options.lights), camera, target.width, target.height,
-                      options.cullEpsilon, frame);
+    preparePhongFrame(scene, lights, camera, target.width, target.height, options.cullEpsilon, frame);
+    ShadowRays rays;
+    RenderStats shadowStats;
+    prepareShadows(renderer, scene, draws, lights, camera, double(target.width) / target.height, options, frame, rays,
+                   shadowStats);
     // The textured shader when anything varies over a material: a texture, or COLOR_0.
     bool textured = false;
     for (const Material& m : scene.materials) textured |= m.baseColorTexture.index >= 0 || hasSurfaceMaps(m);
@@ -249,6 +330,10 @@ PhongStats renderPhong(Renderer& renderer, const Scene& scene, std::span<const D
     } else {
         kernels().renderPhong(renderer, frame, draws, camera, options, textured, target);
     }
+    RenderStats& stats = renderer.state().stats;
+    stats.shadowMs = shadowStats.shadowMs;
+    stats.shadowMapsRendered = shadowStats.shadowMapsRendered;
+    stats.shadowMapsKept = shadowStats.shadowMapsKept;
     return {frame.fragmentLights.load()};
 }
 

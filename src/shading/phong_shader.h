@@ -14,7 +14,9 @@
 
 #include "tessera/phong.h"
 #include "tessera/detail/render.h"
+#include "tessera/detail/shadow.h"
 #include "tessera/detail/simd.h"
+#include "shading/shadow_rays.h"
 
 namespace tessera {
 
@@ -29,6 +31,10 @@ struct PhongLight {
     float cosOuter, spotScale;  // spot: s = clamp((cd - cosOuter) * spotScale, 0, 1)
     float reach;                // distance beyond which the light adds < epsilon (inf = everywhere)
     LightType type;
+    uint32_t source;  // index in the frame's lights (frameLights)
+    // Shadows: diffuse and specular times visibility, from a map (fast path) or from rays (reference); null: none.
+    const ShadowMap* shadowMap;
+    const ShadowRays* shadowRays;
 };
 
 // Everything the Phong shader reads, prepared once per frame (compiled, phong.cpp).
@@ -225,6 +231,21 @@ TESSERA_INLINE V attenuation(const PhongLight& li, V dist, V d2) {
     return att;
 }
 
+// The visibility of a shadow-casting light at the lanes' points (li.shadowMap, li.shadowRays); n: unit normals
+// on the shaded side.
+template <class V>
+TESSERA_INLINE V lightVisibility(const PhongLight& li, const Vec3<V>& pos, const Vec3<V>& n) {
+    if constexpr (std::is_same_v<V, double>) {
+        if (!li.shadowRays) return 1.0;
+        const glm::dvec3 position(li.position[0], li.position[1], li.position[2]);
+        const glm::dvec3 toLight(li.toLight[0], li.toLight[1], li.toLight[2]);
+        return rayVisibility(*li.shadowRays, {pos.x, pos.y, pos.z}, {n.x, n.y, n.z}, li.type, position, toLight);
+    } else {
+        if (!li.shadowMap) return splat(1.0f);
+        return shadowVisibilityLanes(*li.shadowMap, pos.x, pos.y, pos.z, n.x, n.y, n.z);
+    }
+}
+
 // The ambient terms att * La of the tile's unlit spot lights (PhongTileLights), as addLights computes them.
 template <RsqrtMode R, class V>
 TESSERA_INLINE void addUnlitLights(const PhongFrame& frame, const PhongTileLights& tile, const Vec3<V>& pos,
@@ -317,7 +338,9 @@ TESSERA_INLINE void addLights(const PhongLight* const* light, const LightInputs<
             !(greaterBits(nDotL, zero) & (kKind == LoopKind::Spot ? greaterBits(spot[k], zero) : kAllLanes<V>)))
             continue;
         // att is finite (<= 1e30) and so is every factor: a product may overflow to inf, never be 0 * inf.
-        const V attSpot = spot[k] * att[k];
+        V attSpot = spot[k] * att[k];
+        if (li.shadowMap || li.shadowRays) [[unlikely]]
+            attSpot = attSpot * lightVisibility(li, pos, n);  // (the ambient term is not shadowed)
         const V diffuseWeight = vmax(nDotL, zero) * attSpot;  // 0 outside the cone and where N.L <= 0
         sum.diffuse.x += diffuseWeight * li.diffuse[0];
         sum.diffuse.y += diffuseWeight * li.diffuse[1];
@@ -563,6 +586,18 @@ glm::vec<4, T> baseColorLane(const Scene& scene, const Material& m, const Fragme
     return base;
 }
 
+// MASK's test: the lanes of f.mask whose alpha (base.a: factor x texel x COLOR_0) is at least the cutoff.
+template <class T>
+uint32_t alphaTestLanes(const Scene& scene, const Fragments<T>& f) {
+    const Material& m = scene.materials[f.material];
+    uint32_t keep = 0;
+    for (uint32_t k = f.mask; k; k &= k - 1) {
+        const int lane = __builtin_ctz(k);
+        keep |= uint32_t(baseColorLane(scene, m, f, lane).w >= T(m.alphaCutoff)) << lane;
+    }
+    return keep;
+}
+
 // The per-lane material terms of lane `lane` (SurfaceLanes), and the base colour's alpha.
 template <class T>
 struct SurfaceSample {
@@ -651,16 +686,7 @@ struct PhongShader {
                : mode == AlphaMode::Blend ? DrawPass::Blended
                                           : DrawPass::Opaque;
     }
-    // The lanes whose alpha (base.a: factor x texel x COLOR_0) is at least the material's cutoff.
-    uint32_t alphaTest(const Fragments<Scalar>& f) const {
-        const Material& m = frame->scene->materials[f.material];
-        uint32_t keep = 0;
-        for (uint32_t k = f.mask; k; k &= k - 1) {
-            const int lane = __builtin_ctz(k);
-            keep |= uint32_t(baseColorLane(*frame->scene, m, f, lane).w >= Scalar(m.alphaCutoff)) << lane;
-        }
-        return keep;
-    }
+    uint32_t alphaTest(const Fragments<Scalar>& f) const { return alphaTestLanes(*frame->scene, f); }
 
     // The cone test is the specialized fast path's; the reference and the generic baseline evaluate every cone.
     static constexpr TileCulling kCulling =

@@ -113,6 +113,8 @@ TESSERA_INLINE bool triangleInTile(const TileGrid& grid, const FrameView& frame,
     const double depthAt[3] = {d.depth[0], d.depth[1], d.depth[2]};
     const Plane<double> depth = planeThrough(b, depthAt);
     t.depth = {float(depth(ox + 0.5 - b.x0, oy + 0.5 - b.y0)), float(depth.dx), float(depth.dy)};
+    if (frame.depthSlopeBias != 0)  // (below the bound that `nearest` is, like the slack)
+        t.depth.at0 -= frame.depthSlopeBias * (std::abs(t.depth.dx) + std::abs(t.depth.dy));
     // Inside the triangle the depth is a convex combination of the vertices'; the float plane adds
     // at most a few roundings of its largest term within the tile.
     const float slack =

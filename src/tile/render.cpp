@@ -34,14 +34,11 @@ Range chunkVertices(const Draw& draw, const Range& chunk) {
 
 constexpr size_t kMaxVerticesPerJob = 8192;  // a chunk's vertex range is split further where it is longer
 
+void fail(const std::string& what) { throw std::invalid_argument("tessera::render: " + what); }
+
 }  // namespace
 
-namespace {
-
-// render()'s input checks (render.h): every per-vertex span of a draw is empty or covers its positions,
-// and the target's buffers match its size; else std::invalid_argument, before anything runs.
-void checkInput(std::span<const Draw> draws, const Framebuffer& target) {
-    auto fail = [](const std::string& what) { throw std::invalid_argument("tessera::render: " + what); };
+void checkDraws(std::span<const Draw> draws) {
     for (size_t d = 0; d < draws.size(); ++d) {
         const Mesh& m = draws[d].mesh;
         const std::string name = "draws[" + std::to_string(d) + "]: ";
@@ -58,6 +55,12 @@ void checkInput(std::span<const Draw> draws, const Framebuffer& target) {
         if (m.tangentUVs < -1 || m.tangentUVs > 1)
             fail(name + "tangentUVs is " + std::to_string(m.tangentUVs) + ", not -1, 0 or 1");
     }
+}
+
+namespace {
+
+// render()'s check of the target (render.h): its buffers match its size.
+void checkTarget(const Framebuffer& target) {
     const size_t pixels = size_t(std::max(target.width, 0)) * size_t(std::max(target.height, 0));
     const size_t colour = target.format == ColorFormat::RGBA8 ? target.rgba8.size() : target.rgba32f.size();
     if (target.width < 1 || target.height < 1 || target.width > kMaxFramebufferSize ||
@@ -71,10 +74,17 @@ void checkInput(std::span<const Draw> draws, const Framebuffer& target) {
 
 void prepareFrame(RendererState& r, const Camera& camera, std::span<const Draw> draws, uint32_t varyings,
                   Framebuffer& target) {
-    using Clock = std::chrono::steady_clock;
-    checkInput(draws, target);
+    checkTarget(target);
     r.stats = RenderStats{};
-    r.bins.grid = makeTileGrid(target.width, target.height);
+    prepareBins(r, clipFromWorld(camera, double(target.width) / target.height), !std::isinf(camera.zfar), draws,
+                varyings, target.width, target.height, r.stats);
+}
+
+void prepareBins(RendererState& r, const glm::dmat4& clipFromWorldMatrix, bool farPlane, std::span<const Draw> draws,
+                 uint32_t varyings, int width, int height, RenderStats& stats) {
+    using Clock = std::chrono::steady_clock;
+    checkDraws(draws);
+    r.bins.grid = makeTileGrid(width, height);
     const int threads = r.pool.threadCount();
     while (r.scratch.size() < size_t(threads)) r.scratch.push_back(std::make_unique<TileScratch>());
 
@@ -103,8 +113,7 @@ void prepareFrame(RendererState& r, const Camera& camera, std::span<const Draw> 
     for (size_t w = 0; w <= size_t(threads); ++w) vertexFirsts[w] = firstVertexJob[chunkFirsts[w]];
 
     auto start = Clock::now();
-    const glm::dmat4 clipFromWorldMatrix = clipFromWorld(camera, double(target.width) / target.height);
-    const SetupParams params = makeSetupParams(target.width, target.height, !std::isinf(camera.zfar));
+    const SetupParams params = makeSetupParams(width, height, farPlane);
     r.bins.vertices.resize(draws.size());
     r.bins.projected.resize(draws.size());
     for (size_t d = 0; d < draws.size(); ++d) {
@@ -118,7 +127,7 @@ void prepareFrame(RendererState& r, const Camera& camera, std::span<const Draw> 
         projectVertices(draws[v.draw], r.bins.vertices[v.draw], v.begin, v.end, params,
                         r.bins.projected[v.draw].data());
     });
-    r.stats.vertexMs = since(start);
+    stats.vertexMs = since(start);
 
     start = Clock::now();
     if (r.bins.chunks.size() < chunkCount) r.bins.chunks.resize(chunkCount);
@@ -157,11 +166,11 @@ void prepareFrame(RendererState& r, const Camera& camera, std::span<const Draw> 
     });
     for (size_t c = chunkCount; c < r.bins.chunks.size(); ++c) r.bins.chunks[c].clear(r.bins.grid.count());
     shareTiles(r);
-    r.stats.setupBinMs = since(start);
-    r.stats.triangles = frameTriangles;
+    stats.setupBinMs = since(start);
+    stats.triangles = frameTriangles;
     for (const Chunk& c : r.bins.chunks) {
-        r.stats.setupTriangles += c.triangles.size();
-        r.stats.skippedTriangles += c.skipped;
+        stats.setupTriangles += c.triangles.size();
+        stats.skippedTriangles += c.skipped;
     }
 }
 

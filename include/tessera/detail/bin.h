@@ -60,6 +60,9 @@ struct FrameView {
     std::span<const Chunk> chunks;         // each draw's, in draw order, trianglesPerChunk source triangles each
     std::span<const uint32_t> firstChunk;  // per draw: the index of its first chunk
     size_t trianglesPerChunk = kMaxTrianglesPerChunk;
+    // The shadow pass's polygon offset (shadow.h): the raster stage lowers each triangle's reversed-Z depth
+    // plane by this times its slope |dz/dx| + |dz/dy| per pixel. 0 in a frame.
+    float depthSlopeBias = 0;
 };
 
 inline namespace TESSERA_ISA_NAMESPACE {

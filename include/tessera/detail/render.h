@@ -16,6 +16,7 @@
 #endif
 
 #include "tessera/render.h"
+#include "tessera/shadow.h"
 #include "tessera/detail/scheduler.h"
 #include "tessera/detail/resolve.h"
 #include "tessera/detail/shade.h"
@@ -83,13 +84,27 @@ struct RendererState {
     ThreadPool pool;
     FrameBins bins;
     TileSchedule schedule;
+    TileSchedule depthSchedule;  // the shadow pass's (shadow.h), whose grid is a map's
     std::vector<std::unique_ptr<TileScratch>> scratch;  // per worker
     RenderStats stats;
+    // renderPhong's shadow maps, per light of the frame, with what each was rendered from (phong.cpp).
+    std::vector<ShadowMap> shadowMaps;
+    std::vector<std::vector<uint64_t>> shadowKeys;
 };
 
 // Front end: vertex, clip, setup and bin for all draws. `varyings` says which vertex outputs to keep.
 void prepareFrame(RendererState& renderer, const Camera& camera, std::span<const Draw> draws, uint32_t varyings,
                   Framebuffer& target);
+
+// render()'s input checks of draws (render.h): every per-vertex span of a draw is empty or covers its
+// positions, else std::invalid_argument naming the draw. Part of prepareBins.
+void checkDraws(std::span<const Draw> draws);
+
+// What prepareFrame does after its check of the target, for a view of any projection (clipFromWorld, camera.h's clip space)
+// into a width x height grid; farPlane: clip at depth 0. Stage times and triangle counts go to stats. The
+// shadow pass's front end (shadow.h).
+void prepareBins(RendererState& renderer, const glm::dmat4& clipFromWorld, bool farPlane, std::span<const Draw> draws,
+                 uint32_t varyings, int width, int height, RenderStats& stats);
 
 // Shares the tiles out among the workers, from schedule.order in cost order: each worker gets first the
 // tiles where it binned most triangles (TileScratch::binnedHere), about its part of the previous frame's

@@ -117,6 +117,49 @@ TESSERA_INLINE VInt loadInts(const uint32_t* p) {
 TESSERA_INLINE void storeFloats(float* p, VFloat v) { std::memcpy(p, &v, sizeof v); }
 TESSERA_INLINE void storeInts(uint32_t* p, VInt v) { std::memcpy(p, &v, sizeof v); }
 
+// p[index[i]] in every lane (a hardware gather with AVX2 and AVX-512). (GCC 12 warns inside the AVX-512
+// intrinsic as in vsqrt below, PR 105593.)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#if !defined(__clang__)  // a GCC-only warning
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+TESSERA_INLINE VFloat gatherFloats(const float* p, VInt index) {
+#if defined(__AVX512F__)
+    return (VFloat)_mm512_i32gather_ps((__m512i)index, p, 4);
+#elif defined(__AVX2__)
+    return (VFloat)_mm256_i32gather_ps(p, (__m256i)index, 4);
+#else
+    VFloat r;
+    for (int i = 0; i < kSimdLanes; ++i) r[i] = p[index[i]];
+    return r;
+#endif
+}
+// p[index[i]] into first and p[index[i] + 1] into second: one 8-byte gather per pair, half the elements of
+// two 4-byte gathers.
+TESSERA_INLINE void gatherFloatPairs(const float* p, VInt index, VFloat& first, VFloat& second) {
+#if defined(__AVX512F__)
+    const __m512i i = (__m512i)index;
+    const __m512 low = _mm512_castpd_ps(_mm512_i32gather_pd(_mm512_castsi512_si256(i), p, 4));  // lanes 0-7
+    const __m512 high = _mm512_castpd_ps(_mm512_i32gather_pd(_mm512_extracti64x4_epi64(i, 1), p, 4));  // 8-15
+    const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+    first = (VFloat)_mm512_permutex2var_ps(low, even, high);
+    second = (VFloat)_mm512_permutex2var_ps(low, _mm512_add_epi32(even, _mm512_set1_epi32(1)), high);
+#elif defined(__AVX2__)
+    const __m256i i = (__m256i)index;
+    const __m256 low = _mm256_castpd_ps(_mm256_i32gather_pd((const double*)p, _mm256_castsi256_si128(i), 4));
+    const __m256 high = _mm256_castpd_ps(_mm256_i32gather_pd((const double*)p, _mm256_extracti128_si256(i, 1), 4));
+    // Per 128-bit half: (low 0, low 2, high 0, high 2), then the halves' middle quarters exchanged.
+    first = (VFloat)_mm256_permute4x64_pd(_mm256_castps_pd(_mm256_shuffle_ps(low, high, _MM_SHUFFLE(2, 0, 2, 0))),
+                                          _MM_SHUFFLE(3, 1, 2, 0));
+    second = (VFloat)_mm256_permute4x64_pd(_mm256_castps_pd(_mm256_shuffle_ps(low, high, _MM_SHUFFLE(3, 1, 3, 1))),
+                                           _MM_SHUFFLE(3, 1, 2, 0));
+#else
+    for (int k = 0; k < kSimdLanes; ++k) first[k] = p[index[k]], second[k] = p[index[k] + 1];
+#endif
+}
+#pragma GCC diagnostic pop
+
 // {0, 1, ..., kSimdLanes - 1}
 TESSERA_INLINE VInt laneIndex() {
     VInt v;

@@ -1,0 +1,78 @@
+// Not API: the shadow-map lookup behind shadowVisibility (tessera/shadow.h), over VFloat lanes, for shaders
+// to inline. The map's conventions are written once, in tessera/shadow.h.
+#pragma once
+#include "tessera/detail/isa.h"
+#include "tessera/detail/simd.h"
+#include "tessera/shadow.h"
+
+namespace tessera {
+inline namespace TESSERA_ISA_NAMESPACE {
+
+// shadowVisibility for the lanes' points p and unit normals n. A lane whose lookup point is outside the map,
+// on a cube face that was not rendered, or not finite gets 1.
+TESSERA_INLINE VFloat shadowVisibilityLanes(const ShadowMap& map, VFloat px, VFloat py, VFloat pz, VFloat nx, VFloat ny,
+                                            VFloat nz) {
+    const VFloat zero = splat(0.0f), one = splat(1.0f);
+    if (!map.rendered) return one;
+    const auto absolute = [](VFloat v) { return vmax(v, -v); };
+    const ShadowFace& face0 = map.faces[0];
+    VFloat rx = px - map.origin.x, ry = py - map.origin.y, rz = pz - map.origin.z;
+    // The normal offset is a fraction of a texel's width where p is (perspective: proportional to depth).
+    VFloat offset = splat(map.normalOffset);
+    if (map.kind == ShadowMapKind::Perspective)
+        offset = offset * vmax(rx * face0.axis.x + ry * face0.axis.y + rz * face0.axis.z, zero);
+    else if (map.kind == ShadowMapKind::Cube)
+        offset = offset * vmax(absolute(rx), vmax(absolute(ry), absolute(rz)));
+    rx = rx + nx * offset, ry = ry + ny * offset, rz = rz + nz * offset;
+
+    VFloat a, s, t;
+    VInt start = VInt{}, valid = VInt{} == 0;
+    if (map.kind != ShadowMapKind::Cube) {
+        a = rx * face0.axis.x + ry * face0.axis.y + rz * face0.axis.z;
+        s = rx * face0.right.x + ry * face0.right.y + rz * face0.right.z;
+        t = rx * face0.up.x + ry * face0.up.y + rz * face0.up.z;
+    } else {
+        // The face of the major axis, as tessera/shadow.h orders them: +X -X +Y -Y +Z -Z, with
+        // right = cross(axis, up) and up = +Y (X and Z faces) or +Z (Y faces).
+        const VFloat ax = absolute(rx), ay = absolute(ry), az = absolute(rz);
+        const VInt isX = (ax >= ay) & (ax >= az), isY = ~isX & (ay >= az);
+        a = select(isX, ax, select(isY, ay, az));
+        s = select(isX, select(rx >= 0.0f, rz, -rz), select(isY, select(ry >= 0.0f, rx, -rx), select(rz >= 0.0f, -rx, rx)));
+        t = select(isY, rz, ry);
+        const VInt face = isX ? (rx >= 0.0f ? VInt{} : VInt{} + 1)
+                              : (isY ? (ry >= 0.0f ? VInt{} + 2 : VInt{} + 3) : (rz >= 0.0f ? VInt{} + 4 : VInt{} + 5));
+        valid = ((VInt{} + int32_t(map.rendered)) >> face & 1) != 0;
+        for (int f = 0; f < 6; ++f) start = face == f ? VInt{} + int32_t(map.faceStart[f]) : start;
+    }
+    VFloat u = s * face0.scale, v = t * face0.scale, z;
+    if (map.kind != ShadowMapKind::Orthographic) {
+        const VFloat inverse = 1.0f / select(a > 0.0f, a, one);  // behind the light: outside the map
+        u = u * inverse, v = v * inverse;
+        z = map.zScale * inverse;
+        valid = valid & (a > 0.0f);
+    } else {
+        z = map.zOffset - map.zScale * a;
+    }
+    valid = valid & (absolute(u) <= 1.0f) & (absolute(v) <= 1.0f);  // (false for NaN)
+    if (!anyTrue(valid)) return one;
+
+    // The four texels around the lookup point, and its bilinear weights among their centres.
+    const float half = 0.5f * float(map.size), last = float(map.size - 2);
+    const VFloat fx = (u + 1.0f) * half - 0.5f, fy = (1.0f - v) * half - 0.5f;
+    const VInt x0 = __builtin_convertvector(vmin(vmax(fx, zero), splat(last)), VInt);  // (NaN -> 0)
+    const VInt y0 = __builtin_convertvector(vmin(vmax(fy, zero), splat(last)), VInt);
+    const VFloat wx = vmin(vmax(fx - __builtin_convertvector(x0, VFloat), zero), one);
+    const VFloat wy = vmin(vmax(fy - __builtin_convertvector(y0, VFloat), zero), one);
+    const VInt index = valid ? start + y0 * map.size + x0 : VInt{};
+    const float* depth = map.depth.data();
+    const auto lit = [&](VFloat stored) { return select(z >= stored, one, zero); };
+    VFloat d00, d10, d01, d11;
+    gatherFloatPairs(depth, index, d00, d10);
+    gatherFloatPairs(depth, index + map.size, d01, d11);
+    const VFloat l00 = lit(d00), l10 = lit(d10), l01 = lit(d01), l11 = lit(d11);
+    const VFloat top = l00 + (l10 - l00) * wx, bottom = l01 + (l11 - l01) * wx;
+    return select(valid, top + (bottom - top) * wy, one);
+}
+
+}  // namespace TESSERA_ISA_NAMESPACE
+}  // namespace tessera
