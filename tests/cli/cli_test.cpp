@@ -10,6 +10,8 @@
 #include <sstream>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "tessera/image.h"
 
 namespace fs = std::filesystem;
@@ -68,12 +70,26 @@ TEST_CASE("render --stats json reports the frame", "[cli]") {
         CHECK(r.out.find(key) != std::string::npos);
 }
 
+TEST_CASE("the built-in scene's spotlight casts shadows; --no-shadows and --shadows switch them", "[cli]") {
+    const fs::path out = scratchDir() / "shadows.png";
+    const auto maps = [&](const std::string& flags) {
+        const Run r = runCli("render -o '" + out.string() + "' --width 96 --height 54 --stats json " + flags);
+        REQUIRE(r.exitCode == 0);
+        return nlohmann::json::parse(r.out)["shadow_maps"]["rendered"].get<int>();
+    };
+    CHECK(maps("") == 1);
+    CHECK(maps("--no-shadows") == 0);
+    CHECK(maps("--shadows --shadow-map 64") == 1);
+    CHECK(maps("--lights rig --shadows") == 2);  // the camera rig's two directional lights
+}
+
 TEST_CASE("bad arguments exit 2 with a message", "[cli]") {
     for (const char* args :
          {"render", "render -o x.png --width 0", "render -o x.png --width abc", "render -o x.png --pow fast",
           "render -o x.png --width 12abc", "render -o x.png --height 1e3", "render -o x.png --threads 100000",
           "render -o x.png --camera 1,2", "render a.gltf b.gltf -o x.png", "render -o x.png --pow libm --rsqrt fast",
-          "frobnicate", ""}) {
+          "render -o x.png --shadow-map 8", "render -o x.png --shadow-map 9000", "render -o x.png --shadow-map 1k",
+          "render -o x.png --shadows --no-shadows", "frobnicate", ""}) {
         INFO(args);
         const Run r = runCli(args);
         CHECK(r.exitCode == 2);

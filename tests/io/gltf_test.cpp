@@ -373,7 +373,8 @@ TEST_CASE("light defaults and extras.phong overrides (KHR_lights_punctual)", "[g
                                    {{"ambient", {0.1, 0.2, 0.3}},
                                     {"diffuse", {0.4, 0.5, 0.6}},
                                     {"specular", {0.7, 0.8, 0.9}},
-                                    {"attenuation", {0.5, 0.25, 0.125}}}}}}});
+                                    {"attenuation", {0.5, 0.25, 0.125}},
+                                    {"shadows", true}}}}}});
     std::vector<int> nodes;
     for (int l : {point, spot, spotDefault, sun, custom})
         nodes.push_back(d.node({{"extensions", {{"KHR_lights_punctual", {{"light", l}}}}}}));
@@ -391,6 +392,9 @@ TEST_CASE("light defaults and extras.phong overrides (KHR_lights_punctual)", "[g
     CHECK(p.quadratic == 1.0f);
     CHECK(p.range == 0.0f);
     checkVec(p.direction, {0, 0, -1});
+
+    CHECK(!p.castsShadows);  // shadows are opt-in, per light
+    CHECK(s.lights[4].castsShadows);
 
     const Light& sp = s.lights[1];
     CHECK(sp.type == LightType::Spot);
@@ -848,6 +852,10 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
         d.light({{"type", "point"}, {"extras", {{"phong", {{"attenuation", "x"}}}}}});
         d.j["nodes"][0]["extensions"]["KHR_lights_punctual"]["light"] = 0;
         expect(errorOf([&] { loadText(d.gltf(), "ex.gltf"); }), {"ex.gltf", "lights[0]", "attenuation"});
+        d = triangleDoc();
+        d.light({{"type", "spot"}, {"spot", json::object()}, {"extras", {{"phong", {{"shadows", 1}}}}}});
+        d.j["nodes"][0]["extensions"]["KHR_lights_punctual"]["light"] = 0;
+        expect(errorOf([&] { loadText(d.gltf(), "ex.gltf"); }), {"ex.gltf", "lights[0]", "shadows", "boolean"});
     }
     SECTION("unsupported required extension") {
         Doc d = triangleDoc();
