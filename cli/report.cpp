@@ -35,6 +35,7 @@ std::vector<Variant> variants() {
         Variant v{std::move(name), std::move(trade), {}, threads};
         v.options.pow = pow;
         v.options.rsqrt = rsqrt;
+        v.options.keepShadowMaps = false;  // each frame pays for its shadow maps
         return v;
     };
     // Every variant differs from the default (poly6 pow, Newton reciprocals) in what its name says.
@@ -72,6 +73,23 @@ std::vector<Variant> variants() {
             "drops lights without range where they add less than 1/" + std::to_string(denominator) + " of full scale",
             kDefaultPow, kDefaultRsqrt);
         v.options.cullEpsilon = 1.0f / float(denominator);
+        list.push_back(v);
+    }
+    return list;
+}
+
+// For a scene with shadow-casting lights: the default math with other map sizes (the default's is
+// kDefaultShadowMapSize), against the reference's ray cast.
+std::vector<Variant> shadowVariants() {
+    std::vector<Variant> list;
+    for (int size : {256, 512, 2048}) {
+        Variant v{"shadow-map-" + std::to_string(size),
+                  "shadow maps of " + std::to_string(size) + "^2 texels per map and cube face instead of " +
+                      std::to_string(kDefaultShadowMapSize) + "^2",
+                  {},
+                  2};
+        v.options.shadowMapSize = size;
+        v.options.keepShadowMaps = false;
         list.push_back(v);
     }
     return list;
@@ -242,18 +260,24 @@ int reportCommand(int argc, const char** argv) {
     const int frames = parseInteger(framesText, "--frames");
     if (frames < 5) throw UsageError("--frames must be at least 5");
     checkImageSize(width, height);
-    if (scenes.empty()) scenes = defaultScenes();
-    if (scenes.empty()) scenes.push_back("");  // the built-in demo scene
+    if (scenes.empty()) {
+        scenes = defaultScenes();
+        scenes.push_back("");  // the built-in demo scene, whose spotlight casts shadows
+    }
     std::error_code ec;
     fs::create_directories(out, ec);
     if (ec) throw ImageError(out + ": cannot create the folder: " + ec.message());
 
-    const std::vector<Variant> list = variants();
+    std::vector<Variant> list = variants();
+    const size_t plainVariants = list.size();
     std::vector<Row> all;
     Renderer one(1), two(2);
     for (size_t s = 0; s < scenes.size(); ++s) {
         const Scene scene = scenes[s].empty() ? demoScene() : loadGltf(scenes[s]);
-        const std::string name = scenes[s].empty() ? "demo_spot (built-in)" : fs::path(scenes[s]).stem().string();
+        const std::string name = scenes[s].empty() ? "demo_shadows (built-in)" : fs::path(scenes[s]).stem().string();
+        list.resize(plainVariants);
+        if (std::any_of(scene.lights.begin(), scene.lights.end(), [](const Light& l) { return l.castsShadows; }))
+            for (Variant& v : shadowVariants()) list.push_back(std::move(v));
         const std::vector<Draw> draws = sceneDraws(scene);
         const Camera camera = sceneCamera(scene, double(width) / height);
         Framebuffer reference, image;
@@ -296,7 +320,9 @@ int reportCommand(int argc, const char** argv) {
            << fixed(r.error.rmse, 4) << " | " << fixed(r.error.psnr, 1) << " | "
            << fixed(100 * r.error.fractionAbove1, 3) << "% |\n";
     md << "\nVariants:\n\n";
-    for (const Variant& v : list) md << "- **" << v.name << "**: " << v.trade << ".\n";
+    for (const Variant& v : variants()) md << "- **" << v.name << "**: " << v.trade << ".\n";
+    for (const Variant& v : shadowVariants())
+        md << "- **" << v.name << "** (scenes with shadow-casting lights): " << v.trade << ".\n";
     std::fprintf(stderr, "wrote %s/report.csv, report.md and %zu plot(s)\n", out.c_str(), scenes.size());
     return 0;
 }

@@ -38,16 +38,41 @@ struct Box {
     glm::dvec3 corner(int k) const { return {(k & 1) ? hi.x : lo.x, (k & 2) ? hi.y : lo.y, (k & 4) ? hi.z : lo.z}; }
 };
 
-Box casterBounds(std::span<const Draw> casters) {
+// A draw's world box: its model-space box's corners, transformed.
+Box drawBox(const Draw& d) {
+    glm::vec3 lo(std::numeric_limits<float>::infinity()), hi(-lo);
+    for (const glm::vec3& p : d.mesh.positions)
+        if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) lo = glm::min(lo, p), hi = glm::max(hi, p);
     Box box;
-    for (const Draw& d : casters) {
-        const glm::dmat4 m(d.worldFromModel);
-        for (const glm::vec3& p : d.mesh.positions) {
-            const glm::dvec3 w(m * glm::dvec4(glm::dvec3(p), 1.0));
-            if (std::isfinite(w.x) && std::isfinite(w.y) && std::isfinite(w.z)) box.add(w);
-        }
+    if (!(lo.x <= hi.x)) return box;
+    const Box model{glm::dvec3(lo), glm::dvec3(hi)};
+    const glm::dmat4 m(d.worldFromModel);
+    for (int k = 0; k < 8; ++k) {
+        const glm::dvec3 w(m * glm::dvec4(model.corner(k), 1.0));
+        if (std::isfinite(w.x) && std::isfinite(w.y) && std::isfinite(w.z)) box.add(w);
     }
     return box;
+}
+
+// Whether box lies wholly outside the pyramid a face sees from origin (|s|, |t| <= a / scale), beyond one of its sides.
+bool outsidePyramid(const Box& box, const glm::dvec3& origin, const ShadowFace& face) {
+    const glm::dvec3 axis(face.axis), right(face.right), up(face.up);
+    const double tanHalf = 1.0 / double(face.scale);
+    for (const glm::dvec3& side : {right, -right, up, -up}) {
+        bool all = true;
+        for (int k = 0; k < 8 && all; ++k) {
+            const glm::dvec3 r = box.corner(k) - origin;
+            all = glm::dot(side, r) > tanHalf * glm::dot(axis, r);
+        }
+        if (all) return true;
+    }
+    return false;
+}
+
+// Whether any point of box is within distance of p.
+bool within(const Box& box, const glm::dvec3& p, double distance) {
+    const glm::dvec3 nearest = glm::clamp(p, box.lo, box.hi);
+    return glm::dot(p - nearest, p - nearest) <= distance * distance;
 }
 
 // What the camera can see of the scene: the box of its frustum (up to the scene's farthest depth) and the scene's.
@@ -74,10 +99,7 @@ bool reaches(const Light& light, const Box& box) {
     if (box.empty()) return false;
     if (light.type == LightType::Directional) return true;
     const glm::dvec3 p(light.position);
-    if (light.range > 0) {
-        const glm::dvec3 nearest = glm::clamp(p, box.lo, box.hi);
-        if (glm::dot(p - nearest, p - nearest) > double(light.range) * light.range) return false;
-    }
+    if (light.range > 0 && !within(box, p, light.range)) return false;
     if (light.type == LightType::Spot) {
         const glm::dvec3 centre = 0.5 * (box.lo + box.hi), v = centre - p;
         const double radius = 0.5 * glm::length(box.hi - box.lo), distance = glm::length(v);
@@ -202,27 +224,36 @@ bool renderShadowMap(Renderer& renderer, const Scene& scene, std::span<const Dra
     map.size = size;
     map.rendered = 0;
     map.depth.clear();
-    // Every draw casts, both faces, but BLEND ones; MASK ones through their alpha test.
-    std::vector<Draw> casters;
-    std::vector<uint8_t> drawPass;
     const Caster caster{&scene};
-    bool masked = false;
-    for (const Draw& d : draws) {
-        const bool blend =
-            d.material < scene.materials.size() && scene.materials[d.material].alphaMode == AlphaMode::Blend;
-        if (blend) continue;
-        Draw c = d;
-        c.cull = CullMode::None;
-        casters.push_back(c);
-        drawPass.push_back(uint8_t(caster.passOf(d.material)));
-        masked |= drawPass.back() != uint8_t(DrawPass::Opaque);
+    std::vector<Box> boxes(draws.size());
+    Box everything;  // (BLEND draws receive shadows too)
+    for (size_t d = 0; d < draws.size(); ++d) {
+        boxes[d] = drawBox(draws[d]);
+        if (!boxes[d].empty()) everything.add(boxes[d].lo), everything.add(boxes[d].hi);
     }
-    const Box bounds = casterBounds(casters);
-    const Box visible = visibleBounds(bounds, camera, aspect);
+    const Box visible = visibleBounds(everything, camera, aspect);
     if (!reaches(light, visible)) return false;
+    // Every draw casts, both faces, but BLEND ones, and (a light with a range) those beyond it, which lie
+    // farther from the light than anything it lights; MASK ones through their alpha test.
+    const glm::dvec3 position(light.position);
+    const bool ranged = light.type != LightType::Directional && light.range > 0;
+    std::vector<uint32_t> casting;
+    Box bounds;
+    for (uint32_t d = 0; d < draws.size(); ++d) {
+        const uint32_t material = draws[d].material;
+        const bool blend = material < scene.materials.size() && scene.materials[material].alphaMode == AlphaMode::Blend;
+        if (blend || boxes[d].empty() || (ranged && !within(boxes[d], position, light.range))) continue;
+        casting.push_back(d);
+        bounds.add(boxes[d].lo), bounds.add(boxes[d].hi);
+    }
+    if (casting.empty()) return false;  // nothing casts: lit everywhere
+    Box reached = visible;  // what the light can light
+    if (ranged) {
+        reached.lo = glm::max(reached.lo, position - double(light.range));
+        reached.hi = glm::min(reached.hi, position + double(light.range));
+    }
 
     const double margin = double(size) / (size - 2);  // faces one texel wider than what they cover
-    const glm::dvec3 position(light.position);
     uint8_t wanted = 1;
     if (light.type == LightType::Directional) {
         map.kind = ShadowMapKind::Orthographic;
@@ -262,22 +293,29 @@ bool renderShadowMap(Renderer& renderer, const Scene& scene, std::span<const Dra
             wanted = 0;
             for (int f = 0; f < 6; ++f) {
                 map.faces[f] = makeFace(axes[f], ups[f], 1.0 / margin);
-                // The face's pyramid (|s|, |t| <= a) against the visible box: left out where one side has it all outside.
-                const glm::dvec3 right = glm::cross(axes[f], ups[f]);
-                bool outside = false;
-                for (const glm::dvec3& side : {right, -right, ups[f], -ups[f]}) {
-                    bool all = true;
-                    for (int k = 0; k < 8 && all; ++k) {
-                        const glm::dvec3 r = visible.corner(k) - position;
-                        all = glm::dot(side, r) > glm::dot(axes[f], r);
-                    }
-                    outside |= all;
-                }
-                if (!outside) wanted |= uint8_t(1u << f);
+                if (!outsidePyramid(reached, position, map.faces[f])) wanted |= uint8_t(1u << f);
             }
         }
         map.normalOffset = float(kNormalOffsetTexels * 2 / (double(map.faces[0].scale) * size));
     }
+
+    // Per face, the casters its pyramid holds (all, for an orthographic map); a face with none is left out.
+    std::vector<Draw> faceCasters[6];
+    std::vector<uint8_t> facePass[6];
+    bool masked = false;
+    for (int f = 0; f < 6; ++f) {
+        if (!(wanted >> f & 1)) continue;
+        for (uint32_t d : casting) {
+            if (map.kind != ShadowMapKind::Orthographic && outsidePyramid(boxes[d], position, map.faces[f])) continue;
+            Draw c = draws[d];
+            c.cull = CullMode::None;
+            faceCasters[f].push_back(c);
+            facePass[f].push_back(uint8_t(caster.passOf(c.material)));
+            masked |= facePass[f].back() != uint8_t(DrawPass::Opaque);
+        }
+        if (faceCasters[f].empty()) wanted &= uint8_t(~(1u << f));
+    }
+    if (!wanted) return false;
 
     RendererState& r = renderer.state();
     std::swap(r.schedule, r.depthSchedule);  // the map's tile costs, and the frame's kept for it
@@ -289,7 +327,7 @@ bool renderShadowMap(Renderer& renderer, const Scene& scene, std::span<const Dra
             if (!(wanted >> f & 1)) continue;
             map.faceStart[f] = start;
             const FaceDepth face{map.kind == ShadowMapKind::Orthographic, map.depth.data() + start, size};
-            renderFace(r, caster, casters, masked ? drawPass.data() : nullptr,
+            renderFace(r, caster, faceCasters[f], masked ? facePass[f].data() : nullptr,
                        faceClipFromWorld(map, map.faces[f]), face);
             start += uint32_t(texels);
         }
