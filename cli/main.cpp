@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -28,6 +29,7 @@
 namespace tessera::cli {
 
 std::vector<double> parseNumbers(const std::string& text, const char* what) {
+    if (text.empty() || text.back() == ',') throw UsageError(std::string(what) + ": a value is missing in '" + text + "'");
     std::vector<double> values;
     std::stringstream in(text);
     std::string item;
@@ -35,7 +37,7 @@ std::vector<double> parseNumbers(const std::string& text, const char* what) {
         try {
             size_t used = 0;
             values.push_back(std::stod(item, &used));
-            if (used != item.size()) throw std::invalid_argument(item);
+            if (used != item.size() || !std::isfinite(values.back())) throw std::invalid_argument(item);
         } catch (const std::exception&) {
             throw UsageError(std::string(what) + ": '" + item + "' is not a number");
         }
@@ -51,11 +53,61 @@ int parseInteger(const std::string& text, const char* what) {
     return value;
 }
 
-bool parseArguments(OIIO::ArgParse& ap, int argc, const char** argv) {
+namespace {
+
+// Edits (insertions, deletions, substitutions) that take a to b.
+size_t editDistance(const std::string& a, const std::string& b) {
+    std::vector<size_t> row(b.size() + 1);
+    for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (size_t i = 1; i <= a.size(); ++i) {
+        size_t diagonal = row[0];
+        row[0] = i;
+        for (size_t j = 1; j <= b.size(); ++j) {
+            const size_t above = row[j];
+            row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+            diagonal = above;
+        }
+    }
+    return row[b.size()];
+}
+
+}  // namespace
+
+bool parseArguments(Options& options, const char* command, int argc, const char** argv) {
     bool help = false;
-    ap.arg("--help", &help).help("print this help");
-    if (ap.parse_args(argc, argv) < 0) throw UsageError(ap.geterror());
-    if (help) ap.print_help();
+    options.arg("--help", &help).help("print this help");
+    options.arg("-h", &help).hidden();
+    // --name=value as --name value.
+    std::vector<std::string> split;
+    for (int i = 0; i < argc; ++i) {
+        const std::string a = argv[i];
+        const size_t equals = a.find('=');
+        if (i > 0 && a.rfind("--", 0) == 0 && equals != std::string::npos) {
+            split.push_back(a.substr(0, equals));
+            split.push_back(a.substr(equals + 1));
+        } else {
+            split.push_back(a);
+        }
+    }
+    std::vector<const char*> args;
+    for (const std::string& a : split) args.push_back(a.c_str());
+    if (options.parser.parse_args(int(args.size()), args.data()) < 0) {
+        const std::string hint = std::string(" (see 'tessera ") + command + " --help')";
+        for (size_t i = 1; i < split.size(); ++i) {
+            const std::string& a = split[i];
+            if (a.size() < 2 || a[0] != '-' || (a[1] >= '0' && a[1] <= '9') ||
+                std::find(options.names.begin(), options.names.end(), a) != options.names.end())
+                continue;
+            std::string closest;
+            size_t best = 3;  // at most 2 edits away
+            for (const std::string& name : options.names)
+                if (const size_t d = editDistance(a, name); d < best) best = d, closest = name;
+            throw UsageError("unknown option '" + a + "'" + (closest.empty() ? "" : "; did you mean " + closest + "?") +
+                             hint);
+        }
+        throw UsageError(options.parser.geterror() + hint);
+    }
+    if (help) options.parser.print_help();
     return help;
 }
 
@@ -80,6 +132,20 @@ RsqrtMode parseRsqrt(const std::string& s) {
     throw UsageError("--rsqrt must be exact, newton or fast, not '" + s + "'");
 }
 
+// --camera's eye, target, up and yfov (degrees) must make a view: no NaN (parseNumbers), eye != target, an up
+// that is neither zero nor parallel to the view, and 0 < yfov < 180.
+void checkCamera(const std::vector<double>& v) {
+    const glm::dvec3 eye(v[0], v[1], v[2]), target(v[3], v[4], v[5]);
+    const glm::dvec3 up = v.size() >= 9 ? glm::dvec3(v[6], v[7], v[8]) : glm::dvec3(0, 1, 0);
+    const glm::dvec3 view = target - eye;
+    if (!(glm::length(view) > 0)) throw UsageError("--camera: the eye is at the target");
+    if (!(glm::length(up) > 0)) throw UsageError("--camera: the up vector is zero");
+    if (!(glm::length(glm::cross(glm::normalize(view), glm::normalize(up))) > 1e-9))
+        throw UsageError("--camera: the up vector is parallel to the view direction");
+    if (v.size() == 10 && !(v[9] > 0 && v[9] < 180))
+        throw UsageError("--camera: yfov must be in (0, 180) degrees, not " + (std::ostringstream() << v[9]).str());
+}
+
 bool endsWith(std::string s, const std::string& suffix) {
     std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
     return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
@@ -92,17 +158,18 @@ int renderCommand(int argc, const char** argv) {
     // Numbers are read as text: ArgParse's %d takes "12abc" as 12 and "1e3" as 1.
     std::string widthText = "1280", heightText = "720", threadsText = "0", framesText = "0";
     std::string shadowMapText = std::to_string(tessera::kDefaultShadowMapSize);
-    bool shadows = false, noShadows = false;
-    float epsilon = 0;
+    bool shadows = false, noShadows = false, srgb = false;
+    std::string epsilonText = "0";
     bool reference = false, generic = false, noCull = false;
 
-    OIIO::ArgParse ap;
-    ap.intro("tessera render: render a glTF 2.0 scene (or the built-in demo scene) with forward Phong lighting")
+    Options ap;
+    ap.parser.intro("tessera render: render a glTF 2.0 scene (or the built-in demo scene) with forward Phong lighting")
         .usage("tessera render [SCENE.gltf|.glb] -o OUT.(png|jpg|tif|exr) [options]")
         .exit_on_error(false)
         .add_help(false);
     ap.arg("filename").hidden().action([&](OIIO::cspan<const char*> a) { positional.emplace_back(a[0]); });
     ap.arg("-o %s:OUT", &output).help("output image; the format follows the extension (EXR: unclamped float)");
+    ap.arg("--output %s:OUT", &output).help("the same as -o");
     ap.arg("--width %s:W", &widthText).help("image width in pixels (default 1280)");
     ap.arg("--height %s:H", &heightText).help("image height in pixels (default 720)");
     ap.arg("--threads %s:N", &threadsText).help("render threads (default: all hardware threads)");
@@ -117,15 +184,16 @@ int renderCommand(int argc, const char** argv) {
         .help("1/sqrt and 1/x: exact (IEEE), newton (default: estimate + Newton step), fast (estimate)");
     ap.arg("--generic", &generic).help("use the generic light loop instead of the specialized one");
     ap.arg("--no-cull", &noCull).help("evaluate every light at every pixel (no per-tile light lists)");
-    ap.arg("--epsilon %f:E", &epsilon).help("per-tile culling tolerance for lights without range (default 0: exact)");
+    ap.arg("--epsilon %s:E", &epsilonText).help("per-tile culling tolerance for lights without range (default 0: exact)");
     ap.arg("--lights %s:SOURCE", &lightsName)
         .help("auto (default: the scene's lights, or the camera rig when it has none), scene, rig");
+    ap.arg("--srgb", &srgb).help("8-bit output sRGB-encoded (IEC 61966-2-1) and tagged so; default: linear");
     ap.arg("--shadows", &shadows).help("every light casts shadows, the camera rig's included");
     ap.arg("--no-shadows", &noShadows).help("no light casts shadows (default: those with extras.phong.shadows)");
     ap.arg("--shadow-map %s:N", &shadowMapText)
         .help("texels per side of each shadow map and cube face (default " +
               std::to_string(tessera::kDefaultShadowMapSize) + ")");
-    if (parseArguments(ap, argc, argv)) return 0;
+    if (parseArguments(ap, "render", argc, argv)) return 0;
     if (positional.size() > 1) throw UsageError("expected at most one scene file");
     if (output.empty()) throw UsageError("missing -o OUT (the output image)");
     const int width = parseInteger(widthText, "--width"), height = parseInteger(heightText, "--height");
@@ -135,7 +203,9 @@ int renderCommand(int argc, const char** argv) {
         throw UsageError("--threads must be in [0, 1024]");  // each thread gets ~100 KB of tile scratch
     if (frames < 0) throw UsageError("--frames must be >= 0");
     if (!stats.empty() && stats != "json") throw UsageError("--stats supports only 'json'");
-    if (!(epsilon >= 0 && epsilon < 1)) throw UsageError("--epsilon must be in [0, 1)");
+    const std::vector<double> epsilonValues = parseNumbers(epsilonText, "--epsilon");
+    const double epsilon = epsilonValues.size() == 1 ? epsilonValues[0] : -1;
+    if (!(epsilon >= 0 && epsilon < 1)) throw UsageError("--epsilon must be one number in [0, 1), not " + epsilonText);
     if (shadows && noShadows) throw UsageError("--shadows and --no-shadows contradict each other");
     const int shadowMapSize = parseInteger(shadowMapText, "--shadow-map");
     if (shadowMapSize < tessera::kMinShadowMapSize || shadowMapSize > tessera::kMaxShadowMapSize)
@@ -147,7 +217,7 @@ int renderCommand(int argc, const char** argv) {
     options.rsqrt = parseRsqrt(rsqrtName);
     options.specialized = !generic;
     options.cullLights = !noCull;
-    options.cullEpsilon = epsilon;
+    options.cullEpsilon = float(epsilon);
     options.shadows = shadows ? tessera::Shadows::All : noShadows ? tessera::Shadows::Off : tessera::Shadows::PerLight;
     options.shadowMapSize = shadowMapSize;
     if (lightsName == "auto")
@@ -163,8 +233,11 @@ int renderCommand(int argc, const char** argv) {
         cameraValues = parseNumbers(camera, "--camera");
         if (cameraValues.size() != 6 && cameraValues.size() != 9 && cameraValues.size() != 10)
             throw UsageError("--camera takes 6, 9 or 10 comma-separated numbers");
+        checkCamera(cameraValues);
     }
 
+    if (srgb && endsWith(output, ".exr"))
+        throw UsageError("--srgb is for 8-bit formats; " + output + " stores linear float");
     try {  // before the scene is read: a render whose image cannot be written is not started
         tessera::checkImageOutput(output);
     } catch (const tessera::ImageError& e) {
@@ -173,6 +246,9 @@ int renderCommand(int argc, const char** argv) {
 
     const tessera::Scene scene = positional.empty() ? tessera::demoScene() : tessera::loadGltf(positional[0]);
     for (const std::string& w : scene.warnings) std::cerr << "tessera: warning: " << w << "\n";
+    if (scene.instances.empty())
+        std::cerr << "tessera: warning: " << (positional.empty() ? "the scene" : positional[0])
+                  << " has no meshes in its default scene: the image is black\n";
     tessera::Camera view = tessera::sceneCamera(scene, double(width) / height);
     if (!cameraValues.empty()) {
         const auto& v = cameraValues;
@@ -183,7 +259,7 @@ int renderCommand(int argc, const char** argv) {
 
     const bool exr = endsWith(output, ".exr");
     tessera::Framebuffer fb;
-    resizeFramebuffer(fb, width, height, exr ? tessera::ColorFormat::RGBA32F : tessera::ColorFormat::RGBA8,
+    resizeFramebuffer(fb, width, height, exr || srgb ? tessera::ColorFormat::RGBA32F : tessera::ColorFormat::RGBA8,
                       tessera::DepthOutput::Discard);  // the image files hold colour only
     tessera::Renderer renderer(threads);
     const std::vector<tessera::Draw> draws = tessera::sceneDraws(scene);
@@ -194,7 +270,7 @@ int renderCommand(int argc, const char** argv) {
         const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
         if (frames == 0 || frame > 0) times.push_back(ms);  // frame 0 is the warm-up when timing
     }
-    tessera::writeImage(output, fb);
+    tessera::writeImage(output, fb, srgb ? tessera::ImageEncoding::Srgb : tessera::ImageEncoding::Linear);
 
     const double median = tessera::median(times), fastest = *std::min_element(times.begin(), times.end());
     const tessera::RenderStats& s = renderer.stats();
@@ -222,8 +298,9 @@ int renderCommand(int argc, const char** argv) {
         j["shadow_maps"] = {{"rendered", s.shadowMapsRendered}, {"kept", s.shadowMapsKept}};
         std::cout << j.dump(2) << "\n";
     } else if (frames > 0) {
-        std::printf("%d frames at %dx%d on %d threads: median %.3f ms, min %.3f ms per frame\n", int(times.size()),
-                    width, height, renderer.threads(), median, fastest);
+        std::printf("%d frame%s at %dx%d on %d thread%s: median %.3f ms, min %.3f ms per frame\n",
+                    int(times.size()), times.size() == 1 ? "" : "s", width, height, renderer.threads(),
+                    renderer.threads() == 1 ? "" : "s", median, fastest);
     }
     return 0;
 }
@@ -234,7 +311,7 @@ void printHelp() {
     std::cout << "tessera " << kVersion << ": a tile-based CPU rasterizer with forward Phong lighting\n\n"
               << "usage:\n"
               << "  tessera render [SCENE.gltf|.glb] -o OUT.png [options]   render (default: built-in demo scene)\n"
-              << "  tessera render --help                                  render options\n"
+              << "  tessera help render                                    render options (or render --help)\n"
               << "  tessera report [SCENE...] --out DIR                      error against time of every variant\n"
               << "  tessera --version\n";
 }
@@ -258,9 +335,16 @@ int main(int argc, const char** argv) {
             return 2;
         }
         const std::string command = argv[1];
-        if (command == "--help" || command == "-h") {
+        if (command == "--help" || command == "-h" || (command == "help" && argc == 2)) {
             printHelp();
             return 0;
+        }
+        if (command == "help") {  // help COMMAND: that command's --help
+            const std::string about = argv[2];
+            const char* helpArgs[] = {argv[2], "--help"};
+            if (about == "render") return renderCommand(2, helpArgs);
+            if (about == "report") return reportCommand(2, helpArgs);
+            throw UsageError("no help for '" + about + "': the commands are render and report (try 'tessera --help')");
         }
         if (command == "--version") {
             std::cout << "tessera " << kVersion << "\n";

@@ -242,8 +242,8 @@ int reportCommand(int argc, const char** argv) {
     std::vector<std::string> scenes;
     std::string out;
     std::string widthText = "960", heightText = "540", framesText = "5";  // text: see renderCommand
-    OIIO::ArgParse ap;
-    ap.intro(
+    Options ap;
+    ap.parser.intro(
           "tessera report: error against run time of every renderer variant, measured against the double-precision "
           "reference")
         .usage("tessera report [SCENE...] --out DIR [--width W] [--height H] [--frames N]")
@@ -254,7 +254,7 @@ int reportCommand(int argc, const char** argv) {
     ap.arg("--width %s:W", &widthText).help("image width (default 960)");
     ap.arg("--height %s:H", &heightText).help("image height (default 540)");
     ap.arg("--frames %s:N", &framesText).help("timed frames per variant after one warm-up (default 5, at least 5)");
-    if (parseArguments(ap, argc, argv)) return 0;
+    if (parseArguments(ap, "report", argc, argv)) return 0;
     if (out.empty()) throw UsageError("missing --out DIR");
     const int width = parseInteger(widthText, "--width"), height = parseInteger(heightText, "--height");
     const int frames = parseInteger(framesText, "--frames");

@@ -61,4 +61,9 @@ inline uint8_t encodeUnorm8(float value) {
     return uint8_t(double(clamped) * 255.0 + 0.5);
 }
 
+// 8-bit sRGB encoding of one linear channel (IEC 61966-2-1): clamp to [0, 1] (NaN -> 0), then the piecewise
+// curve 12.92 c below 0.0031308, 1.055 c^(1/2.4) - 0.055 above, in double, then round to nearest. (writeImage's
+// ImageEncoding::Srgb; the framebuffer itself stays linear, as docs/scene-and-lighting.md fixes it.)
+uint8_t encodeSrgb8(float value);
+
 }  // namespace tessera

@@ -1,5 +1,6 @@
 // Image files (OpenImageIO) and image comparison.
 #pragma once
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
@@ -11,10 +12,16 @@ struct ImageError : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
-// Writes fb to path in the format of its extension (PNG, JPEG, TIFF, EXR, ...): 8-bit targets as
-// 8-bit, RGBA32F as float. Written to a temporary file in the same folder and renamed over path,
-// so a failure never leaves a broken file in place of an old one. Throws ImageError.
-void writeImage(const std::string& path, const Framebuffer& fb);
+// How writeImage stores colour: Linear (the contract's default: RGBA8 as it is, RGBA32F as float), or Srgb:
+// an RGBA32F target's colour clamped and sRGB-encoded to 8 bits (encodeSrgb8; alpha stays linear), for
+// 8-bit formats, tagged as sRGB in the file.
+enum class ImageEncoding : uint8_t { Linear, Srgb };
+
+// Writes fb to path in the format of its extension (PNG, JPEG, TIFF, EXR, BMP, WebP, GIF, ...). Written to
+// a temporary file in the same folder and renamed over path, so a failure never leaves a broken file in
+// place of an old one. Throws ImageError (also for Srgb with an RGBA8 target, whose colour is already
+// quantized).
+void writeImage(const std::string& path, const Framebuffer& fb, ImageEncoding encoding = ImageEncoding::Linear);
 
 // Whether writeImage(path, ...) can succeed, checked without writing: a format OpenImageIO writes for
 // its extension, an existing folder, and no existing file its owner made read-only (which writeImage's

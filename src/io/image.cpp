@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <vector>
 #include <memory>
 #include <unistd.h>
 
@@ -44,13 +45,22 @@ void checkImageOutput(const std::string& path) {
         throw ImageError(path + ": the file is read-only; it is not replaced");
 }
 
-void writeImage(const std::string& path, const Framebuffer& fb) {
+void writeImage(const std::string& path, const Framebuffer& fb, ImageEncoding encoding) {
     namespace fs = std::filesystem;
+    const bool srgb = encoding == ImageEncoding::Srgb;
+    if (srgb && fb.format != ColorFormat::RGBA32F)
+        throw ImageError(path + ": sRGB output needs the linear float target (RGBA32F), not an 8-bit one");
     auto out = OIIO::ImageOutput::create(path);
     if (!out) throw ImageError(path + ": cannot write this image format (" + OIIO::geterror() + ")");
-    const bool is8 = fb.format == ColorFormat::RGBA8;
+    std::vector<uint8_t> encoded;  // Srgb: the 8-bit image
+    if (srgb) {
+        encoded.resize(fb.rgba32f.size());
+        for (size_t i = 0; i < encoded.size(); ++i)
+            encoded[i] = i % 4 == 3 ? encodeUnorm8(fb.rgba32f[i]) : encodeSrgb8(fb.rgba32f[i]);
+    }
+    const bool is8 = fb.format == ColorFormat::RGBA8 || srgb;
     OIIO::ImageSpec spec(fb.width, fb.height, 4, is8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
-    spec.attribute("oiio:ColorSpace", "linear");  // the contract's default output is linear, not sRGB
+    spec.attribute("oiio:ColorSpace", srgb ? "sRGB" : "linear");  // the contract's default output is linear
     if (!out->supports("alpha")) spec.nchannels = 3;
     const fs::path target(path);
     std::string name = ".";  // appended piece by piece: GCC 12 warns falsely (-Wrestrict) on "literal" + std::string&&
@@ -59,7 +69,9 @@ void writeImage(const std::string& path, const Framebuffer& fb) {
     const std::string tempName = temp.string();
     bool ok = out->open(tempName, spec);
     if (ok) {
-        const void* pixels = is8 ? static_cast<const void*>(fb.rgba8.data()) : fb.rgba32f.data();
+        const void* pixels = srgb  ? static_cast<const void*>(encoded.data())
+                             : is8 ? static_cast<const void*>(fb.rgba8.data())
+                                   : fb.rgba32f.data();
         const size_t pixelBytes = (is8 ? 1 : 4) * 4;
         ok = out->write_image(is8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT, pixels, OIIO::stride_t(pixelBytes));
         ok = out->close() && ok;

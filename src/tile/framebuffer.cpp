@@ -19,4 +19,10 @@ bool resizeFramebuffer(Framebuffer& fb, int width, int height, ColorFormat forma
     return true;
 }
 
+uint8_t encodeSrgb8(float value) {
+    const double c = value > 0.0f ? (value < 1.0f ? double(value) : 1.0) : 0.0;
+    const double encoded = c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
+    return uint8_t(encoded * 255.0 + 0.5);
+}
+
 }  // namespace tessera

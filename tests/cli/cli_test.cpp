@@ -4,12 +4,15 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
+#include <OpenImageIO/imagebuf.h>
 #include <nlohmann/json.hpp>
 
 #include "tessera/image.h"
@@ -89,12 +92,59 @@ TEST_CASE("bad arguments exit 2 with a message", "[cli]") {
           "render -o x.png --width 12abc", "render -o x.png --height 1e3", "render -o x.png --threads 100000",
           "render -o x.png --camera 1,2", "render a.gltf b.gltf -o x.png", "render -o x.png --pow libm --rsqrt fast",
           "render -o x.png --shadow-map 8", "render -o x.png --shadow-map 9000", "render -o x.png --shadow-map 1k",
-          "render -o x.png --shadows --no-shadows", "frobnicate", ""}) {
+          "render -o x.png --shadows --no-shadows", "render -o x.png --camera 0,0,5,0,0,0,0,1,0,0",
+          "render -o x.png --camera 0,0,5,0,0,0,0,1,0,180", "render -o x.png --camera 0,0,5,0,0,0,0,1,0,200",
+          "render -o x.png --camera 0,0,nan,0,0,0", "render -o x.png --camera 1,1,1,1,1,1",
+          "render -o x.png --camera 0,0,5,0,0,0,0,0,0", "render -o x.png --camera 0,5,0,0,0,0,0,1,0",
+          "render -o x.png --camera 0,0,5,0,0,0,", "render -o x.png --epsilon abc", "render -o x.png --epsilon 1e-3junk",
+          "render -o x.exr --srgb", "help frobnicate", "frobnicate", ""}) {
         INFO(args);
         const Run r = runCli(args);
         CHECK(r.exitCode == 2);
         CHECK(!(r.err.empty() && r.out.empty()));
     }
+}
+
+TEST_CASE("options as people type them: --name=value, --output, -h, help COMMAND, typos answered", "[cli]") {
+    const fs::path out = scratchDir() / "conventions.png";
+    const Run r = runCli("render --width=40 --height=20 --output='" + out.string() + "' --frames=1 --threads 1");
+    REQUIRE(r.exitCode == 0);
+    CHECK(r.out.find("1 frame at 40x20 on 1 thread:") != std::string::npos);  // (singular)
+    CHECK(tessera::readImage(out.string()).width == 40);
+    for (const char* help : {"render -h", "render --help", "help render", "help report", "help", "--help"}) {
+        INFO(help);
+        const Run h = runCli(help);
+        CHECK(h.exitCode == 0);
+        CHECK(h.out.find("tessera") != std::string::npos);
+    }
+    const Run typo = runCli("render -o x.png --widht 64");
+    CHECK(typo.exitCode == 2);
+    CHECK(typo.err.find("did you mean --width?") != std::string::npos);
+    CHECK(typo.err.find("tessera render --help") != std::string::npos);
+}
+
+TEST_CASE("--srgb writes the IEC 61966-2-1 encoding of the linear image, tagged sRGB", "[cli]") {
+    const fs::path linear = scratchDir() / "linear.exr", srgb = scratchDir() / "srgb.png";
+    REQUIRE(runCli("render -o '" + linear.string() + "' --width 48 --height 27 --threads 1").exitCode == 0);
+    REQUIRE(runCli("render -o '" + srgb.string() + "' --width 48 --height 27 --threads 1 --srgb").exitCode == 0);
+    OIIO::ImageBuf a(linear.string()), b(srgb.string());
+    REQUIRE(a.read(0, 0, true, OIIO::TypeDesc::FLOAT));
+    REQUIRE(b.read(0, 0, true, OIIO::TypeDesc::UINT8));
+    CHECK(b.spec().get_string_attribute("oiio:ColorSpace") == "sRGB");
+    int differ = 0, lit = 0;
+    for (int y = 0; y < 27; ++y)
+        for (int x = 0; x < 48; ++x)
+            for (int c = 0; c < 3; ++c) {
+                // The curve, written here from the standard: clamp, 12.92 c or 1.055 c^(1/2.4) - 0.055, round.
+                const double v = std::clamp(double(a.getchannel(x, y, 0, c)), 0.0, 1.0);
+                const double e = v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1 / 2.4) - 0.055;
+                const int expected = int(std::lround(e * 255));
+                const int got = int(std::lround(b.getchannel(x, y, 0, c) * 255));
+                differ += got != expected;
+                lit += expected > 0;
+            }
+    CHECK(differ == 0);
+    CHECK(lit > 1000);
 }
 
 TEST_CASE("an absurd output size is a usage error before the scene is read", "[cli]") {

@@ -217,3 +217,18 @@ TEST_CASE("the RGBA8 resolve of the Phong kernels rounds like encodeUnorm8, deci
         }
     CHECK(wrong == 0);
 }
+
+TEST_CASE("encodeSrgb8 follows IEC 61966-2-1: every code's linear value encodes back to it", "[framebuffer]") {
+    // Decoding, from the standard: c / 12.92 up to 0.04045, ((c + 0.055) / 1.055)^2.4 above.
+    for (int k = 0; k < 256; ++k) {
+        const double c = k / 255.0;
+        const double linear = c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+        INFO(k);
+        CHECK(int(tessera::encodeSrgb8(float(linear))) == k);
+    }
+    CHECK(tessera::encodeSrgb8(0.5f) == 188);  // 1.055 * 0.5^(1/2.4) - 0.055 = 0.7354 -> 187.5 -> 188
+    CHECK(tessera::encodeSrgb8(-1.0f) == 0);
+    CHECK(tessera::encodeSrgb8(2.0f) == 255);
+    CHECK(tessera::encodeSrgb8(std::numeric_limits<float>::quiet_NaN()) == 0);
+    CHECK(tessera::encodeSrgb8(std::numeric_limits<float>::infinity()) == 255);
+}
