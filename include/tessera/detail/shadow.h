@@ -25,40 +25,50 @@ TESSERA_INLINE VFloat shadowVisibilityLanes(const ShadowMap& map, VFloat px, VFl
         offset = offset * vmax(absolute(rx), vmax(absolute(ry), absolute(rz)));
     rx = rx + nx * offset, ry = ry + ny * offset, rz = rz + nz * offset;
 
-    VFloat a, s, t;
+    // The lookup point in texels (fx, fy), continuous, as ((u + 1) size / 2 - 1/2, (1 - v) size / 2 - 1/2):
+    // with k = scale * size / 2 and c = (size - 1) / 2, fx = k s / a + c and fy = c - k t / a
+    // (orthographic: without the division), and its reversed-Z depth z.
+    const float half = 0.5f * float(map.size), k = face0.scale * half, c = half - 0.5f;
+    VFloat fx, fy, z;
     VInt start = VInt{}, valid = VInt{} == 0;
-    if (map.kind != ShadowMapKind::Cube) {
-        a = rx * face0.axis.x + ry * face0.axis.y + rz * face0.axis.z;
-        s = rx * face0.right.x + ry * face0.right.y + rz * face0.right.z;
-        t = rx * face0.up.x + ry * face0.up.y + rz * face0.up.z;
+    if (map.kind == ShadowMapKind::Perspective) {
+        // Per component: k s + c a and c a - k t, so that one division gives both.
+        const glm::vec3 ex = k * face0.right + c * face0.axis, ey = c * face0.axis - k * face0.up;
+        const VFloat a = rx * face0.axis.x + ry * face0.axis.y + rz * face0.axis.z;
+        const VFloat inverse = 1.0f / select(a > 0.0f, a, one);  // behind the light: outside the map
+        fx = (rx * ex.x + ry * ex.y + rz * ex.z) * inverse;
+        fy = (rx * ey.x + ry * ey.y + rz * ey.z) * inverse;
+        z = map.zScale * inverse;
+        valid = a > 0.0f;
+    } else if (map.kind == ShadowMapKind::Orthographic) {
+        const VFloat a = rx * face0.axis.x + ry * face0.axis.y + rz * face0.axis.z;
+        fx = (rx * face0.right.x + ry * face0.right.y + rz * face0.right.z) * k + c;
+        fy = c - (rx * face0.up.x + ry * face0.up.y + rz * face0.up.z) * k;
+        z = map.zOffset - map.zScale * a;
     } else {
         // The face of the major axis, as tessera/shadow.h orders them: +X -X +Y -Y +Z -Z, with
         // right = cross(axis, up) and up = +Y (X and Z faces) or +Z (Y faces).
         const VFloat ax = absolute(rx), ay = absolute(ry), az = absolute(rz);
         const VInt isX = (ax >= ay) & (ax >= az), isY = ~isX & (ay >= az);
-        a = select(isX, ax, select(isY, ay, az));
-        s = select(isX, select(rx >= 0.0f, rz, -rz), select(isY, select(ry >= 0.0f, rx, -rx), select(rz >= 0.0f, -rx, rx)));
-        t = select(isY, rz, ry);
+        const VFloat a = select(isX, ax, select(isY, ay, az));
+        const VFloat s = select(isX, select(rx >= 0.0f, rz, -rz),
+                                select(isY, select(ry >= 0.0f, rx, -rx), select(rz >= 0.0f, -rx, rx)));
+        const VFloat t = select(isY, rz, ry);
         const VInt face = isX ? (rx >= 0.0f ? VInt{} : VInt{} + 1)
                               : (isY ? (ry >= 0.0f ? VInt{} + 2 : VInt{} + 3) : (rz >= 0.0f ? VInt{} + 4 : VInt{} + 5));
-        valid = ((VInt{} + int32_t(map.rendered)) >> face & 1) != 0;
+        valid = (((VInt{} + int32_t(map.rendered)) >> face & 1) != 0) & (a > 0.0f);
         for (int f = 0; f < 6; ++f) start = face == f ? VInt{} + int32_t(map.faceStart[f]) : start;
-    }
-    VFloat u = s * face0.scale, v = t * face0.scale, z;
-    if (map.kind != ShadowMapKind::Orthographic) {
-        const VFloat inverse = 1.0f / select(a > 0.0f, a, one);  // behind the light: outside the map
-        u = u * inverse, v = v * inverse;
+        const VFloat inverse = 1.0f / select(a > 0.0f, a, one);
+        fx = s * inverse * k + c;
+        fy = c - t * inverse * k;
         z = map.zScale * inverse;
-        valid = valid & (a > 0.0f);
-    } else {
-        z = map.zOffset - map.zScale * a;
     }
-    valid = valid & (absolute(u) <= 1.0f) & (absolute(v) <= 1.0f);  // (false for NaN)
+    // |u|, |v| <= 1: within half a texel beyond the outer texel centres (false for NaN).
+    valid = valid & (absolute(fx - c) <= half) & (absolute(fy - c) <= half);
     if (!anyTrue(valid)) return one;
 
     // The four texels around the lookup point, and its bilinear weights among their centres.
-    const float half = 0.5f * float(map.size), last = float(map.size - 2);
-    const VFloat fx = (u + 1.0f) * half - 0.5f, fy = (1.0f - v) * half - 0.5f;
+    const float last = float(map.size - 2);
     const VInt x0 = __builtin_convertvector(vmin(vmax(fx, zero), splat(last)), VInt);  // (NaN -> 0)
     const VInt y0 = __builtin_convertvector(vmin(vmax(fy, zero), splat(last)), VInt);
     const VFloat wx = vmin(vmax(fx - __builtin_convertvector(x0, VFloat), zero), one);
