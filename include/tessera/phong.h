@@ -34,8 +34,9 @@ struct PhongOptions {
     LightSource lights = LightSource::Auto;  // the scene's lights, or the camera rig when it has none
     Shadows shadows = Shadows::PerLight;
     int shadowMapSize = kDefaultShadowMapSize;  // texels per side of each map and cube face (shadow.h)
-    // Reuse a light's map while the light, the draws (spans, transforms, materials) and the camera are those
-    // of the frame that rendered it. Vertex data changed in place under the same spans is not noticed.
+    // Reuse a light's map while the light, the draws (spans, transforms, materials' alpha modes, and a MASK
+    // material's cutoff, alpha factor and texture) and the camera are those of the frame that rendered it.
+    // Vertex data or texels changed in place are not noticed.
     bool keepShadowMaps = true;
 };
 

@@ -51,9 +51,9 @@ struct ShadowMap {
     // >= the texel's.
     std::vector<float> depth;
     float zScale = 1, zOffset = 0;
-    // A point is looked up moved along its normal by normalOffset * a (perspective, cube) or normalOffset
-    // (orthographic): half a texel's width at its depth.
-    float normalOffset = 0;
+    // A texel's width: texelWidth * a (perspective, cube) or texelWidth (orthographic). A point is looked up
+    // moved along its normal by 0.5 + 0.5 sin(theta) of it, theta the angle between its normal and the light.
+    float texelWidth = 0;
 };
 
 // Renders light's shadow map for a frame of draws seen by camera (with width/height aspect) at size x size

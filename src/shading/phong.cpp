@@ -232,7 +232,7 @@ const char* phongIsaName() { return isaName(selectedIsa()); }
 namespace {
 
 // What a light's shadow map is rendered from: the light, the map's size, the view, and per draw its spans,
-// transform and material (its alpha mode and cutoff).
+// transform and material (its alpha mode; a MASK one's cutoff, alpha factor and base colour texture).
 std::vector<uint64_t> shadowKey(const Scene& scene, std::span<const Draw> draws, const Light& light, int size,
                                 const Camera& camera, double aspect) {
     std::vector<uint64_t> key;
@@ -257,7 +257,12 @@ std::vector<uint64_t> shadowKey(const Scene& scene, std::span<const Draw> draws,
         if (d.material < scene.materials.size()) {
             const Material& m = scene.materials[d.material];
             key.push_back(uint64_t(m.alphaMode));
-            add(m.alphaCutoff);
+            if (m.alphaMode == AlphaMode::Mask) {  // what its alpha test reads (a texture's texels are not compared)
+                add(m.alphaCutoff), add(m.baseColor.w);
+                const TextureRef& t = m.baseColorTexture;
+                key.push_back(uint64_t(int64_t(t.index))), key.push_back(t.texCoord);
+                for (int c = 0; c < 3; ++c) add(t.transform[c][0]), add(t.transform[c][1]);
+            }
         }
     }
     return key;

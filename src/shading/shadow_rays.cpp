@@ -101,13 +101,13 @@ bool castsAt(const ShadowRays& rays, const ShadowRays::Triangle& tri, double b1,
     *f = Fragments<double>{};
     f->mask = 1;
     f->material = draw.material;
-    const double w[3] = {1 - b1 - b2, b1, b2};
     const Mesh& m = draw.mesh;
+    // v0 + b1 (v1 - v0) + b2 (v2 - v0): exact where the corners agree (an alpha at the cutoff stays there).
     auto interpolate = [&](auto span, double* (&&dst)[4], int components) {
-        for (int k = 0; k < 3; ++k) {
-            const auto& v = span[cornerIndex(m, tri.primitive, k)];
-            for (int c = 0; c < components; ++c) *dst[c] += w[k] * double(v[c]);
-        }
+        const auto &v0 = span[cornerIndex(m, tri.primitive, 0)], &v1 = span[cornerIndex(m, tri.primitive, 1)],
+                   &v2 = span[cornerIndex(m, tri.primitive, 2)];
+        for (int c = 0; c < components; ++c)
+            *dst[c] = double(v0[c]) + b1 * (double(v1[c]) - double(v0[c])) + b2 * (double(v2[c]) - double(v0[c]));
     };
     if (!m.uvs.empty()) {
         f->varyings |= kVaryUV;

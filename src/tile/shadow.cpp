@@ -25,7 +25,6 @@ constexpr double kSlopeBiasTexels = 1.0;
 // Float rounding of the lookup's z, with room to spare: relative (perspective z is proportional to 1 / a),
 // or of the depth range (orthographic z is affine in a, across [0, 1]).
 constexpr float kRoundingBias = 1.0f / 65536;
-constexpr double kNormalOffsetTexels = 0.5;    // curved surfaces: facets next to the lookup point's own
 constexpr double kNearFraction = 1e-4;  // a perspective map's near plane, as a fraction of the casters' farthest
 
 struct Box {
@@ -54,10 +53,14 @@ Box drawBox(const Draw& d) {
     return box;
 }
 
-// Whether box lies wholly outside the pyramid a face sees from origin (|s|, |t| <= a / scale), beyond one of its sides.
+// Whether box lies wholly outside the pyramid a face sees from origin (a > 0, |s|, |t| <= a / scale): behind
+// the face or beyond one of its sides.
 bool outsidePyramid(const Box& box, const glm::dvec3& origin, const ShadowFace& face) {
     const glm::dvec3 axis(face.axis), right(face.right), up(face.up);
     const double tanHalf = 1.0 / double(face.scale);
+    bool behind = true;
+    for (int k = 0; k < 8 && behind; ++k) behind = glm::dot(axis, box.corner(k) - origin) <= 0;
+    if (behind) return true;
     for (const glm::dvec3& side : {right, -right, up, -up}) {
         bool all = true;
         for (int k = 0; k < 8 && all; ++k) {
@@ -260,11 +263,12 @@ bool renderShadowMap(Renderer& renderer, const Scene& scene, std::span<const Dra
         const glm::dvec3 axis = glm::normalize(glm::dvec3(light.direction)), up = perpendicular(axis);
         const glm::dvec3 right = glm::cross(axis, up);
         Box seen;  // (s, t) of the visible box
-        double lowest = kInf, highest = -kInf;  // a of the casters
+        // a of every draw, receivers too: a point beyond the depth range would compare below an empty texel.
+        double lowest = kInf, highest = -kInf;
         for (int k = 0; k < 8; ++k) {
             seen.add({glm::dot(right, visible.corner(k)), glm::dot(up, visible.corner(k)), 0});
-            lowest = std::min(lowest, glm::dot(axis, bounds.corner(k)));
-            highest = std::max(highest, glm::dot(axis, bounds.corner(k)));
+            lowest = std::min(lowest, glm::dot(axis, everything.corner(k)));
+            highest = std::max(highest, glm::dot(axis, everything.corner(k)));
         }
         const double half = std::max(0.5 * std::max(seen.hi.x - seen.lo.x, seen.hi.y - seen.lo.y) * margin,
                                      1e-12 * std::max(1.0, glm::length(visible.hi)));
@@ -275,7 +279,7 @@ bool renderShadowMap(Renderer& renderer, const Scene& scene, std::span<const Dra
         const double near = gap, far = range + 3 * gap;
         map.zScale = float(1.0 / (far - near));  // z = (far - a) / (far - near)
         map.zOffset = float(far / (far - near));
-        map.normalOffset = float(kNormalOffsetTexels * 2 * half / size);
+        map.texelWidth = float(2 * half / size);
     } else {
         double farthest = 0;
         for (int k = 0; k < 8; ++k) farthest = std::max(farthest, glm::length(bounds.corner(k) - position));
@@ -286,6 +290,7 @@ bool renderShadowMap(Renderer& renderer, const Scene& scene, std::span<const Dra
             map.kind = ShadowMapKind::Perspective;
             const glm::dvec3 axis = glm::normalize(glm::dvec3(light.direction));
             map.faces[0] = makeFace(axis, perpendicular(axis), 1.0 / (std::tan(double(light.outerConeAngle)) * margin));
+            if (outsidePyramid(reached, position, map.faces[0])) return false;  // the cone sees nothing visible
         } else {
             map.kind = ShadowMapKind::Cube;
             const glm::dvec3 X(1, 0, 0), Y(0, 1, 0), Z(0, 0, 1);
@@ -296,7 +301,7 @@ bool renderShadowMap(Renderer& renderer, const Scene& scene, std::span<const Dra
                 if (!outsidePyramid(reached, position, map.faces[f])) wanted |= uint8_t(1u << f);
             }
         }
-        map.normalOffset = float(kNormalOffsetTexels * 2 / (double(map.faces[0].scale) * size));
+        map.texelWidth = float(2 / (double(map.faces[0].scale) * size));
     }
 
     // Per face, the casters its pyramid holds (all, for an orthographic map); a face with none is left out.

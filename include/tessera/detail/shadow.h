@@ -1,6 +1,8 @@
 // Not API: the shadow-map lookup behind shadowVisibility (tessera/shadow.h), over VFloat lanes, for shaders
 // to inline. The map's conventions are written once, in tessera/shadow.h.
 #pragma once
+#include <limits>
+
 #include "tessera/detail/isa.h"
 #include "tessera/detail/simd.h"
 #include "tessera/shadow.h"
@@ -17,12 +19,21 @@ TESSERA_INLINE VFloat shadowVisibilityLanes(const ShadowMap& map, VFloat px, VFl
     const auto absolute = [](VFloat v) { return vmax(v, -v); };
     const ShadowFace& face0 = map.faces[0];
     VFloat rx = px - map.origin.x, ry = py - map.origin.y, rz = pz - map.origin.z;
-    // The normal offset is a fraction of a texel's width where p is (perspective: proportional to depth).
-    VFloat offset = splat(map.normalOffset);
-    if (map.kind == ShadowMapKind::Perspective)
-        offset = offset * vmax(rx * face0.axis.x + ry * face0.axis.y + rz * face0.axis.z, zero);
-    else if (map.kind == ShadowMapKind::Cube)
-        offset = offset * vmax(absolute(rx), vmax(absolute(ry), absolute(rz)));
+    // The normal offset: (kNormalOffset + kGrazingOffset sin(theta)) texel widths where p is (a texel's width
+    // grows with depth in a perspective map), theta the angle between n and the direction to the light. A
+    // surface lit at a grazing angle spans few texels, which the filter reads across its convex edges.
+    constexpr float kNormalOffset = 0.5f, kGrazingOffset = 0.5f;
+    VFloat offset = splat(map.texelWidth), cosine;
+    if (map.kind == ShadowMapKind::Orthographic) {
+        cosine = -(nx * face0.axis.x + ny * face0.axis.y + nz * face0.axis.z);
+    } else {
+        const VFloat distance = vsqrt(rx * rx + ry * ry + rz * rz);
+        cosine = -(nx * rx + ny * ry + nz * rz) / vmax(distance, splat(std::numeric_limits<float>::min()));
+        offset = offset * (map.kind == ShadowMapKind::Perspective
+                               ? vmax(rx * face0.axis.x + ry * face0.axis.y + rz * face0.axis.z, zero)
+                               : vmax(absolute(rx), vmax(absolute(ry), absolute(rz))));
+    }
+    offset = offset * (kNormalOffset + kGrazingOffset * vsqrt(vmax(1.0f - cosine * cosine, zero)));
     rx = rx + nx * offset, ry = ry + ny * offset, rz = rz + nz * offset;
 
     // The lookup point in texels (fx, fy), continuous, as ((u + 1) size / 2 - 1/2, (1 - v) size / 2 - 1/2):
