@@ -33,6 +33,10 @@ if(TARGET tessera_make_scenes)
                    ${PROJECT_SOURCE_DIR}/scenes ${CMAKE_CURRENT_BINARY_DIR}/shipped_scenes)
 endif()
 
+add_test(NAME "the README's embedding snippet is examples/render_scene.cpp's"
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tools/readme_example.sh ${PROJECT_SOURCE_DIR}/README.md
+                 ${PROJECT_SOURCE_DIR}/examples/render_scene.cpp)
+
 # The same on emulated CPUs of each level below AVX-512 (qemu-user executes nothing the model lacks, so
 # an AVX-512 instruction reached from AVX2 code is SIGILL there): the kernel tests without the [slow]
 # ones, and the CLI on every shipped scene against native runs forced to the model's level

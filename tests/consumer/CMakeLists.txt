@@ -11,3 +11,8 @@ target_link_libraries(tessera_consumer PRIVATE tessera::tessera)
 target_compile_options(tessera_consumer PRIVATE -Wall -Wextra)
 # A shader of its own, once per instruction set (namespaces consumer_avx512 ... consumer_baseline).
 tessera_add_isa_objects(tessera_consumer SOURCE normal_shader.cpp NAMESPACE consumer)
+
+# The README's embedding example (examples/render_scene.cpp), built as a user would.
+add_executable(render_scene ${CMAKE_CURRENT_SOURCE_DIR}/../../examples/render_scene.cpp)
+target_link_libraries(render_scene PRIVATE tessera::tessera)
+target_compile_options(render_scene PRIVATE -Wall -Wextra)

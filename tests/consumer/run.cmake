@@ -71,5 +71,17 @@ list(GET exe 0 exe)
 step("run consumer" "${exe}")
 message(STATUS "${step_output}")
 
+# 5. The README's embedding example renders the built-in scene to a PNG.
+file(GLOB_RECURSE example LIST_DIRECTORIES false "${build}/render_scene" "${build}/render_scene.exe")
+if(NOT example)
+  message(FATAL_ERROR "package test: no render_scene executable under ${build}")
+endif()
+list(GET example 0 example)
+step("run the README example" "${example}" "${run_dir}/example.png")
+file(SIZE "${run_dir}/example.png" example_bytes)
+if(example_bytes LESS 1000)
+  message(FATAL_ERROR "package test: the README example wrote ${example_bytes} bytes to ${run_dir}/example.png")
+endif()
+
 # Success: remove this run's files.
 file(REMOVE_RECURSE "${run_dir}")
