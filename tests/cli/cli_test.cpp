@@ -123,7 +123,7 @@ TEST_CASE("options as people type them: --name=value, --output, -h, help COMMAND
     CHECK(typo.err.find("tessera render --help") != std::string::npos);
 }
 
-TEST_CASE("--srgb writes the IEC 61966-2-1 encoding of the linear image, tagged sRGB", "[cli]") {
+TEST_CASE("sRGB output (--srgb) is the IEC 61966-2-1 encoding of the linear image, tagged sRGB", "[cli]") {
     const fs::path linear = scratchDir() / "linear.exr", srgb = scratchDir() / "srgb.png";
     REQUIRE(runCli("render -o '" + linear.string() + "' --width 48 --height 27 --threads 1").exitCode == 0);
     REQUIRE(runCli("render -o '" + srgb.string() + "' --width 48 --height 27 --threads 1 --srgb").exitCode == 0);
