@@ -179,16 +179,20 @@ struct FaceDepth {
 void writeTile(const FaceDepth& face, const TileInfo& info, const TileScratch& scratch) {
     const float scale = face.orthographic ? 1.0f : 1.0f - kRoundingBias;
     const float offset = face.orthographic ? kRoundingBias : 0.0f;
+    const int width = info.x1 - info.x0;
     for (int y = info.y0; y < info.y1; ++y) {
-        float* row = face.out + size_t(y) * size_t(face.size);
+        float* row = face.out + size_t(y) * size_t(face.size) + size_t(info.x0);
         if (scratch.triangles.empty()) {  // (the visibility holds an earlier tile's)
-            std::fill(row + info.x0, row + info.x1, 0.0f);
+            std::fill(row, row + width, 0.0f);
             continue;
         }
-        for (int x = info.x0; x < info.x1; x += kBlockSize) {
-            const float* z = scratch.visibility.depth + tileOffset(x - info.x0, y - info.y0);  // 4 in a row
-            const int columns = std::min(kBlockSize, info.x1 - x);
-            for (int c = 0; c < columns; ++c) row[x + c] = z[c] * scale - offset;
+        // The row's 4 pixels in each block, 16 apart in block order.
+        const float* z = scratch.visibility.depth + tileOffset(0, y - info.y0);
+        if (width == kTileSize) {  // (constant trip counts: vectorized)
+            for (int b = 0; b < kBlocksPerTileRow; ++b)
+                for (int c = 0; c < kBlockSize; ++c) row[b * kBlockSize + c] = z[b * kBatchLanes + c] * scale - offset;
+        } else {
+            for (int x = 0; x < width; ++x) row[x] = z[(x / kBlockSize) * kBatchLanes + x % kBlockSize] * scale - offset;
         }
     }
 }
