@@ -11,8 +11,9 @@ namespace tessera {
 inline namespace TESSERA_ISA_NAMESPACE {
 
 // shadowVisibility for the lanes' points p and unit normals n. A lane whose lookup point is outside the map,
-// on a cube face that was not rendered, or not finite gets 1.
-TESSERA_INLINE VFloat shadowVisibilityLanes(const ShadowMap& map, VFloat px, VFloat py, VFloat pz, VFloat nx, VFloat ny,
+// on a cube face that was not rendered, or not finite gets 1. Out of line: inlined into every variant of the
+// light loop it multiplied their code (and the sanitizer build's time); a call costs little beside it.
+inline __attribute__((noinline)) VFloat shadowVisibilityLanes(const ShadowMap& map, VFloat px, VFloat py, VFloat pz, VFloat nx, VFloat ny,
                                             VFloat nz) {
     const VFloat zero = splat(0.0f), one = splat(1.0f);
     if (!map.rendered) return one;
