@@ -28,11 +28,14 @@ namespace {
 
 const double kSqrtHalf = std::sqrt(0.5);
 
+// loadGltfFromMemory, recorded for the validator oracle when TESSERA_GLTF_CORPUS is set (support/gltf_corpus.h,
+// force-included by tests/CMakeLists.txt).
 Scene loadText(const std::string& text, const std::string& name = "test.gltf", const LoadLimits& limits = {}) {
-    return loadGltfFromMemory(name, reinterpret_cast<const unsigned char*>(text.data()), text.size(), "", limits);
+    const auto* data = reinterpret_cast<const unsigned char*>(text.data());
+    return tessera::test::loadAndRecord(name, data, text.size(), limits);
 }
 Scene loadBytes(const std::vector<uint8_t>& bytes, const std::string& name = "test.glb") {
-    return loadGltfFromMemory(name, bytes.data(), bytes.size(), "");
+    return tessera::test::loadAndRecord(name, bytes.data(), bytes.size());
 }
 
 // The SceneError message of f, or "<no error>".
