@@ -112,11 +112,18 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/tesseraConfig.cmake ${CMAKE_CURRENT_BI
 
 if(TESSERA_BUILD_CLI)
   add_executable(tessera_cli cli/main.cpp cli/report.cpp)
-  target_compile_definitions(tessera_cli PRIVATE TESSERA_SCENES_DIRS="${PROJECT_SOURCE_DIR}/scenes:${PROJECT_BINARY_DIR}/scenes")
+  # tessera report's default scenes: the installed ones (share/tessera/scenes, found from the executable's
+  # folder through this relative path), else those of the source and build trees.
+  file(RELATIVE_PATH tessera_installed_scenes ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_DATADIR}/tessera/scenes)
+  target_compile_definitions(tessera_cli PRIVATE
+    TESSERA_SCENES_DIRS="${PROJECT_SOURCE_DIR}/scenes:${PROJECT_BINARY_DIR}/scenes"
+    TESSERA_INSTALLED_SCENES_DIR="${tessera_installed_scenes}")
   set_target_properties(tessera_cli PROPERTIES OUTPUT_NAME tessera)
   target_link_libraries(tessera_cli PRIVATE tessera OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
   target_include_directories(tessera_cli PRIVATE ${PROJECT_SOURCE_DIR}/src)  # median.h
   install(TARGETS tessera_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(DIRECTORY scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/tessera/scenes
+          FILES_MATCHING PATTERN "*.gltf" PATTERN "*.glb" PATTERN "*.bin" PATTERN "README.md")
 endif()
 
 # The scene builders (tools/scenes/, on tinygltf alone) and the generator that writes the shipped

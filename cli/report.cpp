@@ -1,20 +1,28 @@
 // tessera report: every variant of the renderer against the double-precision reference, error
 // against time, per scene. Writes report.csv, report.md and one SVG plot per scene into --out.
+// Each variant renders one untimed warm-up frame (the image that is measured), then the variants'
+// timed frames take turns, round robin, so that all see the same phases of a shared machine; each
+// gets its median and interquartile range, and the tessera render flags that run it.
 #include <OpenImageIO/argparse.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "cli.h"
 #include "median.h"
+#include "tessera/cpu.h"
 #include "tessera/gltf.h"
 #include "tessera/image.h"
 
@@ -25,20 +33,68 @@ namespace fs = std::filesystem;
 
 struct Variant {
     std::string name;
+    std::string flags;  // what `tessera render SCENE --width W --height H --threads 2` adds to run this variant
     std::string trade;  // what it gives up and what it buys, one sentence
     PhongOptions options;
     int threads = 2;
+    bool isDefault = false;  // what tessera render and renderPhong run without options
 };
 
+constexpr int kThreads = 2;  // every variant but the one-thread one
+
+PhongOptions reportOptions() {
+    PhongOptions options;
+    options.keepShadowMaps = false;  // each frame pays for its shadow maps
+    return options;
+}
+
+// The double-precision reference: every other variant is measured against its image.
+Variant referenceVariant() {
+    Variant v{"double-reference", "--reference",
+              "every shading term in double precision, shadows by ray casting: the image the others are measured "
+              "against",
+              reportOptions(), kThreads, false};
+    v.options.reference = true;
+    return v;
+}
+
+const char* powName(PowMode pow) {
+    switch (pow) {
+        case PowMode::Libm: return "libm";
+        case PowMode::Poly6: return "poly6";
+        case PowMode::Poly4: return "poly4";
+        case PowMode::Poly2: return "poly2";
+    }
+    return "?";
+}
+
+const char* rsqrtName(RsqrtMode rsqrt) {
+    switch (rsqrt) {
+        case RsqrtMode::Exact: return "exact";
+        case RsqrtMode::Newton: return "newton";
+        case RsqrtMode::Fast: return "fast";
+    }
+    return "?";
+}
+
+// The --pow and --rsqrt flags that differ from the defaults.
+std::string mathFlags(PowMode pow, RsqrtMode rsqrt) {
+    std::string flags;
+    if (pow != kDefaultPow) flags += std::string("--pow ") + powName(pow);
+    if (rsqrt != kDefaultRsqrt) flags += std::string(flags.empty() ? "" : " ") + "--rsqrt " + rsqrtName(rsqrt);
+    return flags;
+}
+
 std::vector<Variant> variants() {
-    auto make = [](std::string name, std::string trade, PowMode pow, RsqrtMode rsqrt, int threads = 2) {
-        Variant v{std::move(name), std::move(trade), {}, threads};
+    auto make = [](std::string name, std::string trade, PowMode pow, RsqrtMode rsqrt, int threads = kThreads) {
+        Variant v{std::move(name), mathFlags(pow, rsqrt), std::move(trade), reportOptions(), threads, false};
         v.options.pow = pow;
         v.options.rsqrt = rsqrt;
-        v.options.keepShadowMaps = false;  // each frame pays for its shadow maps
+        if (threads != kThreads) v.flags = "--threads " + std::to_string(threads);
         return v;
     };
-    // Every variant differs from the default (poly6 pow, Newton reciprocals) in what its name says.
+    // Every variant differs from the default (poly6 pow, Newton reciprocals) in what its name says; a name
+    // with '+' reads as its --pow and --rsqrt values.
     std::vector<Variant> list = {
         make("float-exact",
              "float shading with std::pow per lane and IEEE sqrt and divide: the exact float path, pow runs scalar",
@@ -49,23 +105,27 @@ std::vector<Variant> variants() {
              kDefaultPow, kDefaultRsqrt),
         make("poly6-1thread", "the default on one thread: same image, the 2-thread speed-up is the ratio", kDefaultPow,
              kDefaultRsqrt, 1),
-        make("poly6+exact-div", "IEEE sqrt and divide instead of Newton reciprocals", PowMode::Poly6, RsqrtMode::Exact),
+        make("poly6+rsqrt-exact", "IEEE sqrt and divide instead of Newton reciprocals", PowMode::Poly6,
+             RsqrtMode::Exact),
         make("poly4", "shorter polynomials (pow within 9e-5 relative, 4e-5 absolute)", PowMode::Poly4, kDefaultRsqrt),
         make("poly2", "shortest polynomials (pow within 1e-2 relative, 6.4e-3 absolute)", PowMode::Poly2,
              kDefaultRsqrt),
-        make("poly4+fast-rcp", "poly4 pow with the bare reciprocal estimates (2^-14 on AVX-512, 3.7e-4 elsewhere)",
+        make("poly4+rsqrt-fast", "poly4 pow with the bare reciprocal estimates (2^-14 on AVX-512, 3.7e-4 elsewhere)",
              PowMode::Poly4, RsqrtMode::Fast),
-        make("poly2+fast-rcp", "the cheapest math: poly2 pow and bare reciprocal estimates", PowMode::Poly2,
+        make("poly2+rsqrt-fast", "the cheapest math: poly2 pow and bare reciprocal estimates", PowMode::Poly2,
              RsqrtMode::Fast),
     };
+    list[1].isDefault = true;
     Variant generic = make("generic-loop",
                            "one loop over all lights deciding each light's type at run time, no per-material shortcuts",
                            kDefaultPow, kDefaultRsqrt);
     generic.options.specialized = false;
+    generic.flags = "--generic";
     list.push_back(generic);
     Variant noCull =
         make("no-culling", "every light at every pixel: no per-tile light lists", kDefaultPow, kDefaultRsqrt);
     noCull.options.cullLights = false;
+    noCull.flags = "--no-cull";
     list.push_back(noCull);
     for (int denominator : {1024, 256, 64}) {
         Variant v = make(
@@ -73,6 +133,9 @@ std::vector<Variant> variants() {
             "drops lights without range where they add less than 1/" + std::to_string(denominator) + " of full scale",
             kDefaultPow, kDefaultRsqrt);
         v.options.cullEpsilon = 1.0f / float(denominator);
+        char epsilon[32];
+        std::snprintf(epsilon, sizeof epsilon, "%.10g", double(v.options.cullEpsilon));  // exact: a power of 2
+        v.flags = std::string("--epsilon ") + epsilon;
         list.push_back(v);
     }
     return list;
@@ -84,54 +147,98 @@ std::vector<Variant> shadowVariants() {
     std::vector<Variant> list;
     for (int size : {256, 512, 2048}) {
         Variant v{"shadow-map-" + std::to_string(size),
+                  "--shadow-map " + std::to_string(size),
                   "shadow maps of " + std::to_string(size) + "^2 texels per map and cube face instead of " +
                       std::to_string(kDefaultShadowMapSize) + "^2",
-                  {},
-                  2};
+                  reportOptions(),
+                  kThreads,
+                  false};
         v.options.shadowMapSize = size;
-        v.options.keepShadowMaps = false;
         list.push_back(v);
     }
     return list;
 }
 
 struct Row {
-    std::string scene, variant;
-    double medianMs = 0, minMs = 0, fragmentLightsPerSecond = 0;
+    std::string scene;
+    Variant variant;
+    Quartiles ms;  // per frame
+    double fragmentLightsPerSecond = 0;
     ImageDifference error;
 };
 
-std::vector<std::string> defaultScenes() {
-    std::vector<std::string> files;
+// Where the shipped scenes are: installed, <prefix>/share/tessera/scenes beside <prefix>/bin/tessera; otherwise
+// (a build tree) the source tree's scenes/ and the build tree's (the generated mesh_1m).
+std::vector<std::string> sceneFolders() {
+    std::error_code ec;
+    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+    if (!ec) {
+        const fs::path installed = (exe.parent_path() / TESSERA_INSTALLED_SCENES_DIR).lexically_normal();
+        if (fs::is_directory(installed, ec)) return {installed.string()};
+    }
+    std::vector<std::string> folders;
     std::stringstream dirs(TESSERA_SCENES_DIRS);
     std::string dir;
-    while (std::getline(dirs, dir, ':')) {
+    while (std::getline(dirs, dir, ':'))
+        if (fs::is_directory(dir, ec)) folders.push_back(dir);
+    return folders;
+}
+
+// The .gltf and .glb files in folders: folder by folder, each sorted by name.
+std::vector<std::string> defaultScenes(const std::vector<std::string>& folders) {
+    std::vector<std::string> files;
+    for (const std::string& dir : folders) {
+        std::vector<std::string> here;
         std::error_code ec;
         for (const auto& entry : fs::directory_iterator(dir, ec)) {
             const std::string ext = entry.path().extension().string();
-            if (entry.is_regular_file() && (ext == ".gltf" || ext == ".glb")) files.push_back(entry.path().string());
+            if (entry.is_regular_file() && (ext == ".gltf" || ext == ".glb")) here.push_back(entry.path().string());
         }
+        std::sort(here.begin(), here.end());
+        files.insert(files.end(), here.begin(), here.end());
     }
-    std::sort(files.begin(), files.end());
     return files;
 }
 
-struct Timing {
-    double medianMs, minMs;
-    PhongStats stats;
-};
+std::string joined(const std::vector<std::string>& items, const char* separator) {
+    std::string out;
+    for (const std::string& item : items) out += (out.empty() ? "" : separator) + item;
+    return out;
+}
 
-Timing timeRenders(Renderer& renderer, const Scene& scene, const std::vector<Draw>& draws, const Camera& camera,
-                   const PhongOptions& options, int frames, Framebuffer& fb) {
-    renderPhong(renderer, scene, draws, camera, options, fb);  // warm-up
-    std::vector<double> ms;
-    PhongStats stats;
-    for (int f = 0; f < frames; ++f) {
-        const auto start = std::chrono::steady_clock::now();
-        stats = renderPhong(renderer, scene, draws, camera, options, fb);
-        ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+// The CPU, as /proc/cpuinfo names it: "AMD EPYC (family 26, model 2)".
+std::string machineName() {
+    std::ifstream cpuinfo("/proc/cpuinfo");
+    std::string line, model, family, number;
+    auto value = [&](const char* key, std::string& into) {
+        if (!into.empty() || line.rfind(key, 0) != 0) return;
+        const size_t colon = line.find(':');
+        if (colon == std::string::npos || line.find_first_not_of(" \t", std::strlen(key)) != colon) return;
+        const size_t begin = line.find_first_not_of(" \t", colon + 1);
+        into = begin == std::string::npos ? "" : line.substr(begin);
+    };
+    while (std::getline(cpuinfo, line)) {
+        value("model name", model);
+        value("cpu family", family);
+        value("model", number);
     }
-    return {median(ms), *std::min_element(ms.begin(), ms.end()), stats};
+    std::string name = model.empty() ? "unknown CPU" : model;
+    if (!family.empty() && !number.empty()) name += " (family " + family + ", model " + number + ")";
+    return name;
+}
+
+double renderMs(Renderer& renderer, const Scene& scene, const std::vector<Draw>& draws, const Camera& camera,
+                const PhongOptions& options, Framebuffer& fb, PhongStats& stats) {
+    const auto start = std::chrono::steady_clock::now();
+    stats = renderPhong(renderer, scene, draws, camera, options, fb);
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+std::string csvField(const std::string& s) {
+    if (s.find_first_of(",\"\n") == std::string::npos) return s;
+    std::string out = "\"";
+    for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return out + "\"";
 }
 
 std::string escapeXml(const std::string& s) {
@@ -154,8 +261,8 @@ std::vector<size_t> paretoFront(const std::vector<Row>& rows) {
     std::vector<size_t> order(rows.size());
     for (size_t i = 0; i < rows.size(); ++i) order[i] = i;
     std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-        return rows[a].medianMs != rows[b].medianMs ? rows[a].medianMs < rows[b].medianMs
-                                                    : rows[a].error.rmse < rows[b].error.rmse;
+        return rows[a].ms.median != rows[b].ms.median ? rows[a].ms.median < rows[b].ms.median
+                                                      : rows[a].error.rmse < rows[b].error.rmse;
     });
     std::vector<size_t> front;
     double best = std::numeric_limits<double>::infinity();
@@ -168,13 +275,14 @@ std::vector<size_t> paretoFront(const std::vector<Row>& rows) {
     return front;
 }
 
-// Error (RMSE, log scale) against median time, one dot per variant, the Pareto front in red.
+// Error (RMSE, log scale) against median time, one dot per variant with its interquartile range as a
+// horizontal bar, the Pareto front (of the medians) in red.
 void writePlot(const std::string& path, const std::string& scene, const std::vector<Row>& rows) {
     constexpr double kW = 860, kH = 520, kLeft = 80, kRight = 250, kTop = 50, kBottom = 60;
     constexpr double kFloor = 1e-3;  // RMSE below this (the reference itself, exact variants) sits on the axis
     double maxMs = 0, maxErr = kFloor * 10;
     for (const Row& r : rows) {
-        maxMs = std::max(maxMs, r.medianMs);
+        maxMs = std::max(maxMs, r.ms.q3);
         maxErr = std::max(maxErr, r.error.rmse);
     }
     maxMs *= 1.08;
@@ -209,19 +317,23 @@ void writePlot(const std::string& path, const std::string& scene, const std::vec
         svg << "<text x='" << x << "' y='" << kH - kBottom + 18 << "' text-anchor='middle'>" << label << "</text>\n";
     }
     svg << "<text x='" << (kLeft + kW - kRight) / 2 << "' y='" << kH - 16
-        << "' text-anchor='middle'>median ms per frame</text>\n"
+        << "' text-anchor='middle'>median ms per frame (bars: interquartile range)</text>\n"
         << "<text transform='translate(20," << (kTop + kH - kBottom) / 2
         << ") rotate(-90)' text-anchor='middle'>RMSE vs double reference (8-bit units)</text>\n";
     const std::vector<size_t> front = paretoFront(rows);
     svg << "<polyline fill='none' stroke='#d22' stroke-width='1.5' points='";
-    for (size_t i : front) svg << px(rows[i].medianMs) << "," << py(rows[i].error.rmse) << " ";
+    for (size_t i : front) svg << px(rows[i].ms.median) << "," << py(rows[i].error.rmse) << " ";
     svg << "'/>\n";
     for (size_t i = 0; i < rows.size(); ++i) {
         const bool onFront = std::find(front.begin(), front.end(), i) != front.end();
-        const double x = px(rows[i].medianMs), y = py(rows[i].error.rmse);
-        svg << "<circle cx='" << x << "' cy='" << y << "' r='4' fill='" << (onFront ? "#d22" : "#36c") << "'/>\n";
-        svg << "<text x='" << kW - kRight + 12 << "' y='" << kTop + 16 * double(i) << "' fill='"
-            << (onFront ? "#d22" : "#36c") << "'>" << i + 1 << ". " << escapeXml(rows[i].variant) << "</text>\n"
+        const double x = px(rows[i].ms.median), y = py(rows[i].error.rmse);
+        const char* colour = onFront ? "#d22" : "#36c";
+        svg << "<line x1='" << px(rows[i].ms.q1) << "' y1='" << y << "' x2='" << px(rows[i].ms.q3) << "' y2='" << y
+            << "' stroke='" << colour << "' stroke-width='2' opacity='0.5'/>\n";
+        svg << "<circle cx='" << x << "' cy='" << y << "' r='4' fill='" << colour << "'/>\n";
+        svg << "<text x='" << kW - kRight + 12 << "' y='" << kTop + 16 * double(i) << "' fill='" << colour << "'>"
+            << i + 1 << ". " << escapeXml(rows[i].variant.name) << (rows[i].variant.isDefault ? " (default)" : "")
+            << "</text>\n"
             << "<text x='" << x + 6 << "' y='" << y - 6 << "' font-size='10'>" << i + 1 << "</text>\n";
     }
     svg << "<text x='" << kW - kRight + 12 << "' y='" << kTop + 16 * double(rows.size()) + 12
@@ -242,10 +354,15 @@ int reportCommand(int argc, const char** argv) {
     std::vector<std::string> scenes;
     std::string out;
     std::string widthText = "960", heightText = "540", framesText = "5";  // text: see renderCommand
+    const std::vector<std::string> folders = sceneFolders();
     Options ap;
-    ap.parser.intro(
-          "tessera report: error against run time of every renderer variant, measured against the double-precision "
-          "reference")
+    ap.parser
+        .intro("tessera report: error against run time of every renderer variant, measured against the "
+               "double-precision reference. Without SCENE: every .gltf and .glb in " +
+               (folders.empty() ? std::string("(no scene folder found)") : joined(folders, " and ")) +
+               ", then the built-in demo scene with its spotlight's shadows on. Each variant renders one untimed "
+               "warm-up frame, then the variants take turns frame by frame (round robin); the report gives each "
+               "variant's median time and interquartile range, and its tessera render flags.")
         .usage("tessera report [SCENE...] --out DIR [--width W] [--height H] [--frames N]")
         .exit_on_error(false)
         .add_help(false);
@@ -261,44 +378,63 @@ int reportCommand(int argc, const char** argv) {
     if (frames < 5) throw UsageError("--frames must be at least 5");
     checkImageSize(width, height);
     if (scenes.empty()) {
-        scenes = defaultScenes();
+        scenes = defaultScenes(folders);
         scenes.push_back("");  // the built-in demo scene, whose spotlight casts shadows
+        std::fprintf(stderr, "tessera report: the scenes in %s and the built-in demo scene\n",
+                     folders.empty() ? "(no scene folder found)" : joined(folders, " and ").c_str());
     }
     std::error_code ec;
     fs::create_directories(out, ec);
     if (ec) throw ImageError(out + ": cannot create the folder: " + ec.message());
 
-    std::vector<Variant> list = variants();
-    const size_t plainVariants = list.size();
     std::vector<Row> all;
-    Renderer one(1), two(2);
+    std::vector<std::string> sceneNames;
+    bool anyShadows = false;
+    Renderer one(1), two(kThreads);
     for (size_t s = 0; s < scenes.size(); ++s) {
         const Scene scene = scenes[s].empty() ? demoScene() : loadGltf(scenes[s]);
         const std::string name = scenes[s].empty() ? "demo_shadows (built-in)" : fs::path(scenes[s]).stem().string();
-        list.resize(plainVariants);
-        if (std::any_of(scene.lights.begin(), scene.lights.end(), [](const Light& l) { return l.castsShadows; }))
+        sceneNames.push_back(scenes[s].empty() ? name : name + " (" + scenes[s] + ")");
+        // The reference first: its warm-up frame is the image the others are compared with.
+        std::vector<Variant> list = {referenceVariant()};
+        for (Variant& v : variants()) list.push_back(std::move(v));
+        if (std::any_of(scene.lights.begin(), scene.lights.end(), [](const Light& l) { return l.castsShadows; })) {
+            anyShadows = true;
             for (Variant& v : shadowVariants()) list.push_back(std::move(v));
+        }
         const std::vector<Draw> draws = sceneDraws(scene);
         const Camera camera = sceneCamera(scene, double(width) / height);
         Framebuffer reference, image;
-        resizeFramebuffer(reference, width, height, ColorFormat::RGBA8);
-        resizeFramebuffer(image, width, height, ColorFormat::RGBA8);
-        std::fprintf(stderr, "[scene %zu/%zu %s] reference (double precision)...\n", s + 1, scenes.size(),
-                     name.c_str());
-        PhongOptions referenceOptions;
-        referenceOptions.reference = true;
-        const Timing ref = timeRenders(two, scene, draws, camera, referenceOptions, 1, reference);
-        std::vector<Row> rows;
-        rows.push_back(
-            {name, "double-reference", ref.medianMs, ref.minMs, ref.stats.fragmentLights / (ref.medianMs * 1e-3), {}});
-        rows.back().error.psnr = std::numeric_limits<double>::infinity();
+        resizeFramebuffer(reference, width, height, ColorFormat::RGBA8, DepthOutput::Discard);  // as the CLI's
+        resizeFramebuffer(image, width, height, ColorFormat::RGBA8, DepthOutput::Discard);
+        std::vector<Row> rows(list.size());
+        std::vector<std::vector<double>> ms(list.size());
+        std::vector<double> fragmentLights(list.size());
+        PhongStats stats;
+        // One untimed warm-up frame per variant (it grows the renderer's storage), whose image is measured.
         for (size_t v = 0; v < list.size(); ++v) {
-            std::fprintf(stderr, "[scene %zu/%zu %s] variant %zu/%zu %s\n", s + 1, scenes.size(), name.c_str(), v + 1,
+            std::fprintf(stderr, "[scene %zu/%zu %s] warm-up %zu/%zu %s\n", s + 1, scenes.size(), name.c_str(), v + 1,
                          list.size(), list[v].name.c_str());
-            const Timing t =
-                timeRenders(list[v].threads == 1 ? one : two, scene, draws, camera, list[v].options, frames, image);
-            rows.push_back({name, list[v].name, t.medianMs, t.minMs, t.stats.fragmentLights / (t.medianMs * 1e-3),
-                            compareImages(image, reference)});
+            renderMs(list[v].threads == 1 ? one : two, scene, draws, camera, list[v].options, v ? image : reference,
+                     stats);
+            rows[v].scene = name;
+            rows[v].variant = list[v];
+            if (v) rows[v].error = compareImages(image, reference);
+            fragmentLights[v] = double(stats.fragmentLights);
+        }
+        rows[0].error.psnr = std::numeric_limits<double>::infinity();
+        // Timed frames, round robin: frame f of every variant, then frame f + 1, so that every variant sees the
+        // same phases of a shared machine.
+        for (int f = 0; f < frames; ++f) {
+            std::fprintf(stderr, "[scene %zu/%zu %s] frame %d/%d of %zu variants\n", s + 1, scenes.size(), name.c_str(),
+                         f + 1, frames, list.size());
+            for (size_t v = 0; v < list.size(); ++v)
+                ms[v].push_back(
+                    renderMs(list[v].threads == 1 ? one : two, scene, draws, camera, list[v].options, image, stats));
+        }
+        for (size_t v = 0; v < list.size(); ++v) {
+            rows[v].ms = quartiles(ms[v]);
+            rows[v].fragmentLightsPerSecond = fragmentLights[v] / (rows[v].ms.median * 1e-3);
         }
         std::string plotName = name.substr(0, name.find(' '));
         writePlot((fs::path(out) / (plotName + ".svg")).string(), name, rows);
@@ -306,23 +442,48 @@ int reportCommand(int argc, const char** argv) {
     }
 
     std::ofstream csv(fs::path(out) / "report.csv");
-    csv << "scene,variant,median_ms,min_ms,fragment_lights_per_s,max_abs_8bit,rmse_8bit,psnr_db,fraction_above_1\n";
+    csv << "scene,variant,default,flags,threads,median_ms,q1_ms,q3_ms,fragment_lights_per_s,max_abs_8bit,rmse_8bit,"
+           "psnr_db,fraction_above_1\n";
     for (const Row& r : all)
-        csv << r.scene << "," << r.variant << "," << r.medianMs << "," << r.minMs << "," << r.fragmentLightsPerSecond
-            << "," << r.error.maxAbs << "," << r.error.rmse << "," << r.error.psnr << "," << r.error.fractionAbove1
-            << "\n";
+        csv << csvField(r.scene) << "," << csvField(r.variant.name) << "," << (r.variant.isDefault ? 1 : 0) << ","
+            << csvField(r.variant.flags) << "," << r.variant.threads << "," << r.ms.median << "," << r.ms.q1 << ","
+            << r.ms.q3 << "," << r.fragmentLightsPerSecond << "," << r.error.maxAbs << "," << r.error.rmse << ","
+            << r.error.psnr << "," << r.error.fractionAbove1 << "\n";
+
+    const char* forcedIsa = std::getenv("TESSERA_ISA");
     std::ofstream md(fs::path(out) / "report.md");
-    md << "| scene | variant | median ms | min ms | G fragment-lights/s | max abs | RMSE | PSNR dB | > 1 unit |\n"
-       << "|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
+    md << "# tessera report: error against time\n\n"
+       << "- Machine: " << machineName() << ", " << std::thread::hardware_concurrency() << " hardware threads\n"
+       << "- Instruction set: " << phongIsaName() << " (the kernels renderPhong dispatched to"
+       << (forcedIsa && *forcedIsa ? std::string(", TESSERA_ISA=") + forcedIsa : std::string()) << ")\n"
+       << "- Resolution: " << width << "x" << height << "\n"
+       << "- Threads: " << kThreads << " (poly6-1thread: 1)\n"
+       << "- Frames: " << frames << " timed per variant after one untimed warm-up, round robin (frame 1 of every "
+       << "variant, then frame 2, ...)" << (anyShadows ? "; shadow maps rendered every frame" : "") << "\n"
+       << "- Times: the median ms per frame, and q1–q3, the interquartile range of the timed frames\n"
+       << "- Flags: each variant is `tessera render SCENE --width " << width << " --height " << height
+       << " --threads " << kThreads << "` plus its flags; the default takes none\n"
+       << "- Scenes: " << joined(sceneNames, ", ") << "\n"
+       << "- tessera " << kVersion << "\n\n";
+    md << "| scene | variant | flags | median ms | q1–q3 ms | G fragment-lights/s | max abs | RMSE | PSNR dB | > 1 unit "
+          "|\n"
+       << "|---|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
     for (const Row& r : all)
-        md << "| " << r.scene << " | " << r.variant << " | " << fixed(r.medianMs, 2) << " | " << fixed(r.minMs, 2)
-           << " | " << fixed(r.fragmentLightsPerSecond * 1e-9, 3) << " | " << fixed(r.error.maxAbs, 0) << " | "
+        md << "| " << r.scene << " | " << r.variant.name << (r.variant.isDefault ? " (default)" : "") << " | "
+           << (r.variant.flags.empty() ? std::string("(none)") : "`" + r.variant.flags + "`") << " | "
+           << fixed(r.ms.median, 2) << " | " << fixed(r.ms.q1, 2) << "–" << fixed(r.ms.q3, 2) << " | "
+           << fixed(r.fragmentLightsPerSecond * 1e-9, 3) << " | " << fixed(r.error.maxAbs, 0) << " | "
            << fixed(r.error.rmse, 4) << " | " << fixed(r.error.psnr, 1) << " | "
            << fixed(100 * r.error.fractionAbove1, 3) << "% |\n";
     md << "\nVariants:\n\n";
-    for (const Variant& v : variants()) md << "- **" << v.name << "**: " << v.trade << ".\n";
-    for (const Variant& v : shadowVariants())
-        md << "- **" << v.name << "** (scenes with shadow-casting lights): " << v.trade << ".\n";
+    auto describe = [&](const Variant& v, const char* note) {
+        md << "- **" << v.name << "**" << (v.isDefault ? " (default)" : "") << note << ", "
+           << (v.flags.empty() ? std::string("no flags") : "`" + v.flags + "`") << ": " << v.trade << ".\n";
+    };
+    describe(referenceVariant(), "");
+    for (const Variant& v : variants()) describe(v, "");
+    if (anyShadows)
+        for (const Variant& v : shadowVariants()) describe(v, " (scenes with shadow-casting lights)");
     std::fprintf(stderr, "wrote %s/report.csv, report.md and %zu plot(s)\n", out.c_str(), scenes.size());
     return 0;
 }

@@ -11,10 +11,12 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <OpenImageIO/imagebuf.h>
 #include <nlohmann/json.hpp>
 
+#include "median.h"
 #include "tessera/image.h"
 
 namespace fs = std::filesystem;
@@ -211,4 +213,125 @@ TEST_CASE("version and help succeed", "[cli]") {
     CHECK(runCli("--version").exitCode == 0);
     CHECK(runCli("--help").exitCode == 0);
     CHECK(runCli("render --help").exitCode == 0);
+}
+
+TEST_CASE("quartiles: the median and the interquartile range the report quotes", "[cli]") {
+    const tessera::Quartiles five = tessera::quartiles({5, 1, 4, 2, 3});
+    CHECK(five.q1 == 2);
+    CHECK(five.median == 3);
+    CHECK(five.q3 == 4);
+    const tessera::Quartiles four = tessera::quartiles({4, 1, 3, 2});  // between order statistics
+    CHECK(four.q1 == 1.75);
+    CHECK(four.median == 2.5);
+    CHECK(four.q3 == 3.25);
+    CHECK(tessera::quantile({7}, 0.25) == 7);
+}
+
+namespace {
+
+std::vector<std::string> splitCsv(const std::string& line) {
+    std::vector<std::string> fields(1);
+    bool quoted = false;
+    for (size_t i = 0; i < line.size(); ++i) {
+        const char c = line[i];
+        if (c == '"' && quoted && i + 1 < line.size() && line[i + 1] == '"')
+            fields.back() += '"', ++i;
+        else if (c == '"')
+            quoted = !quoted;
+        else if (c == ',' && !quoted)
+            fields.emplace_back();
+        else
+            fields.back() += c;
+    }
+    return fields;
+}
+
+}  // namespace
+
+// Nothing here depends on how fast a frame ran: the timings are only checked to be ordered quartiles.
+TEST_CASE("report: the header, the default marked, and flags that render each variant's image", "[cli]") {
+    const fs::path dir = scratchDir() / "report";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    // demo_spot with its spotlight casting shadows, so that the shadow-map variants run too.
+    nlohmann::json gltf = nlohmann::json::parse(slurp(fs::path(TESSERA_SOURCE_DIR) / "scenes" / "demo_spot.gltf"));
+    for (auto& light : gltf["extensions"]["KHR_lights_punctual"]["lights"]) light["extras"]["phong"]["shadows"] = true;
+    const fs::path scene = dir / "shadowed.gltf";
+    std::ofstream(scene) << gltf.dump();
+    const std::string size = " --width 32 --height 18";
+    const Run r = runCli("report '" + scene.string() + "' --out '" + (dir / "out").string() + "'" + size +
+                         " --frames 5");
+    REQUIRE(r.exitCode == 0);
+    CHECK(r.err.find("frame 5/5") != std::string::npos);  // progress
+
+    const std::string md = slurp(dir / "out" / "report.md");
+    for (const char* header : {"\n- Machine: ", "\n- Instruction set: ", "\n- Resolution: 32x18\n", "\n- Threads: 2",
+                               "\n- Frames: 5 timed per variant", "round robin", "q1–q3"}) {
+        INFO(header);
+        CHECK(md.find(header) != std::string::npos);
+    }
+    int defaultRows = 0;  // table rows marked "(default)"
+    for (size_t at = md.find("\n| "); at != std::string::npos; at = md.find("\n| ", at + 1))
+        defaultRows += md.substr(at, md.find('\n', at + 1) - at).find(" (default) |") != std::string::npos;
+    CHECK(defaultRows == 1);
+    CHECK(md.find("| poly6 (default) | (none) |") != std::string::npos);
+
+    std::stringstream csv(slurp(dir / "out" / "report.csv"));
+    std::string line;
+    REQUIRE(std::getline(csv, line));
+    const std::vector<std::string> header = splitCsv(line);
+    auto column = [&](const char* name) {
+        const auto it = std::find(header.begin(), header.end(), name);
+        REQUIRE(it != header.end());
+        return size_t(it - header.begin());
+    };
+    const size_t variantCol = column("variant"), defaultCol = column("default"), flagsCol = column("flags"),
+                 medianCol = column("median_ms"), q1Col = column("q1_ms"), q3Col = column("q3_ms"),
+                 maxAbsCol = column("max_abs_8bit"), rmseCol = column("rmse_8bit");
+    std::vector<std::vector<std::string>> rows;
+    while (std::getline(csv, line))
+        if (!line.empty()) rows.push_back(splitCsv(line));
+    REQUIRE(rows.size() >= 15);  // the reference, 13 variants, 3 shadow-map sizes
+    int defaults = 0;
+    std::vector<std::string> names;
+    for (const auto& row : rows) {
+        REQUIRE(row.size() == header.size());
+        names.push_back(row[variantCol]);
+        if (row[defaultCol] == "1") {
+            ++defaults;
+            CHECK(row[variantCol] == "poly6");
+            CHECK(row[flagsCol].empty());
+        }
+        CHECK(std::stod(row[q1Col]) <= std::stod(row[medianCol]));
+        CHECK(std::stod(row[medianCol]) <= std::stod(row[q3Col]));
+    }
+    CHECK(defaults == 1);
+    for (const char* name : {"double-reference", "float-exact", "poly6+rsqrt-exact", "poly4+rsqrt-fast",
+                             "poly2+rsqrt-fast", "shadow-map-256"})
+        CHECK(std::find(names.begin(), names.end(), name) != names.end());
+    CHECK(rows[0][flagsCol] == "--reference");
+
+    // Each row's flags, given to tessera render, draw that variant's image: its error against the
+    // reference's image is the one the report measured.
+    const fs::path reference = dir / "reference.png";
+    REQUIRE(runCli("render '" + scene.string() + "' -o '" + reference.string() + "'" + size + " --reference")
+                .exitCode == 0);
+    const tessera::Framebuffer referenceImage = tessera::readImage(reference.string());
+    for (const auto& row : rows) {
+        INFO(row[variantCol] << ": " << row[flagsCol]);
+        const fs::path image = dir / "variant.png";
+        const Run v = runCli("render '" + scene.string() + "' -o '" + image.string() + "'" + size + " " + row[flagsCol]);
+        REQUIRE(v.exitCode == 0);
+        const tessera::ImageDifference d = tessera::compareImages(tessera::readImage(image.string()), referenceImage);
+        CHECK(d.maxAbs == Approx(std::stod(row[maxAbsCol])).epsilon(1e-5));  // (printed to 6 digits)
+        CHECK(d.rmse == Approx(std::stod(row[rmseCol])).epsilon(1e-5).margin(1e-9));
+    }
+}
+
+TEST_CASE("report --help says which scenes it uses without a SCENE argument", "[cli]") {
+    const Run r = runCli("report --help");
+    CHECK(r.exitCode == 0);
+    CHECK(r.out.find("Without SCENE") != std::string::npos);
+    CHECK(r.out.find((fs::path(TESSERA_SOURCE_DIR) / "scenes").string()) != std::string::npos);  // (a build tree)
+    CHECK(r.out.find("built-in demo scene") != std::string::npos);
 }
