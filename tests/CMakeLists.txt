@@ -40,6 +40,20 @@ add_test(NAME "the README's embedding snippet is examples/render_scene.cpp's"
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tools/readme_example.sh ${PROJECT_SOURCE_DIR}/README.md
                  ${PROJECT_SOURCE_DIR}/examples/render_scene.cpp)
 
+# The Khronos glTF-Validator as the loader's oracle (tests/tools/gltf_oracle.sh): gltf_test.cpp's documents
+# and fuzz/regressions/ are recorded with Tessera's outcome, and every file the validator errors on (in a
+# part the loader reads) must be refused, every other one must load; deliberate differences are listed in
+# tests/tools/gltf_oracle_allowlist.json. Skipped (77) without node or the validator
+# (tools/install-deps.sh), unless TESSERA_REQUIRE_GLTF_VALIDATOR=1. Not under sanitizers: it re-runs the
+# glTF tests, which the sanitizer run already covers, and compares outcomes that do not depend on them.
+if(NOT TESSERA_SANITIZE OR TESSERA_SANITIZE STREQUAL "OFF")
+  add_test(NAME "glTF loader agrees with the Khronos validator"
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tools/gltf_oracle.sh $<TARGET_FILE:tessera_tests>
+                   ${CMAKE_CURRENT_BINARY_DIR}/gltf_oracle)
+  set_tests_properties("glTF loader agrees with the Khronos validator" PROPERTIES SKIP_RETURN_CODE 77
+                       LABELS "gltf;oracle" TIMEOUT 300)
+endif()
+
 # The same on emulated CPUs of each level below AVX-512 (qemu-user executes nothing the model lacks, so
 # an AVX-512 instruction reached from AVX2 code is SIGILL there): the kernel tests without the [slow]
 # ones, and the CLI on every shipped scene against native runs forced to the model's level
