@@ -11,7 +11,8 @@
 // light loop. TESSERA_BENCH_SCENES=a.glb:b.gltf (file paths) replaces the globbed list.
 //
 // Names: Frame/<scene>/<variant>/threads:<N>; time is wall-clock per frame (ms); counters:
-//   Mpix_per_s, tris_per_s (source triangles), frag_lights_per_s (light evaluations),
+//   Mpix, tris (source triangles), frag_lights (light evaluations), rates per second of wall-clock
+//   (printed "Mpix=172/s", "tris=649k/s": Google Benchmark appends "/s" to a rate counter's value),
 //   vertex_ms, setup_bin_ms (clip + setup + bin), tiles_ms (raster + shade, wall-clock),
 //   raster_ms, shade_ms (both summed over threads, so up to threads x wall-clock), per frame.
 // Scaling/<scene>: the two-thread scaling, robust to a shared VM. 1-thread frames pinned to the first
@@ -129,9 +130,10 @@ void renderFrames(benchmark::State& state, const FrameConfig& config) {
     }
     benchmark::DoNotOptimize(fb.rgba8.data());
     using C = benchmark::Counter;
-    state.counters["Mpix_per_s"] = C(double(kWidth) * kHeight * 1e-6, C::kIsIterationInvariantRate);
-    state.counters["tris_per_s"] = C(double(triangles), C::kIsIterationInvariantRate);
-    state.counters["frag_lights_per_s"] = C(fragmentLights, C::kIsRate);
+    // Rates: Google Benchmark appends "/s" (console "Mpix=172/s", "tris=649k/s", "frag_lights=1.1G/s").
+    state.counters["Mpix"] = C(double(kWidth) * kHeight * 1e-6, C::kIsIterationInvariantRate);
+    state.counters["tris"] = C(double(triangles), C::kIsIterationInvariantRate);
+    state.counters["frag_lights"] = C(fragmentLights, C::kIsRate);
     state.counters["vertex_ms"] = C(vertex, C::kAvgIterations);
     state.counters["setup_bin_ms"] = C(setupBin, C::kAvgIterations);
     state.counters["tiles_ms"] = C(tiles, C::kAvgIterations);
@@ -281,7 +283,8 @@ void depthFill(benchmark::State& state) {
     tessera::renderShadowMap(renderer, scene, {&quad, 1}, light, camera, 1.0, kSize, map);  // warm-up
     for (auto _ : state) tessera::renderShadowMap(renderer, scene, {&quad, 1}, light, camera, 1.0, kSize, map);
     using C = benchmark::Counter;
-    state.counters["texels_per_ns"] = C(double(kSize) * kSize * 1e-9, C::kIsIterationInvariantRate);
+    // Giga-texels per second, which is texels per ns (console "Gtexels=1.39/s").
+    state.counters["Gtexels"] = C(double(kSize) * kSize * 1e-9, C::kIsIterationInvariantRate);
     benchmark::DoNotOptimize(map.depth.data());
 }
 

@@ -14,8 +14,9 @@
 //   variant: spec_<pow>_<rsqrt> (the specialized per-type loops) or generic_poly6_newton (one loop
 //            that tests the light type per light; built with the default math only in the library)
 // Counters: time_per_frag_light (seconds per fragment and light, shown as e.g. "2.4ns"; it includes
-//           the per-fragment work, normalizations and final sum, divided by N) and frag_light_rate
-//           (fragment-lights per second). Both use CPU time, which a busy machine inflates less.
+//           the per-fragment work, normalizations and final sum, divided by N) and frag_lights
+//           (fragment-lights per second, printed "424M/s"; the same name in frame_bench.cpp). Both use
+//           CPU time, which a busy machine inflates less.
 #ifdef TESSERA_ISA_NAMESPACE  // before any header defines a default: only the per-ISA copies set it
 #define TESSERA_LIGHT_LOOP_KERNELS 1
 #endif
@@ -164,8 +165,8 @@ namespace lightloop {
 void setCounters(benchmark::State& state, const Fixture& fx) {
     const double perIteration = double(kBatches) * kLanes * fx.lights;  // fragment-lights
     using C = benchmark::Counter;
-    // Fragment-lights per second of CPU time (console: "412M/s").
-    state.counters["frag_light_rate"] = C(perIteration, C::kIsIterationInvariantRate);
+    // Fragment-lights per second of CPU time (console: "frag_lights=412M/s": the rate flag appends "/s").
+    state.counters["frag_lights"] = C(perIteration, C::kIsIterationInvariantRate);
     // Its inverse: seconds per fragment-light (console: "2.43ns"; JSON/CSV: seconds, e.g. 2.43e-09).
     state.counters["time_per_frag_light"] = C(perIteration, C::kIsIterationInvariantRate | C::kInvert);
 }
