@@ -353,7 +353,7 @@ std::string fixed(double v, int digits) {
 int reportCommand(int argc, const char** argv) {
     std::vector<std::string> scenes;
     std::string out;
-    std::string widthText = "960", heightText = "540", framesText = "5";  // text: see renderCommand
+    std::string widthText = "960", heightText = "540", framesText = "15";  // text: see renderCommand
     const std::vector<std::string> folders = sceneFolders();
     Options ap;
     ap.parser
@@ -370,7 +370,7 @@ int reportCommand(int argc, const char** argv) {
     ap.arg("--out %s:DIR", &out).help("folder for report.csv, report.md and the plots (created if missing)");
     ap.arg("--width %s:W", &widthText).help("image width (default 960)");
     ap.arg("--height %s:H", &heightText).help("image height (default 540)");
-    ap.arg("--frames %s:N", &framesText).help("timed frames per variant after one warm-up (default 5, at least 5)");
+    ap.arg("--frames %s:N", &framesText).help("timed frames per variant after one warm-up (default 15, at least 5)");
     if (parseArguments(ap, "report", argc, argv)) return 0;
     if (out.empty()) throw UsageError("missing --out DIR");
     const int width = parseInteger(widthText, "--width"), height = parseInteger(heightText, "--height");
