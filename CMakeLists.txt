@@ -72,6 +72,7 @@ add_library(tessera
   src/io/gltf.cpp
   src/io/gltf_document.cpp
   src/io/gltf_accessors.cpp
+  src/io/gltf_schema.cpp
   src/io/texture_decode.cpp
   src/io/demo_scene.cpp
   src/io/image.cpp

@@ -136,8 +136,7 @@ inline std::vector<Seed> generated() {
                                    "VEC3", {{"normalized", true}});
         const int qpos =
             d.accessor(d.view(bytesOf<int16_t>({0, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0}), 8), kShort, 3, "VEC3");
-        d.j["extensionsUsed"] = {"KHR_mesh_quantization"};
-        d.j["extensionsRequired"] = {"KHR_mesh_quantization"};
+        d.use("KHR_mesh_quantization", true);
         d.mesh(json::array({{{"attributes", {{"POSITION", pos}, {"TEXCOORD_0", uv}, {"NORMAL", nrm}}}},
                             {{"attributes", {{"POSITION", qpos}}}}}));
         d.scene({d.node({{"mesh", 0}})});
@@ -208,18 +207,18 @@ inline std::vector<Seed> generated() {
             d.node({{"children", {leaf}}, {"rotation", {0, 0, 0.7071068, 0.7071068}}, {"scale", {2, 2, 2}}});
         const int ortho = d.node({{"camera", c0}});
         d.j["scenes"][0]["nodes"] = {0, ortho, mid};
-        d.j["scenes"].push_back({{"nodes", json::array()}});
+        d.j["scenes"].push_back(json::object());  // a scene without nodes
         all("cameras_hierarchy", d, Expect::Loads);
     }
     {
-        Doc d = triangleDoc();  // skipped things: modes, morph targets, skins, unknown lights, extension textures
+        Doc d = triangleDoc();  // skipped things: modes, morph targets, skins, extension textures; a light without a direction
         d.j["meshes"][0]["primitives"].push_back({{"attributes", {{"POSITION", 0}}}, {"mode", 1}});
         d.j["meshes"][0]["primitives"].push_back({{"attributes", {{"POSITION", 0}}}, {"mode", 0}});
         d.j["meshes"][0]["primitives"].push_back({{"attributes", {{"POSITION", 0}}}, {"targets", {{{"POSITION", 0}}}}});
         d.j["textures"] = json::array({{{"extensions", {{"EXT_texture_webp", {{"source", 0}}}}}}});
         d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}, {"texCoord", 1}}}}}});
         d.j["meshes"][0]["primitives"][0]["material"] = 0;
-        const int l = d.light({{"type", "area"}});
+        const int l = d.light({{"type", "directional"}});
         d.node({{"extensions", {{"KHR_lights_punctual", {{"light", l}}}}}, {"scale", {0, 0, 0}}});
         d.j["scenes"][0]["nodes"].push_back(1);
         all("skipped_features", d, Expect::Loads);
@@ -449,7 +448,7 @@ inline std::vector<Seed> generated() {
         d.j["meshes"][0]["primitives"][0]["material"] =
             d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
     });
-    broken("extension_required", [](Doc& d) { d.j["extensionsRequired"] = {"KHR_draco_mesh_compression"}; });
+    broken("extension_required", [](Doc& d) { d.use("KHR_draco_mesh_compression", true); });
     broken("position_missing", [](Doc& d) { d.j["meshes"][0]["primitives"][0]["attributes"] = {{"NORMAL", 0}}; });
     broken("normal_count_mismatch", [](Doc& d) {
         d.j["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = d.vec3({{0, 0, 1}});

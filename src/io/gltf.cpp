@@ -87,7 +87,7 @@ private:
             "KHR_lights_punctual", "KHR_mesh_quantization",           "KHR_texture_transform",
             "KHR_materials_unlit", "KHR_materials_emissive_strength", "KHR_materials_pbrSpecularGlossiness"};
         for (const std::string& ext : m_.extensionsRequired)
-            if (!supported.count(ext)) fail("extensionsRequired", "extension '" + clip(ext) + "' is not supported");
+            if (!supported.count(ext)) fail("/extensionsRequired", "extension '" + clip(ext) + "' is not supported");
     }
 
     // --- Phong values from extras --------------------------------------------------------------
@@ -398,7 +398,7 @@ private:
         if (auto it = geometryOf_.find(key); it != geometryOf_.end())
             return it->second == kSkipped ? std::nullopt : std::optional<uint32_t>(it->second);
         const tinygltf::Primitive& p = m_.meshes[size_t(mesh)].primitives[size_t(prim)];
-        const std::string object = at("meshes", size_t(mesh)) + "." + at("primitives", size_t(prim));
+        const std::string object = at("meshes", size_t(mesh)) + at("primitives", size_t(prim));
         const int mode = p.mode < 0 ? TINYGLTF_MODE_TRIANGLES : p.mode;
         if (mode != TINYGLTF_MODE_TRIANGLES) {
             static const char* names[] = {"POINTS",    "LINES",          "LINE_LOOP",   "LINE_STRIP",
@@ -552,7 +552,7 @@ private:
                 const int c = children[k];
                 const std::string object = at("nodes", n);
                 if (c < 0 || size_t(c) >= count)
-                    fail(object, "children[" + std::to_string(k) + "] = " + std::to_string(c) + " does not exist");
+                    fail(object + "/children/" + std::to_string(k), std::to_string(c) + " does not exist");
                 if (size_t(c) == n) fail(object, "node is its own child (cycle)");
                 if (parent_[size_t(c)] >= 0)
                     fail(at("nodes", size_t(c)),
@@ -624,12 +624,12 @@ private:
     std::vector<int> rootNodes() const {
         if (m_.defaultScene >= 0 || !m_.scenes.empty()) {
             const size_t s = m_.defaultScene >= 0 ? size_t(m_.defaultScene) : 0;
-            if (s >= m_.scenes.size()) fail("scene", "scene " + std::to_string(m_.defaultScene) + " does not exist");
+            if (s >= m_.scenes.size()) fail("/scene", std::to_string(m_.defaultScene) + " does not exist");
             const auto& nodes = m_.scenes[s].nodes;
             for (size_t k = 0; k < nodes.size(); ++k) {
                 const std::string object = at("scenes", s);
                 if (nodes[k] < 0 || size_t(nodes[k]) >= m_.nodes.size())
-                    fail(object, "nodes[" + std::to_string(k) + "] = " + std::to_string(nodes[k]) + " does not exist");
+                    fail(object + "/nodes/" + std::to_string(k), std::to_string(nodes[k]) + " does not exist");
                 if (parent_[size_t(nodes[k])] >= 0)
                     fail(object, at("nodes", size_t(nodes[k])) + " is listed as a root but is a child of " +
                                      at("nodes", size_t(parent_[size_t(nodes[k])])));
@@ -682,7 +682,7 @@ private:
                 inst.geometry = *g;
                 const int material = primitives[p].material;
                 if (material >= 0 && size_t(material) >= m_.materials.size())
-                    fail(at("meshes", size_t(node.mesh)) + "." + at("primitives", p),
+                    fail(at("meshes", size_t(node.mesh)) + at("primitives", p),
                          "material " + std::to_string(material) + " does not exist");
                 inst.material = material >= 0 ? uint32_t(material) : defaultMaterial();
                 inst.worldFromModel = worldF;
@@ -732,7 +732,7 @@ private:
 
     void addLight(size_t index, const glm::dmat4& world, const std::string& node) {
         const tinygltf::Light& src = m_.lights[index];
-        const std::string object = "KHR_lights_punctual." + at("lights", index);
+        const std::string object = "/extensions/KHR_lights_punctual" + at("lights", index);
         Light light;
         if (src.type == "directional")
             light.type = LightType::Directional;

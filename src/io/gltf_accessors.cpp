@@ -159,7 +159,7 @@ AccessorData<V> readAccessor(const Document& doc, int index, int expectedType, c
 
     if (a.sparse.isSparse) {
         const auto& sp = a.sparse;
-        const std::string sparse = object + ".sparse";
+        const std::string sparse = object + "/sparse";
         if (sp.count < 1 || uint64_t(sp.count) > a.count)
             fail(doc.file, sparse,
                  "count " + std::to_string(sp.count) + " is not in [1, " + std::to_string(a.count) + "]");
@@ -170,12 +170,12 @@ AccessorData<V> readAccessor(const Document& doc, int index, int expectedType, c
                  "indices.componentType " + std::to_string(icType) + " is not an unsigned integer type");
         if (sp.indices.byteOffset < 0 || sp.values.byteOffset < 0) fail(doc.file, sparse, "negative byteOffset");
         const int isize = componentSize(icType);
-        const auto [ibytes, ilength] = bufferViewBytes(doc, sp.indices.bufferView, sparse + ".indices");
+        const auto [ibytes, ilength] = bufferViewBytes(doc, sp.indices.bufferView, sparse + "/indices");
         checkRange(doc, uint64_t(sp.indices.byteOffset), uint64_t(isize), uint64_t(sp.count), uint64_t(isize), ilength,
-                   sparse + ".indices", at("bufferViews", size_t(sp.indices.bufferView)));
-        const auto [vbytes, vlength] = bufferViewBytes(doc, sp.values.bufferView, sparse + ".values");
+                   sparse + "/indices", at("bufferViews", size_t(sp.indices.bufferView)));
+        const auto [vbytes, vlength] = bufferViewBytes(doc, sp.values.bufferView, sparse + "/values");
         checkRange(doc, uint64_t(sp.values.byteOffset), elementSize, uint64_t(sp.count), elementSize, vlength,
-                   sparse + ".values", at("bufferViews", size_t(sp.values.bufferView)));
+                   sparse + "/values", at("bufferViews", size_t(sp.values.bufferView)));
         double previous = -1;
         for (int k = 0; k < sp.count; ++k) {
             const double target =

@@ -27,7 +27,7 @@ std::string clip(std::string_view s, size_t max) {
     throw SceneError(file + ": " + (object.empty() ? "" : object + ": ") + what);
 }
 
-std::string at(const char* array, size_t index) { return std::string(array) + "[" + std::to_string(index) + "]"; }
+std::string at(const char* array, size_t index) { return std::string("/") + array + "/" + std::to_string(index); }
 
 // A total for messages: exact below 2^53 (totals are summed in double so that they cannot wrap).
 std::string amount(double v) {
@@ -280,8 +280,12 @@ void parseDocument(const std::string& name, const unsigned char* data, size_t si
     Json root;
     try {
         root = Json::parse(text.begin(), text.end());
-    } catch (const Json::exception& e) {
-        fail(name, "", std::string("invalid JSON: ") + clip(e.what(), 200));
+    } catch (const Json::exception& e) {  // "[json.exception.parse_error.101] parse error at line 1, ..."
+        std::string_view what = e.what();
+        if (const size_t end = what.find("] "); end != std::string_view::npos) what.remove_prefix(end + 2);
+        const bool located = what.rfind("parse error at ", 0) == 0;
+        if (located) what.remove_prefix(12);
+        fail(name, "", std::string(located ? "invalid JSON " : "invalid JSON: ") + clip(what, 200));
     }
     if (!root.is_object()) fail(name, "", "the JSON document is not an object");
 
@@ -295,6 +299,7 @@ void parseDocument(const std::string& name, const unsigned char* data, size_t si
             ctx.base = ctx.base.parent_path();
         base = ctx.base.string();
     }
+    checkSchema(name, root);
     checkDocument(name, root, base);
 
     tinygltf::TinyGLTF gltf;

@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
 #include <tiny_gltf.h>
 
 #include "tessera/scene.h"
@@ -20,7 +21,7 @@ inline constexpr uint64_t kMaxUnbackedElements = uint64_t(1) << 20;  // accessor
 // --- Messages (gltf_document.cpp) ---
 std::string clip(std::string_view s, size_t max = 120);  // at most max characters, control characters blanked
 [[noreturn]] void fail(const std::string& file, const std::string& object, const std::string& what);
-std::string at(const char* array, size_t index);  // "array[index]"
+std::string at(const char* array, size_t index);  // "/array/index", a JSON pointer (RFC 6901) to a top-level element
 std::string amount(double v);                     // a count summed in double, exact below 2^53
 std::string sizeText(double bytes);               // "1.5 MiB"
 
@@ -30,6 +31,11 @@ std::string sizeText(double bytes);               // "1.5 MiB"
 // are appended to warnings.
 void parseDocument(const std::string& name, const unsigned char* data, size_t size, const std::string& baseDir,
                    std::vector<unsigned char>* file, tinygltf::Model& model, std::vector<std::string>& warnings);
+
+// --- The schema (gltf_schema.cpp) ---
+// The glTF 2.0 and KHR_lights_punctual schema rules the loader relies on (types, enums, index ranges,
+// required members, minItems, asset.version), on the raw JSON; errors name the JSON pointer.
+void checkSchema(const std::string& file, const nlohmann::json& root);
 
 // --- Buffers and accessors (gltf_accessors.cpp) ---
 struct Document {

@@ -192,8 +192,8 @@ TEST_CASE("non-triangle primitives are skipped with a warning", "[gltf]") {
     CHECK(s.instances.size() == 1);
     REQUIRE(s.warnings.size() == 2);
     CHECK_THAT(s.warnings[0],
-               Catch::Contains("modes.gltf") && Catch::Contains("meshes[0].primitives[0]") && Catch::Contains("LINES"));
-    CHECK_THAT(s.warnings[1], Catch::Contains("meshes[0].primitives[2]") && Catch::Contains("POINTS"));
+               Catch::Contains("modes.gltf") && Catch::Contains("/meshes/0/primitives/0") && Catch::Contains("LINES"));
+    CHECK_THAT(s.warnings[1], Catch::Contains("/meshes/0/primitives/2") && Catch::Contains("POINTS"));
 
     // A second node instancing the same mesh: one more instance, no new geometry or warning.
     d.node({{"mesh", 0}, {"translation", {0, 0, 1}}});
@@ -424,14 +424,184 @@ TEST_CASE("light defaults and extras.phong overrides (KHR_lights_punctual)", "[g
     CHECK(c.quadratic == 0.125f);
 }
 
-TEST_CASE("spot cone angles beyond float range load as finite angles", "[gltf]") {
-    Doc d = triangleDoc();  // found by fuzz/fuzz_render: float(8.9e93) is inf
-    const int l = d.light({{"type", "spot"}, {"spot", {{"innerConeAngle", 0.2}, {"outerConeAngle", 8.9e93}}}});
-    d.j["nodes"][0]["extensions"]["KHR_lights_punctual"]["light"] = l;
-    const Scene s = loadText(d.gltf());
-    REQUIRE(s.lights.size() == 1);
-    CHECK(s.lights[0].innerConeAngle == 0.2f);
-    CHECK(std::isfinite(s.lights[0].outerConeAngle));
+namespace {
+
+// A triangle lit by one light (the spot light of `light`) on a second node.
+Doc litTriangle(const json& light) {
+    Doc d = triangleDoc();
+    const int l = d.light(light);
+    d.j["scenes"][0]["nodes"].push_back(d.node({{"extensions", {{"KHR_lights_punctual", {{"light", l}}}}}}));
+    return d;
+}
+
+struct SchemaCase {
+    const char* rule;
+    std::function<void(Doc&)> edit;  // makes triangleDoc() break the rule
+    const char* pointer;             // what the message names, after "schema.gltf: "
+    const char* what;                // and part of what it says
+};
+
+}  // namespace
+
+// glTF 2.0's schema, for what the loader reads: every rule gets a file that breaks it and nothing else.
+// The first eight are the files a careless exporter writes that tinygltf 2.7.0 alone renders as valid.
+TEST_CASE("files that break the glTF schema are refused with the JSON pointer of what breaks it", "[gltf]") {
+    const std::vector<SchemaCase> cases = {
+        {"asset.version major 2", [](Doc& d) { d.j["asset"]["version"] = "3.0"; }, "/asset/version", "not glTF 2.x"},
+        {"an index is an integer", [](Doc& d) { d.j["nodes"][0]["mesh"] = 0.5; }, "/nodes/0/mesh", "not an index"},
+        {"an attribute is an accessor index, not a string",
+         [](Doc& d) { d.j["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = "0"; },
+         "/meshes/0/primitives/0/attributes/POSITION", "not an index"},
+        {"an integer is written without a fraction (tinygltf would read 0.0 as absent)",
+         [](Doc& d) { d.j["nodes"][0]["mesh"] = 0.0; }, "/nodes/0/mesh", "is 0.0, not an index"},
+        {"an index is not negative", [](Doc& d) { d.j["accessors"][0]["bufferView"] = -1; },
+         "/accessors/0/bufferView", "negative"},
+        {"a mesh has primitives", [](Doc& d) { d.j["meshes"][0]["primitives"] = json::array(); },
+         "/meshes/0/primitives", "empty array (glTF requires at least 1)"},
+        {"a light's type is known",
+         [](Doc& d) { d = litTriangle({{"type", "area"}}); },
+         "/extensions/KHR_lights_punctual/lights/0/type", "\"area\" is not one of directional, point, spot"},
+        {"outerConeAngle > 0",
+         [](Doc& d) { d = litTriangle({{"type", "spot"}, {"spot", {{"outerConeAngle", -0.5}}}}); },
+         "/extensions/KHR_lights_punctual/lights/0/spot/outerConeAngle", "outside (0.0, 1.5707963267948966]"},
+        {"innerConeAngle < outerConeAngle",
+         [](Doc& d) { d = litTriangle({{"type", "spot"}, {"spot", {{"innerConeAngle", 0.6}, {"outerConeAngle", 0.5}}}}); },
+         "/extensions/KHR_lights_punctual/lights/0/spot", "innerConeAngle 0.6 is not less than outerConeAngle 0.5"},
+        // The rest of KHR_lights_punctual.
+        {"innerConeAngle >= 0",
+         [](Doc& d) { d = litTriangle({{"type", "spot"}, {"spot", {{"innerConeAngle", -0.1}}}}); },
+         "/extensions/KHR_lights_punctual/lights/0/spot/innerConeAngle", "outside [0.0, 1.5707963267948966]"},
+        {"innerConeAngle < the default outerConeAngle (pi/4)",
+         [](Doc& d) { d = litTriangle({{"type", "spot"}, {"spot", {{"innerConeAngle", 0.8}}}}); },
+         "/extensions/KHR_lights_punctual/lights/0/spot", "is not less than outerConeAngle 0.785"},
+        {"outerConeAngle <= pi/2 (found by fuzz/fuzz_render: float(8.9e93) is inf)",
+         [](Doc& d) { d = litTriangle({{"type", "spot"}, {"spot", {{"outerConeAngle", 8.9e93}}}}); },
+         "/extensions/KHR_lights_punctual/lights/0/spot/outerConeAngle", "8.9e+93 is outside"},
+        {"a spot light has a spot member", [](Doc& d) { d = litTriangle({{"type", "spot"}}); },
+         "/extensions/KHR_lights_punctual/lights/0", "'spot' is missing"},
+        {"range > 0", [](Doc& d) { d = litTriangle({{"type", "point"}, {"range", 0}}); },
+         "/extensions/KHR_lights_punctual/lights/0/range", "outside (0.0, inf]"},
+        {"intensity >= 0", [](Doc& d) { d = litTriangle({{"type", "point"}, {"intensity", -1}}); },
+         "/extensions/KHR_lights_punctual/lights/0/intensity", "outside [0.0, inf]"},
+        {"color >= 0", [](Doc& d) { d = litTriangle({{"type", "point"}, {"color", {1, -0.5, 1}}}); },
+         "/extensions/KHR_lights_punctual/lights/0/color/1", "outside [0.0, inf]"},
+        {"color has 3 components", [](Doc& d) { d = litTriangle({{"type", "point"}, {"color", {1, 1}}}); },
+         "/extensions/KHR_lights_punctual/lights/0/color", "has 2 elements, not 3"},
+        {"a node's light exists",
+         [](Doc& d) {
+             d = litTriangle({{"type", "point"}});
+             d.j["nodes"][1]["extensions"]["KHR_lights_punctual"]["light"] = 1;
+         },
+         "/nodes/1/extensions/KHR_lights_punctual/light", "1 does not exist in /extensions/KHR_lights_punctual/lights"},
+        {"the extension has a lights array",
+         [](Doc& d) { d.j["extensions"]["KHR_lights_punctual"] = json::object(); },
+         "/extensions/KHR_lights_punctual", "no 'lights' array"},
+        // The document.
+        {"asset is required", [](Doc& d) { d.j.erase("asset"); }, "/", "'asset' is missing"},
+        {"asset.version is major.minor", [](Doc& d) { d.j["asset"]["version"] = "2"; }, "/asset/version",
+         "not a version of the form major.minor"},
+        {"asset.minVersion no newer than 2.0", [](Doc& d) { d.j["asset"]["minVersion"] = "2.1"; },
+         "/asset/minVersion", "newer than glTF 2.0"},
+        {"a required extension is also used",
+         [](Doc& d) { d.j["extensionsRequired"] = {"KHR_mesh_quantization"}; }, "/extensionsRequired/0",
+         "not in /extensionsUsed"},
+        {"top-level arrays are not empty", [](Doc& d) { d.j["materials"] = json::array(); }, "/materials",
+         "empty array"},
+        {"array elements are objects", [](Doc& d) { d.j["nodes"].push_back(7); }, "/nodes/1", "not an object"},
+        {"a scene lists its nodes once", [](Doc& d) { d.j["scenes"][0]["nodes"] = {0, 0}; }, "/scenes/0/nodes/1",
+         "0 is listed twice"},
+        {"scene.nodes is not empty", [](Doc& d) { d.j["scenes"][0]["nodes"] = json::array(); }, "/scenes/0/nodes",
+         "empty array"},
+        {"node.children is not empty", [](Doc& d) { d.j["nodes"][0]["children"] = json::array(); },
+         "/nodes/0/children", "empty array"},
+        {"the default scene exists", [](Doc& d) { d.j["scene"] = 1; }, "/scene", "1 does not exist in /scenes"},
+        // Enums.
+        {"primitive mode", [](Doc& d) { d.j["meshes"][0]["primitives"][0]["mode"] = 7; },
+         "/meshes/0/primitives/0/mode", "7 is not one of 0 (POINTS)"},
+        {"componentType", [](Doc& d) { d.j["accessors"][0]["componentType"] = 5124; }, "/accessors/0/componentType",
+         "5124 is not one of"},
+        {"accessor type", [](Doc& d) { d.j["accessors"][0]["type"] = "VEC5"; }, "/accessors/0/type",
+         "\"VEC5\" is not one of SCALAR"},
+        {"alphaMode",
+         [](Doc& d) {
+             d.j["meshes"][0]["primitives"][0]["material"] = d.material({{"alphaMode", "ADD"}});
+         },
+         "/materials/0/alphaMode", "\"ADD\" is not one of OPAQUE, MASK, BLEND"},
+        {"sampler magFilter", [](Doc& d) { d.j["samplers"] = json::array({{{"magFilter", 9984}}}); },
+         "/samplers/0/magFilter", "9984 is not one of 9728 (NEAREST), 9729 (LINEAR)"},
+        {"sampler minFilter", [](Doc& d) { d.j["samplers"] = json::array({{{"minFilter", 1}}}); },
+         "/samplers/0/minFilter", "1 is not one of"},
+        {"sampler wrap", [](Doc& d) { d.j["samplers"] = json::array({{{"wrapT", 0}}}); }, "/samplers/0/wrapT",
+         "0 is not one of 33071 (CLAMP_TO_EDGE)"},
+        // JSON types and required members.
+        {"booleans are booleans",
+         [](Doc& d) { d.j["meshes"][0]["primitives"][0]["material"] = d.material({{"doubleSided", "yes"}}); },
+         "/materials/0/doubleSided", "not true or false"},
+        {"accessor.count is required", [](Doc& d) { d.j["accessors"][0].erase("count"); }, "/accessors/0",
+         "'count' is missing"},
+        {"accessor.count >= 1", [](Doc& d) { d.j["accessors"][0]["count"] = 0; }, "/accessors/0/count",
+         "0 is outside [1, "},
+        {"primitive.attributes is required", [](Doc& d) { d.j["meshes"][0]["primitives"][0].erase("attributes"); },
+         "/meshes/0/primitives/0", "'attributes' is missing"},
+        {"bufferView.byteLength >= 1", [](Doc& d) { d.j["bufferViews"][0]["byteLength"] = 0; },
+         "/bufferViews/0/byteLength", "0 is outside [1, "},
+        {"node.matrix has 16 numbers", [](Doc& d) { d.j["nodes"][0]["matrix"] = {1, 0, 0}; }, "/nodes/0/matrix",
+         "has 3 elements, not 16"},
+        {"rotation components in [-1, 1]", [](Doc& d) { d.j["nodes"][0]["rotation"] = {0, 0, 2, 1}; },
+         "/nodes/0/rotation/2", "2 is outside [-1.0, 1.0]"},
+        {"baseColorFactor in [0, 1]",
+         [](Doc& d) {
+             d.j["meshes"][0]["primitives"][0]["material"] =
+                 d.material({{"pbrMetallicRoughness", {{"baseColorFactor", {1, 1, 2, 1}}}}});
+         },
+         "/materials/0/pbrMetallicRoughness/baseColorFactor/2", "2 is outside [0.0, 1.0]"},
+        {"a camera's type names its member",
+         [](Doc& d) { d.j["cameras"] = json::array({{{"type", "perspective"}}}); }, "/cameras/0",
+         "'perspective' is missing"},
+        {"perspective.yfov > 0",
+         [](Doc& d) {
+             d.j["cameras"] = json::array({{{"type", "perspective"}, {"perspective", {{"yfov", 0}, {"znear", 0.1}}}}});
+         },
+         "/cameras/0/perspective/yfov", "outside (0.0, inf]"},
+        {"an image has a uri or a bufferView", [](Doc& d) { d.j["images"] = json::array({json::object()}); },
+         "/images/0", "exactly one of 'uri' and 'bufferView'"},
+        {"a texture's image exists", [](Doc& d) { d.j["textures"] = json::array({{{"source", 0}}}); },
+         "/textures/0/source", "0 does not exist in /images (there are none)"},
+        {"a texture reference has an index",
+         [](Doc& d) {
+             d.j["meshes"][0]["primitives"][0]["material"] = d.material({{"emissiveTexture", json::object()}});
+         },
+         "/materials/0/emissiveTexture", "'index' is missing"},
+    };
+    for (const SchemaCase& c : cases) {
+        DYNAMIC_SECTION(c.rule) {
+            Doc d = triangleDoc();
+            c.edit(d);
+            expect(errorOf([&] { loadText(d.gltf(), "schema.gltf"); }),
+                   {std::string("schema.gltf: ") + c.pointer + ": ", c.what});
+        }
+    }
+}
+
+TEST_CASE("files at the edges of the schema's ranges load", "[gltf]") {
+    SECTION("asset.version 2.1 with minVersion 2.0") {
+        Doc d = triangleDoc();
+        d.j["asset"] = {{"version", "2.1"}, {"minVersion", "2.0"}};
+        CHECK(loadText(d.gltf()).instances.size() == 1);
+    }
+    SECTION("a spot cone of innerConeAngle 0 and outerConeAngle pi/2") {
+        const Scene s = loadText(
+            litTriangle({{"type", "spot"}, {"spot", {{"innerConeAngle", 0}, {"outerConeAngle", std::numbers::pi / 2}}}})
+                .gltf());
+        REQUIRE(s.lights.size() == 1);
+        CHECK(s.lights[0].outerConeAngle == float(std::numbers::pi / 2));
+    }
+    SECTION("light colours above 1, a tiny range, zero intensity") {
+        const Scene s = loadText(litTriangle({{"type", "point"}, {"color", {4, 2, 1}}, {"range", 1e-30}, {"intensity", 0}}).gltf());
+        REQUIRE(s.lights.size() == 1);
+        CHECK(s.lights[0].range == 1e-30f);
+        CHECK(s.lights[0].diffuse == glm::vec3(0.0f));
+    }
 }
 
 TEST_CASE("default scene selection", "[gltf]") {
@@ -626,20 +796,20 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
         Doc d = triangleDoc();
         d.j["accessors"][0]["count"] = 4;  // 48 bytes in a 36-byte view
         expect(errorOf([&] { loadText(d.gltf(), "acc.gltf"); }),
-               {"acc.gltf", "accessors[0]", "bufferViews[0]", "meshes[0].primitives[0]"});
+               {"acc.gltf", "/accessors/0", "/bufferViews/0", "/meshes/0/primitives/0"});
         d.j["accessors"][0]["count"] = 3;
         d.j["accessors"][0]["byteOffset"] = 4;  // 4 + 36 > 36
-        expect(errorOf([&] { loadText(d.gltf(), "acc.gltf"); }), {"acc.gltf", "accessors[0]", "exceeds"});
+        expect(errorOf([&] { loadText(d.gltf(), "acc.gltf"); }), {"acc.gltf", "/accessors/0", "exceeds"});
         d.j["accessors"][0]["byteOffset"] = 18446744073709551612ull;  // wraps a naive sum
         expect(errorOf([&] { loadText(d.gltf(), "acc.gltf"); }), {"acc.gltf"});
         d.j["accessors"][0]["byteOffset"] = 0;
         d.j["accessors"][0]["count"] = 4611686018427387904ull;  // 2^62: stride * (count - 1) wraps
-        expect(errorOf([&] { loadText(d.gltf(), "acc.gltf"); }), {"acc.gltf", "accessors[0]"});
+        expect(errorOf([&] { loadText(d.gltf(), "acc.gltf"); }), {"acc.gltf", "/accessors/0"});
     }
     SECTION("bufferView beyond its buffer") {
         Doc d = triangleDoc();
         d.j["bufferViews"][0]["byteLength"] = 40;
-        expect(errorOf([&] { loadText(d.gltf(), "view.gltf"); }), {"view.gltf", "bufferViews[0]", "buffers[0]"});
+        expect(errorOf([&] { loadText(d.gltf(), "view.gltf"); }), {"view.gltf", "/bufferViews/0", "/buffers/0"});
         d.j["bufferViews"][0]["byteLength"] = 36;
         d.j["bufferViews"][0]["byteOffset"] = 18446744073709551600ull;
         expect(errorOf([&] { loadText(d.gltf(), "view.gltf"); }), {"view.gltf"});
@@ -647,17 +817,17 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
     SECTION("bad byteStride") {
         Doc d = triangleDoc();
         d.j["bufferViews"][0]["byteStride"] = 2;
-        expect(errorOf([&] { loadText(d.gltf(), "stride.gltf"); }), {"stride.gltf", "bufferViews[0]", "byteStride"});
+        expect(errorOf([&] { loadText(d.gltf(), "stride.gltf"); }), {"stride.gltf", "/bufferViews/0", "byteStride"});
         d.j["bufferViews"][0]["byteStride"] = 8;  // smaller than a VEC3 float
-        expect(errorOf([&] { loadText(d.gltf(), "stride.gltf"); }), {"stride.gltf", "accessors[0]", "byteStride"});
+        expect(errorOf([&] { loadText(d.gltf(), "stride.gltf"); }), {"stride.gltf", "/accessors/0", "byteStride"});
     }
     SECTION("wrong accessor type or component type") {
         Doc d = triangleDoc();
         d.j["accessors"][0]["type"] = "VEC2";
-        expect(errorOf([&] { loadText(d.gltf(), "type.gltf"); }), {"type.gltf", "accessors[0]", "POSITION"});
+        expect(errorOf([&] { loadText(d.gltf(), "type.gltf"); }), {"type.gltf", "/accessors/0", "POSITION"});
         d.j["accessors"][0]["type"] = "VEC3";
         d.j["accessors"][0]["componentType"] = 5124;  // INT is not a glTF 2.0 component type
-        expect(errorOf([&] { loadText(d.gltf(), "type.gltf"); }), {"type.gltf", "accessors[0]", "componentType"});
+        expect(errorOf([&] { loadText(d.gltf(), "type.gltf"); }), {"type.gltf", "/accessors/0", "componentType"});
     }
     SECTION("NORMAL or TEXCOORD_0 with another element count than POSITION") {
         Doc d;
@@ -678,7 +848,7 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
                 {"indices", d.indices(std::vector<uint16_t>{0, 1, 3}, kUShort)}});
         d.scene({d.node({{"mesh", 0}})});
         expect(errorOf([&] { loadText(d.gltf(), "index.gltf"); }),
-               {"index.gltf", "meshes[0].primitives[0]", "accessors[1]", "index 3"});
+               {"index.gltf", "/meshes/0/primitives/0", "/accessors/1", "index 3"});
     }
     SECTION("NaN and Inf attributes") {
         for (float bad : {std::nanf(""), INFINITY}) {
@@ -699,62 +869,62 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
                 d.mesh({{"attributes", attrs}});
                 d.scene({d.node({{"mesh", 0}})});
                 expect(errorOf([&] { loadText(d.gltf(), "nan.gltf"); }),
-                       {"nan.gltf", attribute, "accessors[1]", "element 1"});
+                       {"nan.gltf", attribute, "/accessors/1", "element 1"});
             }
         }
     }
     SECTION("missing POSITION and dangling references") {
         Doc d = triangleDoc();
         d.j["meshes"][0]["primitives"][0]["attributes"] = {{"NORMAL", 0}};
-        expect(errorOf([&] { loadText(d.gltf(), "ref.gltf"); }), {"ref.gltf", "meshes[0].primitives[0]", "POSITION"});
+        expect(errorOf([&] { loadText(d.gltf(), "ref.gltf"); }), {"ref.gltf", "/meshes/0/primitives/0", "POSITION"});
         d = triangleDoc();
         d.j["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = 7;
-        expect(errorOf([&] { loadText(d.gltf(), "ref.gltf"); }), {"ref.gltf", "meshes[0].primitives[0]", "7"});
+        expect(errorOf([&] { loadText(d.gltf(), "ref.gltf"); }), {"ref.gltf", "/meshes/0/primitives/0", "7"});
         d = triangleDoc();
         d.j["nodes"][0]["mesh"] = 3;
-        expect(errorOf([&] { loadText(d.gltf(), "ref.gltf"); }), {"ref.gltf", "nodes[0]", "mesh 3"});
+        expect(errorOf([&] { loadText(d.gltf(), "ref.gltf"); }), {"ref.gltf", "/nodes/0/mesh", "3 does not exist in /meshes"});
         d = triangleDoc();
         d.j["nodes"][0]["children"] = {5};
-        expect(errorOf([&] { loadText(d.gltf(), "ref.gltf"); }), {"ref.gltf", "nodes[0]", "children"});
+        expect(errorOf([&] { loadText(d.gltf(), "ref.gltf"); }), {"ref.gltf", "/nodes/0", "children"});
         d = triangleDoc();
         d.j["scenes"][0]["nodes"] = {2};
-        expect(errorOf([&] { loadText(d.gltf(), "ref.gltf"); }), {"ref.gltf", "scenes[0]"});
+        expect(errorOf([&] { loadText(d.gltf(), "ref.gltf"); }), {"ref.gltf", "/scenes/0"});
         d = triangleDoc();
         d.j["scene"] = 4;
-        expect(errorOf([&] { loadText(d.gltf(), "ref.gltf"); }), {"ref.gltf", "scene 4"});
+        expect(errorOf([&] { loadText(d.gltf(), "ref.gltf"); }), {"ref.gltf", "/scene", "4 does not exist in /scenes"});
         d = triangleDoc();
         d.j["meshes"][0]["primitives"][0]["material"] = 2;
-        expect(errorOf([&] { loadText(d.gltf(), "ref.gltf"); }), {"ref.gltf", "meshes[0].primitives[0]", "material 2"});
+        expect(errorOf([&] { loadText(d.gltf(), "ref.gltf"); }), {"ref.gltf", "/meshes/0/primitives/0/material", "2 does not exist"});
         d = triangleDoc();
         d.j["nodes"][0]["extensions"]["KHR_lights_punctual"]["light"] = 0;
-        expect(errorOf([&] { loadText(d.gltf(), "ref.gltf"); }), {"ref.gltf", "nodes[0]", "light 0"});
+        expect(errorOf([&] { loadText(d.gltf(), "ref.gltf"); }), {"ref.gltf", "/nodes/0/extensions/KHR_lights_punctual/light", "0 does not exist"});
         d = triangleDoc();
         d.j["nodes"][0]["camera"] = 0;
-        expect(errorOf([&] { loadText(d.gltf(), "ref.gltf"); }), {"ref.gltf", "nodes[0]", "camera 0"});
+        expect(errorOf([&] { loadText(d.gltf(), "ref.gltf"); }), {"ref.gltf", "/nodes/0/camera", "0 does not exist"});
     }
     SECTION("node cycles and nodes with two parents") {
         Doc d = triangleDoc();
         d.j["nodes"][0]["children"] = {0};
-        expect(errorOf([&] { loadText(d.gltf(), "cycle.gltf"); }), {"cycle.gltf", "nodes[0]", "cycle"});
+        expect(errorOf([&] { loadText(d.gltf(), "cycle.gltf"); }), {"cycle.gltf", "/nodes/0", "cycle"});
         d.j["nodes"][0]["children"] = {1};
         d.j["nodes"].push_back({{"children", {0}}});
-        expect(errorOf([&] { loadText(d.gltf(), "cycle.gltf"); }), {"cycle.gltf", "nodes[", "cycle"});
+        expect(errorOf([&] { loadText(d.gltf(), "cycle.gltf"); }), {"cycle.gltf", "/nodes/", "cycle"});
         d = triangleDoc();
         d.j["nodes"][0]["children"] = {2};
         d.j["nodes"].push_back({{"children", {2}}});
         d.j["nodes"].push_back(json::object());
-        expect(errorOf([&] { loadText(d.gltf(), "parents.gltf"); }), {"parents.gltf", "nodes[2]", "two parents"});
+        expect(errorOf([&] { loadText(d.gltf(), "parents.gltf"); }), {"parents.gltf", "/nodes/2", "two parents"});
         d = triangleDoc();
         d.j["scenes"][0]["nodes"] = {0, 0};
-        expect(errorOf([&] { loadText(d.gltf(), "twice.gltf"); }), {"twice.gltf", "nodes[0]"});
+        expect(errorOf([&] { loadText(d.gltf(), "twice.gltf"); }), {"twice.gltf", "/scenes/0/nodes/1", "listed twice"});
     }
     SECTION("bad transforms") {
         Doc d = triangleDoc();
         d.j["nodes"][0]["matrix"] = {1, 0, 0};
-        expect(errorOf([&] { loadText(d.gltf(), "tf.gltf"); }), {"tf.gltf", "nodes[0]", "matrix"});
+        expect(errorOf([&] { loadText(d.gltf(), "tf.gltf"); }), {"tf.gltf", "/nodes/0", "matrix"});
         d = triangleDoc();
         d.j["nodes"][0]["rotation"] = {0, 0, 0, 0};
-        expect(errorOf([&] { loadText(d.gltf(), "tf.gltf"); }), {"tf.gltf", "nodes[0]", "rotation"});
+        expect(errorOf([&] { loadText(d.gltf(), "tf.gltf"); }), {"tf.gltf", "/nodes/0", "rotation"});
     }
     SECTION("URIs outside the scene's folder are refused") {
         TempDir dir;
@@ -765,22 +935,22 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
             json doc = d.j;
             doc["buffers"] = json::array({{{"byteLength", 36}, {"uri", uri}}});
             const std::string path = dir.write("scene/dots.gltf", doc.dump()).string();
-            expect(errorOf([&] { loadGltf(path); }), {"dots.gltf", "buffers[0]", ".."});
+            expect(errorOf([&] { loadGltf(path); }), {"dots.gltf", "/buffers/0", ".."});
         }
         for (const char* uri : {"/etc/passwd", "file:///etc/passwd", "http://example.com/a.bin"}) {
             json doc = d.j;
             doc["buffers"] = json::array({{{"byteLength", 36}, {"uri", uri}}});
             const std::string path = dir.write("scene/abs.gltf", doc.dump()).string();
-            expect(errorOf([&] { loadGltf(path); }), {"abs.gltf", "buffers[0]"});
+            expect(errorOf([&] { loadGltf(path); }), {"abs.gltf", "/buffers/0"});
         }
         // In memory without a folder: no file access at all.
         json doc = d.j;
         doc["buffers"] = json::array({{{"byteLength", 36}, {"uri", "data.bin"}}});
-        expect(errorOf([&] { loadText(doc.dump(), "mem.gltf"); }), {"mem.gltf", "buffers[0]"});
+        expect(errorOf([&] { loadText(doc.dump(), "mem.gltf"); }), {"mem.gltf", "/buffers/0"});
     }
     SECTION("CVE-2022-3008: no shell expansion of image URIs") {
         TempDir dir;
-        const std::string poc = "{\"images\":[{\"uri\":\"a`echo iamhere > poc`\"}],\"asset\":{\"version\":\"\"}}";
+        const std::string poc = "{\"images\":[{\"uri\":\"a`echo iamhere > poc`\"}],\"asset\":{\"version\":\"2.0\"}}";
         const std::string path = dir.write("poc.gltf", poc).string();
         const auto cwd = fs::current_path();
         fs::current_path(dir.path);
@@ -795,7 +965,7 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
         json doc = d.j;
         doc["buffers"] = json::array({{{"byteLength", 36}, {"uri", "missing.bin"}}});
         const std::string path = dir.write("miss.gltf", doc.dump()).string();
-        expect(errorOf([&] { loadGltf(path); }), {"miss.gltf", "buffers[0]", "missing.bin"});
+        expect(errorOf([&] { loadGltf(path); }), {"miss.gltf", "/buffers/0", "missing.bin"});
         // An image is required only where the contract reads it: a base colour texture's, not a
         // metallic-roughness texture's (nor an image no texture uses).
         Doc e = triangleDoc();
@@ -810,14 +980,14 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
         CHECK_THAT(loaded.warnings[0], Catch::Contains("miss2.gltf") && Catch::Contains("missing.png"));
         e.j["materials"][0]["pbrMetallicRoughness"] = {{"baseColorTexture", {{"index", 0}}}};
         const std::string path3 = dir.write("miss3.gltf", e.gltf()).string();
-        expect(errorOf([&] { loadGltf(path3); }), {"miss3.gltf", "images[0]", "missing.png"});
+        expect(errorOf([&] { loadGltf(path3); }), {"miss3.gltf", "/images/0", "missing.png"});
     }
     SECTION("data URI shorter than byteLength") {
         Doc d = triangleDoc();
         json doc = d.j;
         doc["buffers"] =
             json::array({{{"byteLength", 1ull << 40}, {"uri", "data:application/octet-stream;base64,AAAA"}}});
-        expect(errorOf([&] { loadText(doc.dump(), "uri.gltf"); }), {"uri.gltf", "buffers[0]", "byteLength"});
+        expect(errorOf([&] { loadText(doc.dump(), "uri.gltf"); }), {"uri.gltf", "/buffers/0", "byteLength"});
     }
     SECTION("image bufferView out of range") {
         Doc d = triangleDoc();
@@ -826,14 +996,14 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
         d.j["textures"] = json::array({{{"source", 0}}});
         d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
         d.j["meshes"][0]["primitives"][0]["material"] = 0;
-        expect(errorOf([&] { loadText(d.gltf(), "img.gltf"); }), {"img.gltf", "images[0]", "bufferViews[1]"});
+        expect(errorOf([&] { loadText(d.gltf(), "img.gltf"); }), {"img.gltf", "/images/0", "/bufferViews/1"});
     }
     SECTION("undecodable image") {
         Doc d = triangleDoc();
         d.j["images"] = json::array({{{"uri", "data:image/png;base64," + base64({1, 2, 3, 4, 5, 6, 7, 8})}}});
         d.j["textures"] = json::array({{{"source", 0}}});
         d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
-        expect(errorOf([&] { loadText(d.gltf(), "img.gltf"); }), {"img.gltf", "images[0]", "decode"});
+        expect(errorOf([&] { loadText(d.gltf(), "img.gltf"); }), {"img.gltf", "/images/0", "decode"});
     }
     SECTION("PNG whose first IDAT chunk is empty") {  // stb_image 2.27 would memcpy to a null pointer
         std::vector<uint8_t> image = png(1, 1, 6, 8, {1, 2, 3, 4});
@@ -845,25 +1015,26 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
         d.j["images"] = json::array({{{"uri", "data:image/png;base64," + base64(image)}}});
         d.j["textures"] = json::array({{{"source", 0}}});
         d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
-        expect(errorOf([&] { loadText(d.gltf(), "idat.gltf"); }), {"idat.gltf", "images[0]", "IDAT"});
+        expect(errorOf([&] { loadText(d.gltf(), "idat.gltf"); }), {"idat.gltf", "/images/0", "IDAT"});
     }
     SECTION("bad material and light extras") {
         Doc d = triangleDoc();
         d.material({{"extras", {{"phong", {{"diffuse", {1, 2}}}}}}});
-        expect(errorOf([&] { loadText(d.gltf(), "ex.gltf"); }), {"ex.gltf", "materials[0]", "diffuse"});
+        expect(errorOf([&] { loadText(d.gltf(), "ex.gltf"); }), {"ex.gltf", "/materials/0", "diffuse"});
         d = triangleDoc();
         d.light({{"type", "point"}, {"extras", {{"phong", {{"attenuation", "x"}}}}}});
         d.j["nodes"][0]["extensions"]["KHR_lights_punctual"]["light"] = 0;
-        expect(errorOf([&] { loadText(d.gltf(), "ex.gltf"); }), {"ex.gltf", "lights[0]", "attenuation"});
+        expect(errorOf([&] { loadText(d.gltf(), "ex.gltf"); }), {"ex.gltf", "/lights/0", "attenuation"});
         d = triangleDoc();
         d.light({{"type", "spot"}, {"spot", json::object()}, {"extras", {{"phong", {{"shadows", 1}}}}}});
         d.j["nodes"][0]["extensions"]["KHR_lights_punctual"]["light"] = 0;
-        expect(errorOf([&] { loadText(d.gltf(), "ex.gltf"); }), {"ex.gltf", "lights[0]", "shadows", "boolean"});
+        expect(errorOf([&] { loadText(d.gltf(), "ex.gltf"); }), {"ex.gltf", "/lights/0", "shadows", "boolean"});
     }
     SECTION("unsupported required extension") {
         Doc d = triangleDoc();
-        d.j["extensionsRequired"] = {"KHR_draco_mesh_compression"};
-        expect(errorOf([&] { loadText(d.gltf(), "ext.gltf"); }), {"ext.gltf", "KHR_draco_mesh_compression"});
+        d.use("KHR_draco_mesh_compression", true);
+        expect(errorOf([&] { loadText(d.gltf(), "ext.gltf"); }),
+               {"ext.gltf: /extensionsRequired: ", "KHR_draco_mesh_compression", "not supported"});
     }
     SECTION("malformed GLB containers") {
         const std::vector<uint8_t> good = triangleDoc().glb();
@@ -1024,12 +1195,12 @@ TEST_CASE("a scene instancing too many triangles or vertices is refused before d
         // Non-indexed: 349525 triangles per node. Node k brings the total to (k + 1) * 349525,
         // which first exceeds 2^25 = 33554432 at k = 96.
         expect(errorOf([&] { loadText(instanced(100, false), "many.gltf"); }),
-               {"many.gltf: nodes[96]: ", "scene instances 34952500 triangles", "limit of 33554432"});
+               {"many.gltf: /nodes/96: ", "scene instances 34952500 triangles", "limit of 33554432"});
     }
     SECTION("vertices") {
         // One triangle per node, but every node transforms 2^20 vertices: 33 nodes are 34603008.
         expect(errorOf([&] { loadText(instanced(33, true), "verts.gltf"); }),
-               {"verts.gltf: nodes[32]: ", "scene instances 34603008 vertices", "limit of 33554432"});
+               {"verts.gltf: /nodes/32: ", "scene instances 34603008 vertices", "limit of 33554432"});
         const Scene s = loadText(instanced(32, true), "verts.gltf");  // exactly 2^25: at the limit, not over
         CHECK(s.instances.size() == 32);
         CHECK(s.geometries.size() == 1);  // the mesh is decoded once, whatever the number of nodes
@@ -1043,7 +1214,7 @@ TEST_CASE("a scene instancing too many triangles or vertices is refused before d
         d.scene({0, parent});
         // Depth first from the roots: nodes 0, 5, 1, 2, 3, 4; the sixth triangle is node 4's.
         expect(errorOf([&] { loadText(d.gltf(), "tree.gltf", {.triangles = 5}); }),
-               {"tree.gltf: nodes[4]: ", "scene instances 6 triangles", "limit of 5"});
+               {"tree.gltf: /nodes/4: ", "scene instances 6 triangles", "limit of 5"});
         CHECK(loadText(d.gltf(), "tree.gltf", {.triangles = 6}).instances.size() == 6);
     }
 }
@@ -1065,7 +1236,7 @@ TEST_CASE("decoded textures are held to a budget, checked from the image header 
     SECTION("every texture counts, also two that share one image") {
         CHECK(loadText(textured("image/bmp", image, 2), "tex.gltf", {.textureBytes = 2 * k4x4}).textures.size() == 2);
         expect(errorOf([&] { loadText(textured("image/bmp", image, 2), "tex.gltf", {.textureBytes = 2 * k4x4 - 1}); }),
-               {"tex.gltf: images[0]: ", "4x4", "672 bytes", "limit of 671 bytes"});
+               {"tex.gltf: /images/0: ", "4x4", "672 bytes", "limit of 671 bytes"});
     }
     SECTION("a PNG header is charged before its data is decoded") {
         // The signature and IHDR of a 256x256 RGBA PNG, and no image data: decoding would fail, so
@@ -1075,9 +1246,9 @@ TEST_CASE("decoded textures are held to a budget, checked from the image header 
         header[18] = 1, header[19] = 0, header[22] = 1, header[23] = 0;  // width and height 256, big-endian
         header.resize(8 + 4 + 4 + 13 + 4);
         expect(errorOf([&] { loadText(textured("image/png", header, 1), "png.gltf", {.textureBytes = 1 << 20}); }),
-               {"png.gltf: images[0]: ", "256x256", "1.3 MiB", "limit of 1.0 MiB"});
+               {"png.gltf: /images/0: ", "256x256", "1.3 MiB", "limit of 1.0 MiB"});
         expect(errorOf([&] { loadText(textured("image/png", header, 1), "png.gltf"); }),
-               {"png.gltf: images[0]: ", "decode"});
+               {"png.gltf: /images/0: ", "decode"});
     }
     SECTION("a texture too large by itself is refused from its JPEG or BMP header") {
         std::vector<uint8_t> jpeg = jpeg4x4();
@@ -1087,11 +1258,11 @@ TEST_CASE("decoded textures are held to a budget, checked from the image header 
                 break;
             }
         expect(errorOf([&] { loadText(textured("image/jpeg", jpeg, 1), "jpg.gltf"); }),
-               {"jpg.gltf: images[0]: ", "image 40000x1 is too large", "32768 per side"});
+               {"jpg.gltf: /images/0: ", "image 40000x1 is too large", "32768 per side"});
         std::vector<uint8_t> wide = image;
         wide[18] = 0x40, wide[19] = 0x9C, wide[22] = 1;  // BITMAPINFOHEADER: width 40000, height 1 (little-endian)
         wide.resize(5000);  // the one bit per texel that an uncompressed BMP needs at least
         expect(errorOf([&] { loadText(textured("image/bmp", wide, 1), "bmp.gltf"); }),
-               {"bmp.gltf: images[0]: ", "image 40000x1 is too large"});
+               {"bmp.gltf: /images/0: ", "image 40000x1 is too large"});
     }
 }

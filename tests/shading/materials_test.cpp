@@ -278,8 +278,7 @@ TEST_CASE("KHR_mesh_quantization: normalized short positions and byte normals", 
         q.d.view(bytesOf(p), 8), kShort, 4, "VEC3", {{"normalized", true}, {"min", {-1, -1, -1}}, {"max", {1, 1, -1}}});
     q.primitive["attributes"]["NORMAL"] =
         q.d.accessor(q.d.view(bytesOf(n), 4), kByte, 4, "VEC3", {{"normalized", true}});
-    q.d.j["extensionsUsed"].push_back("KHR_mesh_quantization");
-    q.d.j["extensionsRequired"] = {"KHR_mesh_quantization"};
+    q.d.use("KHR_mesh_quantization", true);
     q.light({0, 0, 0}, {1, 1, 1}, {0, 0, 0});
     Scene scene = q.load({{"pbrMetallicRoughness", {{"baseColorFactor", {0.5, 0.25, 1, 1}}}}});
     REQUIRE(scene.instances.size() == 1);
@@ -302,12 +301,13 @@ TEST_CASE("Only the images the contract reads are required; unsupported required
     };
     // (Data URIs only: the document is loaded from memory without a folder, so a file URI cannot be read.)
     CHECK_THAT(errorOf({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}),
-               Catch::Contains("images[0]"));
+               Catch::Contains("/images/0"));
     CHECK_THAT(errorOf({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}, {"texCoord", 2}}}}}}),
                Catch::Contains("texCoord 2"));
     q.d.j["images"] = json::array({{{"bufferView", q.d.view({1, 2, 3, 4})}, {"mimeType", "image/png"}}});
     CHECK(errorOf({{"pbrMetallicRoughness", {{"metallicRoughnessTexture", {{"index", 0}}}}}}).empty());
-    q.d.j["extensionsRequired"] = {"KHR_materials_unlit", "KHR_materials_volume"};
+    q.d.use("KHR_materials_unlit", true);
+    q.d.use("KHR_materials_volume", true);
     CHECK_THAT(errorOf(json::object()), Catch::Contains("KHR_materials_volume"));
 }
 

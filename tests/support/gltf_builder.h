@@ -3,6 +3,7 @@
 // JPEG) they embed. Shared by tests/io/gltf_test.cpp and fuzz/corpus_seeds.h (the seed corpus, also
 // loaded by tests/io/fuzz_regression_test.cpp). Header-only; needs nlohmann/json and GLM.
 #pragma once
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <cstring>
@@ -216,8 +217,16 @@ struct Doc {
         j["materials"].push_back(m);
         return int(j["materials"].size() - 1);
     }
+    // Lists an extension in extensionsUsed (and in extensionsRequired if required), once.
+    void use(const std::string& extension, bool required = false) {
+        auto add = [&](json& names) {
+            if (std::find(names.begin(), names.end(), extension) == names.end()) names.push_back(extension);
+        };
+        add(j["extensionsUsed"]);
+        if (required) add(j["extensionsRequired"]);
+    }
     int light(json l) {
-        j["extensionsUsed"] = {"KHR_lights_punctual"};
+        use("KHR_lights_punctual");
         j["extensions"]["KHR_lights_punctual"]["lights"].push_back(l);
         return int(j["extensions"]["KHR_lights_punctual"]["lights"].size() - 1);
     }
