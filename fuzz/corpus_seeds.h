@@ -216,6 +216,7 @@ inline std::vector<Seed> generated() {
         d.j["meshes"][0]["primitives"].push_back({{"attributes", {{"POSITION", 0}}}, {"mode", 0}});
         d.j["meshes"][0]["primitives"].push_back({{"attributes", {{"POSITION", 0}}}, {"targets", {{{"POSITION", 0}}}}});
         d.j["textures"] = json::array({{{"extensions", {{"EXT_texture_webp", {{"source", 0}}}}}}});
+        d.use("EXT_texture_webp");
         d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}, {"texCoord", 1}}}}}});
         d.j["meshes"][0]["primitives"][0]["material"] = 0;
         const int l = d.light({{"type", "directional"}});

@@ -127,8 +127,7 @@ std::string percentDecode(const std::string& s) {
     return out;
 }
 
-// Checks buffers[].uri and images[].uri (data URIs are sized, file URIs must stay in the folder) and
-// bufferViews[].byteStride, on the raw JSON, so that the messages can name the object.
+// Checks buffers[].uri and images[].uri on the raw JSON: data URIs are sized, file URIs must stay in the folder.
 void checkDocument(const std::string& file, const Json& root, const std::string& baseDir) {
     auto check = [&](const char* array, bool isBuffer) {
         const auto it = root.find(array);
@@ -189,18 +188,6 @@ void checkDocument(const std::string& file, const Json& root, const std::string&
     };
     check("buffers", true);
     check("images", false);
-    // bufferView strides: tinygltf rejects bad ones too, but without naming the view.
-    if (const auto it = root.find("bufferViews"); it != root.end() && it->is_array())
-        for (size_t i = 0; i < it->size(); ++i) {
-            const Json& view = (*it)[i];
-            if (!view.is_object()) continue;
-            const auto stride = view.find("byteStride");
-            if (stride == view.end()) continue;
-            if (!stride->is_number_unsigned() || stride->get<uint64_t>() < 4 || stride->get<uint64_t>() > 252 ||
-                stride->get<uint64_t>() % 4 != 0)
-                fail(file, at("bufferViews", i),
-                     "byteStride " + clip(stride->dump()) + " is not a multiple of 4 in [4, 252]");
-        }
 }
 
 // Filesystem callbacks: no shell expansion, nothing outside the scene's folder.

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <initializer_list>
+#include <limits>
 #include <numbers>
 #include <string>
 
@@ -17,6 +18,8 @@ namespace tessera::gltf {
 namespace {
 
 using Json = nlohmann::json;
+
+constexpr size_t kMaxLights = 65536;  // a light costs every fragment it reaches; no real scene has more
 
 std::string pointerKey(std::string_view key) {  // RFC 6901: '~' -> "~0", '/' -> "~1"
     std::string out;
@@ -48,17 +51,23 @@ public:
 
     void run() {
         checkAsset();
-        for (const char* array : {"accessors", "animations", "buffers", "bufferViews", "cameras", "images",
+        // Buffers and views first: an accessor's layout is checked against them.
+        for (const char* array : {"buffers", "bufferViews", "accessors", "animations", "cameras", "images",
                                   "materials", "meshes", "nodes", "samplers", "scenes", "skins", "textures"})
             eachObject(root_, "", array, 1, [&](const Json& o, const std::string& p) { checkElement(array, o, p); });
         index(root_, "", "scene", "scenes");
         checkExtensionLists();
+        checkDeclared(root_, "");
         if (const Json* lights = lightsExtension()) {
             const std::string p = "/extensions/KHR_lights_punctual";
             if (!lights->is_object()) error(p, "is not an object");
             if (!lights->contains("lights")) error(p, "has no 'lights' array (KHR_lights_punctual requires it)");
             eachObject(*lights, p, "lights", 1, [&](const Json& o, const std::string& q) { checkLight(o, q); });
+            if (lightCount() > kMaxLights)
+                error(p + "/lights", std::to_string(lightCount()) + " lights, more than the limit of " +
+                                         std::to_string(kMaxLights));
         }
+        checkBufferUse();
     }
 
 private:
@@ -115,6 +124,9 @@ private:
     }
 
     // An integer in [lo, hi].
+    static constexpr double kMaxSize = 9007199254740991.0;  // 2^53 - 1, what a double holds exactly
+    static constexpr double kMaxInt = 2147483647.0;         // tinygltf keeps these in an int
+
     const Json* integer(const Json& o, const std::string& p, const char* key, double lo, double hi,
                         bool required = false) const {
         const Json* v = member(o, p, key, required);
@@ -280,7 +292,7 @@ private:
         const std::string_view a = array;
         if (a == "accessors") checkAccessor(o, p);
         else if (a == "animations") checkAnimation(o, p);
-        else if (a == "buffers") integer(o, p, "byteLength", 1, 9007199254740991.0, true);
+        else if (a == "buffers") integer(o, p, "byteLength", 1, kMaxSize, true);
         else if (a == "bufferViews") checkBufferView(o, p);
         else if (a == "cameras") checkCamera(o, p);
         else if (a == "images") checkImage(o, p);
@@ -297,27 +309,190 @@ private:
 
     void checkAccessor(const Json& o, const std::string& p) const {
         index(o, p, "bufferView", "bufferViews");
-        integer(o, p, "byteOffset", 0, 9007199254740991.0);
+        integer(o, p, "byteOffset", 0, kMaxSize);
         integerEnum(o, p, "componentType", kComponentTypes,
                     "5120 (BYTE), 5121 (UNSIGNED_BYTE), 5122 (SHORT), 5123 (UNSIGNED_SHORT), 5125 (UNSIGNED_INT), "
                     "5126 (FLOAT)",
                     true);
         boolean(o, p, "normalized");
-        integer(o, p, "count", 1, 9007199254740991.0, true);
+        integer(o, p, "count", 1, kMaxSize, true);
         stringEnum(o, p, "type", {"SCALAR", "VEC2", "VEC3", "VEC4", "MAT2", "MAT3", "MAT4"}, true);
         numbers(o, p, "max", 0);
         numbers(o, p, "min", 0);
         if (const Json* sparse = object(o, p, "sparse")) {
             const std::string q = p + "/sparse";
-            integer(*sparse, q, "count", 1, 9007199254740991.0, true);
+            const double count = numberOf(o.at("count"));
+            if (const Json* n = integer(*sparse, q, "count", 1, kMaxSize, true); numberOf(*n) > count)
+                error(q + "/count", clip(n->dump(), 40) + " is more than the accessor's count " + amount(count));
             const Json* idx = object(*sparse, q, "indices", true);
             index(*idx, q + "/indices", "bufferView", "bufferViews", true);
-            integer(*idx, q + "/indices", "byteOffset", 0, 9007199254740991.0);
+            integer(*idx, q + "/indices", "byteOffset", 0, kMaxInt);
             integerEnum(*idx, q + "/indices", "componentType", {5121, 5123, 5125},
                         "5121 (UNSIGNED_BYTE), 5123 (UNSIGNED_SHORT), 5125 (UNSIGNED_INT)", true);
             const Json* values = object(*sparse, q, "values", true);
             index(*values, q + "/values", "bufferView", "bufferViews", true);
-            integer(*values, q + "/values", "byteOffset", 0, 9007199254740991.0);
+            integer(*values, q + "/values", "byteOffset", 0, kMaxInt);
+        }
+        checkAccessorLayout(o, p);
+    }
+
+    static int componentSize(int componentType) {
+        return componentType == 5120 || componentType == 5121 ? 1 : componentType == 5122 || componentType == 5123 ? 2 : 4;
+    }
+    static int componentCount(const std::string& type) {
+        if (type == "SCALAR") return 1;
+        if (type == "MAT2") return 4;
+        if (type == "MAT3") return 9;  // MAT3 of 1- and 2-byte components has padded columns; see elementSize
+        if (type == "MAT4") return 16;
+        return type[3] - '0';  // VECn
+    }
+    // Bytes of one element, with the column padding glTF requires for MAT2 and MAT3 of small components.
+    static double elementSize(int componentType, const std::string& type) {
+        const int size = componentSize(componentType);
+        if (type == "MAT2" && size == 1) return 8;
+        if (type == "MAT3" && size < 4) return size == 1 ? 12 : 24;
+        return double(size) * componentCount(type);
+    }
+
+    // Where an accessor's elements lie must fit its bufferView, aligned to the component size, and a
+    // bufferView must fit its buffer: for every accessor, read or not (the validator's rule too).
+    void checkAccessorLayout(const Json& o, const std::string& p) const {
+        const int componentType = int(numberOf(o.at("componentType")));
+        const std::string& type = o.at("type").get_ref<const std::string&>();
+        const double size = componentSize(componentType), element = elementSize(componentType, type);
+        const double count = numberOf(o.at("count"));
+        const double offset = o.contains("byteOffset") ? numberOf(o.at("byteOffset")) : 0;
+        // A span of bytes [start, start + length) in bufferViews[view], checked and aligned.
+        auto fits = [&](const std::string& q, size_t viewIndex, double start, double length, const std::string& what) {
+            const Json& view = root_.at("bufferViews").at(viewIndex);
+            const double viewOffset = view.contains("byteOffset") ? numberOf(view.at("byteOffset")) : 0;
+            if (std::fmod(start + viewOffset, size) != 0)
+                error(q, "starts at byte " + amount(start + viewOffset) + " of its buffer, not a multiple of its " +
+                             amount(size) + "-byte components");
+            if (start + length > numberOf(view.at("byteLength")))
+                error(q, what + " (bytes " + amount(start) + " to " + amount(start + length) + ") exceed " +
+                             at("bufferViews", viewIndex) + "'s " + amount(numberOf(view.at("byteLength"))) + " bytes");
+        };
+        if (const auto v = o.find("bufferView"); v != o.end()) {
+            const size_t viewIndex = size_t(numberOf(*v));
+            const Json& view = root_.at("bufferViews").at(viewIndex);
+            const double stride = view.contains("byteStride") ? numberOf(view.at("byteStride")) : element;
+            if (stride < element)
+                error(p, at("bufferViews", viewIndex) + "'s byteStride " + amount(stride) + " is less than its " +
+                             amount(element) + "-byte elements");
+            fits(p, viewIndex, offset, stride * (count - 1) + element, amount(count) + " elements");
+        } else if (o.contains("byteOffset")) {
+            error(p + "/byteOffset", "is given without a bufferView");
+        }
+        if (const auto sparse = o.find("sparse"); sparse != o.end()) {
+            const double n = numberOf(sparse->at("count"));
+            const Json& indices = sparse->at("indices");
+            const Json& values = sparse->at("values");
+            const double indexSize = componentSize(int(numberOf(indices.at("componentType"))));
+            auto offsetOf = [&](const Json& part) {
+                return part.contains("byteOffset") ? numberOf(part.at("byteOffset")) : 0.0;
+            };
+            const Json& indexView = root_.at("bufferViews").at(size_t(numberOf(indices.at("bufferView"))));
+            if (std::fmod(offsetOf(indices) + offsetOf(indexView), indexSize) != 0)
+                error(p + "/sparse/indices", "is not aligned to its " + amount(indexSize) + "-byte components");
+            if (offsetOf(indices) + n * indexSize > numberOf(indexView.at("byteLength")))
+                error(p + "/sparse/indices", amount(n) + " indices exceed their bufferView");
+            fits(p + "/sparse/values", size_t(numberOf(values.at("bufferView"))), offsetOf(values), n * element,
+                 amount(n) + " values");
+        }
+    }
+
+    // bufferViews lie in their buffers; each serves one use (image, vertex, index or other data, such
+    // as a sparse accessor's), as its target says if it has one; views that two accessors of vertex
+    // attributes share have a byteStride.
+    void checkBufferUse() const {
+        const auto views = root_.find("bufferViews");
+        if (views == root_.end()) return;
+        for (size_t i = 0; i < views->size(); ++i) {
+            const Json& view = (*views)[i];
+            const Json& buffer = root_.at("buffers").at(size_t(numberOf(view.at("buffer"))));
+            const double offset = view.contains("byteOffset") ? numberOf(view.at("byteOffset")) : 0;
+            if (offset + numberOf(view.at("byteLength")) > numberOf(buffer.at("byteLength")))
+                error(at("bufferViews", i), "bytes " + amount(offset) + " to " + amount(offset + numberOf(view.at("byteLength"))) +
+                                                " exceed " + at("buffers", size_t(numberOf(view.at("buffer")))) +
+                                                "'s byteLength " + amount(numberOf(buffer.at("byteLength"))));
+        }
+        enum Use { None, Image, Vertex, Index, Other };
+        static constexpr const char* kUseNames[] = {"", "image", "vertex", "index", "sparse accessor"};
+        std::vector<Use> useOf(views->size(), None);
+        std::vector<std::string> firstUser(views->size());
+        std::vector<int> accessorsOf(views->size(), 0);
+        auto use = [&](const Json& viewIndex, Use u, const std::string& user) {
+            const size_t view = size_t(numberOf(viewIndex));
+            if (useOf[view] == None) {
+                if (const auto t = (*views)[view].find("target"); t != (*views)[view].end()) {
+                    const Use targetUse = numberOf(*t) == 34962 ? Vertex : Index;
+                    if (u != targetUse)
+                        error(user, "reads " + at("bufferViews", view) + " as " + kUseNames[u] + " data, but its target says " +
+                                        kUseNames[targetUse] + " data");
+                }
+                useOf[view] = u, firstUser[view] = user;
+            } else if (useOf[view] != u) {
+                error(user, "reads " + at("bufferViews", view) + " as " + kUseNames[u] + " data, which " + firstUser[view] +
+                                " reads as " + kUseNames[useOf[view]] + " data");
+            }
+        };
+        if (const auto images = root_.find("images"); images != root_.end())
+            for (size_t i = 0; i < images->size(); ++i)
+                if (const auto v = (*images)[i].find("bufferView"); v != (*images)[i].end())
+                    use(*v, Image, at("images", i) + "/bufferView");
+        const auto accessors = root_.find("accessors");
+        if (accessors == root_.end()) return;
+        for (size_t i = 0; i < accessors->size(); ++i) {
+            const Json& a = (*accessors)[i];
+            if (const auto v = a.find("bufferView"); v != a.end()) ++accessorsOf[size_t(numberOf(*v))];
+            if (const auto sparse = a.find("sparse"); sparse != a.end())
+                for (const char* part : {"indices", "values"})
+                    use(sparse->at(part).at("bufferView"), Other, at("accessors", i) + "/sparse/" + part);
+        }
+        const auto meshes = root_.find("meshes");
+        if (meshes == root_.end()) return;
+        for (size_t m = 0; m < meshes->size(); ++m) {
+            const Json& primitives = (*meshes)[m].at("primitives");
+            for (size_t k = 0; k < primitives.size(); ++k) {
+                const std::string q = at("meshes", m) + at("primitives", k);
+                auto check = [&](const Json& index, const std::string& r, Use u) {
+                    const Json& accessor = (*accessors)[size_t(numberOf(index))];
+                    const auto v = accessor.find("bufferView");
+                    if (v == accessor.end()) return;
+                    use(*v, u, r);
+                    const size_t view = size_t(numberOf(*v));
+                    if (u == Vertex && accessorsOf[view] > 1 && !(*views)[view].contains("byteStride"))
+                        error(r, at("bufferViews", view) + " is shared by " + std::to_string(accessorsOf[view]) +
+                                     " accessors, so glTF requires it to have a byteStride");
+                };
+                for (const auto& [name, value] : primitives[k].at("attributes").items())
+                    check(value, q + "/attributes/" + pointerKey(name), Vertex);
+                if (const auto i = primitives[k].find("indices"); i != primitives[k].end()) check(*i, q + "/indices", Index);
+            }
+        }
+    }
+
+    // Every extension object outside extras is named in extensionsUsed.
+    void checkDeclared(const Json& v, const std::string& p) const {
+        if (v.is_array()) {
+            for (size_t i = 0; i < v.size(); ++i) checkDeclared(v[i], p + "/" + std::to_string(i));
+            return;
+        }
+        if (!v.is_object()) return;
+        for (const auto& [key, value] : v.items()) {
+            if (key == "extras") continue;  // free-form
+            const std::string q = p + "/" + pointerKey(key);
+            if (key == "extensions" && value.is_object()) {
+                const auto used = root_.find("extensionsUsed");
+                for (const auto& [name, extension] : value.items()) {
+                    if (used == root_.end() || std::find(used->begin(), used->end(), name) == used->end())
+                        error(q + "/" + pointerKey(name), "is not declared in /extensionsUsed");
+                    checkDeclared(extension, q + "/" + pointerKey(name));
+                }
+                continue;
+            }
+            checkDeclared(value, q);
         }
     }
 
@@ -339,8 +514,10 @@ private:
 
     void checkBufferView(const Json& o, const std::string& p) const {
         index(o, p, "buffer", "buffers", true);
-        integer(o, p, "byteOffset", 0, 9007199254740991.0);
-        integer(o, p, "byteLength", 1, 9007199254740991.0, true);
+        integer(o, p, "byteOffset", 0, kMaxSize);
+        integer(o, p, "byteLength", 1, kMaxSize, true);
+        if (const Json* stride = integer(o, p, "byteStride", 4, 252); stride && numberOf(*stride) / 4 != std::floor(numberOf(*stride) / 4))
+            error(p + "/byteStride", clip(stride->dump(), 40) + " is not a multiple of 4");
         integerEnum(o, p, "target", {34962, 34963}, "34962 (ARRAY_BUFFER), 34963 (ELEMENT_ARRAY_BUFFER)");
     }
 
@@ -366,7 +543,7 @@ private:
     void checkImage(const Json& o, const std::string& p) const {
         string(o, p, "uri");
         index(o, p, "bufferView", "bufferViews");
-        string(o, p, "mimeType");  // the schema allows any string beside image/jpeg and image/png
+        stringEnum(o, p, "mimeType", {"image/jpeg", "image/png", "image/bmp"});  // BMP: docs/scene-and-lighting.md
         if (o.contains("uri") == o.contains("bufferView"))
             error(p, "needs exactly one of 'uri' and 'bufferView'");
         if (o.contains("bufferView") && !o.contains("mimeType"))
@@ -378,14 +555,14 @@ private:
         if (!info) return;
         const std::string q = p + "/" + key;
         index(*info, q, "index", "textures", true);
-        integer(*info, q, "texCoord", 0, 9007199254740991.0);
+        integer(*info, q, "texCoord", 0, kMaxInt);
         if (const Json* ext = object(*info, q, "extensions"))
             if (const Json* t = object(*ext, q + "/extensions", "KHR_texture_transform")) {
                 const std::string r = q + "/extensions/KHR_texture_transform";
                 numbers(*t, r, "offset", 2);
                 number(*t, r, "rotation", -INFINITY, INFINITY);
                 numbers(*t, r, "scale", 2);
-                integer(*t, r, "texCoord", 0, 9007199254740991.0);
+                integer(*t, r, "texCoord", 0, kMaxInt);
             }
     }
 
@@ -423,12 +600,27 @@ private:
         object(*ext, q, "KHR_materials_unlit");
     }
 
+    static bool isAttributeName(std::string_view name) {
+        if (name == "POSITION" || name == "NORMAL" || name == "TANGENT" || (!name.empty() && name[0] == '_')) return true;
+        for (std::string_view prefix : {"TEXCOORD_", "COLOR_", "JOINTS_", "WEIGHTS_"}) {
+            if (name.substr(0, prefix.size()) != prefix) continue;
+            const std::string_view n = name.substr(prefix.size());
+            return !n.empty() && n.find_first_not_of("0123456789") == std::string_view::npos && (n.size() == 1 || n[0] != '0');
+        }
+        return false;
+    }
+
     void checkMesh(const Json& o, const std::string& p) const {
         eachObject(o, p, "primitives", 1, [&](const Json& prim, const std::string& q) {
             const Json* attributes = object(prim, q, "attributes", true);
             if (attributes->empty()) error(q + "/attributes", "is empty (glTF requires at least one attribute)");
-            for (const auto& [name, value] : attributes->items())
+            for (const auto& [name, value] : attributes->items()) {
+                if (!isAttributeName(name))
+                    error(q + "/attributes/" + pointerKey(name),
+                          "is not a glTF attribute name (POSITION, NORMAL, TANGENT, TEXCOORD_n, COLOR_n, JOINTS_n, "
+                          "WEIGHTS_n, or _application_specific)");
                 indexInto(value, q + "/attributes/" + pointerKey(name), countOf("accessors"), "/accessors");
+            }
             index(prim, q, "indices", "accessors");
             index(prim, q, "material", "materials");
             integerEnum(prim, q, "mode", {0, 1, 2, 3, 4, 5, 6},
@@ -452,6 +644,18 @@ private:
         numbers(o, p, "scale", 3);
         numbers(o, p, "translation", 3);
         numbers(o, p, "weights", 0);
+        if (o.contains("matrix")) {
+            for (const char* trs : {"translation", "rotation", "scale"})
+                if (o.contains(trs)) error(p, std::string("has both a matrix and a ") + trs);
+            checkDecomposable(o.at("matrix"), p + "/matrix");
+        }
+        if (const auto r = o.find("rotation"); r != o.end()) {
+            double norm = 0;
+            for (const Json& c : *r) norm += numberOf(c) * numberOf(c);
+            // The validator's tolerance on the length (not its square), so that the two agree.
+            if (std::fabs(std::sqrt(norm) - 1) > 0.00769)
+                error(p + "/rotation", "is not a unit quaternion (length " + clip(Json(std::sqrt(norm)).dump(), 24) + ")");
+        }
         const Json* ext = object(o, p, "extensions");
         if (!ext) return;
         if (const Json* light = object(*ext, p + "/extensions", "KHR_lights_punctual")) {
@@ -459,6 +663,32 @@ private:
             if (const Json* v = member(*light, q, "light", true))
                 indexInto(*v, q + "/light", lightCount(), "/extensions/KHR_lights_punctual/lights");
         }
+    }
+
+    // glTF requires a node matrix to be a translation, a rotation and a scale: an affine last row and
+    // three mutually orthogonal columns, none of them zero.
+    void checkDecomposable(const Json& matrix, const std::string& p) const {
+        double m[16];
+        for (int i = 0; i < 16; ++i) m[i] = numberOf(matrix[size_t(i)]);
+        for (int i = 0; i < 16; ++i)  // Tessera draws in float, as the validator decomposes
+            if (std::fabs(m[i]) > double(std::numeric_limits<float>::max()))
+                error(p + "/" + std::to_string(i), "is beyond float range");
+        if (m[3] != 0 || m[7] != 0 || m[11] != 0 || m[15] != 1)
+            error(p, "is not a translation, rotation and scale: its last row is not (0, 0, 0, 1)");
+        for (int a = 0; a < 3; ++a)  // as the validator decomposes it: a zero scale leaves no rotation to find
+            if (m[4 * a] == 0 && m[4 * a + 1] == 0 && m[4 * a + 2] == 0)
+                error(p, "is not a translation, rotation and scale: column " + std::to_string(a) +
+                             " is zero (a zero scale belongs in 'scale', with 'rotation' beside it)");
+        for (int a = 0; a < 3; ++a)
+            for (int b = a + 1; b < 3; ++b) {
+                const double* u = m + 4 * a;
+                const double* v = m + 4 * b;
+                const double dot = u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+                const double lengths = std::sqrt((u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
+                if (!(std::fabs(dot) <= 1e-4 * lengths))
+                    error(p, "is not a translation, rotation and scale: columns " + std::to_string(a) + " and " +
+                                 std::to_string(b) + " are not orthogonal (it shears)");
+            }
     }
 
     void checkSampler(const Json& o, const std::string& p) const {

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "support/gltf_builder.h"
+#include "support/gltf_corpus.h"
 #include "tessera/gltf.h"
 #include "tessera/scene.h"
 #include "tessera/detail/vertex.h"  // triangleCount
@@ -28,8 +29,7 @@ namespace {
 
 const double kSqrtHalf = std::sqrt(0.5);
 
-// loadGltfFromMemory, recorded for the validator oracle when TESSERA_GLTF_CORPUS is set (support/gltf_corpus.h,
-// force-included by tests/CMakeLists.txt).
+// loadGltfFromMemory, recorded for the validator oracle when TESSERA_GLTF_CORPUS is set (support/gltf_corpus.h).
 Scene loadText(const std::string& text, const std::string& name = "test.gltf", const LoadLimits& limits = {}) {
     const auto* data = reinterpret_cast<const unsigned char*>(text.data());
     return tessera::test::loadAndRecord(name, data, text.size(), limits);
@@ -494,7 +494,10 @@ TEST_CASE("files that break the glTF schema are refused with the JSON pointer of
          },
          "/nodes/1/extensions/KHR_lights_punctual/light", "1 does not exist in /extensions/KHR_lights_punctual/lights"},
         {"the extension has a lights array",
-         [](Doc& d) { d.j["extensions"]["KHR_lights_punctual"] = json::object(); },
+         [](Doc& d) {
+             d.use("KHR_lights_punctual");
+             d.j["extensions"]["KHR_lights_punctual"] = json::object();
+         },
          "/extensions/KHR_lights_punctual", "no 'lights' array"},
         // The document.
         {"asset is required", [](Doc& d) { d.j.erase("asset"); }, "/", "'asset' is missing"},
@@ -572,6 +575,79 @@ TEST_CASE("files that break the glTF schema are refused with the JSON pointer of
              d.j["meshes"][0]["primitives"][0]["material"] = d.material({{"emissiveTexture", json::object()}});
          },
          "/materials/0/emissiveTexture", "'index' is missing"},
+        // What tinygltf keeps in an int.
+        {"texCoord fits an int (tinygltf would read 4294967297 as 1)",
+         [](Doc& d) {
+             d.j["meshes"][0]["primitives"][0]["material"] =
+                 d.material({{"emissiveTexture", {{"index", 0}, {"texCoord", 4294967297ull}}}});
+             d.j["images"] = json::array({{{"uri", "a.png"}}});
+             d.j["textures"] = json::array({{{"source", 0}}});
+         },
+         "/materials/0/emissiveTexture/texCoord", "4294967297 is outside [0, 2147483647]"},
+        // Extensions and the data's layout.
+        {"an extension object is declared in extensionsUsed",
+         [](Doc& d) { d.j["nodes"][0]["extensions"]["EXT_mesh_gpu_instancing"] = json::object(); },
+         "/nodes/0/extensions/EXT_mesh_gpu_instancing", "is not declared in /extensionsUsed"},
+        {"a node matrix does not shear",
+         [](Doc& d) { d.j["nodes"][0]["matrix"] = {1, 0, 0, 0, 1, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}; },
+         "/nodes/0/matrix", "columns 0 and 1 are not orthogonal"},
+        {"a node matrix has no zero column",
+         [](Doc& d) { d.j["nodes"][0]["matrix"] = {1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1}; },
+         "/nodes/0/matrix", "column 1 is zero"},
+        {"a node matrix is affine",
+         [](Doc& d) { d.j["nodes"][0]["matrix"] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 2}; },
+         "/nodes/0/matrix", "last row is not (0, 0, 0, 1)"},
+        {"a node has a matrix or TRS, not both",
+         [](Doc& d) {
+             d.j["nodes"][0]["matrix"] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+             d.j["nodes"][0]["scale"] = {1, 1, 1};
+         },
+         "/nodes/0", "has both a matrix and a scale"},
+        {"a rotation is a unit quaternion", [](Doc& d) { d.j["nodes"][0]["rotation"] = {0, 0, 0, 0.9}; },
+         "/nodes/0/rotation", "is not a unit quaternion (length 0.9)"},
+        {"an image's mimeType",
+         [](Doc& d) { d.j["images"] = json::array({{{"uri", "a.png"}, {"mimeType", "image/gif"}}}); },
+         "/images/0/mimeType", "\"image/gif\" is not one of image/jpeg, image/png, image/bmp"},
+        {"attribute names", [](Doc& d) { d.j["meshes"][0]["primitives"][0]["attributes"]["NORMAM"] = 0; },
+         "/meshes/0/primitives/0/attributes/NORMAM", "is not a glTF attribute name"},
+        {"an accessor's byteOffset needs a bufferView",
+         [](Doc& d) {
+             d.j["accessors"][0].erase("bufferView");
+             d.j["accessors"][0]["byteOffset"] = 0;
+         },
+         "/accessors/0/byteOffset", "is given without a bufferView"},
+        {"an accessor is aligned to its components", [](Doc& d) { d.j["bufferViews"][0]["byteOffset"] = 2; },
+         "/accessors/0", "starts at byte 2 of its buffer, not a multiple of its 4-byte components"},
+        {"image data is not vertex data",
+         [](Doc& d) { d.j["images"] = json::array({{{"bufferView", 0}, {"mimeType", "image/png"}}}); },
+         "/meshes/0/primitives/0/attributes/POSITION",
+         "reads /bufferViews/0 as vertex data, which /images/0/bufferView reads as image data"},
+        {"a bufferView's target is its use",
+         [](Doc& d) { d.j["bufferViews"][0]["target"] = 34963; }, "/meshes/0/primitives/0/attributes/POSITION",
+         "reads /bufferViews/0 as vertex data, but its target says index data"},
+        {"a node matrix is within float range",
+         [](Doc& d) { d.j["nodes"][0]["matrix"] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -1e300, 0, 1}; },
+         "/nodes/0/matrix/13", "is beyond float range"},
+        {"two attributes sharing a bufferView need a byteStride",
+         [](Doc& d) {
+             d.j["accessors"].push_back(d.j["accessors"][0]);
+             d.j["meshes"][0]["primitives"][0]["attributes"]["NORMAL"] = 1;
+         },
+         "/meshes/0/primitives/0/attributes/NORMAL", "/bufferViews/0 is shared by 2 accessors"},
+        {"sparse.count <= count",
+         [](Doc& d) {
+             const int indices = d.view({0, 0, 0, 0});
+             d.j["accessors"][0]["sparse"] = {{"count", 4294967297ull},
+                                              {"indices", {{"bufferView", indices}, {"componentType", 5121}}},
+                                              {"values", {{"bufferView", 0}}}};
+         },
+         "/accessors/0/sparse/count", "4294967297 is more than the accessor's count 3"},
+        {"lights per scene are capped",
+         [](Doc& d) {
+             d = litTriangle({{"type", "directional"}});
+             for (int i = 0; i < 65536; ++i) d.j["extensions"]["KHR_lights_punctual"]["lights"].push_back({{"type", "point"}});
+         },
+         "/extensions/KHR_lights_punctual/lights", "65537 lights, more than the limit of 65536"},
     };
     for (const SchemaCase& c : cases) {
         DYNAMIC_SECTION(c.rule) {
@@ -796,10 +872,10 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
         Doc d = triangleDoc();
         d.j["accessors"][0]["count"] = 4;  // 48 bytes in a 36-byte view
         expect(errorOf([&] { loadText(d.gltf(), "acc.gltf"); }),
-               {"acc.gltf", "/accessors/0", "/bufferViews/0", "/meshes/0/primitives/0"});
+               {"acc.gltf: /accessors/0: ", "4 elements (bytes 0 to 48) exceed /bufferViews/0's 36 bytes"});
         d.j["accessors"][0]["count"] = 3;
         d.j["accessors"][0]["byteOffset"] = 4;  // 4 + 36 > 36
-        expect(errorOf([&] { loadText(d.gltf(), "acc.gltf"); }), {"acc.gltf", "/accessors/0", "exceeds"});
+        expect(errorOf([&] { loadText(d.gltf(), "acc.gltf"); }), {"acc.gltf: /accessors/0: ", "exceed"});
         d.j["accessors"][0]["byteOffset"] = 18446744073709551612ull;  // wraps a naive sum
         expect(errorOf([&] { loadText(d.gltf(), "acc.gltf"); }), {"acc.gltf"});
         d.j["accessors"][0]["byteOffset"] = 0;
@@ -809,7 +885,7 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
     SECTION("bufferView beyond its buffer") {
         Doc d = triangleDoc();
         d.j["bufferViews"][0]["byteLength"] = 40;
-        expect(errorOf([&] { loadText(d.gltf(), "view.gltf"); }), {"view.gltf", "/bufferViews/0", "/buffers/0"});
+        expect(errorOf([&] { loadText(d.gltf(), "view.gltf"); }), {"view.gltf: /bufferViews/0: ", "exceed /buffers/0's byteLength 36"});
         d.j["bufferViews"][0]["byteLength"] = 36;
         d.j["bufferViews"][0]["byteOffset"] = 18446744073709551600ull;
         expect(errorOf([&] { loadText(d.gltf(), "view.gltf"); }), {"view.gltf"});
@@ -817,7 +893,7 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
     SECTION("bad byteStride") {
         Doc d = triangleDoc();
         d.j["bufferViews"][0]["byteStride"] = 2;
-        expect(errorOf([&] { loadText(d.gltf(), "stride.gltf"); }), {"stride.gltf", "/bufferViews/0", "byteStride"});
+        expect(errorOf([&] { loadText(d.gltf(), "stride.gltf"); }), {"stride.gltf: /bufferViews/0/byteStride: ", "2 is outside [4, 252]"});
         d.j["bufferViews"][0]["byteStride"] = 8;  // smaller than a VEC3 float
         expect(errorOf([&] { loadText(d.gltf(), "stride.gltf"); }), {"stride.gltf", "/accessors/0", "byteStride"});
     }
@@ -996,7 +1072,7 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
         d.j["textures"] = json::array({{{"source", 0}}});
         d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
         d.j["meshes"][0]["primitives"][0]["material"] = 0;
-        expect(errorOf([&] { loadText(d.gltf(), "img.gltf"); }), {"img.gltf", "/images/0", "/bufferViews/1"});
+        expect(errorOf([&] { loadText(d.gltf(), "img.gltf"); }), {"img.gltf: /bufferViews/1: ", "exceed /buffers/0"});
     }
     SECTION("undecodable image") {
         Doc d = triangleDoc();

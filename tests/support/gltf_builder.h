@@ -213,7 +213,8 @@ struct Doc {
         j["scenes"] = json::array({{{"nodes", nodes}}});
         j["scene"] = 0;
     }
-    int material(json m) {
+    int material(json m) {  // its extensions are declared
+        declareExtensions(m);
         j["materials"].push_back(m);
         return int(j["materials"].size() - 1);
     }
@@ -224,6 +225,17 @@ struct Doc {
         };
         add(j["extensionsUsed"]);
         if (required) add(j["extensionsRequired"]);
+    }
+    // Declares (use) every extension that v or any object within it (extras aside) carries.
+    void declareExtensions(const json& v) {
+        if (v.is_array())
+            for (const json& e : v) declareExtensions(e);
+        if (!v.is_object()) return;
+        for (const auto& [key, value] : v.items()) {
+            if (key == "extensions" && value.is_object())
+                for (const auto& [name, extension] : value.items()) use(name);
+            if (key != "extras") declareExtensions(value);
+        }
     }
     int light(json l) {
         use("KHR_lights_punctual");
