@@ -17,9 +17,6 @@ target_compile_definitions(tessera_tests PRIVATE
 # copy in its own namespace (simdtest_<isa>), and simd_test.cpp checks the copies the CPU can run.
 tessera_add_isa_objects(tessera_tests SOURCE support/simd_errors.cpp NAMESPACE simdtest ISAS avx2 avx512
                         ENCLOSING tessera::test)
-# gltf_test.cpp's loadText and loadBytes record what they load for the validator oracle (below) through
-# support/gltf_corpus.h, force-included so that the helpers are the file's only change.
-set_source_files_properties(io/gltf_test.cpp PROPERTIES COMPILE_OPTIONS "-include;${CMAKE_CURRENT_SOURCE_DIR}/support/gltf_corpus.h")
 catch_discover_tests(tessera_tests)
 # The kernels of the narrower instruction sets (the default run uses the widest this CPU has).
 foreach(isa avx2 sse4 baseline)

@@ -8,7 +8,6 @@
 //
 // <test> is the Catch test case's name made file-safe, <hash> the FNV-1a hash of the name and the bytes,
 // so a document loaded twice is written once. Without the variable this is loadGltfFromMemory alone.
-// tests/CMakeLists.txt force-includes this header into gltf_test.cpp (-include), whose helpers call it.
 #pragma once
 #include <catch2/catch.hpp>
 
