@@ -792,7 +792,7 @@ Scene load(const std::string& name, const unsigned char* data, size_t size, cons
     tinygltf::Model model;
     Scene scene;
     scene.name = name;
-    parseDocument(name, data, size, baseDir, file, model, scene.warnings);
+    parseDocument(name, data, size, baseDir, limits.documentBytes, file, model, scene.warnings);
     Loader(name, model, scene, limits).run();
     return scene;
 }

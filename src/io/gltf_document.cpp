@@ -4,6 +4,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -104,6 +105,120 @@ void checkJsonDepth(const std::string& file, std::string_view text) {
             --depth;
         }
     }
+}
+
+// What tinygltf 2.7.0 will hold once it has parsed the text, estimated on the raw JSON with a SAX pass (no
+// DOM): its struct per glTF object (a Node is 456 bytes however empty its JSON "{}" is), a 152-byte
+// tinygltf::Value per value under extras and extensions, and its own JSON DOM of the text. Refused
+// above limitBytes before anything is built, naming the array that costs most.
+class ParsedSize : public nlohmann::json_sax<Json> {
+public:
+    double total = 0;
+    std::map<std::string, double> perArray;  // by top-level member
+    std::map<std::string, uint64_t> objectsPerArray;
+
+    bool null() override { return value(0); }
+    bool boolean(bool) override { return value(0); }
+    bool number_integer(number_integer_t) override { return value(8); }
+    bool number_unsigned(number_unsigned_t) override { return value(8); }
+    bool number_float(number_float_t, const string_t&) override { return value(8); }
+    bool string(string_t& s) override { return value(double(s.size())); }
+    bool binary(binary_t&) override { return value(0); }
+    bool key(string_t& k) override {
+        key_ = k;
+        add(kMapNode);
+        return true;
+    }
+    bool start_object(std::size_t) override { return open(true); }
+    bool end_object() override { return close(); }
+    bool start_array(std::size_t) override { return open(false); }
+    bool end_array() override { return close(); }
+    bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override { return false; }
+
+private:
+    enum class Role { Root, TopArray, Element, Free, Other };
+    struct Frame {
+        Role role;
+        std::string name;  // TopArray and Element: the top-level array ("meshes"); nested arrays: "meshes/primitives"
+        bool object;
+    };
+    static constexpr double kDomValue = 16, kMapNode = 64, kValue = sizeof(tinygltf::Value);
+    std::vector<Frame> stack_;
+    std::string key_;
+    std::string top_;  // the top-level member being read
+
+    void add(double bytes) {
+        total += bytes;
+        if (!top_.empty()) perArray[top_] += bytes;
+    }
+    bool free() const { return !stack_.empty() && stack_.back().role == Role::Free; }
+    bool value(double bytes) {
+        add(kDomValue + bytes + (free() ? kValue : 0));
+        return true;
+    }
+    static double structSize(const std::string& array) {
+        static const std::map<std::string, double> sizes = {
+            {"accessors", sizeof(tinygltf::Accessor)},   {"animations", sizeof(tinygltf::Animation)},
+            {"buffers", sizeof(tinygltf::Buffer)},       {"bufferViews", sizeof(tinygltf::BufferView)},
+            {"cameras", sizeof(tinygltf::Camera)},       {"images", sizeof(tinygltf::Image)},
+            {"materials", sizeof(tinygltf::Material)},   {"meshes", sizeof(tinygltf::Mesh)},
+            {"nodes", sizeof(tinygltf::Node)},           {"samplers", sizeof(tinygltf::Sampler)},
+            {"scenes", sizeof(tinygltf::Scene)},         {"skins", sizeof(tinygltf::Skin)},
+            {"textures", sizeof(tinygltf::Texture)},     {"meshes/primitives", sizeof(tinygltf::Primitive)},
+            {"animations/channels", sizeof(tinygltf::AnimationChannel)},
+            {"animations/samplers", sizeof(tinygltf::AnimationSampler)},
+            {"extensions/KHR_lights_punctual/lights", sizeof(tinygltf::Light)}};
+        const auto it = sizes.find(array);
+        return it == sizes.end() ? 0 : it->second;
+    }
+    bool open(bool object) {
+        const std::string k = std::exchange(key_, std::string());
+        Frame f{Role::Other, "", object};
+        if (stack_.empty()) {
+            f.role = Role::Root;
+        } else {
+            const Frame& parent = stack_.back();
+            if (parent.role == Role::Root) top_ = k;
+            if (parent.role == Role::Free || k == "extras" ||
+                (k == "extensions" && !(parent.role == Role::Root && object))) {
+                f.role = Role::Free;  // free-form: tinygltf::Value trees
+            } else if (!object && (parent.role == Role::Root || parent.role == Role::Element)) {
+                f.role = Role::TopArray, f.name = parent.role == Role::Root ? k : parent.name + "/" + k;
+            } else if (object && parent.role == Role::TopArray) {
+                f.role = Role::Element, f.name = parent.name;
+                ++objectsPerArray[parent.name];
+            } else if (parent.role == Role::Root && k == "extensions") {
+                f.role = Role::Element, f.name = "extensions";  // the root's: KHR_lights_punctual's lights below
+            } else if (parent.role == Role::Element && parent.name.rfind("extensions", 0) == 0 && object) {
+                f.role = Role::Element, f.name = parent.name + "/" + k;
+            }
+        }
+        add(kDomValue + (object ? kMapNode : 0) + (f.role == Role::Free ? kValue : 0) +
+            (f.role == Role::Element ? structSize(f.name) : 0));
+        stack_.push_back(f);
+        return true;
+    }
+    bool close() {
+        stack_.pop_back();
+        if (stack_.size() == 1) top_.clear();
+        return true;
+    }
+};
+
+void checkParsedSize(const std::string& file, std::string_view text, uint64_t limitBytes) {
+    ParsedSize size;
+    Json::sax_parse(text.begin(), text.end(), &size);  // a syntax error stops it; the DOM parse reports it
+    if (size.total <= double(limitBytes)) return;
+    const auto worst = std::max_element(size.perArray.begin(), size.perArray.end(),
+                                        [](const auto& a, const auto& b) { return a.second < b.second; });
+    const std::string document = "the document would take " + sizeText(size.total) + " once parsed, over the limit of " +
+                                 sizeText(double(limitBytes)) + " (LoadLimits::documentBytes)";
+    if (worst == size.perArray.end()) fail(file, "", document);
+    const auto objects = size.objectsPerArray.find(worst->first);
+    const std::string count = objects == size.objectsPerArray.end()
+                                  ? std::string()
+                                  : std::to_string(objects->second) + (objects->second == 1 ? " object, " : " objects, ");
+    fail(file, "/" + worst->first, count + sizeText(worst->second) + " of it: " + document);
 }
 
 std::string percentDecode(const std::string& s) {
@@ -258,12 +373,14 @@ bool deferImage(tinygltf::Image* image, const int, std::string*, std::string*, i
 }  // namespace
 
 void parseDocument(const std::string& name, const unsigned char* data, size_t size, const std::string& baseDir,
-                   std::vector<unsigned char>* file, tinygltf::Model& model, std::vector<std::string>& warnings) {
+                   uint64_t documentBytes, std::vector<unsigned char>* file, tinygltf::Model& model,
+                   std::vector<std::string>& warnings) {
     if (!data || size == 0) fail(name, "", "the file is empty");
     if (size > std::numeric_limits<unsigned int>::max()) fail(name, "", "the file is larger than 4 GiB");
     bool binary = false;
     const std::string_view text = jsonText(name, data, size, binary);
     checkJsonDepth(name, text);
+    checkParsedSize(name, text, documentBytes);
     Json root;
     try {
         root = Json::parse(text.begin(), text.end());
@@ -288,6 +405,7 @@ void parseDocument(const std::string& name, const unsigned char* data, size_t si
     }
     checkSchema(name, root);
     checkDocument(name, root, base);
+    root = Json();  // released before tinygltf builds its own
 
     tinygltf::TinyGLTF gltf;
     gltf.SetFsCallbacks(
@@ -303,7 +421,6 @@ void parseDocument(const std::string& name, const unsigned char* data, size_t si
         fail(name, "", std::string("glTF parse error: ") + clip(e.what(), 200));
     }
     if (file) std::vector<unsigned char>().swap(*file);
-    root = Json();
     auto lines = [](const std::string& s) {
         std::vector<std::string> out;
         std::istringstream in(s);

@@ -27,10 +27,12 @@ std::string sizeText(double bytes);               // "1.5 MiB"
 
 // --- The document (gltf_document.cpp) ---
 // Parses data (JSON or GLB) after the checks tinygltf lacks; external URIs resolve against baseDir and
-// must stay inside it. `file`, if given, holds data: it is released once parsed. tinygltf's warnings
+// must stay inside it; a document that tinygltf would hold in more than documentBytes is refused first
+// (LoadLimits::documentBytes). `file`, if given, holds data: it is released once parsed. tinygltf's warnings
 // are appended to warnings.
 void parseDocument(const std::string& name, const unsigned char* data, size_t size, const std::string& baseDir,
-                   std::vector<unsigned char>* file, tinygltf::Model& model, std::vector<std::string>& warnings);
+                   uint64_t documentBytes, std::vector<unsigned char>* file, tinygltf::Model& model,
+                   std::vector<std::string>& warnings);
 
 // --- The schema (gltf_schema.cpp) ---
 // The glTF 2.0 and KHR_lights_punctual schema rules the loader relies on (types, enums, index ranges,

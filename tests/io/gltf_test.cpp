@@ -1251,6 +1251,29 @@ TEST_CASE("the default limits are the documented ones", "[gltf]") {
     CHECK(limits.triangles == 33554432u);       // 2^25 instanced triangles
     CHECK(limits.vertices == 33554432u);        // 2^25 instanced vertices
     CHECK(limits.textureBytes == 2147483648u);  // 2 GiB of decoded base colour textures
+    CHECK(limits.documentBytes == 134217728u);  // 128 MiB of the document as tinygltf holds it
+}
+
+TEST_CASE("a document that tinygltf would hold in more than LoadLimits::documentBytes is refused before it is parsed",
+          "[gltf]") {
+    // tinygltf keeps 456 bytes per node however short its JSON: 1M empty nodes are 3 MB of text and
+    // about 500 MiB parsed (measured: 836 MB peak before this limit, 152 MB with it, 131 MB at rest).
+    auto emptyNodes = [](size_t n) {
+        std::string text = R"({"asset":{"version":"2.0"},"nodes":[)";
+        for (size_t i = 0; i < n; ++i) text += i ? ",{}" : "{}";
+        return text + "]}";
+    };
+    expect(errorOf([&] { loadText(emptyNodes(1000000), "nodes.gltf"); }),
+           {"nodes.gltf: /nodes: 1000000 objects, ", "once parsed, over the limit of 128.0 MiB (LoadLimits::documentBytes)"});
+    // Free-form extras cost a tinygltf::Value (152 bytes) per value.
+    std::string extras = R"({"asset":{"version":"2.0"},"nodes":[{"extras":[)";
+    for (int i = 0; i < 1000000; ++i) extras += i ? ",0" : "0";
+    expect(errorOf([&] { loadText(extras + "]}]}", "extras.gltf"); }), {"extras.gltf: /nodes: 1 object, "});
+    // The limit is the caller's: 2000 nodes take about 1 MB.
+    LoadLimits limits;
+    limits.documentBytes = 1 << 20;
+    CHECK(loadText(emptyNodes(1000), "nodes.gltf", limits).instances.empty());
+    expect(errorOf([&] { loadText(emptyNodes(3000), "nodes.gltf", limits); }), {"nodes.gltf: /nodes: 3000 objects, "});
 }
 
 TEST_CASE("a scene instancing too many triangles or vertices is refused before decoding", "[gltf]") {

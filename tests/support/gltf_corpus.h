@@ -35,7 +35,8 @@ inline std::filesystem::path gltfCorpusDir() {
 
 inline bool isDefault(const LoadLimits& limits) {
     const LoadLimits d;
-    return limits.triangles == d.triangles && limits.vertices == d.vertices && limits.textureBytes == d.textureBytes;
+    return limits.triangles == d.triangles && limits.vertices == d.vertices && limits.textureBytes == d.textureBytes &&
+           limits.documentBytes == d.documentBytes;
 }
 
 // Writes the document and its outcome (error empty: it loaded) into dir, named after label.
