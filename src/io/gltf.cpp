@@ -740,10 +740,10 @@ private:
             light.type = LightType::Point;
         else if (src.type == "spot")
             light.type = LightType::Spot;
-        else {
-            warn(object, "light type '" + clip(src.type) + "' is unknown; light skipped");
-            return;
-        }
+        else
+            fail(object, "type '" + clip(src.type) + "' is not directional, point or spot");  // checkSchema's too
+        if (scene_.lights.size() >= kMaxLights)
+            fail(node, "the scene's nodes carry more than " + std::to_string(kMaxLights) + " lights");
         const glm::vec3 color = src.color.empty() ? glm::vec3(1.0f) : factor3(src.color, 3, object, "color");
         if (!std::isfinite(src.intensity)) fail(object, "intensity is not finite");
         const glm::vec3 radiance = color * toFloat(src.intensity);

@@ -17,6 +17,7 @@ namespace tessera::gltf {
 
 inline constexpr uint64_t kMaxAccessorElements = uint64_t(1) << 26;  // 67M vertices/indices per accessor
 inline constexpr uint64_t kMaxUnbackedElements = uint64_t(1) << 20;  // accessors without a bufferView (zeros)
+inline constexpr size_t kMaxLights = 65536;  // in KHR_lights_punctual and as the nodes carry them
 
 // --- Messages (gltf_document.cpp) ---
 std::string clip(std::string_view s, size_t max = 120);  // at most max characters, control characters blanked

@@ -19,7 +19,6 @@ namespace {
 
 using Json = nlohmann::json;
 
-constexpr size_t kMaxLights = 65536;  // a light costs every fragment it reaches; no real scene has more
 
 std::string pointerKey(std::string_view key) {  // RFC 6901: '~' -> "~0", '/' -> "~1"
     std::string out;

@@ -648,6 +648,13 @@ TEST_CASE("files that break the glTF schema are refused with the JSON pointer of
              for (int i = 0; i < 65536; ++i) d.j["extensions"]["KHR_lights_punctual"]["lights"].push_back({{"type", "point"}});
          },
          "/extensions/KHR_lights_punctual/lights", "65537 lights, more than the limit of 65536"},
+        {"lights carried by nodes are capped",
+         [](Doc& d) {
+             d = litTriangle({{"type", "directional"}});
+             for (int i = 0; i < 65536; ++i)
+                 d.j["scenes"][0]["nodes"].push_back(d.node({{"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}}));
+         },
+         "/nodes/65537", "the scene's nodes carry more than 65536 lights"},
     };
     for (const SchemaCase& c : cases) {
         DYNAMIC_SECTION(c.rule) {
