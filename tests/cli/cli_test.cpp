@@ -182,6 +182,49 @@ TEST_CASE("a missing or corrupt scene exits 1 and leaves the old output untouche
     }
 }
 
+TEST_CASE("files that break glTF's rules exit 1 naming the file and the JSON pointer, in one voice", "[cli]") {
+    const fs::path dir = scratchDir();
+    const fs::path out = dir / "keep.png";
+    {
+        std::ofstream old(out, std::ios::binary);
+        old << "previous image";
+    }
+    // A triangle scene with one change each: the eight kinds of invalid file that tinygltf alone renders.
+    const std::string base = R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}],"bufferViews":[{"buffer":0,"byteLength":36}],"accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"}],"meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],"nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}])";
+    const std::string light = R"(,"extensionsUsed":["KHR_lights_punctual"],"extensions":{"KHR_lights_punctual":{"lights":[)";
+    const std::pair<std::string, const char*> cases[] = {
+        {std::string(base).replace(base.find("2.0"), 3, "3.0") + "}", "/asset/version: '3.0' is not glTF 2.x"},
+        {std::string(base).replace(base.find(R"("mesh":0)"), 8, R"("mesh":0.5)") + "}", "/nodes/0/mesh: is 0.5"},
+        {std::string(base).replace(base.find(R"("POSITION":0)"), 12, R"("POSITION":"0")") + "}",
+         "/meshes/0/primitives/0/attributes/POSITION: is \"0\""},
+        {std::string(base).replace(base.find(R"("bufferView":0)"), 14, R"("bufferView":-1)") + "}",
+         "/accessors/0/bufferView: -1 is negative"},
+        {base + R"(,"meshes":[{"primitives":[]}]})", "/meshes/0/primitives: empty array (glTF requires at least 1)"},
+        {base + light + R"({"type":"area"}]}}})", "/extensions/KHR_lights_punctual/lights/0/type: \"area\" is not one of"},
+        {base + light + R"({"type":"spot","spot":{"outerConeAngle":-0.5}}]}}})",
+         "/extensions/KHR_lights_punctual/lights/0/spot/outerConeAngle: -0.5 is outside"},
+        {base + light + R"({"type":"spot","spot":{"innerConeAngle":0.7,"outerConeAngle":0.5}}]}}})",
+         "/extensions/KHR_lights_punctual/lights/0/spot: innerConeAngle 0.7 is not less than outerConeAngle 0.5"},
+        {base + ",", "invalid JSON at line 1, column "},  // nlohmann's text without its [json.exception...] tag
+    };
+    {
+        std::ofstream(dir / "valid.gltf") << base + "}";
+        const Run r = runCli("render '" + (dir / "valid.gltf").string() + "' -o '" + (dir / "valid.png").string() +
+                             "' --width 32 --height 32");
+        REQUIRE(r.exitCode == 0);  // the unchanged scene renders
+    }
+    for (const auto& [text, message] : cases) {
+        const fs::path scene = dir / "invalid.gltf";
+        std::ofstream(scene) << text;
+        const Run r = runCli("render '" + scene.string() + "' -o '" + out.string() + "'");
+        INFO(r.err);
+        CHECK(r.exitCode == 1);
+        CHECK(r.err.find(scene.string() + ": " + message) != std::string::npos);
+        CHECK(r.err.find("json.exception") == std::string::npos);
+        CHECK(slurp(out) == "previous image");
+    }
+}
+
 TEST_CASE("an output that cannot be written is a usage error found before the scene is read", "[cli]") {
     const fs::path dir = scratchDir();
     const fs::path missing = dir / "no_such_scene.gltf";  // never looked at: each run exits on its output first
