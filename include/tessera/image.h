@@ -19,7 +19,8 @@ enum class ImageEncoding : uint8_t { Linear, Srgb };
 
 // Writes fb to path in the format of its extension (PNG, JPEG, TIFF, EXR, BMP, WebP, GIF, ...). Written to
 // a temporary file in the same folder and renamed over path, so a failure never leaves a broken file in
-// place of an old one. Throws ImageError (also for Srgb with an RGBA8 target, whose colour is already
+// place of an old one; a path that is a symbolic link is written through it (its target is replaced in
+// the target's folder, the link stays). Throws ImageError (also for Srgb with an RGBA8 target, whose colour is already
 // quantized).
 void writeImage(const std::string& path, const Framebuffer& fb, ImageEncoding encoding = ImageEncoding::Linear);
 
@@ -29,7 +30,7 @@ void writeImage(const std::string& path, const Framebuffer& fb, ImageEncoding en
 void checkImageOutput(const std::string& path);
 
 // Reads an image into an RGBA8 framebuffer. Throws ImageError.
-Framebuffer readImage(const std::string& path);
+[[nodiscard]] Framebuffer readImage(const std::string& path);
 
 // RGB difference of two 8-bit images of the same size, in 8-bit units.
 struct ImageDifference {
@@ -38,6 +39,6 @@ struct ImageDifference {
     double psnr = 0;            // 20 log10(255 / rmse), inf for identical images
     double fractionAbove1 = 0;  // fraction of pixels with a channel differing by more than 1
 };
-ImageDifference compareImages(const Framebuffer& a, const Framebuffer& b);
+[[nodiscard]] ImageDifference compareImages(const Framebuffer& a, const Framebuffer& b);
 
 }  // namespace tessera

@@ -24,11 +24,25 @@ OIIO::ImageBuf wrap(const Framebuffer& fb) {
     return OIIO::ImageBuf(spec, const_cast<void*>(pixels));
 }
 
+// The file an output path names: a symbolic link's target, dangling or not (the image is written through
+// the link, so that the link stays and its target is replaced), else the path itself.
+std::filesystem::path outputFile(const std::string& path) {
+    namespace fs = std::filesystem;
+    fs::path file(path);
+    std::error_code ec;
+    for (int hop = 0; hop < 40 && fs::is_symlink(file, ec); ++hop) {  // 40: Linux's limit on a chain of links
+        const fs::path target = fs::read_symlink(file, ec);
+        if (ec) break;
+        file = (target.is_absolute() ? target : file.parent_path() / target).lexically_normal();
+    }
+    return file;
+}
+
 }  // namespace
 
 void checkImageOutput(const std::string& path) {
     namespace fs = std::filesystem;
-    const fs::path target(path);
+    const fs::path target = outputFile(path);
     std::error_code ec;
     const fs::file_status status = fs::status(target, ec);
     const bool exists = !ec && fs::exists(status);
@@ -62,7 +76,7 @@ void writeImage(const std::string& path, const Framebuffer& fb, ImageEncoding en
     OIIO::ImageSpec spec(fb.width, fb.height, 4, is8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
     spec.attribute("oiio:ColorSpace", srgb ? "sRGB" : "linear");  // the contract's default output is linear
     if (!out->supports("alpha")) spec.nchannels = 3;
-    const fs::path target(path);
+    const fs::path target = outputFile(path);
     std::string name = ".";  // appended piece by piece: GCC 12 warns falsely (-Wrestrict) on "literal" + std::string&&
     name.append(target.filename().string()).append(".tmp").append(std::to_string(::getpid()));
     const fs::path temp = target.parent_path() / name;
