@@ -177,7 +177,7 @@ int main(int argc, char** argv) {
         return 1;
     }
     tessera::Framebuffer gl;
-    tessera::resizeFramebuffer(gl, width, height, tessera::ColorFormat::RGBA8);
+    if (!tessera::resizeFramebuffer(gl, width, height, tessera::ColorFormat::RGBA8)) return 1;
     if (!OSMesaMakeCurrent(context, gl.rgba8.data(), GL_UNSIGNED_BYTE, width, height)) {
         std::fprintf(stderr, "OSMesaMakeCurrent failed\n");
         return 1;
@@ -316,8 +316,9 @@ int main(int argc, char** argv) {
             glFinish();
         };
         tessera::Framebuffer fb;
-        tessera::resizeFramebuffer(fb, width, height, tessera::ColorFormat::RGBA8,
-                                   tessera::DepthOutput::Discard);  // as the CLI
+        if (!tessera::resizeFramebuffer(fb, width, height, tessera::ColorFormat::RGBA8,
+                                        tessera::DepthOutput::Discard))  // as the CLI
+            return 1;
         auto drawTessera = [&] { tessera::renderPhong(renderer, scene, draws, camera, {}, fb); };
         auto timeMs = [](auto&& fn) {
             const auto start = std::chrono::steady_clock::now();

@@ -259,8 +259,9 @@ int renderCommand(int argc, const char** argv) {
 
     const bool exr = endsWith(output, ".exr");
     tessera::Framebuffer fb;
-    resizeFramebuffer(fb, width, height, exr || srgb ? tessera::ColorFormat::RGBA32F : tessera::ColorFormat::RGBA8,
-                      tessera::DepthOutput::Discard);  // the image files hold colour only
+    if (!resizeFramebuffer(fb, width, height, exr || srgb ? tessera::ColorFormat::RGBA32F : tessera::ColorFormat::RGBA8,
+                           tessera::DepthOutput::Discard))  // the image files hold colour only
+        throw std::logic_error("--width/--height passed their checks but not resizeFramebuffer's");
     tessera::Renderer renderer(threads);
     const std::vector<tessera::Draw> draws = tessera::sceneDraws(scene);
     std::vector<double> times;

@@ -16,6 +16,7 @@
 #include <iostream>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -405,8 +406,9 @@ int reportCommand(int argc, const char** argv) {
         const std::vector<Draw> draws = sceneDraws(scene);
         const Camera camera = sceneCamera(scene, double(width) / height);
         Framebuffer reference, image;
-        resizeFramebuffer(reference, width, height, ColorFormat::RGBA8, DepthOutput::Discard);  // as the CLI's
-        resizeFramebuffer(image, width, height, ColorFormat::RGBA8, DepthOutput::Discard);
+        if (!resizeFramebuffer(reference, width, height, ColorFormat::RGBA8, DepthOutput::Discard) ||  // as the CLI's
+            !resizeFramebuffer(image, width, height, ColorFormat::RGBA8, DepthOutput::Discard))
+            throw std::logic_error("--width/--height passed their checks but not resizeFramebuffer's");
         std::vector<Row> rows(list.size());
         std::vector<std::vector<double>> ms(list.size());
         std::vector<double> fragmentLights(list.size());

@@ -4,6 +4,7 @@
 // quotes renderScene's lines, and tests/tools/readme_example.sh checks that they are these.
 #include <cstdio>
 #include <exception>
+#include <stdexcept>
 #include <vector>
 
 #include <tessera/gltf.h>
@@ -17,7 +18,7 @@ void renderScene(const char* path, const char* out) {
     std::vector<tessera::Draw> draws = tessera::sceneDraws(scene);
     tessera::Camera camera = tessera::sceneCamera(scene, 16.0 / 9.0);  // the file's camera, or a default one
     tessera::Framebuffer fb;
-    tessera::resizeFramebuffer(fb, 1280, 720, tessera::ColorFormat::RGBA8);
+    if (!tessera::resizeFramebuffer(fb, 1280, 720, tessera::ColorFormat::RGBA8)) throw std::invalid_argument("size");
     tessera::Renderer renderer;  // all hardware threads
     tessera::renderPhong(renderer, scene, draws, camera, tessera::PhongOptions{}, fb);
     tessera::writeImage(out, fb);  // throws ImageError

@@ -18,13 +18,15 @@ struct Camera {
 };
 
 // Reversed-Z perspective projection, for the aspect ratio width/height.
-glm::dmat4 reversedZPerspective(double yfov, double aspect, double znear, double zfar);
+[[nodiscard]] glm::dmat4 reversedZPerspective(double yfovRadians, double aspect, double znear, double zfar);
 
-// A camera at eye looking at target.
-Camera lookAt(glm::dvec3 eye, glm::dvec3 target, glm::dvec3 up, double yfov, double znear, double zfar);
+// A camera at eye looking at target, up as close to `up` as the view direction allows. The field of view
+// is in radians, as in glTF (the CLI's --camera takes degrees).
+[[nodiscard]] Camera lookAt(glm::dvec3 eye, glm::dvec3 target, glm::dvec3 up, double yfovRadians, double znear,
+                            double zfar);
 
-glm::dvec3 cameraPosition(const Camera& camera);
-glm::dmat4 viewFromWorld(const Camera& camera);
-glm::dmat4 clipFromWorld(const Camera& camera, double aspect);
+[[nodiscard]] glm::dvec3 cameraPosition(const Camera& camera);
+[[nodiscard]] glm::dmat4 viewFromWorld(const Camera& camera);
+[[nodiscard]] glm::dmat4 clipFromWorld(const Camera& camera, double aspect);
 
 }  // namespace tessera

@@ -50,13 +50,13 @@ struct Framebuffer {
 inline constexpr int kMaxFramebufferSize = 8192;
 
 // Allocates (or reuses) storage for width x height; returns false for sizes outside [1, kMaxFramebufferSize].
-bool resizeFramebuffer(Framebuffer& fb, int width, int height, ColorFormat format,
+[[nodiscard]] bool resizeFramebuffer(Framebuffer& fb, int width, int height, ColorFormat format,
                        DepthOutput depth = DepthOutput::Keep);
 
 // 8-bit encoding of one linear channel: clamp to [0, 1] (NaN -> 0), round to nearest. In double,
 // the product with 255 is exact, so adding 1/2 and truncating rounds correctly (in float,
 // values just below k + 1/2 rounded up).
-inline uint8_t encodeUnorm8(float value) {
+[[nodiscard]] inline uint8_t encodeUnorm8(float value) {
     const float clamped = value > 0.0f ? (value < 1.0f ? value : 1.0f) : 0.0f;
     return uint8_t(double(clamped) * 255.0 + 0.5);
 }
@@ -64,6 +64,6 @@ inline uint8_t encodeUnorm8(float value) {
 // 8-bit sRGB encoding of one linear channel (IEC 61966-2-1): clamp to [0, 1] (NaN -> 0), then the piecewise
 // curve 12.92 c below 0.0031308, 1.055 c^(1/2.4) - 0.055 above, in double, then round to nearest. (writeImage's
 // ImageEncoding::Srgb; the framebuffer itself stays linear, as docs/scene-and-lighting.md fixes it.)
-uint8_t encodeSrgb8(float value);
+[[nodiscard]] uint8_t encodeSrgb8(float value);
 
 }  // namespace tessera

@@ -22,14 +22,14 @@ struct LoadLimits {
 };
 
 // Loads path; throws SceneError naming the file, the object and the problem.
-Scene loadGltf(const std::string& path, const LoadLimits& limits = {});
+[[nodiscard]] Scene loadGltf(const std::string& path, const LoadLimits& limits = {});
 
 // Loads a glTF document held in memory (JSON or GLB); external URIs are resolved against baseDir.
-Scene loadGltfFromMemory(const std::string& name, const unsigned char* data, size_t size, const std::string& baseDir,
+[[nodiscard]] Scene loadGltfFromMemory(const std::string& name, const unsigned char* data, size_t size, const std::string& baseDir,
                          const LoadLimits& limits = {});
 
 // The built-in default scene: the spotlight demo layout, scenes/demo_spot.gltf, with its spotlight casting
 // shadows (shadow.h), which the shipped file's does not.
-Scene demoScene();
+[[nodiscard]] Scene demoScene();
 
 }  // namespace tessera

@@ -49,6 +49,6 @@ PhongStats renderPhong(Renderer& renderer, const Scene& scene, std::span<const D
                        const PhongOptions& options, Framebuffer& target);
 
 // The instruction set renderPhong uses on this CPU (TESSERA_ISA=avx512|avx2|sse4|baseline forces one).
-const char* phongIsaName();
+[[nodiscard]] const char* phongIsaName();
 
 }  // namespace tessera

@@ -124,10 +124,10 @@ struct SceneError : std::runtime_error {
 struct Bounds {
     glm::dvec3 min{std::numeric_limits<double>::infinity()}, max{-std::numeric_limits<double>::infinity()};
 };
-Bounds sceneBounds(const Scene& scene);
+[[nodiscard]] Bounds sceneBounds(const Scene& scene);
 
 // The scene's camera, or the contract's default camera looking at the bounding box from +Z.
-Camera sceneCamera(const Scene& scene, double aspect);
+[[nodiscard]] Camera sceneCamera(const Scene& scene, double aspect);
 
 // Where a frame's light comes from (docs/scene-and-lighting.md, "Light when a scene brings none").
 enum class LightSource : uint8_t {
@@ -137,16 +137,16 @@ enum class LightSource : uint8_t {
 };
 
 // Whether a frame is lit by the camera rig rather than by the scene's lights.
-bool usesCameraRig(const Scene& scene, LightSource source);
+[[nodiscard]] bool usesCameraRig(const Scene& scene, LightSource source);
 
 // The lights a frame seen by camera is lit by, in world space: scene.lights, or the camera rig, two
 // grey directional lights fixed to the camera (a key light from the upper right, a dimmer fill from the left).
-std::vector<Light> frameLights(const Scene& scene, const Camera& camera, LightSource source = LightSource::Auto);
+[[nodiscard]] std::vector<Light> frameLights(const Scene& scene, const Camera& camera, LightSource source = LightSource::Auto);
 
 // Whether a texture of m reads TEXCOORD_1.
-bool readsTexCoord1(const Material& m);
+[[nodiscard]] bool readsTexCoord1(const Material& m);
 
 // Draws for the rasterizer, pointing into scene (which must outlive them).
-std::vector<Draw> sceneDraws(const Scene& scene);
+[[nodiscard]] std::vector<Draw> sceneDraws(const Scene& scene);
 
 }  // namespace tessera

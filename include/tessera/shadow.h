@@ -67,6 +67,6 @@ bool renderShadowMap(Renderer& renderer, const Scene& scene, std::span<const Dra
 // The fraction of map's filter taps through which nothing lies between the light and world point p, with
 // unit normal n (on the side being shaded): the 2x2 texels around p's lookup point, each weighted by its
 // bilinear weight. 1 outside the map (where a spot light's cone or a directional map's box ends).
-float shadowVisibility(const ShadowMap& map, glm::vec3 p, glm::vec3 n);
+[[nodiscard]] float shadowVisibility(const ShadowMap& map, glm::vec3 p, glm::vec3 n);
 
 }  // namespace tessera

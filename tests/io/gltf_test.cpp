@@ -861,7 +861,7 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
     SECTION("missing file") {
         TempDir dir;
         const std::string path = (dir.path / "nope.gltf").string();
-        expect(errorOf([&] { loadGltf(path); }), {"nope.gltf", "not found"});
+        expect(errorOf([&] { (void)loadGltf(path); }), {"nope.gltf", "not found"});
     }
     SECTION("bad JSON") {
         expect(errorOf([] { loadText("{\"asset\": {\"version\": \"2.0\"", "bad.gltf"); }), {"bad.gltf", "JSON"});
@@ -1018,13 +1018,13 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
             json doc = d.j;
             doc["buffers"] = json::array({{{"byteLength", 36}, {"uri", uri}}});
             const std::string path = dir.write("scene/dots.gltf", doc.dump()).string();
-            expect(errorOf([&] { loadGltf(path); }), {"dots.gltf", "/buffers/0", ".."});
+            expect(errorOf([&] { (void)loadGltf(path); }), {"dots.gltf", "/buffers/0", ".."});
         }
         for (const char* uri : {"/etc/passwd", "file:///etc/passwd", "http://example.com/a.bin"}) {
             json doc = d.j;
             doc["buffers"] = json::array({{{"byteLength", 36}, {"uri", uri}}});
             const std::string path = dir.write("scene/abs.gltf", doc.dump()).string();
-            expect(errorOf([&] { loadGltf(path); }), {"abs.gltf", "/buffers/0"});
+            expect(errorOf([&] { (void)loadGltf(path); }), {"abs.gltf", "/buffers/0"});
         }
         // In memory without a folder: no file access at all.
         json doc = d.j;
@@ -1037,7 +1037,7 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
         const std::string path = dir.write("poc.gltf", poc).string();
         const auto cwd = fs::current_path();
         fs::current_path(dir.path);
-        const std::string message = errorOf([&] { loadGltf(path); });
+        const std::string message = errorOf([&] { (void)loadGltf(path); });
         fs::current_path(cwd);
         CHECK(message == "<no error>");  // no texture reads the image, so it need not exist
         CHECK_FALSE(fs::exists(dir.path / "poc"));
@@ -1048,7 +1048,7 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
         json doc = d.j;
         doc["buffers"] = json::array({{{"byteLength", 36}, {"uri", "missing.bin"}}});
         const std::string path = dir.write("miss.gltf", doc.dump()).string();
-        expect(errorOf([&] { loadGltf(path); }), {"miss.gltf", "/buffers/0", "missing.bin"});
+        expect(errorOf([&] { (void)loadGltf(path); }), {"miss.gltf", "/buffers/0", "missing.bin"});
         // An image is required only where the contract reads it: a base colour texture's, not a
         // metallic-roughness texture's (nor an image no texture uses).
         Doc e = triangleDoc();
@@ -1057,13 +1057,13 @@ TEST_CASE("invalid files throw SceneError naming the file and the object", "[glt
         e.j["materials"] = json::array({{{"pbrMetallicRoughness", {{"metallicRoughnessTexture", {{"index", 0}}}}}}});
         e.j["meshes"][0]["primitives"][0]["material"] = 0;
         const std::string path2 = dir.write("miss2.gltf", e.gltf()).string();
-        CHECK(errorOf([&] { loadGltf(path2); }) == "<no error>");
+        CHECK(errorOf([&] { (void)loadGltf(path2); }) == "<no error>");
         const Scene loaded = loadGltf(path2);  // tinygltf's own warning is passed on, with the file's name
         REQUIRE(loaded.warnings.size() >= 1);
         CHECK_THAT(loaded.warnings[0], Catch::Contains("miss2.gltf") && Catch::Contains("missing.png"));
         e.j["materials"][0]["pbrMetallicRoughness"] = {{"baseColorTexture", {{"index", 0}}}};
         const std::string path3 = dir.write("miss3.gltf", e.gltf()).string();
-        expect(errorOf([&] { loadGltf(path3); }), {"miss3.gltf", "/images/0", "missing.png"});
+        expect(errorOf([&] { (void)loadGltf(path3); }), {"miss3.gltf", "/images/0", "missing.png"});
     }
     SECTION("data URI shorter than byteLength") {
         Doc d = triangleDoc();

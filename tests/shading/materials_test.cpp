@@ -364,8 +364,8 @@ TEST_CASE("alphaMode BLEND: drawn after the opaque surfaces in scene order, src 
         // Deterministic: one thread and two give the same bits.
         Renderer one(1);
         Framebuffer a, b;
-        resizeFramebuffer(a, 37, 29, ColorFormat::RGBA32F);
-        resizeFramebuffer(b, 37, 29, ColorFormat::RGBA32F);
+        REQUIRE(resizeFramebuffer(a, 37, 29, ColorFormat::RGBA32F));
+        REQUIRE(resizeFramebuffer(b, 37, 29, ColorFormat::RGBA32F));
         const std::vector<Draw> draws = sceneDraws(scene);
         renderPhong(one, scene, draws, *scene.camera, {}, a);
         renderPhong(testRenderer(), scene, draws, *scene.camera, {}, b);

@@ -9,6 +9,7 @@
 #include <numbers>
 #include <optional>
 #include <utility>
+#include <stdexcept>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -176,7 +177,7 @@ inline Renderer& testRenderer() {
 inline Framebuffer renderImage(const Scene& scene, const Camera& camera, int width, int height,
                                const PhongOptions& options, ColorFormat format) {
     Framebuffer fb;
-    resizeFramebuffer(fb, width, height, format);
+    if (!resizeFramebuffer(fb, width, height, format)) throw std::invalid_argument("renderImage: size");
     const std::vector<Draw> draws = sceneDraws(scene);
     renderPhong(testRenderer(), scene, draws, camera, options, fb);
     return fb;

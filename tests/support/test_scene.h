@@ -6,6 +6,7 @@
 #include <cstring>
 #include <random>
 #include <span>
+#include <stdexcept>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -108,7 +109,7 @@ inline const float* pixel(const Framebuffer& fb, int x, int y) {
 
 inline Framebuffer makeTarget(int width, int height) {
     Framebuffer fb;
-    resizeFramebuffer(fb, width, height, ColorFormat::RGBA32F);
+    if (!resizeFramebuffer(fb, width, height, ColorFormat::RGBA32F)) throw std::invalid_argument("makeTarget: size");
     return fb;
 }
 

@@ -270,8 +270,8 @@ TEST_CASE("a target without depth output receives the same colours", "[render][f
     Renderer renderer(2);
     for (ColorFormat format : {ColorFormat::RGBA8, ColorFormat::RGBA32F}) {
         Framebuffer with, without;
-        resizeFramebuffer(with, width, height, format);
-        resizeFramebuffer(without, width, height, format, DepthOutput::Discard);
+        REQUIRE(resizeFramebuffer(with, width, height, format));
+        REQUIRE(resizeFramebuffer(without, width, height, format, DepthOutput::Discard));
         render(renderer, camera, scene.draws, BusyShader{}, with);
         render(renderer, camera, scene.draws, BusyShader{}, without);
         CHECK(without.depth.empty());
