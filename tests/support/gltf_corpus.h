@@ -67,7 +67,9 @@ inline void recordGltf(const std::filesystem::path& dir, const std::string& labe
 inline Scene loadAndRecord(const std::string& name, const unsigned char* data, size_t size,
                            const LoadLimits& limits = {}) {
     const std::filesystem::path dir = gltfCorpusDir();
-    if (dir.empty() || !isDefault(limits)) return loadGltfFromMemory(name, data, size, "", limits);
+    // Documents over 1 MB are the resource caps' tests (a million nodes): the validator takes seconds on
+    // each and has no caps to compare with.
+    if (dir.empty() || !isDefault(limits) || size > (size_t(1) << 20)) return loadGltfFromMemory(name, data, size, "", limits);
     const std::string label = Catch::getResultCapture().getCurrentTestName();
     try {
         Scene scene = loadGltfFromMemory(name, data, size, "", limits);
