@@ -14,6 +14,7 @@
 
 #include "../../fuzz/corpus_seeds.h"
 #include "../../fuzz/fuzz_input.h"
+#include "support/gltf_corpus.h"
 #include "tessera/gltf.h"
 #include "tessera/scene.h"
 
@@ -40,9 +41,8 @@ std::vector<unsigned char> readFile(const fs::path& path) {
     return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-}  // namespace
-
-TEST_CASE("fuzz regression inputs load or throw SceneError", "[fuzz]") {
+// The inputs kept in fuzz/regressions/, in name order.
+std::vector<fs::path> regressionInputs() {
     const fs::path dir = fs::path(TESSERA_SOURCE_DIR) / "fuzz" / "regressions";
     REQUIRE(fs::is_directory(dir));
     std::vector<fs::path> files;
@@ -50,7 +50,13 @@ TEST_CASE("fuzz regression inputs load or throw SceneError", "[fuzz]") {
         if (e.is_regular_file() && e.path().filename() != "README.md") files.push_back(e.path());
     std::sort(files.begin(), files.end());
     REQUIRE(!files.empty());
-    for (const fs::path& f : files) {
+    return files;
+}
+
+}  // namespace
+
+TEST_CASE("fuzz regression inputs load or throw SceneError", "[fuzz]") {
+    for (const fs::path& f : regressionInputs()) {
         INFO("regression input " << f.filename().string());
         std::string error;
         bool loaded = false;
@@ -76,4 +82,26 @@ TEST_CASE("fuzz corpus seeds load or are refused as expected", "[fuzz]") {
     }
     CHECK(loads >= 40);
     CHECK(refused >= 100);
+}
+
+// For the validator oracle's corpus (tests/tools/gltf_oracle.sh): each regression input, as the fuzz
+// targets decode it, loaded with the default LoadLimits and written with its outcome to
+// TESSERA_GLTF_CORPUS (tests/support/gltf_corpus.h). Hidden ([.]): only the oracle runs it.
+TEST_CASE("fuzz regression inputs recorded for the validator oracle", "[.][gltf-corpus]") {
+    const fs::path corpus = tessera::test::gltfCorpusDir();
+    REQUIRE(!corpus.empty());
+    for (const fs::path& f : regressionInputs()) {
+        const std::vector<unsigned char> bytes = readFile(f);
+        const tessera_fuzz::Document doc = tessera_fuzz::decodeInput(bytes.data(), bytes.size());
+        std::string error;
+        bool loaded = true;
+        try {
+            (void)tessera::loadGltfFromMemory(doc.name, doc.data, doc.size, "");
+        } catch (const tessera::SceneError& e) {
+            loaded = false;
+            error = e.what();
+        }
+        tessera::test::recordGltf(corpus, "fuzz_regression " + f.stem().string(), doc.name, doc.data, doc.size,
+                                  loaded, error);
+    }
 }

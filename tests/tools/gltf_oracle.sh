@@ -2,7 +2,7 @@
 # The Khronos glTF-Validator as the loader's test oracle (issue 24). Runs tests/io/gltf_test.cpp's
 # tests with TESSERA_GLTF_CORPUS set, which records every document they load with the default limits
 # and Tessera's outcome (tests/support/gltf_corpus.h), plus the fuzz/regressions/ inputs
-# (tests/io/gltf_oracle_corpus_test.cpp), into WORK_DIR/corpus; validates each file
+# (tests/io/fuzz_regression_test.cpp), into WORK_DIR/corpus; validates each file
 # (validate_gltf.mjs -> WORK_DIR/validator.json) and compares (gltf_oracle_check.mjs, with the
 # deliberate differences of gltf_oracle_allowlist.json).
 # Exits 77 (ctest: skipped) when node >= 18 or the validator is missing, 1 instead when
