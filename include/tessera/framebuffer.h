@@ -29,7 +29,8 @@ struct CacheLineAllocator {
     template <class U>
     CacheLineAllocator(const CacheLineAllocator<U>&) noexcept {}
     T* allocate(size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), kAlignment)); }
-    void deallocate(T* p, size_t n) noexcept { ::operator delete(p, n * sizeof(T), kAlignment); }
+    // Unsized: clang declares the sized aligned delete only with -fsized-deallocation.
+    void deallocate(T* p, size_t) noexcept { ::operator delete(p, kAlignment); }
     template <class U>
     bool operator==(const CacheLineAllocator<U>&) const noexcept {
         return true;

@@ -772,9 +772,9 @@ private:
         const glm::dvec3 position(world[3]);
         const glm::dvec3 dir = -glm::dvec3(world[2]);  // world 3x3 (scale included) * (0, 0, -1)
         const double len = glm::length(dir);
-        if (!std::isfinite(position.x) || !std::isfinite(position.y) || !std::isfinite(position.z))
-            fail(node, "light position is not finite");
-        light.position = glm::vec3(position);
+        light.position = glm::vec3(position);  // finite in double, yet maybe not in float (found by fuzz_render)
+        if (!std::isfinite(light.position.x) || !std::isfinite(light.position.y) || !std::isfinite(light.position.z))
+            fail(node, "light position is not finite in float");
         if (len > 0 && std::isfinite(len)) {
             light.direction = glm::vec3(dir / len);
         } else {

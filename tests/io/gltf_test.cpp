@@ -666,6 +666,18 @@ TEST_CASE("files that break the glTF schema are refused with the JSON pointer of
     }
 }
 
+TEST_CASE("a light whose position is finite in double but not in float is refused", "[gltf]") {
+    // Found by fuzz/fuzz_render: the position was checked in double, then stored as float(4e40) = inf.
+    Doc d = litTriangle({{"type", "point"}});
+    d.j["nodes"][1]["translation"] = {0, 0, 4e40};
+    expect(errorOf([&] { loadText(d.gltf(), "far.gltf"); }), {"far.gltf: /nodes/1: ", "light position is not finite in float"});
+    // Every number within float range, the product not: a parent's scale times its child's translation.
+    d = litTriangle({{"type", "point"}});
+    d.j["nodes"][1]["translation"] = {0, 0, 1e30};
+    d.j["scenes"][0]["nodes"] = {0, d.node({{"scale", {1e30, 1e30, 1e30}}, {"children", {1}}})};
+    expect(errorOf([&] { loadText(d.gltf(), "far.gltf"); }), {"far.gltf: /nodes/1: ", "light position is not finite in float"});
+}
+
 TEST_CASE("files at the edges of the schema's ranges load", "[gltf]") {
     SECTION("asset.version 2.1 with minVersion 2.0") {
         Doc d = triangleDoc();
