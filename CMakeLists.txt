@@ -53,8 +53,13 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 unset(demo_scene_hex)
 unset(demo_scene_bytes)
 
-# The library: public headers in include/tessera/, one source per pipeline stage in src/.
-add_library(tessera
+# The library, in three parts by what they depend on (README, "Embedding"): public headers in
+# include/tessera/, one source per pipeline stage in src/.
+#   tessera::core   the pipeline, shading and threads, on GLM alone (no file formats);
+#   tessera::gltf   scene loading (gltf.h), on tinygltf;
+#   tessera::image  image files and comparison (image.h), on OpenImageIO;
+#   tessera::tessera all three.
+add_library(tessera_core
   src/pipeline/camera.cpp
   src/pipeline/vertex.cpp
   src/pipeline/clip.cpp
@@ -69,34 +74,41 @@ add_library(tessera
   src/shading/phong.cpp
   src/shading/shadow_rays.cpp
   src/io/scene.cpp
+)
+add_library(tessera_gltf
   src/io/gltf.cpp
   src/io/gltf_document.cpp
   src/io/gltf_accessors.cpp
   src/io/gltf_schema.cpp
   src/io/texture_decode.cpp
   src/io/demo_scene.cpp
-  src/io/image.cpp
   ${PROJECT_BINARY_DIR}/generated/demo_scene_data.cpp
 )
-add_library(tessera::tessera ALIAS tessera)
-target_include_directories(tessera PRIVATE src)  # the internal headers: src/<folder>/*.h
-target_include_directories(tessera PUBLIC
+add_library(tessera_image src/io/image.cpp)
+foreach(part core gltf image)
+  add_library(tessera::${part} ALIAS tessera_${part})
+  set_target_properties(tessera_${part} PROPERTIES EXPORT_NAME ${part} POSITION_INDEPENDENT_CODE ON)
+  target_include_directories(tessera_${part} PRIVATE src)  # the internal headers: src/<folder>/*.h
+  target_compile_options(tessera_${part} PRIVATE -Wall -Wextra -fno-math-errno -Wno-psabi)
+endforeach()
+target_include_directories(tessera_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(tessera PUBLIC glm::glm Threads::Threads
-                              PRIVATE TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
-target_compile_features(tessera PUBLIC cxx_std_20)  # the API uses std::span: consumers need C++20 too
-target_compile_options(tessera PRIVATE -Wall -Wextra -fno-math-errno)
-set_target_properties(tessera PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(tessera_core PUBLIC glm::glm Threads::Threads)
+target_compile_features(tessera_core PUBLIC cxx_std_20)  # the API uses std::span: consumers need C++20 too
+target_compile_options(tessera_core PUBLIC $<$<COMPILE_LANGUAGE:CXX>:-Wno-psabi>)
+target_link_libraries(tessera_gltf PUBLIC tessera_core PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+target_link_libraries(tessera_image PUBLIC tessera_core PRIVATE OpenImageIO::OpenImageIO)
+add_library(tessera INTERFACE)
+add_library(tessera::tessera ALIAS tessera)
+target_link_libraries(tessera INTERFACE tessera_core tessera_gltf tessera_image)
 # The raster and shading kernels, once per instruction set; dispatch.cpp picks one at run time. No fast-math flags:
 # the kernels guard NaN/Inf and need IEEE semantics. -fno-math-errno only lets sqrt vectorize.
-tessera_add_isa_objects(tessera SOURCE src/simd/kernels.cpp NAMESPACE isa)
-target_compile_options(tessera PRIVATE -Wno-psabi)
-target_compile_options(tessera PUBLIC $<$<COMPILE_LANGUAGE:CXX>:-Wno-psabi>)
+tessera_add_isa_objects(tessera_core SOURCE src/simd/kernels.cpp NAMESPACE isa)
 
-# Installation and the exported CMake package (find_package(tessera)).
+# Installation and the exported CMake package: find_package(tessera [COMPONENTS core gltf image]).
 include(CMakePackageConfigHelpers)
-install(TARGETS tessera EXPORT tesseraTargets
+install(TARGETS tessera tessera_core tessera_gltf tessera_image EXPORT tesseraTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -10,7 +10,9 @@ endif()
 # The library gets libFuzzer's coverage instrumentation (the top level already adds
 # -fsanitize=address,undefined to every target); -fsanitize=fuzzer-no-link in CMAKE_CXX_FLAGS, as
 # the README's command passes it, does the same for the whole build dir.
-target_compile_options(tessera PRIVATE -fsanitize=fuzzer-no-link)
+foreach(_part core gltf image)
+  target_compile_options(tessera_${_part} PRIVATE -fsanitize=fuzzer-no-link)
+endforeach()
 
 # tinygltf and stb_image are shipped by Debian as uninstrumented shared libraries. When the stb
 # headers are there (apt-get install libstb-dev), both are compiled into the fuzz programs instead,

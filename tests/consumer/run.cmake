@@ -83,5 +83,20 @@ if(example_bytes LESS 1000)
   message(FATAL_ERROR "package test: the README example wrote ${example_bytes} bytes to ${run_dir}/example.png")
 endif()
 
+# 6. A consumer of tessera::core alone, configured with tinygltf, nlohmann-json and OpenImageIO made
+#    unfindable: find_package(tessera COMPONENTS core) must not look for them, nor the link need them.
+set(core_build "${run_dir}/build-core")
+step("configure the core-only consumer" "${CMAKE_COMMAND}" ${configure_args} -B "${core_build}" -DCONSUMER_CORE_ONLY=ON
+     -DCMAKE_DISABLE_FIND_PACKAGE_TinyGLTF=ON -DCMAKE_DISABLE_FIND_PACKAGE_nlohmann_json=ON
+     -DCMAKE_DISABLE_FIND_PACKAGE_OpenImageIO=ON)
+step("build the core-only consumer" "${CMAKE_COMMAND}" --build "${core_build}" --config "${BUILD_CONFIG}")
+file(GLOB_RECURSE core_exe LIST_DIRECTORIES false "${core_build}/tessera_consumer" "${core_build}/tessera_consumer.exe")
+list(GET core_exe 0 core_exe)
+step("run the core-only consumer" "${core_exe}")
+execute_process(COMMAND ldd "${core_exe}" OUTPUT_VARIABLE core_libs ERROR_QUIET)
+if(core_libs MATCHES "OpenImageIO|tinygltf")
+  message(FATAL_ERROR "package test: the core-only consumer links OpenImageIO or tinygltf:\n${core_libs}")
+endif()
+
 # Success: remove this run's files.
 file(REMOVE_RECURSE "${run_dir}")
