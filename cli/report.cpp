@@ -13,8 +13,10 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <limits>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -160,12 +162,60 @@ std::vector<Variant> shadowVariants() {
     return list;
 }
 
+// A pixel's channel is lit where the reference's radiance exceeds this; relative errors divide by at least it.
+constexpr double kLit = 1e-3;
+
+// The error of the linear radiance E + color (RGBA32F, unclamped, before any quantization) against the
+// reference's, per channel c (R, G, B) over the pixels lit in c: relative error |a - r| / max(r, kLit).
+struct RadianceError {
+    double maxRel[3] = {0, 0, 0};    // largest relative error
+    double rmsRel[3] = {0, 0, 0};    // root mean square over the lit pixels
+    double worstRel[3] = {0, 0, 0};  // root mean square over the worst 1 % of the lit pixels (at least one)
+    size_t lit[3] = {0, 0, 0};       // lit pixels
+};
+
+// The largest of the three channels' values: the worst channel, as report.md and the plots show it.
+double worstChannel(const double (&perChannel)[3]) { return std::max({perChannel[0], perChannel[1], perChannel[2]}); }
+
+RadianceError compareRadiance(const Framebuffer& image, const Framebuffer& reference) {
+    if (image.format != ColorFormat::RGBA32F || reference.format != ColorFormat::RGBA32F ||
+        image.width != reference.width || image.height != reference.height)
+        throw std::logic_error("compareRadiance: two RGBA32F images of one size");
+    RadianceError e;
+    const size_t pixels = size_t(reference.width) * size_t(reference.height);
+    std::vector<double> rel;
+    rel.reserve(pixels);
+    for (int c = 0; c < 3; ++c) {
+        rel.clear();
+        double sumSquares = 0;
+        for (size_t p = 0; p < pixels; ++p) {
+            const double r = reference.rgba32f[4 * p + size_t(c)], a = image.rgba32f[4 * p + size_t(c)];
+            if (!(r > kLit)) continue;
+            const double x = std::abs(a - r) / std::max(r, kLit);
+            rel.push_back(x);
+            sumSquares += x * x;
+            e.maxRel[c] = std::max(e.maxRel[c], x);
+        }
+        e.lit[c] = rel.size();
+        if (rel.empty()) continue;
+        e.rmsRel[c] = std::sqrt(sumSquares / double(rel.size()));
+        const size_t worst = (rel.size() + 99) / 100;  // 1 %, rounded up
+        std::nth_element(rel.begin(), rel.begin() + std::ptrdiff_t(worst - 1), rel.end(), std::greater<>());
+        double worstSquares = 0;
+        for (size_t i = 0; i < worst; ++i) worstSquares += rel[i] * rel[i];
+        // At least the RMS: the other pixels' errors are no larger than the smallest of the worst.
+        e.worstRel[c] = std::max(std::sqrt(worstSquares / double(worst)), e.rmsRel[c]);
+    }
+    return e;
+}
+
 struct Row {
     std::string scene;
     Variant variant;
     Quartiles ms;  // per frame
     double fragmentLightsPerSecond = 0;
-    ImageDifference error;
+    ImageDifference error;    // of the 8-bit image, in 8-bit units
+    RadianceError radiance;  // of the linear radiance, relative
 };
 
 // Where the shipped scenes are: installed, <prefix>/share/tessera/scenes beside <prefix>/bin/tessera; otherwise
@@ -257,96 +307,215 @@ std::string escapeXml(const std::string& s) {
     return out;
 }
 
-// Indices of rows on the Pareto front (no other row is both faster and more accurate).
-std::vector<size_t> paretoFront(const std::vector<Row>& rows) {
+std::string fixed(double v, int digits) {
+    if (std::isinf(v)) return "inf";
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+    return buf;
+}
+
+// 2 significant digits, "0" for 0: relative errors span many decades.
+std::string scientific(double v) {
+    if (v == 0) return "0";
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.1e", v);
+    return buf;
+}
+
+// The error budget of the recommendation in report.md.
+constexpr double kBudgetRmsRel = 1e-3, kBudgetMaxAbs8bit = 1;
+bool withinBudget(const Row& r) {
+    return worstChannel(r.radiance.rmsRel) <= kBudgetRmsRel && r.error.maxAbs <= kBudgetMaxAbs8bit;
+}
+
+// Indices of rows on the Pareto front of (median time, error): no other row is both faster and more accurate.
+std::vector<size_t> paretoFront(const std::vector<Row>& rows, const std::function<double(const Row&)>& error) {
     std::vector<size_t> order(rows.size());
     for (size_t i = 0; i < rows.size(); ++i) order[i] = i;
     std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
         return rows[a].ms.median != rows[b].ms.median ? rows[a].ms.median < rows[b].ms.median
-                                                      : rows[a].error.rmse < rows[b].error.rmse;
+                                                      : error(rows[a]) < error(rows[b]);
     });
     std::vector<size_t> front;
     double best = std::numeric_limits<double>::infinity();
     for (size_t i : order) {
-        if (rows[i].error.rmse < best) {
+        if (error(rows[i]) < best) {
             front.push_back(i);
-            best = rows[i].error.rmse;
+            best = error(rows[i]);
         }
     }
     return front;
 }
 
-// Error (RMSE, log scale) against median time, one dot per variant with its interquartile range as a
-// horizontal bar, the Pareto front (of the medians) in red.
-void writePlot(const std::string& path, const std::string& scene, const std::vector<Row>& rows) {
-    constexpr double kW = 860, kH = 520, kLeft = 80, kRight = 250, kTop = 50, kBottom = 60;
-    constexpr double kFloor = 1e-3;  // RMSE below this (the reference itself, exact variants) sits on the axis
-    double maxMs = 0, maxErr = kFloor * 10;
-    for (const Row& r : rows) {
-        maxMs = std::max(maxMs, r.ms.q3);
-        maxErr = std::max(maxErr, r.error.rmse);
+struct Box {
+    double x = 0, y = 0, w = 0, h = 0;  // top left corner, size
+};
+
+bool overlap(const Box& a, const Box& b) {
+    return a.x < b.x + b.w && b.x < a.x + a.w && a.y < b.y + b.h && b.y < a.y + a.h;
+}
+
+bool inside(const Box& a, const Box& area) {
+    return a.x >= area.x && a.y >= area.y && a.x + a.w <= area.x + area.w && a.y + a.h <= area.y + area.h;
+}
+
+// A box for each label (sizes[i], beside the marker at centres[i]) inside area, overlapping no other label and
+// no marker (a square of markerRadius around each centre): the first free spot on rings of growing radius
+// around the marker, 16 directions per ring. A label with no free spot gets w = 0 (not drawn; the table
+// beside the plot still lists it).
+std::vector<Box> placeLabels(const std::vector<std::pair<double, double>>& centres,
+                             const std::vector<std::pair<double, double>>& sizes, double markerRadius,
+                             const Box& area) {
+    std::vector<Box> taken;
+    for (const auto& [x, y] : centres)
+        taken.push_back({x - markerRadius, y - markerRadius, 2 * markerRadius, 2 * markerRadius});
+    std::vector<Box> labels(centres.size());
+    for (size_t i = 0; i < centres.size(); ++i) {
+        const auto [x, y] = centres[i];
+        const auto [w, h] = sizes[i];
+        bool placed = false;
+        for (double radius = markerRadius + 0.5 * h + 1; !placed && radius < area.w + area.h; radius += 0.6 * h)
+            for (int k = 0; k < 16 && !placed; ++k) {
+                // Up-right first, then around: the usual place of a point's label.
+                const double angle = -std::numbers::pi / 4 + 2 * std::numbers::pi * k / 16;
+                const double cx = x + (radius + 0.5 * w - 0.5 * h) * std::cos(angle), cy = y + radius * std::sin(angle);
+                const Box box{cx - 0.5 * w, cy - 0.5 * h, w, h};
+                if (!inside(box, area) ||
+                    std::any_of(taken.begin(), taken.end(), [&](const Box& t) { return overlap(box, t); }))
+                    continue;
+                labels[i] = box;
+                taken.push_back(box);
+                placed = true;
+            }
     }
-    maxMs *= 1.08;
-    const double logLo = std::log10(kFloor), logHi = std::ceil(std::log10(maxErr));
-    auto px = [&](double ms) { return kLeft + (kW - kLeft - kRight) * ms / maxMs; };
-    auto py = [&](double err) {
-        const double l = std::log10(std::max(err, kFloor));
-        return kH - kBottom - (kH - kTop - kBottom) * (l - logLo) / (logHi - logLo);
+    return labels;
+}
+
+std::string number(double v, const char* format) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, format, v);
+    return buf;
+}
+
+// Log error against log median time, one panel per error measure, stacked over one time axis: a dot per
+// variant, numbered (labels placed so that none overlaps another or a dot; the numbers key the table at
+// the right), its interquartile range as a horizontal bar, the Pareto front of each panel in red.
+void writePlot(const std::string& path, const std::string& scene, const std::vector<Row>& rows) {
+    constexpr double kW = 1060, kLeft = 90, kPlotW = 560, kTop = 50, kPanelH = 300, kGap = 70, kMarker = 4;
+    constexpr double kLabelH = 11, kDigitW = 6;  // label box: font-size 10, a digit is at most 6 px wide
+    const double kH = kTop + 2 * kPanelH + kGap + 60;
+    struct Panel {
+        const char* title;
+        const char* axis;
+        double floor;  // errors below it sit on the bottom line
+        std::function<double(const Row&)> error;
+    };
+    const Panel panels[2] = {
+        {"float: RMS relative error of the linear radiance (worst channel, lit pixels)", "RMS relative error", 1e-7,
+         [](const Row& r) { return worstChannel(r.radiance.rmsRel); }},
+        {"8-bit: RMSE of the 8-bit image", "RMSE (8-bit units)", 1e-3, [](const Row& r) { return r.error.rmse; }},
+    };
+    double loMs = std::numeric_limits<double>::infinity(), hiMs = 0;
+    for (const Row& r : rows) {
+        loMs = std::min(loMs, r.ms.q1);
+        hiMs = std::max(hiMs, r.ms.q3);
+    }
+    loMs = std::max(loMs, 1e-6) / 1.15;
+    hiMs = std::max(hiMs * 1.15, loMs * 2);
+    auto px = [&](double ms) {
+        return kLeft + kPlotW * (std::log10(std::max(ms, loMs)) - std::log10(loMs)) / (std::log10(hiMs) - std::log10(loMs));
     };
     std::ofstream svg(path);
     svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << kW << "' height='" << kH
         << "' font-family='sans-serif' font-size='12'>\n"
         << "<rect width='100%' height='100%' fill='white'/>\n"
         << "<text x='" << kLeft << "' y='24' font-size='16'>" << escapeXml(scene)
-        << ": error against time per variant</text>\n";
-    // Axes and grid.
-    svg << "<line x1='" << kLeft << "' y1='" << kH - kBottom << "' x2='" << kW - kRight << "' y2='" << kH - kBottom
-        << "' stroke='black'/>\n"
-        << "<line x1='" << kLeft << "' y1='" << kTop << "' x2='" << kLeft << "' y2='" << kH - kBottom
-        << "' stroke='black'/>\n";
-    for (double l = logLo; l <= logHi + 1e-9; l += 1) {
-        const double y = py(std::pow(10.0, l));
-        svg << "<line x1='" << kLeft << "' y1='" << y << "' x2='" << kW - kRight << "' y2='" << y
-            << "' stroke='#ddd'/>\n"
-            << "<text x='" << kLeft - 8 << "' y='" << y + 4 << "' text-anchor='end'>" << (l == logLo ? "≤1e" : "1e")
-            << int(l) << "</text>\n";
+        << ": error against time per variant (log–log)</text>\n";
+    for (int p = 0; p < 2; ++p) {
+        const Panel& panel = panels[p];
+        const double top = kTop + p * (kPanelH + kGap), bottom = top + kPanelH;
+        double maxErr = panel.floor * 10;
+        for (const Row& r : rows) maxErr = std::max(maxErr, panel.error(r));
+        const double logLo = std::log10(panel.floor), logHi = std::ceil(std::log10(maxErr) - 1e-9);
+        auto py = [&](double err) {
+            const double l = std::log10(std::max(err, panel.floor));
+            return bottom - kPanelH * (l - logLo) / (logHi - logLo);
+        };
+        svg << "<text x='" << kLeft << "' y='" << top - 8 << "' font-size='13'>" << panel.title << "</text>\n"
+            << "<rect x='" << kLeft << "' y='" << top << "' width='" << kPlotW << "' height='" << kPanelH
+            << "' fill='none' stroke='black'/>\n";
+        for (double l = logLo; l <= logHi + 1e-9; l += 1) {
+            const double y = py(std::pow(10.0, l));
+            svg << "<line x1='" << kLeft << "' y1='" << y << "' x2='" << kLeft + kPlotW << "' y2='" << y
+                << "' stroke='#ddd'/>\n"
+                << "<text x='" << kLeft - 8 << "' y='" << y + 4 << "' text-anchor='end'>"
+                << (l == logLo ? "≤1e" : "1e") << int(l) << "</text>\n";
+        }
+        for (int decade = int(std::floor(std::log10(loMs))); decade <= int(std::ceil(std::log10(hiMs))); ++decade)
+            for (double m : {1.0, 2.0, 3.0, 5.0}) {
+                const double ms = m * std::pow(10.0, decade);
+                if (ms < loMs || ms > hiMs) continue;
+                const double x = px(ms);
+                svg << "<line x1='" << x << "' y1='" << top << "' x2='" << x << "' y2='" << bottom
+                    << "' stroke='#eee'/>\n"
+                    << "<text x='" << x << "' y='" << bottom + 16 << "' text-anchor='middle'>" << number(ms, "%g")
+                    << "</text>\n";
+            }
+        svg << "<text x='" << kLeft + kPlotW / 2 << "' y='" << bottom + 34
+            << "' text-anchor='middle'>median ms per frame, log scale (bars: interquartile range)</text>\n"
+            << "<text transform='translate(22," << (top + bottom) / 2 << ") rotate(-90)' text-anchor='middle'>"
+            << panel.axis << ", log scale</text>\n";
+        const std::vector<size_t> front = paretoFront(rows, panel.error);
+        svg << "<polyline fill='none' stroke='#d22' stroke-width='1.5' points='";
+        for (size_t i : front) svg << px(rows[i].ms.median) << "," << py(panel.error(rows[i])) << " ";
+        svg << "'/>\n";
+        std::vector<std::pair<double, double>> centres, sizes;
+        for (size_t i = 0; i < rows.size(); ++i) {
+            centres.emplace_back(px(rows[i].ms.median), py(panel.error(rows[i])));
+            sizes.emplace_back(kDigitW * double(std::to_string(i + 1).size()) + 2, kLabelH);
+        }
+        const std::vector<Box> labels = placeLabels(centres, sizes, kMarker + 1, {kLeft, top, kPlotW, kPanelH});
+        for (size_t i = 0; i < rows.size(); ++i) {
+            const bool onFront = std::find(front.begin(), front.end(), i) != front.end();
+            const auto [x, y] = centres[i];
+            const char* colour = onFront ? "#d22" : "#36c";
+            svg << "<line x1='" << px(rows[i].ms.q1) << "' y1='" << y << "' x2='" << px(rows[i].ms.q3) << "' y2='"
+                << y << "' stroke='" << colour << "' stroke-width='2' opacity='0.5'/>\n"
+                << "<circle class='marker' cx='" << x << "' cy='" << y << "' r='" << kMarker << "' fill='" << colour
+                << "'" << (rows[i].variant.isDefault ? " stroke='black' stroke-width='1.5'" : "") << "/>\n";
+            const Box& b = labels[i];
+            if (b.w == 0) continue;
+            const double lx = b.x + b.w / 2, ly = b.y + b.h / 2;
+            const double distance = std::hypot(lx - x, ly - y);
+            if (distance > kMarker + kLabelH)  // not next to its dot: a leader line from the dot's edge
+                svg << "<line x1='" << x + (lx - x) * kMarker / distance << "' y1='" << y + (ly - y) * kMarker / distance
+                    << "' x2='" << lx << "' y2='" << ly << "' stroke='#888' stroke-width='0.6'/>\n";
+            svg << "<text class='label' data-box='" << b.x << " " << b.y << " " << b.w << " " << b.h << "' x='" << lx
+                << "' y='" << b.y + b.h - 1.5 << "' text-anchor='middle' font-size='10'>" << i + 1 << "</text>\n";
+        }
     }
-    for (int i = 0; i <= 5; ++i) {
-        const double ms = maxMs * i / 5, x = px(ms);
-        char label[32];
-        std::snprintf(label, sizeof label, "%.3g", ms);
-        svg << "<text x='" << x << "' y='" << kH - kBottom + 18 << "' text-anchor='middle'>" << label << "</text>\n";
-    }
-    svg << "<text x='" << (kLeft + kW - kRight) / 2 << "' y='" << kH - 16
-        << "' text-anchor='middle'>median ms per frame (bars: interquartile range)</text>\n"
-        << "<text transform='translate(20," << (kTop + kH - kBottom) / 2
-        << ") rotate(-90)' text-anchor='middle'>RMSE vs double reference (8-bit units)</text>\n";
-    const std::vector<size_t> front = paretoFront(rows);
-    svg << "<polyline fill='none' stroke='#d22' stroke-width='1.5' points='";
-    for (size_t i : front) svg << px(rows[i].ms.median) << "," << py(rows[i].error.rmse) << " ";
-    svg << "'/>\n";
+    // The table keyed by marker number.
+    const double tx = kLeft + kPlotW + 24;
+    double ty = kTop + 4;
+    svg << "<g font-size='11'>\n"
+        << "<text x='" << tx << "' y='" << ty << "' font-weight='bold'>#</text><text x='" << tx + 22 << "' y='" << ty
+        << "' font-weight='bold'>variant</text><text x='" << tx + 230 << "' y='" << ty
+        << "' text-anchor='end' font-weight='bold'>ms</text><text x='" << tx + 300 << "' y='" << ty
+        << "' text-anchor='end' font-weight='bold'>RMS rel</text><text x='" << tx + 370 << "' y='" << ty
+        << "' text-anchor='end' font-weight='bold'>RMSE 8b</text>\n";
     for (size_t i = 0; i < rows.size(); ++i) {
-        const bool onFront = std::find(front.begin(), front.end(), i) != front.end();
-        const double x = px(rows[i].ms.median), y = py(rows[i].error.rmse);
-        const char* colour = onFront ? "#d22" : "#36c";
-        svg << "<line x1='" << px(rows[i].ms.q1) << "' y1='" << y << "' x2='" << px(rows[i].ms.q3) << "' y2='" << y
-            << "' stroke='" << colour << "' stroke-width='2' opacity='0.5'/>\n";
-        svg << "<circle cx='" << x << "' cy='" << y << "' r='4' fill='" << colour << "'/>\n";
-        svg << "<text x='" << kW - kRight + 12 << "' y='" << kTop + 16 * double(i) << "' fill='" << colour << "'>"
-            << i + 1 << ". " << escapeXml(rows[i].variant.name) << (rows[i].variant.isDefault ? " (default)" : "")
-            << "</text>\n"
-            << "<text x='" << x + 6 << "' y='" << y - 6 << "' font-size='10'>" << i + 1 << "</text>\n";
+        ty += 16;
+        svg << "<text x='" << tx << "' y='" << ty << "'>" << i + 1 << "</text><text x='" << tx + 22 << "' y='" << ty
+            << "'>" << escapeXml(rows[i].variant.name) << (rows[i].variant.isDefault ? " (default)" : "")
+            << "</text><text x='" << tx + 230 << "' y='" << ty << "' text-anchor='end'>"
+            << number(rows[i].ms.median, "%.2f") << "</text><text x='" << tx + 300 << "' y='" << ty
+            << "' text-anchor='end'>" << scientific(worstChannel(rows[i].radiance.rmsRel)) << "</text><text x='"
+            << tx + 370 << "' y='" << ty << "' text-anchor='end'>" << number(rows[i].error.rmse, "%.4f")
+            << "</text>\n";
     }
-    svg << "<text x='" << kW - kRight + 12 << "' y='" << kTop + 16 * double(rows.size()) + 12
-        << "' fill='#d22'>red: Pareto front</text>\n";
-    svg << "</svg>\n";
-}
-
-std::string fixed(double v, int digits) {
-    if (std::isinf(v)) return "inf";
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-    return buf;
+    svg << "<text x='" << tx << "' y='" << ty + 24 << "' fill='#d22'>red: on the Pareto front of that panel</text>\n"
+        << "<text x='" << tx << "' y='" << ty + 40 << "'>black ring: the default</text>\n"
+        << "</g>\n</svg>\n";
 }
 
 }  // namespace
@@ -405,26 +574,30 @@ int reportCommand(int argc, const char** argv) {
         }
         const std::vector<Draw> draws = sceneDraws(scene);
         const Camera camera = sceneCamera(scene, double(width) / height);
-        Framebuffer reference, image;
+        Framebuffer reference, image, referenceRadiance, radiance;
         if (!resizeFramebuffer(reference, width, height, ColorFormat::RGBA8, DepthOutput::Discard) ||  // as the CLI's
-            !resizeFramebuffer(image, width, height, ColorFormat::RGBA8, DepthOutput::Discard))
+            !resizeFramebuffer(image, width, height, ColorFormat::RGBA8, DepthOutput::Discard) ||
+            !resizeFramebuffer(referenceRadiance, width, height, ColorFormat::RGBA32F, DepthOutput::Discard) ||
+            !resizeFramebuffer(radiance, width, height, ColorFormat::RGBA32F, DepthOutput::Discard))
             throw std::logic_error("--width/--height passed their checks but not resizeFramebuffer's");
         std::vector<Row> rows(list.size());
         std::vector<std::vector<double>> ms(list.size());
         std::vector<double> fragmentLights(list.size());
         PhongStats stats;
-        // One untimed warm-up frame per variant (it grows the renderer's storage), whose image is measured.
+        // One untimed warm-up frame per variant (it grows the renderer's storage), whose 8-bit image is measured,
+        // then one untimed RGBA32F frame, whose linear radiance is.
         for (size_t v = 0; v < list.size(); ++v) {
             std::fprintf(stderr, "[scene %zu/%zu %s] warm-up %zu/%zu %s\n", s + 1, scenes.size(), name.c_str(), v + 1,
                          list.size(), list[v].name.c_str());
-            renderMs(list[v].threads == 1 ? one : two, scene, draws, camera, list[v].options, v ? image : reference,
-                     stats);
+            Renderer& renderer = list[v].threads == 1 ? one : two;
+            renderMs(renderer, scene, draws, camera, list[v].options, v ? image : reference, stats);
+            fragmentLights[v] = double(stats.fragmentLights);
+            renderMs(renderer, scene, draws, camera, list[v].options, v ? radiance : referenceRadiance, stats);
             rows[v].scene = name;
             rows[v].variant = list[v];
-            if (v) rows[v].error = compareImages(image, reference);
-            fragmentLights[v] = double(stats.fragmentLights);
+            rows[v].error = compareImages(v ? image : reference, reference);
+            rows[v].radiance = compareRadiance(v ? radiance : referenceRadiance, referenceRadiance);
         }
-        rows[0].error.psnr = std::numeric_limits<double>::infinity();
         // Timed frames, round robin: frame f of every variant, then frame f + 1, so that every variant sees the
         // same phases of a shared machine.
         for (int f = 0; f < frames; ++f) {
@@ -444,13 +617,22 @@ int reportCommand(int argc, const char** argv) {
     }
 
     std::ofstream csv(fs::path(out) / "report.csv");
-    csv << "scene,variant,default,flags,threads,median_ms,q1_ms,q3_ms,fragment_lights_per_s,max_abs_8bit,rmse_8bit,"
-           "psnr_db,fraction_above_1\n";
-    for (const Row& r : all)
+    // Units: *_ms milliseconds; *_8bit 8-bit units (1/255 of full scale); *_rel relative errors (a ratio);
+    // lit_px_* pixel counts. The channel suffix is r, g or b.
+    csv << "scene,variant,default,flags,threads,median_ms,q1_ms,q3_ms,fragment_lights_per_s";
+    for (const char* measure : {"max_rel", "rms_rel", "worst1pct_rms_rel"})
+        for (const char* c : {"r", "g", "b"}) csv << "," << measure << "_" << c;
+    csv << ",lit_px_r,lit_px_g,lit_px_b,max_abs_8bit,rmse_8bit,psnr_db,fraction_above_1\n";
+    for (const Row& r : all) {
         csv << csvField(r.scene) << "," << csvField(r.variant.name) << "," << (r.variant.isDefault ? 1 : 0) << ","
             << csvField(r.variant.flags) << "," << r.variant.threads << "," << r.ms.median << "," << r.ms.q1 << ","
-            << r.ms.q3 << "," << r.fragmentLightsPerSecond << "," << r.error.maxAbs << "," << r.error.rmse << ","
-            << r.error.psnr << "," << r.error.fractionAbove1 << "\n";
+            << r.ms.q3 << "," << r.fragmentLightsPerSecond;
+        for (const double* measure : {r.radiance.maxRel, r.radiance.rmsRel, r.radiance.worstRel})
+            for (int c = 0; c < 3; ++c) csv << "," << measure[c];
+        for (int c = 0; c < 3; ++c) csv << "," << r.radiance.lit[c];
+        csv << "," << r.error.maxAbs << "," << r.error.rmse << "," << r.error.psnr << "," << r.error.fractionAbove1
+            << "\n";
+    }
 
     const char* forcedIsa = std::getenv("TESSERA_ISA");
     std::ofstream md(fs::path(out) / "report.md");
@@ -463,21 +645,60 @@ int reportCommand(int argc, const char** argv) {
        << "- Frames: " << frames << " timed per variant after one untimed warm-up, round robin (frame 1 of every "
        << "variant, then frame 2, ...)" << (anyShadows ? "; shadow maps rendered every frame" : "") << "\n"
        << "- Times: the median ms per frame, and q1–q3, the interquartile range of the timed frames\n"
+       << "- Float error: of the linear radiance `E + color` (an untimed RGBA32F frame, unclamped) against the "
+       << "reference's, per channel over the lit pixels (reference radiance > 1e-3 in that channel), relative: "
+       << "|a − r| / max(r, 1e-3). *max rel* is the largest, *RMS rel* the root mean square, *worst 1 %* the root mean "
+       << "square over the worst 1 % of the lit pixels; the table shows the worst of the three channels, report.csv "
+       << "each channel\n"
+       << "- 8-bit error: of the 8-bit image (clamped, rounded), in 8-bit units (1/255 of full scale): the largest "
+       << "channel difference, the RMSE over all channels, the PSNR and the share of pixels off by more than 1 unit\n"
        << "- Flags: each variant is `tessera render SCENE --width " << width << " --height " << height
        << " --threads " << kThreads << "` plus its flags; the default takes none\n"
        << "- Scenes: " << joined(sceneNames, ", ") << "\n"
        << "- tessera " << kVersion << "\n\n";
-    md << "| scene | variant | flags | median ms | q1–q3 ms | G fragment-lights/s | max abs | RMSE | PSNR dB | > 1 unit "
-          "|\n"
-       << "|---|---|---|---:|---:|---:|---:|---:|---:|---:|\n";
+
+    // The recommendation: per scene, the fastest variant within the error budget.
+    md << "## Fastest within the error budget\n\n"
+       << "Budget: float RMS rel ≤ " << fixed(kBudgetRmsRel * 1e3, 0) << "e-3 in every channel and 8-bit max abs ≤ "
+       << fixed(kBudgetMaxAbs8bit, 0) << " unit. (By median time on this run; one-thread variants excluded.)\n\n"
+       << "| scene | fastest within budget | flags | median ms | default's ms | float RMS rel | 8-bit max abs |\n"
+       << "|---|---|---|---:|---:|---:|---:|\n";
+    for (size_t begin = 0; begin < all.size();) {
+        size_t end = begin;
+        while (end < all.size() && all[end].scene == all[begin].scene) ++end;
+        const Row* best = nullptr;
+        const Row* standard = nullptr;
+        for (size_t i = begin; i < end; ++i) {
+            const Row& r = all[i];
+            if (r.variant.isDefault) standard = &r;
+            if (r.variant.threads == kThreads && withinBudget(r) && (!best || r.ms.median < best->ms.median))
+                best = &r;
+        }
+        md << "| " << all[begin].scene << " | ";
+        if (best)
+            md << best->variant.name << (best->variant.isDefault ? " (default)" : "") << " | "
+               << (best->variant.flags.empty() ? std::string("(none)") : "`" + best->variant.flags + "`") << " | "
+               << fixed(best->ms.median, 2) << " | " << (standard ? fixed(standard->ms.median, 2) : "–") << " | "
+               << scientific(worstChannel(best->radiance.rmsRel)) << " | " << fixed(best->error.maxAbs, 0) << " |\n";
+        else
+            md << "(none) | | | | | |\n";
+        begin = end;
+    }
+
+    md << "\n## Every variant\n\n"
+       << "| scene | variant | flags | median ms | q1–q3 ms | G fragment-lights/s | float max rel | float RMS rel "
+          "| float worst 1 % | 8-bit max abs (units) | 8-bit RMSE (units) | PSNR dB | > 1 unit |\n"
+       << "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     for (const Row& r : all)
         md << "| " << r.scene << " | " << r.variant.name << (r.variant.isDefault ? " (default)" : "") << " | "
            << (r.variant.flags.empty() ? std::string("(none)") : "`" + r.variant.flags + "`") << " | "
            << fixed(r.ms.median, 2) << " | " << fixed(r.ms.q1, 2) << "–" << fixed(r.ms.q3, 2) << " | "
-           << fixed(r.fragmentLightsPerSecond * 1e-9, 3) << " | " << fixed(r.error.maxAbs, 0) << " | "
+           << fixed(r.fragmentLightsPerSecond * 1e-9, 3) << " | " << scientific(worstChannel(r.radiance.maxRel))
+           << " | " << scientific(worstChannel(r.radiance.rmsRel)) << " | "
+           << scientific(worstChannel(r.radiance.worstRel)) << " | " << fixed(r.error.maxAbs, 0) << " | "
            << fixed(r.error.rmse, 4) << " | " << fixed(r.error.psnr, 1) << " | "
            << fixed(100 * r.error.fractionAbove1, 3) << "% |\n";
-    md << "\nVariants:\n\n";
+    md << "\n## Variants\n\n";
     auto describe = [&](const Variant& v, const char* note) {
         md << "- **" << v.name << "**" << (v.isDefault ? " (default)" : "") << note << ", "
            << (v.flags.empty() ? std::string("no flags") : "`" + v.flags + "`") << ": " << v.trade << ".\n";
