@@ -8,7 +8,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
+#include <functional>
 #include <numbers>
 #include <optional>
 #include <sstream>
@@ -638,6 +640,157 @@ tinygltf::Model buildOverdrawScene(int quadCount) {
     return builder.finish();
 }
 
+// ---- The scenes that make each approximation of the fast path visible (tessera report, issue 27) ----
+
+namespace {
+
+// A row of spheres (one shared geometry) on a floor, each with its own material.
+void addSphereRow(ModelBuilder& builder, const std::string& prefix, int count, double spacing, double radius,
+                  const std::function<int(int)>& material, double z = 0) {
+    const ModelBuilder::GeometryRef sphere = builder.addGeometry(makeSphere(radius, 48, 24));
+    for (int i = 0; i < count; ++i) {
+        const std::string name = prefix + std::to_string(i);
+        builder.addMeshNode(name, builder.addMesh(name, sphere, material(i)),
+                            {(i - (count - 1) / 2.0) * spacing, radius, z});
+    }
+}
+
+}  // namespace
+
+tinygltf::Model buildShininessScene() {
+    ModelBuilder builder("shininess_sweep");
+    // Non-integer exponents, so that every pow variant evaluates its polynomials (an integer shininess up to
+    // 256 takes repeated squaring instead), from nearly diffuse to a pin-point highlight.
+    constexpr double kShininess[] = {1.5, 3.7, 9.5, 24.5, 64.5, 160.5, 400.5, 1000};
+    const int floor = builder.addMaterial("floor", {0.35, 0.35, 0.38}, 0.25, 7.5);
+    builder.addMeshNode("floor", builder.addMesh("floor", builder.addGeometry(makeFloor(14, 14)), floor), {});
+    addSphereRow(builder, "sphere_", 8, 2.4, 0.95, [&](int i) {
+        char name[32];
+        std::snprintf(name, sizeof name, "shininess_%g", kShininess[i]);
+        return builder.addMaterial(name, hsv(i / 8.0, 0.5, 0.45), 0.9, kShininess[i]);
+    });
+    builder.addLight({.name = "key", .type = "directional", .intensity = 0.7, .direction = {0.35, -0.6, -0.7}});
+    builder.addLight({.name = "front_point",
+                      .type = "point",
+                      .color = {1.0, 0.95, 0.85},
+                      .intensity = 1.2,
+                      .range = 30,
+                      .position = {-2, 4, 7},
+                      .attenuation = Vec3{1, 0.03, 0.01}});
+    builder.addCamera("camera", {0, 4.5, 15.5}, {0, 0.6, 0}, 0.75, 0.1, 100);
+    return builder.finish();
+}
+
+tinygltf::Model buildUnrangedScene() {
+    ModelBuilder builder("unranged_lights");
+    // Point lights without range over a wide floor, falling off fast: a light far away adds little but is
+    // never exactly zero, so only the tolerance epsilon lets culling drop it.
+    constexpr double kHalf = 20;
+    const int floor = builder.addMaterial("floor", {0.6, 0.6, 0.6}, 0.3, 24);
+    builder.addMeshNode("floor", builder.addMesh("floor", builder.addGeometry(makeFloor(kHalf, 40)), floor), {});
+    for (const CuboidSpec& c : kCuboids) {
+        const int material = builder.addMaterial(c.name, c.color, 0.4, 32);
+        const std::string name = std::string(c.name) + "_cuboid";
+        builder.addMeshNode(name, builder.addMesh(name, builder.addGeometry(makeCuboid(c.half, 2)), material),
+                            {c.x * 2, c.half.y, c.z * 2}, rotationY(c.yawDegrees * kPi / 180));
+    }
+    Random random(0x0E95110Bull);
+    for (int i = 0; i < 16; ++i) {
+        LightSpec spec{.name = "point_" + std::to_string(i), .type = "point"};
+        spec.position = {random.rounded(-kHalf + 2, kHalf - 2), random.rounded(1.0, 2.5),
+                         random.rounded(-kHalf + 2, kHalf - 2)};
+        const Vec3 color = hsv(random.uniform(0, 1), random.uniform(0.3, 0.8), 1.0);
+        spec.color = {std::round(color.x * 1e4) / 1e4, std::round(color.y * 1e4) / 1e4,
+                      std::round(color.z * 1e4) / 1e4};
+        spec.intensity = random.rounded(1.5, 3.0);
+        spec.attenuation = Vec3{1, 0, 1.5};
+        builder.addLight(spec);
+    }
+    builder.addCamera("camera", {0, 16, 26}, {0, 0, 1}, 0.75, 0.1, 100);
+    return builder.finish();
+}
+
+tinygltf::Model buildGrazingScene() {
+    ModelBuilder builder("grazing_light");
+    // Light skimming the surfaces: N.L close to 0 on the floor and the tops, where a small error in a
+    // normalized vector is a large relative error of the diffuse term.
+    const int floor = builder.addMaterial("floor", {0.75, 0.75, 0.7}, 0.3, 16);
+    builder.addMeshNode("floor", builder.addMesh("floor", builder.addGeometry(makeFloor(10, 20)), floor), {});
+    for (const CuboidSpec& c : kCuboids) {
+        const int material = builder.addMaterial(c.name, c.color, 0.5, 48);
+        const std::string name = std::string(c.name) + "_cuboid";
+        builder.addMeshNode(name, builder.addMesh(name, builder.addGeometry(makeCuboid(c.half, 2)), material),
+                            {c.x, c.half.y, c.z}, rotationY(c.yawDegrees * kPi / 180));
+    }
+    const double elevation = 2.0 * kPi / 180;  // the sun 2 degrees above the horizon
+    builder.addLight({.name = "low_sun",
+                      .type = "directional",
+                      .color = {1.0, 0.8, 0.6},
+                      .intensity = 1.5,
+                      .direction = {-std::cos(elevation) * 0.8, -std::sin(elevation), -std::cos(elevation) * 0.6}});
+    builder.addLight({.name = "floor_spot",
+                      .type = "spot",
+                      .color = {0.7, 0.8, 1.0},
+                      .intensity = 2.0,
+                      .range = 40,
+                      .innerConeAngle = 0.4,
+                      .outerConeAngle = 0.8,
+                      .position = {9, 0.15, -9},
+                      .direction = {-1, -0.01, 1},
+                      .attenuation = Vec3{1, 0.02, 0.005}});
+    builder.addCamera("camera", {0, 11, 15}, {0, 0, 0.5}, 0.75, 0.1, 100);
+    return builder.finish();
+}
+
+tinygltf::Model buildOverlapScene() {
+    ModelBuilder builder("overlap_lights");
+    // Many lights whose ranges all cover the middle of the floor: every pixel there sums 24 terms, and
+    // their errors add up.
+    const int floor = builder.addMaterial("floor", {0.5, 0.5, 0.5}, 0.3, 16);
+    builder.addMeshNode("floor", builder.addMesh("floor", builder.addGeometry(makeFloor(9, 18)), floor), {});
+    addSphereRow(builder, "sphere_", 5, 2.8, 1.0, [&](int i) {
+        return builder.addMaterial("sphere_" + std::to_string(i), hsv(i / 5.0, 0.3, 0.8), 0.5, 32);
+    });
+    Random random(0x0BE71A95ull);
+    for (int i = 0; i < 24; ++i) {
+        LightSpec spec{.name = "point_" + std::to_string(i), .type = "point"};
+        const double angle = 2 * kPi * i / 24;
+        spec.position = {std::round(6 * std::cos(angle) * 1e4) / 1e4, random.rounded(2.0, 4.0),
+                         std::round(4 * std::sin(angle) * 1e4) / 1e4};
+        const Vec3 color = hsv(double(i) / 24, 0.6, 1.0);
+        spec.color = {std::round(color.x * 1e4) / 1e4, std::round(color.y * 1e4) / 1e4,
+                      std::round(color.z * 1e4) / 1e4};
+        spec.intensity = random.rounded(0.2, 0.3);
+        spec.range = 14;
+        spec.attenuation = Vec3{1, 0.05, 0.01};
+        builder.addLight(spec);
+    }
+    builder.addCamera("camera", {0, 7, 12}, {0, 0.5, 0}, 0.75, 0.1, 100);
+    return builder.finish();
+}
+
+tinygltf::Model buildHdrScene() {
+    ModelBuilder builder("hdr_highlights");
+    // Radiance far above 1: the 8-bit image clamps the highlights and most of the lit surfaces to full scale,
+    // so only the float measure (of an RGBA32F or EXR image) sees the errors there. Non-integer shininess.
+    const int floor = builder.addMaterial("floor", {0.5, 0.5, 0.5}, 0.5, 12.5);
+    builder.addMeshNode("floor", builder.addMesh("floor", builder.addGeometry(makeFloor(8, 16)), floor), {});
+    constexpr double kShininess[] = {5.5, 20.5, 80.5, 300.5};
+    addSphereRow(builder, "sphere_", 4, 3.0, 1.1, [&](int i) {
+        return builder.addMaterial("sphere_" + std::to_string(i), hsv(i / 4.0, 0.4, 0.7), 1.0, kShininess[i]);
+    });
+    builder.addLight({.name = "sun", .type = "directional", .intensity = 4.0, .direction = {-0.3, -0.8, -0.5}});
+    builder.addLight({.name = "flash",
+                      .type = "point",
+                      .color = {1.0, 0.9, 0.8},
+                      .intensity = 60,
+                      .range = 25,
+                      .position = {2, 5, 5},
+                      .attenuation = Vec3{1, 0.1, 0.5}});
+    builder.addCamera("camera", {0, 4, 11}, {0, 0.8, 0}, 0.7, 0.1, 100);
+    return builder.finish();
+}
+
 namespace {
 constexpr SceneInfo kCatalog[] = {
     {"demo_spot", "default scene: floor and six cuboids under one spotlight", false, false,
@@ -654,6 +807,16 @@ constexpr SceneInfo kCatalog[] = {
      [] { return buildMeshScene(2000, 250); }},
     {"overdraw_32", "32 overlapping screen-filling quads drawn back to front, 4 lights", false, false,
      [] { return buildOverdrawScene(32); }},
+    {"shininess_sweep", "8 spheres with non-integer shininess 1.5 to 1000 (the pow polynomials)", false, false,
+     buildShininessScene},
+    {"unranged_lights", "a wide floor under 16 point lights without range (the culling tolerance epsilon)", false,
+     false, buildUnrangedScene},
+    {"grazing_light", "cuboids on a floor under a sun 2 degrees above the horizon and a skimming spotlight", false,
+     false, buildGrazingScene},
+    {"overlap_lights", "5 spheres under 24 point lights whose ranges all overlap (errors that add up)", false, false,
+     buildOverlapScene},
+    {"hdr_highlights", "radiance far above 1: 4 spheres of non-integer shininess under a 60x point light", false,
+     false, buildHdrScene},
 };
 }  // namespace
 

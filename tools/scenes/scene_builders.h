@@ -34,6 +34,16 @@ tinygltf::Model buildMeshScene(int segments, int sides);
 // first (so that every one passes the depth test), lit by four lights (overdraw_32).
 tinygltf::Model buildOverdrawScene(int quadCount);
 
+// The scenes that make each approximation of the fast path visible in tessera report (scenes/README.md):
+// shininess_sweep (non-integer shininess 1.5 to 1000), unranged_lights (lights without range, for the
+// culling tolerance), grazing_light (N.L near 0), overlap_lights (24 overlapping ranged lights),
+// hdr_highlights (radiance far above 1, non-integer shininess).
+tinygltf::Model buildShininessScene();
+tinygltf::Model buildUnrangedScene();
+tinygltf::Model buildGrazingScene();
+tinygltf::Model buildOverlapScene();
+tinygltf::Model buildHdrScene();
+
 // One shipped scene.
 struct SceneInfo {
     std::string_view name;         // file stem, e.g. "demo_spot"
