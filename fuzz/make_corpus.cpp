@@ -76,7 +76,7 @@ int main(int argc, char** argv) {
         bool loaded = false;
         std::string error;
         try {
-            tessera::loadGltfFromMemory(doc.name, doc.data, doc.size, "", kFuzzLimits);
+            (void)tessera::loadGltfFromMemory(doc.name, doc.data, doc.size, "", kFuzzLimits);
             loaded = true;
         } catch (const tessera::SceneError& e) {
             error = e.what();
