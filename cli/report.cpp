@@ -660,20 +660,27 @@ int reportCommand(int argc, const char** argv) {
     // The recommendation: per scene, the fastest variant within the error budget.
     md << "## Fastest within the error budget\n\n"
        << "Budget: float RMS rel ≤ " << fixed(kBudgetRmsRel * 1e3, 0) << "e-3 in every channel and 8-bit max abs ≤ "
-       << fixed(kBudgetMaxAbs8bit, 0) << " unit. (By median time on this run; one-thread variants excluded.)\n\n"
+       << fixed(kBudgetMaxAbs8bit, 0) << " unit; of the variants within it, the fastest of those clearly faster than the default (q3 below the "
+          "default's q1), else the default. By the times of this run; one-thread variants excluded.\n\n"
        << "| scene | fastest within budget | flags | median ms | default's ms | float RMS rel | 8-bit max abs |\n"
        << "|---|---|---|---:|---:|---:|---:|\n";
     for (size_t begin = 0; begin < all.size();) {
         size_t end = begin;
         while (end < all.size() && all[end].scene == all[begin].scene) ++end;
-        const Row* best = nullptr;
         const Row* standard = nullptr;
-        for (size_t i = begin; i < end; ++i) {
-            const Row& r = all[i];
-            if (r.variant.isDefault) standard = &r;
-            if (r.variant.threads == kThreads && withinBudget(r) && (!best || r.ms.median < best->ms.median))
-                best = &r;
-        }
+        for (size_t i = begin; i < end; ++i)
+            if (all[i].variant.isDefault) standard = &all[i];
+        // The fastest within budget among the variants clearly faster than the default (their q3 below its
+        // q1); without one, the default if it is within budget, else the fastest within budget.
+        const Row* best = nullptr;
+        for (int pass = 0; pass < 3 && !best; ++pass)
+            for (size_t i = begin; i < end; ++i) {
+                const Row& r = all[i];
+                if (r.variant.threads != kThreads || !withinBudget(r)) continue;
+                if (pass == 0 && !(standard && r.ms.q3 < standard->ms.q1)) continue;
+                if (pass == 1 && &r != standard) continue;
+                if (!best || r.ms.median < best->ms.median) best = &r;
+            }
         md << "| " << all[begin].scene << " | ";
         if (best)
             md << best->variant.name << (best->variant.isDefault ? " (default)" : "") << " | "

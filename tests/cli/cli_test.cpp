@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -377,4 +378,153 @@ TEST_CASE("report --help says which scenes it uses without a SCENE argument", "[
     CHECK(r.out.find("Without SCENE") != std::string::npos);
     CHECK(r.out.find((fs::path(TESSERA_SOURCE_DIR) / "scenes").string()) != std::string::npos);  // (a build tree)
     CHECK(r.out.find("built-in demo scene") != std::string::npos);
+}
+
+namespace {
+
+// The report's CSV as rows of named fields.
+struct Csv {
+    std::vector<std::string> header;
+    std::vector<std::vector<std::string>> rows;
+    size_t column(const std::string& name) const {
+        const auto it = std::find(header.begin(), header.end(), name);
+        if (it == header.end()) throw std::runtime_error("report.csv has no column " + name);
+        return size_t(it - header.begin());
+    }
+    double number(size_t row, const std::string& name) const { return std::stod(rows.at(row).at(column(name))); }
+    size_t find(const std::string& variant) const {
+        for (size_t i = 0; i < rows.size(); ++i)
+            if (rows[i][column("variant")] == variant) return i;
+        throw std::runtime_error("report.csv has no variant " + variant);
+    }
+};
+
+Csv readCsv(const fs::path& path) {
+    std::stringstream in(slurp(path));
+    Csv csv;
+    std::string line;
+    if (std::getline(in, line)) csv.header = splitCsv(line);
+    while (std::getline(in, line))
+        if (!line.empty()) csv.rows.push_back(splitCsv(line));
+    return csv;
+}
+
+// The RMS relative error of channel c of an EXR file against another, over the pixels where the reference
+// exceeds 1e-3 (the report's definition).
+double rmsRelative(const fs::path& image, const fs::path& reference, int c) {
+    OIIO::ImageBuf a(image.string()), r(reference.string());
+    std::vector<float> pa(size_t(a.spec().width) * a.spec().height * 4), pr(pa.size());
+    REQUIRE(a.get_pixels(OIIO::ROI(0, a.spec().width, 0, a.spec().height, 0, 1, 0, 4), OIIO::TypeDesc::FLOAT,
+                         pa.data()));
+    REQUIRE(r.get_pixels(OIIO::ROI(0, r.spec().width, 0, r.spec().height, 0, 1, 0, 4), OIIO::TypeDesc::FLOAT,
+                         pr.data()));
+    double sum = 0;
+    size_t lit = 0;
+    for (size_t p = 0; p < pa.size() / 4; ++p) {
+        const double rv = pr[4 * p + size_t(c)], av = pa[4 * p + size_t(c)];
+        if (!(rv > 1e-3)) continue;
+        const double x = std::abs(av - rv) / std::max(rv, 1e-3);
+        sum += x * x;
+        ++lit;
+    }
+    return lit ? std::sqrt(sum / double(lit)) : 0;
+}
+
+// The numbers after name=' in each occurrence of tag in svg.
+std::vector<std::vector<double>> attributes(const std::string& svg, const std::string& tag,
+                                            const std::vector<std::string>& names) {
+    std::vector<std::vector<double>> out;
+    for (size_t at = svg.find(tag); at != std::string::npos; at = svg.find(tag, at + 1)) {
+        const std::string element = svg.substr(at, svg.find('>', at) - at);
+        std::vector<double> values;
+        for (const std::string& name : names) {
+            const size_t v = element.find(" " + name + "='");
+            REQUIRE(v != std::string::npos);
+            std::stringstream s(element.substr(v + name.size() + 3));
+            double x;
+            while (s >> x) values.push_back(x);
+        }
+        out.push_back(values);
+    }
+    return out;
+}
+
+}  // namespace
+
+// The float error of the linear radiance: columns that exist and agree with each other and with tessera render's
+// EXR output, and the ordering the pow bounds imply. No timing is checked.
+TEST_CASE("report: the float error of the linear radiance beside the 8-bit error, and plots whose labels never overlap",
+          "[cli]") {
+    const fs::path dir = scratchDir() / "report_float";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const fs::path scene = fs::path(TESSERA_SOURCE_DIR) / "scenes" / "shininess_sweep.gltf";
+    const std::string size = " --width 96 --height 54";
+    const Run r = runCli("report '" + scene.string() + "' --out '" + (dir / "out").string() + "'" + size +
+                         " --frames 5");
+    REQUIRE(r.exitCode == 0);
+    const Csv csv = readCsv(dir / "out" / "report.csv");
+    REQUIRE(csv.rows.size() >= 14);
+    const char* channels[] = {"r", "g", "b"};
+    for (size_t i = 0; i < csv.rows.size(); ++i) {
+        INFO(csv.rows[i][csv.column("variant")]);
+        REQUIRE(csv.rows[i].size() == csv.header.size());
+        for (const char* c : channels) {
+            const std::string s = std::string("_") + c;
+            const double max = csv.number(i, "max_rel" + s), rms = csv.number(i, "rms_rel" + s),
+                         worst = csv.number(i, "worst1pct_rms_rel" + s);
+            CHECK(rms >= 0);
+            CHECK(worst >= rms);  // the worst 1 % is no better than all
+            CHECK(max >= worst);
+            CHECK(csv.number(i, "lit_px" + s) > 0);
+        }
+        CHECK(csv.number(i, "max_abs_8bit") >= 0);
+        CHECK(csv.number(i, "rmse_8bit") >= 0);
+    }
+    const size_t reference = csv.find("double-reference"), poly6 = csv.find("poly6"), poly2 = csv.find("poly2");
+    for (const char* c : channels) {
+        const std::string s = std::string("_") + c;
+        CHECK(csv.number(reference, "max_rel" + s) == 0);
+        CHECK(csv.number(reference, "worst1pct_rms_rel" + s) == 0);
+        // Non-integer shininess: the shortest polynomials (pow within 1e-2) are worse than the default's
+        // (2.5e-6), in every channel.
+        CHECK(csv.number(poly2, "rms_rel" + s) > csv.number(poly6, "rms_rel" + s));
+        CHECK(csv.number(poly2, "max_rel" + s) > csv.number(poly6, "max_rel" + s));
+    }
+
+    // The float error is that of tessera render's EXR output with the variant's flags.
+    const fs::path referenceExr = dir / "reference.exr", poly2Exr = dir / "poly2.exr";
+    REQUIRE(runCli("render '" + scene.string() + "' -o '" + referenceExr.string() + "'" + size + " --reference")
+                .exitCode == 0);
+    REQUIRE(runCli("render '" + scene.string() + "' -o '" + poly2Exr.string() + "'" + size + " " +
+                   csv.rows[poly2][csv.column("flags")])
+                .exitCode == 0);
+    for (int c = 0; c < 3; ++c)
+        CHECK(rmsRelative(poly2Exr, referenceExr, c) ==
+              Approx(csv.number(poly2, std::string("rms_rel_") + channels[c])).epsilon(1e-4));
+
+    const std::string md = slurp(dir / "out" / "report.md");
+    for (const char* text : {"## Fastest within the error budget", "| float RMS rel |", "| float worst 1 % |",
+                             "| 8-bit RMSE (units) |", "reference radiance > 1e-3"}) {
+        INFO(text);
+        CHECK(md.find(text) != std::string::npos);
+    }
+
+    // The plot: a float and an 8-bit panel, every marker labelled, no label over another or over a marker.
+    const std::string svg = slurp(dir / "out" / "shininess_sweep.svg");
+    CHECK(svg.find("float: RMS relative error") != std::string::npos);
+    CHECK(svg.find("8-bit: RMSE") != std::string::npos);
+    const auto labels = attributes(svg, "<text class='label'", {"data-box"});
+    const auto markers = attributes(svg, "<circle class='marker'", {"cx", "cy", "r"});
+    CHECK(markers.size() == 2 * csv.rows.size());
+    CHECK(labels.size() == markers.size());
+    auto overlap = [](const std::vector<double>& a, const std::vector<double>& b) {
+        return a[0] < b[0] + b[2] && b[0] < a[0] + a[2] && a[1] < b[1] + b[3] && b[1] < a[1] + a[3];
+    };
+    for (size_t i = 0; i < labels.size(); ++i) {
+        REQUIRE(labels[i].size() == 4);
+        for (size_t j = i + 1; j < labels.size(); ++j) CHECK_FALSE(overlap(labels[i], labels[j]));
+        for (const auto& m : markers)
+            CHECK_FALSE(overlap(labels[i], {m[0] - m[2], m[1] - m[2], 2 * m[2], 2 * m[2]}));
+    }
 }
