@@ -325,7 +325,8 @@ std::string scientific(double v) {
 // The error budget of the recommendation in report.md.
 constexpr double kBudgetRmsRel = 1e-3, kBudgetMaxAbs8bit = 1;
 bool withinBudget(const Row& r) {
-    return worstChannel(r.radiance.rmsRel) <= kBudgetRmsRel && r.error.maxAbs <= kBudgetMaxAbs8bit;
+    // maxAbs is a whole number of units computed in float (1 may read as 1.0000001): compared rounded.
+    return worstChannel(r.radiance.rmsRel) <= kBudgetRmsRel && std::round(r.error.maxAbs) <= kBudgetMaxAbs8bit;
 }
 
 // Indices of rows on the Pareto front of (median time, error): no other row is both faster and more accurate.
@@ -660,7 +661,8 @@ int reportCommand(int argc, const char** argv) {
     // The recommendation: per scene, the fastest variant within the error budget.
     md << "## Fastest within the error budget\n\n"
        << "Budget: float RMS rel ≤ " << fixed(kBudgetRmsRel * 1e3, 0) << "e-3 in every channel and 8-bit max abs ≤ "
-       << fixed(kBudgetMaxAbs8bit, 0) << " unit; of the variants within it, the fastest of those clearly faster than the default (q3 below the "
+       << fixed(kBudgetMaxAbs8bit, 0)
+       << " unit; of the variants within it, the fastest of those clearly faster than the default (q3 below the "
           "default's q1), else the default. By the times of this run; one-thread variants excluded.\n\n"
        << "| scene | fastest within budget | flags | median ms | default's ms | float RMS rel | 8-bit max abs |\n"
        << "|---|---|---|---:|---:|---:|---:|\n";
