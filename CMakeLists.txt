@@ -12,6 +12,13 @@ option(TESSERA_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(TESSERA_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(TESSERA_BUILD_CLI "Build the tessera command-line renderer" ON)
 option(TESSERA_FUZZ "Build libFuzzer targets (clang)" OFF)
+option(TESSERA_GLTF "Build tessera::gltf, glTF loading (needs tinygltf and nlohmann-json)" ON)
+option(TESSERA_IMAGE "Build tessera::image, image files (needs OpenImageIO)" ON)
+if(NOT (TESSERA_GLTF AND TESSERA_IMAGE))  # the tests, the command and the benchmarks use all three parts
+  set(TESSERA_BUILD_TESTS OFF)
+  set(TESSERA_BUILD_BENCH OFF)
+  set(TESSERA_BUILD_CLI OFF)
+endif()
 set(TESSERA_SANITIZE "" CACHE STRING "Sanitizers: empty, 'address' (ASan + UBSan) or 'thread' (TSan)")
 
 if(TESSERA_SANITIZE STREQUAL "address")
@@ -31,10 +38,17 @@ if(TESSERA_BUILD_TESTS)
   set(TESSERA_ISA_TESTS ON)  # each per-ISA object's symbol check is also a test
 endif()
 find_package(glm REQUIRED)
-find_package(TinyGLTF REQUIRED)
-include(cmake/tesseraOpenImageIO.cmake)
-find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
+set(TESSERA_PARTS core)
+if(TESSERA_GLTF)
+  find_package(TinyGLTF REQUIRED)
+  find_package(nlohmann_json REQUIRED)
+  list(APPEND TESSERA_PARTS gltf)
+endif()
+if(TESSERA_IMAGE)
+  include(cmake/tesseraOpenImageIO.cmake)
+  list(APPEND TESSERA_PARTS image)
+endif()
 
 # The built-in default scene (demoScene, gltf.h): scenes/demo_spot.gltf's bytes, for src/io/demo_scene.cpp.
 file(READ ${PROJECT_SOURCE_DIR}/scenes/demo_spot.gltf demo_scene_hex HEX)
@@ -75,17 +89,25 @@ add_library(tessera_core
   src/shading/shadow_rays.cpp
   src/io/scene.cpp
 )
-add_library(tessera_gltf
-  src/io/gltf.cpp
-  src/io/gltf_document.cpp
-  src/io/gltf_accessors.cpp
-  src/io/gltf_schema.cpp
-  src/io/texture_decode.cpp
-  src/io/demo_scene.cpp
-  ${PROJECT_BINARY_DIR}/generated/demo_scene_data.cpp
-)
-add_library(tessera_image src/io/image.cpp)
-foreach(part core gltf image)
+if(TESSERA_GLTF)
+  add_library(tessera_gltf
+    src/io/gltf.cpp
+    src/io/gltf_document.cpp
+    src/io/gltf_accessors.cpp
+    src/io/gltf_schema.cpp
+    src/io/texture_decode.cpp
+    src/io/demo_scene.cpp
+    ${PROJECT_BINARY_DIR}/generated/demo_scene_data.cpp
+  )
+  target_link_libraries(tessera_gltf PUBLIC tessera_core PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+endif()
+if(TESSERA_IMAGE)
+  add_library(tessera_image src/io/image.cpp)
+  target_link_libraries(tessera_image PUBLIC tessera_core PRIVATE OpenImageIO::OpenImageIO)
+endif()
+set(tessera_part_targets "")
+foreach(part IN LISTS TESSERA_PARTS)
+  list(APPEND tessera_part_targets tessera_${part})
   add_library(tessera::${part} ALIAS tessera_${part})
   set_target_properties(tessera_${part} PROPERTIES EXPORT_NAME ${part} POSITION_INDEPENDENT_CODE ON)
   target_include_directories(tessera_${part} PRIVATE src)  # the internal headers: src/<folder>/*.h
@@ -97,18 +119,16 @@ target_include_directories(tessera_core PUBLIC
 target_link_libraries(tessera_core PUBLIC glm::glm Threads::Threads)
 target_compile_features(tessera_core PUBLIC cxx_std_20)  # the API uses std::span: consumers need C++20 too
 target_compile_options(tessera_core PUBLIC $<$<COMPILE_LANGUAGE:CXX>:-Wno-psabi>)
-target_link_libraries(tessera_gltf PUBLIC tessera_core PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
-target_link_libraries(tessera_image PUBLIC tessera_core PRIVATE OpenImageIO::OpenImageIO)
 add_library(tessera INTERFACE)
 add_library(tessera::tessera ALIAS tessera)
-target_link_libraries(tessera INTERFACE tessera_core tessera_gltf tessera_image)
+target_link_libraries(tessera INTERFACE ${tessera_part_targets})
 # The raster and shading kernels, once per instruction set; dispatch.cpp picks one at run time. No fast-math flags:
 # the kernels guard NaN/Inf and need IEEE semantics. -fno-math-errno only lets sqrt vectorize.
 tessera_add_isa_objects(tessera_core SOURCE src/simd/kernels.cpp NAMESPACE isa)
 
 # Installation and the exported CMake package: find_package(tessera [COMPONENTS core gltf image]).
 include(CMakePackageConfigHelpers)
-install(TARGETS tessera tessera_core tessera_gltf tessera_image EXPORT tesseraTargets
+install(TARGETS tessera ${tessera_part_targets} EXPORT tesseraTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
@@ -141,6 +161,7 @@ endif()
 
 # The scene builders (tools/scenes/, on tinygltf alone) and the generator that writes the shipped
 # scenes/ with them, so scenes can be generated before and independently of the renderer.
+if(TESSERA_GLTF)
 add_library(tessera_scene_builders STATIC tools/scenes/scene_builders.cpp)
 target_include_directories(tessera_scene_builders PUBLIC tools)
 target_link_libraries(tessera_scene_builders PUBLIC TinyGLTF::TinyGLTF tessera)
@@ -157,6 +178,7 @@ if(TESSERA_BUILD_CLI)
     COMMENT "Generating scenes/mesh_1m.glb"
     VERBATIM)
   add_custom_target(tessera_large_scenes ALL DEPENDS ${PROJECT_BINARY_DIR}/scenes/mesh_1m.glb)
+endif()
 endif()
 
 if(TESSERA_BUILD_TESTS)

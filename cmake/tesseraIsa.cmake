@@ -65,7 +65,12 @@ include_guard(GLOBAL)
 set(TESSERA_ISA_CHECK_SCRIPT "${CMAKE_CURRENT_LIST_FILE}")
 
 # The levels, widest first, and their flags; src/simd/dispatch.cpp tests the same CPU features at run time.
-set(TESSERA_ISAS avx512 avx2 sse4 baseline)
+# On x86-64 every level; on any other processor (aarch64) the baseline alone, with the compiler's defaults.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  set(TESSERA_ISAS avx512 avx2 sse4 baseline)
+else()
+  set(TESSERA_ISAS baseline)
+endif()
 set(TESSERA_ISA_FLAGS_avx512 -march=x86-64-v4 -mprefer-vector-width=512)
 set(TESSERA_ISA_FLAGS_avx2 -march=x86-64-v3)
 set(TESSERA_ISA_FLAGS_sse4 -march=x86-64-v2)

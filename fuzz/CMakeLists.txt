@@ -10,7 +10,7 @@ endif()
 # The library gets libFuzzer's coverage instrumentation (the top level already adds
 # -fsanitize=address,undefined to every target); -fsanitize=fuzzer-no-link in CMAKE_CXX_FLAGS, as
 # the README's command passes it, does the same for the whole build dir.
-foreach(_part core gltf image)
+foreach(_part IN LISTS TESSERA_PARTS)
   target_compile_options(tessera_${_part} PRIVATE -fsanitize=fuzzer-no-link)
 endforeach()
 

@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <cmath>
 
+#if defined(__x86_64__)
 #include <immintrin.h>
+#endif
 
 namespace tessera {
 
@@ -27,8 +29,13 @@ struct ScreenVertex {
     float invW, depth;
 };
 
-// Round to nearest (ties to even) with SSE2's conversion: std::llround is a libm call on baseline x86-64.
+// Round to nearest, ties to even (the default rounding mode): SSE2's conversion on x86-64, where
+// std::llrint is a libm call at the baseline level; elsewhere llrint, one instruction on aarch64.
+#if defined(__x86_64__)
 int32_t roundToInt(double v) { return int32_t(_mm_cvtsd_si64(_mm_set_sd(v))); }
+#else
+int32_t roundToInt(double v) { return int32_t(std::llrint(v)); }
+#endif
 
 // Inlined: a call per vertex costs more than the projection itself.
 TESSERA_INLINE ScreenVertex project(const glm::dvec4& position, const SetupParams& p) {

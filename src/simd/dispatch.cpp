@@ -21,6 +21,8 @@ Isa selectedIsa() {
     return Isa::Baseline;
 }
 
+// Outside x86-64 only the baseline kernels are built (cmake/tesseraIsa.cmake).
+#if defined(__x86_64__)
 bool cpuHas(Isa isa) {
     __builtin_cpu_init();
     switch (isa) {
@@ -36,6 +38,9 @@ bool cpuHas(Isa isa) {
     }
     return true;
 }
+#else
+bool cpuHas(Isa isa) { return isa == Isa::Baseline; }
+#endif
 
 const char* isaName(Isa isa) {
     switch (isa) {
@@ -53,6 +58,7 @@ const char* isaName(Isa isa) {
 
 const Kernels& kernels() {
     static const Kernels& table = [&]() -> const Kernels& {
+#if defined(__x86_64__)
         switch (selectedIsa()) {
             case Isa::Avx512:
                 return isa_avx512::kKernels;
@@ -63,6 +69,7 @@ const Kernels& kernels() {
             case Isa::Baseline:
                 break;
         }
+#endif
         return isa_baseline::kKernels;
     }();
     return table;

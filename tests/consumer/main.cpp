@@ -16,9 +16,11 @@
     void renderNormals(tessera::Renderer&, const tessera::Camera&, std::span<const tessera::Draw>, \
                        tessera::Framebuffer&);                                                     \
     }
+#if defined(__x86_64__)  // tessera_add_isa_objects builds every x86-64 level there, the baseline alone elsewhere
 DECLARE_RENDER_NORMALS(consumer_avx512)
 DECLARE_RENDER_NORMALS(consumer_avx2)
 DECLARE_RENDER_NORMALS(consumer_sse4)
+#endif
 DECLARE_RENDER_NORMALS(consumer_baseline)
 
 namespace {
@@ -80,6 +82,7 @@ int main() {
     // The per-ISA normal shader on this CPU's level. The face normal is +Z: colour (0.5, 0.5, 1).
     const tessera::Isa isa = tessera::selectedIsa();
     switch (isa) {
+#if defined(__x86_64__)
         case tessera::Isa::Avx512:
             consumer_avx512::renderNormals(renderer, camera, draws, fb);
             break;
@@ -89,7 +92,8 @@ int main() {
         case tessera::Isa::Sse4:
             consumer_sse4::renderNormals(renderer, camera, draws, fb);
             break;
-        case tessera::Isa::Baseline:
+#endif
+        default:
             consumer_baseline::renderNormals(renderer, camera, draws, fb);
             break;
     }
