@@ -6,6 +6,8 @@
 set -eu
 src=$(cd "$(dirname "$0")/.." && pwd)
 work=${1:-$src/build-aarch64}
+mkdir -p "$work"
+work=$(cd "$work" && pwd)  # absolute: CMAKE_PREFIX_PATH is read from the consumer's build folder
 cross="-G Ninja -DCMAKE_SYSTEM_NAME=Linux -DCMAKE_SYSTEM_PROCESSOR=aarch64 -DCMAKE_CXX_COMPILER=aarch64-linux-gnu-g++"
 # shellcheck disable=SC2086  # $cross is a list of arguments
 cmake -S "$src" -B "$work/tessera" $cross -DTESSERA_GLTF=OFF -DTESSERA_IMAGE=OFF >/dev/null
