@@ -44,6 +44,9 @@ bool isInteger(const Json& v) { return v.is_number_integer(); }
 
 double numberOf(const Json& v) { return v.get<double>(); }
 
+// An accessor's, sparse part's or bufferView's byteOffset (checked already), 0 when absent.
+double byteOffsetOf(const Json& o) { return o.contains("byteOffset") ? numberOf(o.at("byteOffset")) : 0; }
+
 class Schema {
 public:
     Schema(const std::string& file, const Json& root) : file_(file), root_(root) {}
@@ -360,11 +363,11 @@ private:
         const std::string& type = o.at("type").get_ref<const std::string&>();
         const double size = componentSize(componentType), element = elementSize(componentType, type);
         const double count = numberOf(o.at("count"));
-        const double offset = o.contains("byteOffset") ? numberOf(o.at("byteOffset")) : 0;
+        const double offset = byteOffsetOf(o);
         // A span of bytes [start, start + length) in bufferViews[view], checked and aligned.
         auto fits = [&](const std::string& q, size_t viewIndex, double start, double length, const std::string& what) {
             const Json& view = root_.at("bufferViews").at(viewIndex);
-            const double viewOffset = view.contains("byteOffset") ? numberOf(view.at("byteOffset")) : 0;
+            const double viewOffset = byteOffsetOf(view);
             if (std::fmod(start + viewOffset, size) != 0)
                 error(q, "starts at byte " + amount(start + viewOffset) + " of its buffer, not a multiple of its " +
                              amount(size) + "-byte components");
@@ -388,15 +391,12 @@ private:
             const Json& indices = sparse->at("indices");
             const Json& values = sparse->at("values");
             const double indexSize = componentSize(int(numberOf(indices.at("componentType"))));
-            auto offsetOf = [&](const Json& part) {
-                return part.contains("byteOffset") ? numberOf(part.at("byteOffset")) : 0.0;
-            };
             const Json& indexView = root_.at("bufferViews").at(size_t(numberOf(indices.at("bufferView"))));
-            if (std::fmod(offsetOf(indices) + offsetOf(indexView), indexSize) != 0)
+            if (std::fmod(byteOffsetOf(indices) + byteOffsetOf(indexView), indexSize) != 0)
                 error(p + "/sparse/indices", "is not aligned to its " + amount(indexSize) + "-byte components");
-            if (offsetOf(indices) + n * indexSize > numberOf(indexView.at("byteLength")))
+            if (byteOffsetOf(indices) + n * indexSize > numberOf(indexView.at("byteLength")))
                 error(p + "/sparse/indices", amount(n) + " indices exceed their bufferView");
-            fits(p + "/sparse/values", size_t(numberOf(values.at("bufferView"))), offsetOf(values), n * element,
+            fits(p + "/sparse/values", size_t(numberOf(values.at("bufferView"))), byteOffsetOf(values), n * element,
                  amount(n) + " values");
         }
     }
@@ -410,7 +410,7 @@ private:
         for (size_t i = 0; i < views->size(); ++i) {
             const Json& view = (*views)[i];
             const Json& buffer = root_.at("buffers").at(size_t(numberOf(view.at("buffer"))));
-            const double offset = view.contains("byteOffset") ? numberOf(view.at("byteOffset")) : 0;
+            const double offset = byteOffsetOf(view);
             if (offset + numberOf(view.at("byteLength")) > numberOf(buffer.at("byteLength")))
                 error(at("bufferViews", i), "bytes " + amount(offset) + " to " + amount(offset + numberOf(view.at("byteLength"))) +
                                                 " exceed " + at("buffers", size_t(numberOf(view.at("buffer")))) +
