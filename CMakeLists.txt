@@ -14,8 +14,7 @@ option(TESSERA_BUILD_CLI "Build the tessera command-line renderer" ON)
 option(TESSERA_FUZZ "Build libFuzzer targets (clang)" OFF)
 option(TESSERA_GLTF "Build tessera::gltf, glTF loading (needs tinygltf and nlohmann-json)" ON)
 option(TESSERA_IMAGE "Build tessera::image, image files (needs OpenImageIO)" ON)
-if(NOT (TESSERA_GLTF AND TESSERA_IMAGE))  # the tests, the command and the benchmarks use all three parts
-  set(TESSERA_BUILD_TESTS OFF)
+if(NOT (TESSERA_GLTF AND TESSERA_IMAGE))  # the command and the benchmarks use all three parts; the tests, those built
   set(TESSERA_BUILD_BENCH OFF)
   set(TESSERA_BUILD_CLI OFF)
 endif()

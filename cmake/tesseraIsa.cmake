@@ -65,16 +65,23 @@ include_guard(GLOBAL)
 set(TESSERA_ISA_CHECK_SCRIPT "${CMAKE_CURRENT_LIST_FILE}")
 
 # The levels, widest first, and their flags; src/simd/dispatch.cpp tests the same CPU features at run time.
-# On x86-64 every level; on any other processor (aarch64) the baseline alone, with the compiler's defaults.
+# On x86-64 every level, the baseline being the compiler's defaults (SSE2). On aarch64 NEON with the
+# compiler's defaults, and a baseline without Advanced SIMD, which runs the portable C++ of simd.h (the
+# fallbacks no x86 level compiles). Elsewhere the baseline alone, with the compiler's defaults.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   set(TESSERA_ISAS avx512 avx2 sse4 baseline)
+  set(TESSERA_ISA_FLAGS_baseline "")
+elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64|ARM64)$")
+  set(TESSERA_ISAS neon baseline)
+  set(TESSERA_ISA_FLAGS_baseline -march=armv8-a+nosimd)
 else()
   set(TESSERA_ISAS baseline)
+  set(TESSERA_ISA_FLAGS_baseline "")
 endif()
 set(TESSERA_ISA_FLAGS_avx512 -march=x86-64-v4 -mprefer-vector-width=512)
 set(TESSERA_ISA_FLAGS_avx2 -march=x86-64-v3)
 set(TESSERA_ISA_FLAGS_sse4 -march=x86-64-v2)
-set(TESSERA_ISA_FLAGS_baseline "")
+set(TESSERA_ISA_FLAGS_neon "")
 
 function(tessera_isa_flags isa out)
   if(NOT isa IN_LIST TESSERA_ISAS)

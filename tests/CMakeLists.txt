@@ -3,23 +3,55 @@ include(Catch)
 
 # One test binary; each */*_test.cpp is the specification of one stage or module, in a folder named as
 # the source folder it tests (pipeline/, tile/, shading/, io/, simd/, threads/; cli/ for the command).
+# The files below need an optional part (or the command); the rest test tessera::core alone, which is
+# what a build with TESSERA_GLTF=OFF TESSERA_IMAGE=OFF runs (the aarch64 check, tools/check-aarch64.sh).
 file(GLOB_RECURSE TESSERA_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+set(tests_needing_gltf io/gltf_test.cpp io/scene_test.cpp io/fuzz_regression_test.cpp shading/materials_test.cpp)
+set(tests_needing_image io/image_test.cpp shading/materials_test.cpp)
+set(tests_needing_cli cli/cli_test.cpp)
+foreach(part gltf image cli)
+  string(TOUPPER ${part} PART)
+  set(built ${TESSERA_${PART}})
+  if(part STREQUAL "cli")
+    set(built ${TESSERA_BUILD_CLI})
+  endif()
+  if(NOT built)
+    foreach(file IN LISTS tests_needing_${part})
+      list(REMOVE_ITEM TESSERA_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/${file})
+    endforeach()
+  endif()
+endforeach()
 add_executable(tessera_tests main.cpp ${TESSERA_TEST_SOURCES} support/simd_errors.cpp)
-target_link_libraries(tessera_tests PRIVATE tessera tessera_scene_builders Catch2::Catch2 TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO
-                                            nlohmann_json::nlohmann_json)
+target_link_libraries(tessera_tests PRIVATE tessera Catch2::Catch2)
+if(TESSERA_GLTF)
+  target_link_libraries(tessera_tests PRIVATE tessera_scene_builders TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
+endif()
+if(TESSERA_IMAGE)
+  target_link_libraries(tessera_tests PRIVATE OpenImageIO::OpenImageIO)
+endif()
 target_compile_options(tessera_tests PRIVATE -Wall -Wextra)
 target_include_directories(tessera_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(tessera_tests PRIVATE
   TESSERA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  TESSERA_BINARY_DIR="${PROJECT_BINARY_DIR}"
-  TESSERA_CLI="$<TARGET_FILE:tessera_cli>")
-# support/simd_errors.cpp measures simd.h's lane math; it is compiled again for AVX2 and AVX-512, each
-# copy in its own namespace (simdtest_<isa>), and simd_test.cpp checks the copies the CPU can run.
-tessera_add_isa_objects(tessera_tests SOURCE support/simd_errors.cpp NAMESPACE simdtest ISAS avx2 avx512
+  TESSERA_BINARY_DIR="${PROJECT_BINARY_DIR}")
+if(TARGET tessera_cli)
+  target_compile_definitions(tessera_tests PRIVATE TESSERA_CLI="$<TARGET_FILE:tessera_cli>")
+endif()
+# support/simd_errors.cpp measures simd.h's lane math; it is compiled again for each level whose lane math
+# differs from the default flags' (AVX2 and AVX-512 on x86-64; on aarch64, where the default is NEON, the
+# baseline), each copy in its own namespace (simdtest_<isa>), and simd_test.cpp checks those the CPU can run.
+set(simd_test_isas ${TESSERA_ISAS})
+list(REMOVE_ITEM simd_test_isas sse4 neon)
+if("avx2" IN_LIST TESSERA_ISAS)
+  list(REMOVE_ITEM simd_test_isas baseline)
+endif()
+tessera_add_isa_objects(tessera_tests SOURCE support/simd_errors.cpp NAMESPACE simdtest ISAS ${simd_test_isas}
                         ENCLOSING tessera::test)
 catch_discover_tests(tessera_tests)
 # The kernels of the narrower instruction sets (the default run uses the widest this CPU has).
-foreach(isa avx2 sse4 baseline)
+set(narrower_isas ${TESSERA_ISAS})
+list(POP_FRONT narrower_isas)
+foreach(isa IN LISTS narrower_isas)
   add_test(NAME "kernels on ${isa}" COMMAND tessera_tests "[isa],[phong],[raster],[render],[stability]")
   set_tests_properties("kernels on ${isa}" PROPERTIES ENVIRONMENT TESSERA_ISA=${isa})
 endforeach()
@@ -43,7 +75,7 @@ add_test(NAME "the README's embedding snippet is examples/render_scene.cpp's"
 # tests/tools/gltf_oracle_allowlist.json. Skipped (77) without node or the validator
 # (tools/install-deps.sh), unless TESSERA_REQUIRE_GLTF_VALIDATOR=1. Not under sanitizers: it re-runs the
 # glTF tests, which the sanitizer run already covers, and compares outcomes that do not depend on them.
-if(NOT TESSERA_SANITIZE OR TESSERA_SANITIZE STREQUAL "OFF")
+if(TESSERA_GLTF AND (NOT TESSERA_SANITIZE OR TESSERA_SANITIZE STREQUAL "OFF"))
   add_test(NAME "glTF loader agrees with the Khronos validator"
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tools/gltf_oracle.sh $<TARGET_FILE:tessera_tests>
                    ${CMAKE_CURRENT_BINARY_DIR}/gltf_oracle)

@@ -42,6 +42,9 @@ extern const Kernels kKernels;
 namespace isa_sse4 {
 extern const Kernels kKernels;
 }
+namespace isa_neon {
+extern const Kernels kKernels;
+}
 namespace isa_baseline {
 extern const Kernels kKernels;
 }

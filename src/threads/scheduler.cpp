@@ -16,6 +16,8 @@ constexpr int kSpins = 4096;
 inline void pause() {
 #if defined(__SSE__)
     _mm_pause();
+#elif defined(__aarch64__)
+    asm volatile("yield");
 #endif
 }
 
@@ -117,6 +119,12 @@ DenormalsAreZero::DenormalsAreZero(bool flush) : saved_(_mm_getcsr()) {
     _mm_setcsr(flush ? saved_ | kFlushDenormals : saved_ & ~kFlushDenormals);
 }
 DenormalsAreZero::~DenormalsAreZero() { _mm_setcsr(saved_); }
+#elif defined(__aarch64__)
+DenormalsAreZero::DenormalsAreZero(bool flush) : saved_(unsigned(__builtin_aarch64_get_fpcr())) {
+    constexpr unsigned kFlushDenormals = 1u << 24;  // FPCR.FZ: denormal inputs and results are zero (FTZ + DAZ)
+    __builtin_aarch64_set_fpcr(flush ? saved_ | kFlushDenormals : saved_ & ~kFlushDenormals);
+}
+DenormalsAreZero::~DenormalsAreZero() { __builtin_aarch64_set_fpcr(saved_); }
 #else
 DenormalsAreZero::DenormalsAreZero(bool) : saved_(0) {}
 DenormalsAreZero::~DenormalsAreZero() {}

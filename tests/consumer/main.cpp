@@ -16,10 +16,13 @@
     void renderNormals(tessera::Renderer&, const tessera::Camera&, std::span<const tessera::Draw>, \
                        tessera::Framebuffer&);                                                     \
     }
-#if defined(__x86_64__)  // tessera_add_isa_objects builds every x86-64 level there, the baseline alone elsewhere
+// tessera_add_isa_objects builds the levels of the target processor (cmake/tesseraIsa.cmake).
+#if defined(__x86_64__)
 DECLARE_RENDER_NORMALS(consumer_avx512)
 DECLARE_RENDER_NORMALS(consumer_avx2)
 DECLARE_RENDER_NORMALS(consumer_sse4)
+#elif defined(__aarch64__)
+DECLARE_RENDER_NORMALS(consumer_neon)
 #endif
 DECLARE_RENDER_NORMALS(consumer_baseline)
 
@@ -91,6 +94,10 @@ int main() {
             break;
         case tessera::Isa::Sse4:
             consumer_sse4::renderNormals(renderer, camera, draws, fb);
+            break;
+#elif defined(__aarch64__)
+        case tessera::Isa::Neon:
+            consumer_neon::renderNormals(renderer, camera, draws, fb);
             break;
 #endif
         default:

@@ -14,7 +14,6 @@
 #include "support/phong_reference.h"
 #include "support/scenes.h"
 #include "support/test_scene.h"
-#include "tessera/image.h"
 #include "shading/phong_shader.h"
 
 using namespace tessera;
@@ -156,7 +155,7 @@ TEST_CASE("Phong fast path matches the reference path within one 8-bit unit", "[
             const Camera camera = plane ? planeCamera() : sphereCamera();
             const Framebuffer fast = renderImage(scene, camera, size, size, PhongOptions{}, ColorFormat::RGBA8);
             const Framebuffer ref = renderImage(scene, camera, size, size, referenceOptions(), ColorFormat::RGBA8);
-            const ImageDifference d = compareImages(fast, ref);
+            const Rgb8Difference d = rgb8Difference(fast, ref);
             INFO(lightsName(lights) << " on a " << (plane ? "plane" : "sphere") << ": max " << d.maxAbs
                                     << ", above 1: " << d.fractionAbove1 * 100 << " %, mean " << meanRGB8(ref));
             if (std::getenv("TESSERA_TEST_VERBOSE"))

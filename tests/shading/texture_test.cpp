@@ -13,7 +13,6 @@
 
 #include "support/phong_reference.h"
 #include "support/scenes.h"
-#include "tessera/image.h"
 #include "shading/phong_shader.h"
 
 using namespace tessera;
@@ -289,7 +288,7 @@ TEST_CASE("A receding textured plane: mip levels average the far checkerboard to
     }
 
     SECTION("the fast path matches the reference within one 8-bit unit") {
-        const ImageDifference d = compareImages(fast8, ref8);
+        const Rgb8Difference d = rgb8Difference(fast8, ref8);
         INFO("max " << d.maxAbs << ", above 1: " << d.fractionAbove1 * 100 << " %");
         CHECK(d.fractionAbove1 <= 0.001);
         CHECK(d.maxAbs <= 2);

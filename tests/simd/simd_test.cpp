@@ -1,6 +1,6 @@
 // The lane math of simd.h (pow, log2, exp2, 1/sqrt, 1/x) against double precision, on every
 // instruction set this CPU has: each one's code differs (AVX-512 has its own exponent split and
-// scaling), so each is measured (support/simd_errors.cpp, compiled once per set) and checked here.
+// scaling, NEON its own estimates, aarch64's baseline the portable fallbacks), so each is measured (support/simd_errors.cpp, compiled once per set) and checked here.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -25,8 +25,12 @@ struct Measured {
 const std::vector<Measured>& measured() {
     static const std::vector<Measured> all = [] {
         std::vector<Measured> m{{"default", test::isa_default::measureSimd()}};
+#if defined(__x86_64__)
         if (cpuHas(Isa::Avx2)) m.push_back({"avx2", test::simdtest_avx2::measureSimd()});
         if (cpuHas(Isa::Avx512)) m.push_back({"avx512", test::simdtest_avx512::measureSimd()});
+#elif defined(__aarch64__)
+        m.push_back({"baseline", test::simdtest_baseline::measureSimd()});
+#endif
         return m;
     }();
     return all;

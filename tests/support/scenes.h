@@ -4,7 +4,9 @@
 // scene's world-space triangles, giving the world point, the interpolated normal and the UVs that
 // the contract's "One fragment" needs (evaluated by phong_reference.h).
 #pragma once
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstdint>
 #include <numbers>
 #include <optional>
@@ -181,6 +183,28 @@ inline Framebuffer renderImage(const Scene& scene, const Camera& camera, int wid
     const std::vector<Draw> draws = sceneDraws(scene);
     renderPhong(testRenderer(), scene, draws, camera, options, fb);
     return fb;
+}
+
+// How far two RGBA8 images of one size differ in RGB: the largest channel difference and the share of
+// pixels with a channel off by more than one unit. Written out here so that the core's tests need no image
+// library; tessera::image's compareImages reports the same two measures through OpenImageIO.
+struct Rgb8Difference {
+    int maxAbs = 0;
+    double fractionAbove1 = 0;
+};
+inline Rgb8Difference rgb8Difference(const Framebuffer& a, const Framebuffer& b) {
+    if (a.width != b.width || a.height != b.height || a.rgba8.size() != b.rgba8.size())
+        throw std::invalid_argument("rgb8Difference: the images differ in size or format");
+    Rgb8Difference d;
+    size_t above1 = 0;
+    for (size_t p = 0; p + 4 <= a.rgba8.size(); p += 4) {
+        int worst = 0;
+        for (size_t c = 0; c < 3; ++c) worst = std::max(worst, std::abs(int(a.rgba8[p + c]) - int(b.rgba8[p + c])));
+        d.maxAbs = std::max(d.maxAbs, worst);
+        above1 += worst > 1;
+    }
+    d.fractionAbove1 = double(above1) / (double(a.width) * a.height);
+    return d;
 }
 
 inline PhongOptions referenceOptions() {

@@ -50,5 +50,8 @@ SimdErrors measureSimd();
 namespace simdtest_avx512 {
 SimdErrors measureSimd();
 }
+namespace simdtest_baseline {  // aarch64: the portable C++ of simd.h, compiled without Advanced SIMD
+SimdErrors measureSimd();
+}
 
 }  // namespace tessera::test

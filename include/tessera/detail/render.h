@@ -42,12 +42,16 @@ struct TileScratch {
 };
 
 // The tile stages time each tile (three reads a tile) with the CPU's time-stamp counter, which ticks at
-// a fixed rate (the x86 TSC: constant_tsc). A steady_clock read can cost 100 ns or more under a VM's
+// a fixed rate (the x86 TSC: constant_tsc; aarch64's virtual counter, cntvct_el0). A steady_clock read can cost 100 ns or more under a VM's
 // kvm-clock, against 10-20 for rdtsc (docs/performance-log.md); render() turns ticks into ms against
 // steady_clock over the whole tile stage. Where a thread moves to a CPU whose counter is behind, a tile counts 0.
 inline uint64_t tileTicks() {
 #if defined(__x86_64__) || defined(__i386__)
     return __rdtsc();
+#elif defined(__aarch64__)
+    uint64_t ticks;
+    asm volatile("mrs %0, cntvct_el0" : "=r"(ticks));
+    return ticks;
 #else
     return uint64_t(std::chrono::steady_clock::now().time_since_epoch().count());
 #endif

@@ -1,6 +1,6 @@
 // Lane math for shaders written once over the lane type: `double` (the scalar double-precision
 // reference) or VFloat (float lanes as wide as the translation unit's registers: 16 with AVX-512,
-// 8 with AVX, 4 with SSE; a 16-fragment batch is shaded in 16 / kSimdLanes steps). Native width
+// 8 with AVX, 4 with SSE and NEON; a 16-fragment batch is shaded in 16 / kSimdLanes steps). Native width
 // matters: GCC 12 scalarizes compares and selects of vectors wider than the target's registers.
 // No -ffast-math: NaN and Inf keep IEEE semantics, and every guard below is written for them.
 #pragma once
@@ -12,6 +12,8 @@
 
 #if defined(__SSE2__)
 #include <immintrin.h>
+#elif defined(__ARM_NEON)
+#include <arm_neon.h>
 #endif
 
 #include "tessera/detail/isa.h"
@@ -175,6 +177,9 @@ TESSERA_INLINE uint32_t bitmask(VInt m) {
     return uint32_t(_mm256_movemask_ps((__m256)m));
 #elif defined(__SSE2__)
     return uint32_t(_mm_movemask_ps((__m128)m));
+#elif defined(__ARM_NEON)
+    const int32x4_t shift = {0, 1, 2, 3};  // each lane's sign bit moved to bit i, then summed
+    return vaddvq_u32(vshlq_u32(vshrq_n_u32((uint32x4_t)m, 31), shift));
 #else
     uint32_t bits = 0;
     for (int i = 0; i < kSimdLanes; ++i) bits |= uint32_t(m[i] != 0) << i;
@@ -217,6 +222,8 @@ TESSERA_INLINE float horizontalMin(VFloat v) {
 #elif defined(__SSE2__)
     __m128 m = _mm_min_ps((__m128)v, _mm_movehl_ps((__m128)v, (__m128)v));
     return _mm_cvtss_f32(_mm_min_ss(m, _mm_shuffle_ps(m, m, 1)));
+#elif defined(__ARM_NEON)
+    return vminvq_f32((float32x4_t)v);
 #else
     float r = v[0];
     for (int i = 1; i < kSimdLanes; ++i) r = v[i] < r ? v[i] : r;
@@ -293,6 +300,8 @@ TESSERA_INLINE void storeLanes(uint32_t* dst, VInt take, uint32_t v) {
 TESSERA_INLINE VFloat vsqrt(VFloat a) {
 #if defined(__SSE2__)
     return (VFloat)TESSERA_NATIVE(sqrt_ps)((NativeFloat)a);
+#elif defined(__ARM_NEON)
+    return (VFloat)vsqrtq_f32((float32x4_t)a);
 #else
     VFloat r;
     for (int i = 0; i < kSimdLanes; ++i) r[i] = std::sqrt(a[i]);
@@ -300,12 +309,18 @@ TESSERA_INLINE VFloat vsqrt(VFloat a) {
 #endif
 }
 
-// The hardware estimates: rsqrt14 / rcp14 on AVX-512 (2^-14 relative), rsqrtps / rcpps otherwise (1.5 * 2^-12).
+// The hardware estimates: rsqrt14 / rcp14 on AVX-512 (2^-14 relative), rsqrtps / rcpps on SSE and AVX
+// (1.5 * 2^-12). NEON's are about 2^-8, so one step of its own Newton instructions follows (about 2^-16):
+// frsqrts(a, y * y) = (3 - a y^2) / 2 and frecps(a, y) = 2 - a y are defined as 1.5 and 2 for 0 * inf,
+// which keeps 1/sqrt(0) = 1/0 = inf and 1/sqrt(inf) = 1/inf = 0 as the x86 estimates give them.
 TESSERA_INLINE VFloat rsqrtEstimate(VFloat a) {
 #if defined(__AVX512F__)
     return (VFloat)_mm512_rsqrt14_ps((NativeFloat)a);
 #elif defined(__SSE2__)
     return (VFloat)TESSERA_NATIVE(rsqrt_ps)((NativeFloat)a);
+#elif defined(__ARM_NEON)
+    const float32x4_t x = (float32x4_t)a, y = vrsqrteq_f32(x);
+    return (VFloat)vmulq_f32(y, vrsqrtsq_f32(x, vmulq_f32(y, y)));
 #else
     VFloat r;
     for (int i = 0; i < kSimdLanes; ++i) r[i] = 1.0f / std::sqrt(a[i]);
@@ -318,6 +333,9 @@ TESSERA_INLINE VFloat rcpEstimate(VFloat a) {
     return (VFloat)_mm512_rcp14_ps((NativeFloat)a);
 #elif defined(__SSE2__)
     return (VFloat)TESSERA_NATIVE(rcp_ps)((NativeFloat)a);
+#elif defined(__ARM_NEON)
+    const float32x4_t x = (float32x4_t)a, y = vrecpeq_f32(x);
+    return (VFloat)vmulq_f32(y, vrecpsq_f32(x, y));
 #else
     VFloat r;
     for (int i = 0; i < kSimdLanes; ++i) r[i] = 1.0f / a[i];
@@ -392,6 +410,8 @@ TESSERA_INLINE VFloat exp2Poly(VFloat z) {
     z = vmin(vmax(z, splat(-127.0f)), splat(127.0f));
 #if defined(__SSE4_1__)
     const VFloat n = (VFloat)TESSERA_NATIVE(round_ps)((NativeFloat)z, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+#elif defined(__ARM_NEON)
+    const VFloat n = (VFloat)vrndnq_f32((float32x4_t)z);
 #else
     const VFloat n = (z + 12582912.0f) - 12582912.0f;  // round to nearest (1.5 * 2^23 trick)
 #endif
@@ -421,17 +441,21 @@ TESSERA_INLINE VFloat exp2Poly(VFloat z) {
 // exact product (ties up). AVX-512 rounds the FMA y = c * 255 + 1/2 toward -inf, which keeps the exact
 // value's floor (that integer is a float <= the exact value). With FMA only, y is rounded to nearest;
 // its floor k is the answer or one above it (when y rounded up onto the integer k), and the sign of
-// c * 255 + (1/2 - k), again one rounding of an exact value, tells which. Without FMA, lane by lane
-// in double.
+// c * 255 + (1/2 - k), again one rounding of an exact value, tells which (NEON always has FMA). Without
+// FMA, lane by lane in double.
 TESSERA_INLINE VInt encodeUnorm8(VFloat value) {
     const VFloat c = vmin(vmax(value, splat(0.0f)), splat(1.0f));
 #if defined(__AVX512F__)
     const VFloat y = (VFloat)_mm512_fmadd_round_ps((__m512)c, _mm512_set1_ps(255.0f), _mm512_set1_ps(0.5f),
                                                    _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
     return __builtin_convertvector(y, VInt);  // y >= 1/2: truncation is floor
-#elif defined(__FMA__) && defined(__AVX__)
-    const auto fma = [](VFloat a, VFloat b, VFloat d) {
+#elif (defined(__FMA__) && defined(__AVX__)) || defined(__ARM_NEON)
+    const auto fma = [](VFloat a, VFloat b, VFloat d) {  // a * b + d, rounded once
+#if defined(__ARM_NEON)
+        return (VFloat)vfmaq_f32((float32x4_t)d, (float32x4_t)a, (float32x4_t)b);
+#else
         return (VFloat)TESSERA_NATIVE(fmadd_ps)((NativeFloat)a, (NativeFloat)b, (NativeFloat)d);
+#endif
     };
     const VInt k = __builtin_convertvector(fma(c, splat(255.0f), splat(0.5f)), VInt);  // y >= 1/2: truncation is floor
     const VInt over = fma(c, splat(255.0f), 0.5f - __builtin_convertvector(k, VFloat)) < 0.0f;
