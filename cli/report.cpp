@@ -663,7 +663,9 @@ int reportCommand(int argc, const char** argv) {
        << "Budget: float RMS rel ≤ " << fixed(kBudgetRmsRel * 1e3, 0) << "e-3 in every channel and 8-bit max abs ≤ "
        << fixed(kBudgetMaxAbs8bit, 0)
        << " unit; of the variants within it, the fastest of those clearly faster than the default (q3 below the "
-          "default's q1), else the default. By the times of this run; one-thread variants excluded.\n\n"
+          "default's q1), else the default. By the times of this run; the reference (what the others are measured "
+          "against) and one-thread variants excluded. Where none is within budget, the row names none and the "
+          "variant of least float error.\n\n"
        << "| scene | fastest within budget | flags | median ms | default's ms | float RMS rel | 8-bit max abs |\n"
        << "|---|---|---|---:|---:|---:|---:|\n";
     for (size_t begin = 0; begin < all.size();) {
@@ -674,11 +676,12 @@ int reportCommand(int argc, const char** argv) {
             if (all[i].variant.isDefault) standard = &all[i];
         // The fastest within budget among the variants clearly faster than the default (their q3 below its
         // q1); without one, the default if it is within budget, else the fastest within budget.
+        const auto candidate = [](const Row& r) { return r.variant.threads == kThreads && !r.variant.options.reference; };
         const Row* best = nullptr;
         for (int pass = 0; pass < 3 && !best; ++pass)
             for (size_t i = begin; i < end; ++i) {
                 const Row& r = all[i];
-                if (r.variant.threads != kThreads || !withinBudget(r)) continue;
+                if (!candidate(r) || !withinBudget(r)) continue;
                 if (pass == 0 && !(standard && r.ms.q3 < standard->ms.q1)) continue;
                 if (pass == 1 && &r != standard) continue;
                 if (!best || r.ms.median < best->ms.median) best = &r;
@@ -689,8 +692,20 @@ int reportCommand(int argc, const char** argv) {
                << (best->variant.flags.empty() ? std::string("(none)") : "`" + best->variant.flags + "`") << " | "
                << fixed(best->ms.median, 2) << " | " << (standard ? fixed(standard->ms.median, 2) : "–") << " | "
                << scientific(worstChannel(best->radiance.rmsRel)) << " | " << fixed(best->error.maxAbs, 0) << " |\n";
-        else
-            md << "(none) | | | | | |\n";
+        else {
+            const Row* closest = nullptr;  // least float error, for the reader to see how far the budget is
+            for (size_t i = begin; i < end; ++i)
+                if (candidate(all[i]) && (!closest || worstChannel(all[i].radiance.rmsRel) <
+                                                          worstChannel(closest->radiance.rmsRel)))
+                    closest = &all[i];
+            md << "none within budget; least float error: "
+               << (closest ? closest->variant.name + (closest->variant.isDefault ? " (default)" : "") : "–") << " | "
+               << (closest && !closest->variant.flags.empty() ? "`" + closest->variant.flags + "`" : "(none)") << " | "
+               << (closest ? fixed(closest->ms.median, 2) : "–") << " | "
+               << (standard ? fixed(standard->ms.median, 2) : "–") << " | "
+               << (closest ? scientific(worstChannel(closest->radiance.rmsRel)) : "–") << " | "
+               << (closest ? fixed(closest->error.maxAbs, 0) : "–") << " |\n";
+        }
         begin = end;
     }
 

@@ -355,6 +355,46 @@ TEST_CASE("report: the header, the default marked, and flags that render each va
         CHECK(std::find(names.begin(), names.end(), name) != names.end());
     CHECK(rows[0][flagsCol] == "--reference");
 
+    // The recommendation, derived again from the CSV: of the two-thread variants other than the reference,
+    // those within budget (float RMS rel <= 1e-3 in every channel, 8-bit max abs <= 1); the fastest of those
+    // whose q3 is below the default's q1, else the default, else the fastest; with none, "none within budget".
+    {
+        const size_t threadsCol = column("threads");
+        const auto number = [&](const std::vector<std::string>& row, const char* name) { return std::stod(row[column(name)]); };
+        const std::vector<std::string>* standard = nullptr;
+        for (const auto& row : rows)
+            if (row[defaultCol] == "1") standard = &row;
+        REQUIRE(standard);
+        std::vector<const std::vector<std::string>*> within;
+        for (const auto& row : rows) {
+            const double rms = std::max({number(row, "rms_rel_r"), number(row, "rms_rel_g"), number(row, "rms_rel_b")});
+            if (row[threadsCol] == "2" && row[variantCol] != "double-reference" && rms <= 1e-3 &&
+                std::round(number(row, "max_abs_8bit")) <= 1)
+                within.push_back(&row);
+        }
+        const auto fastest = [&](auto keep) {
+            const std::vector<std::string>* best = nullptr;
+            for (const auto* row : within)
+                if (keep(*row) && (!best || number(*row, "median_ms") < number(*best, "median_ms"))) best = row;
+            return best;
+        };
+        const auto* expected = fastest([&](const auto& row) { return number(row, "q3_ms") < number(*standard, "q1_ms"); });
+        if (!expected) expected = fastest([&](const auto& row) { return &row == standard; });
+        if (!expected) expected = fastest([](const auto&) { return true; });
+        const size_t section = md.find("## Fastest within the error budget");
+        REQUIRE(section != std::string::npos);
+        const size_t at = md.find("\n| shadowed | ", section);
+        REQUIRE(at != std::string::npos);
+        const std::string row = md.substr(at + 1, md.find('\n', at + 1) - at - 1);
+        INFO(row);
+        CHECK(row.find("double-reference") == std::string::npos);
+        if (expected)
+            CHECK(row.find("| shadowed | " + (*expected)[variantCol] + ((*expected)[defaultCol] == "1" ? " (default)" : "") +
+                           " | ") == 0);
+        else
+            CHECK(row.find("| shadowed | none within budget; least float error: ") == 0);
+    }
+
     // Each row's flags, given to tessera render, draw that variant's image: its error against the
     // reference's image is the one the report measured.
     const fs::path reference = dir / "reference.png";
