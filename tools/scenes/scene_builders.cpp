@@ -703,7 +703,7 @@ tinygltf::Model buildUnrangedScene() {
         spec.color = {std::round(color.x * 1e4) / 1e4, std::round(color.y * 1e4) / 1e4,
                       std::round(color.z * 1e4) / 1e4};
         spec.intensity = random.rounded(1.5, 3.0);
-        spec.attenuation = Vec3{1, 0, 1.5};
+        spec.attenuation = Vec3{1, 0, 8};
         builder.addLight(spec);
     }
     builder.addCamera("camera", {0, 16, 26}, {0, 0, 1}, 0.75, 0.1, 100);
