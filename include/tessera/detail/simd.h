@@ -374,15 +374,16 @@ TESSERA_INLINE VFloat vrsqrt(VFloat a) {
 // atanh(t), t = (m - 1)/(m + 1), |t| < 0.172; the odd series is truncated after `terms` terms and evaluated by Horner
 // in t^2, with 2 / ln(2) folded into its coefficients. The split needs no compare: offset by the bits of sqrt(1/2), the
 // exponent field is e and the rest, offset back, is m's bits.
+// Like exp2Poly below, every instruction set computes it with the same operations in the same order, so that levels
+// which fuse the same multiply-adds (AVX2 and AVX-512) get the same bits.
 template <int kTerms>
 TESSERA_INLINE VFloat log2Poly(VFloat x) {
     constexpr int32_t kSqrtHalfBits = 0x3f3504f3;  // sqrt(1/2) rounded down: m < sqrt(2) stays below the series' bound
     const VInt offset = (VInt)x - kSqrtHalfBits;
     const VInt e = offset >> 23;  // arithmetic: x < sqrt(1/2) gives e < 0
     const VFloat m = (VFloat)((offset & 0x007fffff) + kSqrtHalfBits);
-    // m + 1 in [1.7, 2.5]: the estimate and one Newton step, no divide and no guard needed.
-    const VFloat a = m + 1.0f, y = rcpEstimate(a);
-    const VFloat t = (m - 1.0f) * (y + y * (1.0f - a * y)), t2 = t * t;
+    // An IEEE divide: an estimate refined by a Newton step gives different bits on each instruction set.
+    const VFloat t = (m - 1.0f) / (m + 1.0f), t2 = t * t;
     constexpr double kTwoOverLn2 = 2.88539008177792681;
     VFloat series = splat(float(kTwoOverLn2 / (2 * kTerms - 1)));
     for (int k = kTerms - 2; k >= 0; --k) series = series * t2 + float(kTwoOverLn2 / (2 * k + 1));
@@ -390,10 +391,10 @@ TESSERA_INLINE VFloat log2Poly(VFloat x) {
 }
 
 // 2^z: z = n + f with n = round(z), |f| <= 1/2, 2^f = e^(f ln 2) by its Taylor series up to degree
-// kDegree with ln(2)^k / k! as coefficients. Results below 2^-126 are denormal or 0 (0 under the
-// render threads' flush-to-zero). The light loop is bound by this chain's latency with AVX2 and
-// narrower (so Estrin's scheme in powers of f^2, a shorter chain), by FMA throughput with AVX-512 (so
-// Horner's, one multiply fewer): bench/light_loop_bench.cpp shows each scheme's cost per fragment-light
+// kDegree with ln(2)^k / k! as coefficients, in Estrin's scheme (powers of f^2: a shorter dependency
+// chain than Horner's, which bounds the light loop below AVX-512). Results below 2^-126 are denormal or
+// 0 (0 under the render threads' flush-to-zero). The same operations on every instruction set, for the
+// same bits (log2Poly above); bench/light_loop_bench.cpp shows the cost per fragment-light
 // (docs/performance-log.md has the figures).
 template <int kDegree>
 TESSERA_INLINE VFloat exp2Poly(VFloat z) {
@@ -402,37 +403,24 @@ TESSERA_INLINE VFloat exp2Poly(VFloat z) {
         for (int i = 1; i <= k; ++i) c *= 0.69314718055994531 / i;
         return float(c);
     };
-#if defined(__AVX512F__)
-    // scalef (p * 2^n) saturates to 0 and inf by itself; z beyond float range needs no clamp.
-    const VFloat n = (VFloat)_mm512_roundscale_ps((NativeFloat)z, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
-#else
     // Clamped to [-127, 127]: n = -127 makes the scale's exponent field 0, so the result is 0.
     z = vmin(vmax(z, splat(-127.0f)), splat(127.0f));
-#if defined(__SSE4_1__)
+#if defined(__AVX512F__)
+    const VFloat n = (VFloat)_mm512_roundscale_ps((NativeFloat)z, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+#elif defined(__SSE4_1__)
     const VFloat n = (VFloat)TESSERA_NATIVE(round_ps)((NativeFloat)z, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
 #elif defined(__ARM_NEON)
     const VFloat n = (VFloat)vrndnq_f32((float32x4_t)z);
 #else
-    const VFloat n = (z + 12582912.0f) - 12582912.0f;  // round to nearest (1.5 * 2^23 trick)
+    const VFloat n = (z + 12582912.0f) - 12582912.0f;  // round to nearest even (1.5 * 2^23 trick), as the above
 #endif
-#endif
-    const VFloat f = z - n;
-#if defined(__AVX512F__)
-    VFloat p = splat(coefficient(kDegree));
-    for (int k = kDegree - 1; k >= 0; --k) p = p * f + coefficient(k);
-#else
-    const VFloat f2 = f * f;
+    const VFloat f = z - n, f2 = f * f;
     // p = sum c_k f^k as sum over pairs (c_2j + c_2j+1 f) f^2j, the highest pair first.
     VFloat p = kDegree % 2 ? coefficient(kDegree - 1) + f * coefficient(kDegree) : splat(coefficient(kDegree));
     for (int k = (kDegree % 2 ? kDegree - 3 : kDegree - 2); k >= 0; k -= 2)
         p = (coefficient(k) + f * coefficient(k + 1)) + f2 * p;
-#endif
-#if defined(__AVX512F__)
-    return (VFloat)_mm512_scalef_ps((NativeFloat)p, (NativeFloat)n);
-#else
     const VFloat scale = (VFloat)((__builtin_convertvector(n, VInt) + 127) << 23);
     return p * scale;
-#endif
 }
 
 #pragma GCC diagnostic pop
