@@ -87,6 +87,7 @@ add_library(tessera_core
   src/shading/phong.cpp
   src/shading/shadow_rays.cpp
   src/io/scene.cpp
+  src/io/pose.cpp
 )
 if(TESSERA_GLTF)
   add_library(tessera_gltf

@@ -9,11 +9,18 @@
 #include <vector>
 
 #include <glm/glm.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_precision.hpp>
 
 #include "tessera/camera.h"
 #include "tessera/draw.h"
 
 namespace tessera {
+
+// A morph target of a geometry: per-vertex displacements, each empty or one per vertex.
+struct MorphTarget {
+    std::vector<glm::vec3> positions, normals, tangents;  // tangents: xyz only (w is kept)
+};
 
 // Triangle-list geometry in model space (one glTF primitive).
 struct Geometry {
@@ -25,6 +32,10 @@ struct Geometry {
     std::vector<glm::vec4>
         tangents;  // TANGENT (xyz, w = +-1); empty = derived per triangle where a normal map needs them
     std::vector<uint32_t> indices;  // empty = non-indexed
+    // What deforms it (poseScene): JOINTS_0 and WEIGHTS_0 (empty: not skinned), and the morph targets.
+    std::vector<glm::u16vec4> joints;  // into the skin of the node that draws it
+    std::vector<glm::vec4> weights;    // non-negative, summing to 1
+    std::vector<MorphTarget> targets;
 };
 
 // One placement of a geometry (a node's primitive).
@@ -32,6 +43,7 @@ struct Instance {
     uint32_t geometry = 0;
     uint32_t material = 0;  // index into Scene::materials
     glm::mat4 worldFromModel{1.0f};
+    uint32_t node = 0;  // the glTF node it belongs to
 };
 
 enum class Wrap : uint8_t { Repeat, ClampToEdge, MirroredRepeat };
@@ -95,6 +107,75 @@ struct Light {
     bool castsShadows = false;  // extras.phong.shadows (shadow.h)
 };
 
+// --- Animation, skins and morph targets (docs/scene-and-lighting.md, "Animation, skins and morph targets") ---
+
+// A glTF node's local transform: its matrix, or else T * R * S.
+struct Node {
+    int32_t parent = -1;  // Rig::nodes index; -1 = a root
+    bool hasMatrix = false;
+    glm::dmat4 matrix{1.0};  // hasMatrix: the local transform (glTF forbids animating it)
+    glm::dvec3 translation{0.0}, scale{1.0};
+    glm::dquat rotation{1.0, 0.0, 0.0, 0.0};  // unit; GLM's (w, x, y, z) order
+    std::vector<float> weights;               // morph weights: node.weights, else its mesh's, else zeros
+};
+
+enum class Interpolation : uint8_t { Linear, Step, CubicSpline };
+enum class AnimationPath : uint8_t { Translation, Rotation, Scale, Weights };
+
+// Keyframes: values holds `width` floats per key (3, 4 for a rotation, the morph target count for weights),
+// three groups per key for CubicSpline (in-tangent, value, out-tangent). Rotation values are unit quaternions
+// (x, y, z, w).
+struct AnimationSampler {
+    std::vector<float> times;  // seconds, >= 0, strictly increasing, at least one (two for CubicSpline)
+    std::vector<float> values;
+    Interpolation interpolation = Interpolation::Linear;
+};
+
+struct AnimationChannel {
+    uint32_t sampler = 0;  // into Animation::samplers
+    uint32_t node = 0;     // into Rig::nodes
+    AnimationPath path = AnimationPath::Translation;
+};
+
+struct Animation {
+    std::string name;
+    std::vector<AnimationSampler> samplers;
+    std::vector<AnimationChannel> channels;
+    double start = 0, end = 0;  // the first and last key times of all its samplers
+};
+
+struct Skin {
+    std::vector<uint32_t> joints;          // Rig::nodes
+    std::vector<glm::dmat4> inverseBind;  // one per joint (the identity when the file has none)
+};
+
+// An instance drawn deformed: poseScene writes its geometry from the bind pose, by its node's morph
+// weights and then, when skinned, by the joints of its skin (into world space: its worldFromModel is the identity).
+struct Deformer {
+    uint32_t instance = 0;  // Scene::instances; its geometry is its own, rewritten by every pose
+    uint32_t bind = 0;      // Scene::geometries: the primitive as the file has it (joints, weights, targets)
+    int32_t skin = -1;      // Rig::skins; -1 = morph targets only
+};
+
+// What a scene keeps of its glTF node graph to pose it again. Empty for a scene without animations, skins
+// and morph targets: such a scene is drawn as loaded, and poseScene does nothing to it.
+struct Rig {
+    std::vector<Node> nodes;  // every glTF node, in the file's order
+    std::vector<uint32_t> order;  // every node, each after its parent
+    std::vector<Animation> animations;
+    std::vector<Skin> skins;
+    std::vector<Deformer> deformers;
+    std::vector<uint32_t> lightNodes;  // Scene::lights[i] is carried by nodes[lightNodes[i]]
+    int32_t cameraNode = -1;           // the node of Scene::camera
+
+    // Scratch for poseScene, kept so that posing again allocates nothing.
+    std::vector<Node> posed;
+    std::vector<glm::dmat4> world;
+    std::vector<glm::mat4> joints;
+    std::vector<double> sampled;
+    bool empty() const { return nodes.empty(); }
+};
+
 struct Scene {
     std::string name;  // file name, for messages
     std::vector<Geometry> geometries;
@@ -104,7 +185,15 @@ struct Scene {
     std::vector<Light> lights;
     std::optional<Camera> camera;       // the first camera node, when there is one
     std::vector<std::string> warnings;  // skipped primitives and the like
+    Rig rig;                            // animations, skins and morph targets (poseScene)
 };
+
+// Poses scene at `time` seconds of rig.animations[animation] (times outside its keys take the first or
+// last key): the nodes' transforms, then the instances, lights and camera they carry, then the morphed and
+// skinned vertices. Without a time every node keeps its own transform (the pose loadGltf leaves) while
+// skins and morph weights still apply. Allocates nothing once the scene has been posed once; draws made by
+// sceneDraws stay valid. Throws std::invalid_argument for a non-finite time or an animation that does not exist.
+void poseScene(Scene& scene, std::optional<double> time = std::nullopt, size_t animation = 0);
 
 // Phong shininess for a glTF roughness r (clamped to [0, 1]): 2 / max(a^2, 1e-4) - 2 with a = r^2, in [1, 2048].
 template <class T>
