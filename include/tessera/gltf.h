@@ -14,7 +14,8 @@ namespace tessera {
 // it to about 3.7 GB (measured); the decoded geometry is at most 32 B per vertex and 4 per index, 1.4 GiB.
 struct LoadLimits {
     uint64_t triangles = uint64_t(1) << 25;     // instanced: a mesh's triangles count once per node using it
-    uint64_t vertices = uint64_t(1) << 25;      // instanced, as the vertex stage transforms them
+    uint64_t vertices = uint64_t(1) << 25;      // instanced, as the vertex stage transforms them; each morph
+                                                // target of a primitive counts its vertices once more
     uint64_t textureBytes = uint64_t(1) << 31;  // base colour textures as decoded: 16 B per texel, mip chains included
     // The glTF document as tinygltf holds it, estimated from the JSON before it is parsed: about 450 B per
     // node, accessor or primitive however short its JSON, so that a small file cannot ask for gigabytes.

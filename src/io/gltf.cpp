@@ -28,6 +28,7 @@
 #include <unordered_set>
 
 #include "io/gltf_internal.h"
+#include "io/pose.h"
 
 namespace tessera {
 namespace {
@@ -58,6 +59,10 @@ public:
         checkWorkload();  // before materials: they decode the textures
         for (size_t i = 0; i < m_.materials.size(); ++i) scene_.materials.push_back(convertMaterial(i));
         traverse();
+        if (rigged_) {
+            buildRig();
+            poseScene(scene_);  // skins and morph weights apply without a time too
+        }
     }
 
 private:
@@ -72,7 +77,12 @@ private:
     std::map<std::pair<int, int>, int> textureOf_;        // (glTF texture, ColorSpace) -> Scene::textures
     int defaultMaterial_ = -1;
     std::vector<int> parent_;
-    bool warnedSkin_ = false;
+    // Animations, skins or morph targets: the scene keeps its node graph (Scene::rig) and is posed.
+    const bool rigged_ = !m_.animations.empty() || !m_.skins.empty() ||
+                         std::any_of(m_.meshes.begin(), m_.meshes.end(), [](const tinygltf::Mesh& mesh) {
+                             return std::any_of(mesh.primitives.begin(), mesh.primitives.end(),
+                                                [](const tinygltf::Primitive& p) { return !p.targets.empty(); });
+                         });
 
     [[noreturn]] void fail(const std::string& object, const std::string& what) const {
         tessera::fail(file_, object, what);
@@ -409,7 +419,6 @@ private:
             geometryOf_[key] = kSkipped;
             return std::nullopt;
         }
-        if (!p.targets.empty()) warn(object, "morph targets are ignored");
         Geometry g;
         const auto pos = p.attributes.find("POSITION");
         if (pos == p.attributes.end()) fail(object, "POSITION is missing");
@@ -428,23 +437,42 @@ private:
                         fail(object, "POSITION element " + std::to_string(i) + " is not finite");
                 }
         }
-        // An optional per-vertex attribute, with as many elements as POSITION.
-        const auto readAttribute = [&](const char* name, int type, auto& out) {
-            const auto it = p.attributes.find(name);
-            if (it == p.attributes.end()) return;
+        // An optional per-vertex attribute of `attributes` (the primitive's or a morph target's, named by
+        // `owner`), with as many elements as POSITION.
+        const auto readFrom = [&](const std::map<std::string, int>& attributes, const std::string& owner,
+                                  const char* name, int type, auto& out) {
+            const auto it = attributes.find(name);
+            if (it == attributes.end()) return;
             constexpr int kComponents = std::decay_t<decltype(out)>::value_type::length();
-            const AccessorData<float> data = readAccessor<float>(doc_, it->second, type, object, name);
+            const AccessorData<float> data = readAccessor<float>(doc_, it->second, type, owner, name);
             if (data.count != vertexCount)
-                fail(object, std::string(name) + " has " + std::to_string(data.count) + " elements, POSITION has " +
-                                 std::to_string(vertexCount));
+                fail(owner, std::string(name) + " has " + std::to_string(data.count) + " elements, POSITION has " +
+                                std::to_string(vertexCount));
             out.resize(data.count);
             for (size_t i = 0; i < data.count; ++i)
-                for (int c = 0; c < kComponents; ++c) out[i][c] = data.values[i * kComponents + size_t(c)];
+                for (int c = 0; c < kComponents; ++c)
+                    out[i][c] = typename std::decay_t<decltype(out)>::value_type::value_type(
+                        data.values[i * kComponents + size_t(c)]);
+        };
+        const auto readAttribute = [&](const char* name, int type, auto& out) {
+            readFrom(p.attributes, object, name, type, out);
         };
         readAttribute("NORMAL", TINYGLTF_TYPE_VEC3, g.normals);
         readAttribute("TEXCOORD_0", TINYGLTF_TYPE_VEC2, g.uvs);
         readAttribute("TEXCOORD_1", TINYGLTF_TYPE_VEC2, g.uvs1);
         readAttribute("TANGENT", TINYGLTF_TYPE_VEC4, g.tangents);
+        readAttribute("JOINTS_0", TINYGLTF_TYPE_VEC4, g.joints);
+        readAttribute("WEIGHTS_0", TINYGLTF_TYPE_VEC4, g.weights);
+        checkSkinWeights(g, object, p.attributes.count("WEIGHTS_1") > 0);
+        g.targets.resize(p.targets.size());
+        for (size_t k = 0; k < p.targets.size(); ++k) {  // other target attributes than these are not read
+            const std::string owner = object + "/targets/" + std::to_string(k);
+            readFrom(p.targets[k], owner, "POSITION", TINYGLTF_TYPE_VEC3, g.targets[k].positions);
+            readFrom(p.targets[k], owner, "NORMAL", TINYGLTF_TYPE_VEC3, g.targets[k].normals);
+            readFrom(p.targets[k], owner, "TANGENT", TINYGLTF_TYPE_VEC3, g.targets[k].tangents);
+            if (g.normals.empty()) g.targets[k].normals.clear();  // checkSchema refuses a target without a base
+            if (g.tangents.empty()) g.targets[k].tangents.clear();
+        }
         if (const auto color = p.attributes.find("COLOR_0"); color != p.attributes.end()) {
             // VEC3 or VEC4 (alpha 1); normalized integers decode to [0, 1] (readAccessor).
             const int type = size_t(color->second) < m_.accessors.size() &&
@@ -484,6 +512,181 @@ private:
         return result;
     }
 
+    // --- Skins, morph targets and animations ----------------------------------------------------
+
+    // The Khronos validator's rules on JOINTS_0 and WEIGHTS_0: weights >= 0, a joint listed once with a
+    // non-zero weight, and (when they are the only set) a sum of 1 to within 2e-7 per non-zero weight, in float.
+    void checkSkinWeights(const Geometry& g, const std::string& object, bool moreSets) const {
+        for (size_t i = 0; i < g.weights.size(); ++i) {
+            float sum = 0;
+            double tolerance = 0;
+            for (int c = 0; c < 4; ++c) {
+                const float w = g.weights[i][c];
+                if (w == 0) continue;
+                if (w < 0) fail(object, "WEIGHTS_0 element " + std::to_string(i) + " has a negative weight");
+                for (int b = 0; b < c; ++b)
+                    if (g.weights[i][b] != 0 && g.joints[i][b] == g.joints[i][c])
+                        fail(object, "JOINTS_0 element " + std::to_string(i) + " lists joint " +
+                                         std::to_string(g.joints[i][c]) + " twice");
+                sum += w;
+                tolerance += 2e-7;
+            }
+            if (!moreSets && std::abs(double(sum) - 1) > tolerance)
+                fail(object, "WEIGHTS_0 element " + std::to_string(i) + " sums to " + std::to_string(sum) + ", not 1");
+        }
+    }
+
+    // An instance of a skinned or morphed primitive draws a copy of its own, which every pose rewrites
+    // from the bind pose; joints, weights and targets stay with the bind pose.
+    void deformed(Instance& inst, const tinygltf::Node& node, const std::string& object) {
+        Deformer d;
+        d.instance = uint32_t(scene_.instances.size());
+        d.bind = inst.geometry;
+        const Geometry& bind = scene_.geometries[inst.geometry];
+        if (node.skin >= 0 && !bind.joints.empty()) {  // one without joints is drawn by its node's transform
+            const size_t joints = m_.skins[size_t(node.skin)].joints.size();
+            for (size_t i = 0; i < bind.joints.size(); ++i)
+                for (int c = 0; c < 4; ++c)
+                    if (bind.joints[i][c] >= joints)
+                        fail(object, "JOINTS_0 element " + std::to_string(i) + " names joint " +
+                                         std::to_string(bind.joints[i][c]) + ", but " + at("skins", size_t(node.skin)) +
+                                         " has " + std::to_string(joints));
+            d.skin = node.skin;
+        }
+        Geometry drawn;
+        drawn.positions = bind.positions;
+        drawn.normals = bind.normals;
+        drawn.uvs = bind.uvs;
+        drawn.uvs1 = bind.uvs1;
+        drawn.colors = bind.colors;
+        drawn.tangents = bind.tangents;
+        drawn.indices = bind.indices;
+        inst.geometry = uint32_t(scene_.geometries.size());
+        scene_.geometries.push_back(std::move(drawn));
+        scene_.rig.deformers.push_back(d);
+    }
+
+    void buildRig() {
+        Rig& rig = scene_.rig;
+        const size_t count = m_.nodes.size();
+        rig.nodes.resize(count);
+        for (size_t n = 0; n < count; ++n) {
+            rig.nodes[n] = node(n);
+            const tinygltf::Node& src = m_.nodes[n];
+            if (src.mesh < 0 || size_t(src.mesh) >= m_.meshes.size()) continue;
+            const tinygltf::Mesh& mesh = m_.meshes[size_t(src.mesh)];
+            const size_t targets = mesh.primitives.empty() ? 0 : mesh.primitives[0].targets.size();
+            const std::vector<double>& w = src.weights.empty() ? mesh.weights : src.weights;
+            rig.nodes[n].weights.assign(targets, 0.0f);
+            for (size_t k = 0; k < targets && k < w.size(); ++k) rig.nodes[n].weights[k] = toFloat(w[k]);
+        }
+        for (size_t n = 0; n < count; ++n) {  // each root, then its descendants depth-first
+            if (parent_[n] >= 0) continue;
+            std::vector<size_t> stack = {n};
+            while (!stack.empty()) {
+                const size_t v = stack.back();
+                stack.pop_back();
+                rig.order.push_back(uint32_t(v));
+                for (const int c : m_.nodes[v].children) stack.push_back(size_t(c));
+            }
+        }
+        for (size_t s = 0; s < m_.skins.size(); ++s) rig.skins.push_back(skin(s));
+        for (size_t a = 0; a < m_.animations.size(); ++a) rig.animations.push_back(animation(a));
+    }
+
+    Skin skin(size_t index) const {
+        const tinygltf::Skin& src = m_.skins[index];
+        const std::string object = at("skins", index);
+        Skin out;
+        for (const int j : src.joints) out.joints.push_back(uint32_t(j));  // checkSchema: each a node
+        out.inverseBind.assign(out.joints.size(), glm::dmat4(1.0));
+        if (src.inverseBindMatrices < 0) return out;
+        const AccessorData<float> data =
+            readAccessor<float>(doc_, src.inverseBindMatrices, TINYGLTF_TYPE_MAT4, object, "inverseBindMatrices");
+        if (data.count < out.joints.size())
+            fail(object, "inverseBindMatrices has " + std::to_string(data.count) + " matrices for " +
+                             std::to_string(out.joints.size()) + " joints");
+        for (size_t j = 0; j < out.joints.size(); ++j) {
+            const float* m = &data.values[j * 16];
+            if (m[3] != 0 || m[7] != 0 || m[11] != 0 || m[15] != 1)
+                fail(object, "inverseBindMatrices element " + std::to_string(j) + " has a last row other than (0, 0, 0, 1)");
+            for (int c = 0; c < 4; ++c)
+                for (int r = 0; r < 4; ++r) out.inverseBind[j][c][r] = m[c * 4 + r];
+        }
+        return out;
+    }
+
+    Animation animation(size_t index) const {
+        const tinygltf::Animation& src = m_.animations[index];
+        const std::string object = at("animations", index);
+        Animation out;
+        out.name = src.name;
+        out.start = std::numeric_limits<double>::infinity();
+        out.end = -out.start;
+        out.samplers.resize(src.samplers.size());
+        std::vector<bool> read(src.samplers.size(), false);
+        for (size_t c = 0; c < src.channels.size(); ++c) {  // checkSchema: targets and formats
+            const tinygltf::AnimationChannel& ch = src.channels[c];
+            if (ch.target_node < 0) continue;  // glTF: a channel without a node is ignored
+            AnimationChannel channel;
+            channel.sampler = uint32_t(ch.sampler);
+            channel.node = uint32_t(ch.target_node);
+            const std::string& path = ch.target_path;
+            channel.path = path == "translation" ? AnimationPath::Translation
+                           : path == "rotation"  ? AnimationPath::Rotation
+                           : path == "scale"     ? AnimationPath::Scale
+                                                 : AnimationPath::Weights;
+            out.channels.push_back(channel);
+            if (read[channel.sampler]) continue;
+            read[channel.sampler] = true;
+            const size_t width =
+                channel.path == AnimationPath::Rotation  ? 4
+                : channel.path == AnimationPath::Weights ? scene_.rig.nodes[channel.node].weights.size()
+                                                         : 3;
+            AnimationSampler& s = out.samplers[channel.sampler];
+            readSampler(src.samplers[channel.sampler], object + "/samplers/" + std::to_string(channel.sampler), width,
+                        channel.path, s);
+            out.start = std::min(out.start, double(s.times.front()));
+            out.end = std::max(out.end, double(s.times.back()));
+        }
+        if (!(out.start <= out.end)) out.start = out.end = 0;  // no channels
+        return out;
+    }
+
+    void readSampler(const tinygltf::AnimationSampler& src, const std::string& object, size_t width,
+                     AnimationPath path, AnimationSampler& out) const {
+        out.interpolation = src.interpolation == "STEP"          ? Interpolation::Step
+                            : src.interpolation == "CUBICSPLINE" ? Interpolation::CubicSpline
+                                                                 : Interpolation::Linear;
+        out.times = readAccessor<float>(doc_, src.input, TINYGLTF_TYPE_SCALAR, object, "input").values;
+        for (size_t k = 0; k < out.times.size(); ++k) {
+            if (out.times[k] < 0)
+                fail(object + "/input", "time " + std::to_string(k) + " is negative (" + std::to_string(out.times[k]) + ")");
+            if (k > 0 && !(out.times[k] > out.times[k - 1]))
+                fail(object + "/input", "time " + std::to_string(k) + " (" + std::to_string(out.times[k]) +
+                                            ") is not greater than the one before");
+        }
+        const bool cubic = out.interpolation == Interpolation::CubicSpline;
+        const int type = path == AnimationPath::Rotation  ? TINYGLTF_TYPE_VEC4
+                         : path == AnimationPath::Weights ? TINYGLTF_TYPE_SCALAR
+                                                          : TINYGLTF_TYPE_VEC3;
+        out.values = readAccessor<float>(doc_, src.output, type, object, "output").values;
+        const size_t stride = (cubic ? 3 : 1) * width;
+        if (out.values.size() != out.times.size() * stride)
+            fail(object + "/output", std::to_string(out.values.size()) + " numbers, not " +
+                                         std::to_string(out.times.size() * stride) + " for " +
+                                         std::to_string(out.times.size()) + " keys");
+        if (path != AnimationPath::Rotation) return;
+        for (size_t k = 0; k < out.times.size(); ++k) {  // values only: tangents need not be unit
+            float* q = &out.values[k * stride + (cubic ? 4 : 0)];
+            const double len = std::sqrt(double(q[0]) * q[0] + double(q[1]) * q[1] + double(q[2]) * q[2] + double(q[3]) * q[3]);
+            if (std::abs(len - 1) > 0.00769)  // the validator's tolerance
+                fail(object + "/output", "rotation " + std::to_string(k) + " is not a unit quaternion (length " +
+                                             std::to_string(len) + ")");
+            for (int c = 0; c < 4; ++c) q[c] = float(q[c] / len);
+        }
+    }
+
     // --- Work limits ---------------------------------------------------------------------------
 
     // Refuses a scene that asks for more than limits_ before anything is decoded: the triangles and
@@ -506,7 +709,7 @@ private:
                 const auto position = p.attributes.find("POSITION");
                 const double vertices = position == p.attributes.end() ? 0 : count(position->second);
                 w.triangles += std::floor((p.indices >= 0 ? count(p.indices) : vertices) / 3);
-                w.vertices += vertices;
+                w.vertices += vertices * double(1 + p.targets.size());  // a morph target holds as much again
             }
             return w;
         };
@@ -577,48 +780,44 @@ private:
         }
     }
 
-    glm::dmat4 localMatrix(size_t index) const {
+    // The node's local transform as the file gives it, checked.
+    Node node(size_t index) const {
         const tinygltf::Node& n = m_.nodes[index];
         const std::string object = at("nodes", index);
         auto finite = [&](const std::vector<double>& v, const char* what) {
             for (double d : v)
                 if (!std::isfinite(d)) fail(object, std::string(what) + " is not finite");
         };
+        Node out;
+        out.parent = parent_[index];
         if (!n.matrix.empty()) {
             if (n.matrix.size() != 16) fail(object, "matrix must have 16 numbers");
             finite(n.matrix, "matrix");
-            glm::dmat4 m;
+            out.hasMatrix = true;
             for (int c = 0; c < 4; ++c)
-                for (int r = 0; r < 4; ++r) m[c][r] = n.matrix[size_t(c * 4 + r)];
-            return m;
+                for (int r = 0; r < 4; ++r) out.matrix[c][r] = n.matrix[size_t(c * 4 + r)];
+            return out;
         }
-        glm::dvec3 t(0.0), s(1.0);
-        glm::dvec4 q(0, 0, 0, 1);
         if (!n.translation.empty()) {
             if (n.translation.size() != 3) fail(object, "translation must have 3 numbers");
             finite(n.translation, "translation");
-            t = {n.translation[0], n.translation[1], n.translation[2]};
+            out.translation = {n.translation[0], n.translation[1], n.translation[2]};
         }
         if (!n.rotation.empty()) {
             if (n.rotation.size() != 4) fail(object, "rotation must have 4 numbers");
             finite(n.rotation, "rotation");
-            q = {n.rotation[0], n.rotation[1], n.rotation[2], n.rotation[3]};
+            glm::dvec4 q(n.rotation[0], n.rotation[1], n.rotation[2], n.rotation[3]);
             const double len = glm::length(q);
             if (!(len > 1e-12) || !std::isfinite(len)) fail(object, "rotation is not a unit quaternion");
             q /= len;
+            out.rotation = glm::dquat(q.w, q.x, q.y, q.z);
         }
         if (!n.scale.empty()) {
             if (n.scale.size() != 3) fail(object, "scale must have 3 numbers");
             finite(n.scale, "scale");
-            s = {n.scale[0], n.scale[1], n.scale[2]};
+            out.scale = {n.scale[0], n.scale[1], n.scale[2]};
         }
-        const double x = q.x, y = q.y, z = q.z, w = q.w;
-        glm::dmat4 m(1.0);  // m[column][row] = T * R * S
-        m[0] = glm::dvec4(1 - 2 * (y * y + z * z), 2 * (x * y + z * w), 2 * (x * z - y * w), 0) * s.x;
-        m[1] = glm::dvec4(2 * (x * y - z * w), 1 - 2 * (x * x + z * z), 2 * (y * z + x * w), 0) * s.y;
-        m[2] = glm::dvec4(2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y), 0) * s.z;
-        m[3] = glm::dvec4(t, 1);
-        return m;
+        return out;
     }
 
     std::vector<int> rootNodes() const {
@@ -653,7 +852,7 @@ private:
             const std::string object = at("nodes", size_t(index));
             if (visited[size_t(index)]) fail(object, "node is reached twice from the scene's roots");
             visited[size_t(index)] = 1;
-            const glm::dmat4 world = parentWorld * localMatrix(size_t(index));
+            const glm::dmat4 world = parentWorld * pose::localMatrix(node(size_t(index)));
             visitNode(size_t(index), world);
             const auto& children = m_.nodes[size_t(index)].children;
             for (auto c = children.rbegin(); c != children.rend(); ++c) stack.emplace_back(*c, world);
@@ -663,10 +862,6 @@ private:
     void visitNode(size_t index, const glm::dmat4& world) {
         const tinygltf::Node& node = m_.nodes[index];
         const std::string object = at("nodes", index);
-        if (node.skin >= 0 && !warnedSkin_) {
-            warn(object, "skins are ignored (meshes are drawn in their bind pose)");
-            warnedSkin_ = true;
-        }
         if (node.mesh >= 0) {
             if (size_t(node.mesh) >= m_.meshes.size())
                 fail(object, "mesh " + std::to_string(node.mesh) + " does not exist");
@@ -686,6 +881,10 @@ private:
                          "material " + std::to_string(material) + " does not exist");
                 inst.material = material >= 0 ? uint32_t(material) : defaultMaterial();
                 inst.worldFromModel = worldF;
+                inst.node = uint32_t(index);
+                const Geometry& bind = scene_.geometries[*g];
+                if (rigged_ && ((node.skin >= 0 && !bind.joints.empty()) || !bind.targets.empty()))
+                    deformed(inst, node, object);
                 scene_.instances.push_back(inst);
             }
         } else if (node.mesh < -1) {
@@ -694,7 +893,7 @@ private:
         if (node.camera >= 0 || node.camera < -1) {
             if (node.camera < 0 || size_t(node.camera) >= m_.cameras.size())
                 fail(object, "camera " + std::to_string(node.camera) + " does not exist");
-            if (!scene_.camera) addCamera(size_t(node.camera), world);
+            if (!scene_.camera && addCamera(size_t(node.camera), world)) scene_.rig.cameraNode = int32_t(index);
         }
         if (auto it = node.extensions.find("KHR_lights_punctual"); it != node.extensions.end()) {
             const tinygltf::Value* light = member(it->second, "light");
@@ -702,16 +901,17 @@ private:
             const int l = light->GetNumberAsInt();
             if (l < 0 || size_t(l) >= m_.lights.size())
                 fail(object, "KHR_lights_punctual light " + std::to_string(l) + " does not exist");
-            addLight(size_t(l), world, object);
+            addLight(size_t(l), world, object, uint32_t(index));
         }
     }
 
-    void addCamera(size_t index, const glm::dmat4& world) {
+    // False when the camera is skipped.
+    bool addCamera(size_t index, const glm::dmat4& world) {
         const tinygltf::Camera& cam = m_.cameras[index];
         const std::string object = at("cameras", index);
         if (cam.type != "perspective") {
             warn(object, "camera type '" + clip(cam.type) + "' is not supported (only perspective); camera skipped");
-            return;
+            return false;
         }
         const auto& p = cam.perspective;
         if (!(p.yfov > 0) || !(p.yfov < std::numbers::pi) || !std::isfinite(p.yfov))
@@ -728,9 +928,10 @@ private:
         c.znear = p.znear;
         c.zfar = p.zfar > 0 ? p.zfar : double(kInfinity);  // tinygltf: 0 = absent
         scene_.camera = c;
+        return true;
     }
 
-    void addLight(size_t index, const glm::dmat4& world, const std::string& node) {
+    void addLight(size_t index, const glm::dmat4& world, const std::string& node, uint32_t nodeIndex) {
         const tinygltf::Light& src = m_.lights[index];
         const std::string object = "/extensions/KHR_lights_punctual" + at("lights", index);
         Light light;
@@ -769,20 +970,12 @@ private:
             light.innerConeAngle = toFloat(inner);  // float(1e300) would be inf (found by fuzz/fuzz_render)
             light.outerConeAngle = toFloat(outer);
         }
-        const glm::dvec3 position(world[3]);
-        const glm::dvec3 dir = -glm::dvec3(world[2]);  // world 3x3 (scale included) * (0, 0, -1)
-        const double len = glm::length(dir);
-        light.position = glm::vec3(position);  // finite in double, yet maybe not in float (found by fuzz_render)
-        if (!std::isfinite(light.position.x) || !std::isfinite(light.position.y) || !std::isfinite(light.position.z))
-            fail(node, "light position is not finite in float");
-        if (len > 0 && std::isfinite(len)) {
-            light.direction = glm::vec3(dir / len);
-        } else {
-            light.direction = glm::vec3(0, 0, -1);
-            if (light.type != LightType::Point)
-                warn(node, "light direction is degenerate (zero scale); using (0, 0, -1)");
-        }
+        const pose::Placement placed = pose::placeLight(light, world);
+        if (!placed.positionFinite) fail(node, "light position is not finite in float");
+        if (placed.directionDegenerate && light.type != LightType::Point)
+            warn(node, "light direction is degenerate (zero scale); using (0, 0, -1)");
         scene_.lights.push_back(light);
+        if (rigged_) scene_.rig.lightNodes.push_back(nodeIndex);
     }
 };
 

@@ -69,6 +69,7 @@ public:
                 error(p + "/lights", std::to_string(lightCount()) + " lights, more than the limit of " +
                                          std::to_string(kMaxLights));
         }
+        checkDeformation();
         checkBufferUse();
     }
 
@@ -417,7 +418,7 @@ private:
                                                 "'s byteLength " + amount(numberOf(buffer.at("byteLength"))));
         }
         enum Use { None, Image, Vertex, Index, Other };
-        static constexpr const char* kUseNames[] = {"", "image", "vertex", "index", "sparse accessor"};
+        static constexpr const char* kUseNames[] = {"", "image", "vertex", "index", "other (sparse, animation or skin)"};
         std::vector<Use> useOf(views->size(), None);
         std::vector<std::string> firstUser(views->size());
         std::vector<int> accessorsOf(views->size(), 0);
@@ -449,6 +450,18 @@ private:
                 for (const char* part : {"indices", "values"})
                     use(sparse->at(part).at("bufferView"), Other, at("accessors", i) + "/sparse/" + part);
         }
+        const auto other = [&](const Json& accessor, const std::string& user) {
+            if (const auto v = (*accessors)[size_t(numberOf(accessor))].find("bufferView"); v != (*accessors)[size_t(numberOf(accessor))].end())
+                use(*v, Other, user);
+        };
+        eachElement("animations", [&](const Json& a, const std::string& p) {
+            for (size_t k = 0; k < a.at("samplers").size(); ++k)
+                for (const char* part : {"input", "output"})
+                    other(a.at("samplers")[k].at(part), p + "/samplers/" + std::to_string(k) + "/" + part);
+        });
+        eachElement("skins", [&](const Json& skin, const std::string& p) {
+            if (const auto ibm = skin.find("inverseBindMatrices"); ibm != skin.end()) other(*ibm, p + "/inverseBindMatrices");
+        });
         const auto meshes = root_.find("meshes");
         if (meshes == root_.end()) return;
         for (size_t m = 0; m < meshes->size(); ++m) {
@@ -509,6 +522,176 @@ private:
             index(s, q, "output", "accessors", true);
             stringEnum(s, q, "interpolation", {"LINEAR", "STEP", "CUBICSPLINE"});
         });
+    }
+
+    // f(element, pointer) for each element of the top-level array (checked already).
+    template <class F>
+    void eachElement(const char* array, F&& f) const {
+        const auto it = root_.find(array);
+        if (it == root_.end()) return;
+        for (size_t i = 0; i < it->size(); ++i) f((*it)[i], at(array, i));
+    }
+
+    const Json& accessorAt(const Json& index) const { return root_.at("accessors").at(size_t(numberOf(index))); }
+    double countOfAccessor(const Json& index) const { return numberOf(accessorAt(index).at("count")); }
+
+    struct Format {
+        const char* type;
+        int componentType;
+        bool normalized = false;
+    };
+    // The accessor at `index` (referred to at p) has one of the formats, which `what` names for the message.
+    void accessorFormat(const Json& index, const std::string& p, std::initializer_list<Format> formats,
+                        const char* what) const {
+        const Json& a = accessorAt(index);
+        const std::string& type = a.at("type").get_ref<const std::string&>();
+        const int componentType = int(numberOf(a.at("componentType")));
+        const bool normalized = a.value("normalized", false);
+        for (const Format& f : formats)
+            if (type == f.type && componentType == f.componentType && normalized == f.normalized) return;
+        error(p, at("accessors", size_t(numberOf(index))) + " is " + type + " of componentType " +
+                     std::to_string(componentType) + (normalized ? " (normalized)" : "") + ", not " + what);
+    }
+
+    // Animation and inverse bind matrix data is tightly packed: its bufferView has no byteStride.
+    void unstrided(const Json& index, const std::string& p) const {
+        const Json& a = accessorAt(index);
+        const auto v = a.find("bufferView");
+        if (v != a.end() && root_.at("bufferViews").at(size_t(numberOf(*v))).contains("byteStride"))
+            error(p, "reads " + at("bufferViews", size_t(numberOf(*v))) +
+                         ", which has a byteStride (glTF forbids one for animation and inverse bind matrix data)");
+    }
+
+    size_t morphTargetsOf(const Json& node) const {
+        const auto mesh = node.find("mesh");
+        if (mesh == node.end()) return 0;
+        const Json& primitive = root_.at("meshes").at(size_t(numberOf(*mesh))).at("primitives").at(0);
+        const auto targets = primitive.find("targets");
+        return targets == primitive.end() ? 0 : targets->size();
+    }
+
+    static constexpr int kUByte = 5121, kUShort = 5123, kFloatType = 5126, kByte = 5120, kShort = 5122;
+
+    // What animations, skins and morph targets refer to, once every element has been checked on its own.
+    void checkDeformation() const {
+        eachElement("meshes", [&](const Json& mesh, const std::string& p) { checkMorphTargets(mesh, p); });
+        eachElement("nodes", [&](const Json& node, const std::string& p) {
+            const bool hasMesh = node.contains("mesh");
+            for (const char* key : {"skin", "weights"})
+                if (node.contains(key) && !hasMesh) error(p + "/" + key, "is given for a node without a mesh");
+            if (const auto w = node.find("weights"); w != node.end() && w->size() != morphTargetsOf(node))
+                error(p + "/weights", "has " + std::to_string(w->size()) + " weights for " +
+                                          std::to_string(morphTargetsOf(node)) + " morph targets");
+            if (!node.contains("skin")) return;
+            const Json& primitives = root_.at("meshes").at(size_t(numberOf(node.at("mesh")))).at("primitives");
+            if (std::none_of(primitives.begin(), primitives.end(),
+                             [](const Json& prim) { return prim.at("attributes").contains("JOINTS_0"); }))
+                error(p + "/skin", "is given, but " + at("meshes", size_t(numberOf(node.at("mesh")))) +
+                                       " has no JOINTS_0 (no primitive is skinned)");
+        });
+        eachElement("skins", [&](const Json& skin, const std::string& p) {
+            const auto ibm = skin.find("inverseBindMatrices");
+            if (ibm == skin.end()) return;
+            const std::string q = p + "/inverseBindMatrices";
+            accessorFormat(*ibm, q, {{"MAT4", kFloatType}}, "MAT4 of floats");
+            unstrided(*ibm, q);
+            if (countOfAccessor(*ibm) < double(skin.at("joints").size()))
+                error(q, at("accessors", size_t(numberOf(*ibm))) + " has " + amount(countOfAccessor(*ibm)) +
+                             " matrices for " + std::to_string(skin.at("joints").size()) + " joints");
+        });
+        eachElement("animations", [&](const Json& a, const std::string& p) { checkAnimationData(a, p); });
+    }
+
+    void checkMorphTargets(const Json& mesh, const std::string& p) const {
+        const Json& primitives = mesh.at("primitives");
+        const auto targetsOf = [](const Json& prim) {
+            const auto t = prim.find("targets");
+            return t == prim.end() ? size_t(0) : t->size();
+        };
+        const size_t targets = targetsOf(primitives[0]);
+        if (const auto w = mesh.find("weights"); w != mesh.end() && w->size() != targets)
+            error(p + "/weights", "has " + std::to_string(w->size()) + " weights for " + std::to_string(targets) +
+                                      " morph targets");
+        for (size_t k = 0; k < primitives.size(); ++k) {
+            const Json& prim = primitives[k];
+            const std::string q = p + at("primitives", k);
+            if (targetsOf(prim) != targets)
+                error(q, "has " + std::to_string(targetsOf(prim)) + " morph targets, " + p + at("primitives", 0) +
+                             " has " + std::to_string(targets) + " (glTF requires the same number)");
+            const Json& attributes = prim.at("attributes");
+            for (const auto& [name, index] : attributes.items()) {
+                const std::string r = q + "/attributes/" + pointerKey(name);
+                const std::string_view n = name;
+                if (n.substr(0, 7) == "JOINTS_") {
+                    accessorFormat(index, r, {{"VEC4", kUByte}, {"VEC4", kUShort}}, "VEC4 of unsigned bytes or shorts");
+                    if (!attributes.contains("WEIGHTS_" + name.substr(7))) error(r, "has no WEIGHTS_" + name.substr(7) + " beside it");
+                } else if (n.substr(0, 8) == "WEIGHTS_") {
+                    accessorFormat(index, r, {{"VEC4", kFloatType}, {"VEC4", kUByte, true}, {"VEC4", kUShort, true}},
+                                   "VEC4 of floats or of normalized unsigned bytes or shorts");
+                    if (!attributes.contains("JOINTS_" + name.substr(8))) error(r, "has no JOINTS_" + name.substr(8) + " beside it");
+                }
+            }
+            for (size_t t = 0; t < targetsOf(prim); ++t)
+                for (const auto& [name, index] : prim.at("targets")[t].items()) {
+                    const std::string r = q + "/targets/" + std::to_string(t) + "/" + pointerKey(name);
+                    if (!attributes.contains(name)) error(r, "is a morph target of " + name + ", which the primitive does not have");
+                    if (countOfAccessor(index) != countOfAccessor(attributes.at(name)))
+                        error(r, at("accessors", size_t(numberOf(index))) + " has " + amount(countOfAccessor(index)) +
+                                     " elements, the primitive's " + name + " has " + amount(countOfAccessor(attributes.at(name))));
+                }
+        }
+    }
+
+    void checkAnimationData(const Json& a, const std::string& p) const {
+        const Json& samplers = a.at("samplers");
+        for (size_t k = 0; k < samplers.size(); ++k) {
+            const Json& s = samplers[k];
+            const std::string q = p + "/samplers/" + std::to_string(k);
+            accessorFormat(s.at("input"), q + "/input", {{"SCALAR", kFloatType}}, "SCALAR of floats (times)");
+            unstrided(s.at("input"), q + "/input");
+            unstrided(s.at("output"), q + "/output");
+            if (s.value("interpolation", "LINEAR") == "CUBICSPLINE" && countOfAccessor(s.at("input")) < 2)
+                error(q + "/input", "has 1 key; CUBICSPLINE needs at least 2");
+        }
+        const Json& channels = a.at("channels");
+        for (size_t c = 0; c < channels.size(); ++c) {
+            const Json& target = channels[c].at("target");
+            const std::string q = p + "/channels/" + std::to_string(c);
+            if (!target.contains("node")) continue;  // glTF: such a channel is ignored
+            const Json& node = root_.at("nodes").at(size_t(numberOf(target.at("node"))));
+            const std::string& path = target.at("path").get_ref<const std::string&>();
+            for (size_t d = 0; d < c; ++d)
+                if (channels[d].at("target").value("node", -1.0) == numberOf(target.at("node")) &&
+                    channels[d].at("target").at("path") == path)
+                    error(q + "/target", "has the same node and path as " + p + "/channels/" + std::to_string(d));
+            const Json& sampler = samplers.at(size_t(numberOf(channels[c].at("sampler"))));
+            const std::string r = p + "/samplers/" + std::to_string(size_t(numberOf(channels[c].at("sampler")))) + "/output";
+            double width = 1;
+            if (path == "weights") {
+                width = double(morphTargetsOf(node));
+                if (width == 0) error(q + "/target", "animates the weights of a node whose mesh has no morph targets");
+                accessorFormat(sampler.at("output"), r,
+                               {{"SCALAR", kFloatType}, {"SCALAR", kByte, true}, {"SCALAR", kUByte, true},
+                                {"SCALAR", kShort, true}, {"SCALAR", kUShort, true}},
+                               "SCALAR of floats or of normalized integers (weights)");
+            } else {
+                if (node.contains("matrix"))
+                    error(q + "/target", "animates the " + path + " of a node that has a matrix (glTF forbids it)");
+                if (path == "rotation")
+                    accessorFormat(sampler.at("output"), r,
+                                   {{"VEC4", kFloatType}, {"VEC4", kByte, true}, {"VEC4", kUByte, true},
+                                    {"VEC4", kShort, true}, {"VEC4", kUShort, true}},
+                                   "VEC4 of floats or of normalized integers (rotations)");
+                else
+                    accessorFormat(sampler.at("output"), r, {{"VEC3", kFloatType}}, "VEC3 of floats");
+            }
+            const double keys = countOfAccessor(sampler.at("input"));
+            const double expected = keys * width * (sampler.value("interpolation", "LINEAR") == "CUBICSPLINE" ? 3 : 1);
+            if (countOfAccessor(sampler.at("output")) != expected)
+                error(r, at("accessors", size_t(numberOf(sampler.at("output")))) + " has " +
+                             amount(countOfAccessor(sampler.at("output"))) + " elements, not " + amount(expected) +
+                             " for " + amount(keys) + " keys of " + path);
+        }
     }
 
     void checkBufferView(const Json& o, const std::string& p) const {
