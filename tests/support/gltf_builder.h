@@ -196,6 +196,22 @@ struct Doc {
     }
     int vec3(const std::vector<glm::vec3>& v) { return accessor(view(bytesOf(v)), kFloat, v.size(), "VEC3"); }
     int vec2(const std::vector<glm::vec2>& v) { return accessor(view(bytesOf(v)), kFloat, v.size(), "VEC2"); }
+    int vec4(const std::vector<glm::vec4>& v) { return accessor(view(bytesOf(v)), kFloat, v.size(), "VEC4"); }
+    int scalars(const std::vector<float>& v) { return accessor(view(bytesOf(v)), kFloat, v.size(), "SCALAR"); }
+    int mat4s(const std::vector<glm::mat4>& v) { return accessor(view(bytesOf(v)), kFloat, v.size(), "MAT4"); }
+    // Keyframe times, with the min and max glTF requires of an animation sampler's input.
+    int times(const std::vector<float>& t) {
+        return accessor(view(bytesOf(t)), kFloat, t.size(), "SCALAR",
+                        {{"min", {*std::min_element(t.begin(), t.end())}}, {"max", {*std::max_element(t.begin(), t.end())}}});
+    }
+    // A channel of animations[animation] (created as needed) animating `path` of `node` by a new sampler.
+    void channel(size_t animation, int node, const char* path, int input, int output,
+                 const char* interpolation = "LINEAR") {
+        while (j["animations"].size() <= animation) j["animations"].push_back({{"channels", json::array()}, {"samplers", json::array()}});
+        json& a = j["animations"][animation];
+        a["samplers"].push_back({{"input", input}, {"output", output}, {"interpolation", interpolation}});
+        a["channels"].push_back({{"sampler", a["samplers"].size() - 1}, {"target", {{"node", node}, {"path", path}}}});
+    }
     template <class T>
     int indices(const std::vector<T>& v, int componentType) {
         return accessor(view(bytesOf(v)), componentType, v.size(), "SCALAR");
