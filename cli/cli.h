@@ -18,6 +18,8 @@ struct UsageError : std::runtime_error {
 };
 
 std::vector<double> parseNumbers(const std::string& text, const char* what);
+// One finite time in seconds (--time T); throws UsageError naming the option `what` otherwise.
+double parseTime(const std::string& text, const char* what);
 // The whole of text as an int; throws UsageError naming the option `what` otherwise.
 int parseInteger(const std::string& text, const char* what);
 

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -39,10 +40,16 @@ std::vector<double> parseNumbers(const std::string& text, const char* what) {
             values.push_back(std::stod(item, &used));
             if (used != item.size() || !std::isfinite(values.back())) throw std::invalid_argument(item);
         } catch (const std::exception&) {
-            throw UsageError(std::string(what) + ": '" + item + "' is not a number");
+            throw UsageError(std::string(what) + ": '" + item + "' is not a finite number");
         }
     }
     return values;
+}
+
+double parseTime(const std::string& text, const char* what) {
+    const std::vector<double> values = parseNumbers(text, what);
+    if (values.size() != 1) throw UsageError(std::string(what) + " takes one time in seconds, not '" + text + "'");
+    return values[0];
 }
 
 int parseInteger(const std::string& text, const char* what) {
@@ -159,7 +166,7 @@ int renderCommand(int argc, const char** argv) {
     std::string widthText = "1280", heightText = "720", threadsText = "0", framesText = "0";
     std::string shadowMapText = std::to_string(tessera::kDefaultShadowMapSize);
     bool shadows = false, noShadows = false, srgb = false;
-    std::string epsilonText = "0";
+    std::string epsilonText = "0", timeText, animationText;
     bool reference = false, generic = false, noCull = false;
 
     Options ap;
@@ -190,6 +197,10 @@ int renderCommand(int argc, const char** argv) {
     ap.arg("--srgb", &srgb).help("8-bit output sRGB-encoded (IEC 61966-2-1) and tagged so; default: linear");
     ap.arg("--shadows", &shadows).help("every light casts shadows, the camera rig's included");
     ap.arg("--no-shadows", &noShadows).help("no light casts shadows (default: those with extras.phong.shadows)");
+    ap.arg("--time %s:T", &timeText)
+        .help("pose the scene at T seconds of its glTF animation (clamped to its keys); without it nodes keep "
+              "their own transforms, and skins and morph weights still apply");
+    ap.arg("--animation %s:N", &animationText).help("the animation --time samples, from 0 (default 0: the first)");
     ap.arg("--shadow-map %s:N", &shadowMapText)
         .help("texels per side of each shadow map and cube face (default " +
               std::to_string(tessera::kDefaultShadowMapSize) + ")");
@@ -228,6 +239,11 @@ int renderCommand(int argc, const char** argv) {
         options.lights = tessera::LightSource::CameraRig;
     else
         throw UsageError("--lights must be auto, scene or rig, not '" + lightsName + "'");
+    std::optional<double> time;
+    if (!timeText.empty()) time = parseTime(timeText, "--time");
+    const int animation = animationText.empty() ? 0 : parseInteger(animationText, "--animation");
+    if (!animationText.empty() && !time) throw UsageError("--animation picks what --time samples: give --time too");
+    if (animation < 0) throw UsageError("--animation must be >= 0, not " + animationText);
     std::vector<double> cameraValues;
     if (!camera.empty()) {
         cameraValues = parseNumbers(camera, "--camera");
@@ -244,8 +260,18 @@ int renderCommand(int argc, const char** argv) {
         throw UsageError(e.what());
     }
 
-    const tessera::Scene scene = positional.empty() ? tessera::demoScene() : tessera::loadGltf(positional[0]);
+    tessera::Scene scene = positional.empty() ? tessera::demoScene() : tessera::loadGltf(positional[0]);
     for (const std::string& w : scene.warnings) std::cerr << "tessera: warning: " << w << "\n";
+    const size_t animations = scene.rig.animations.size();
+    if (time && !animationText.empty() && size_t(animation) >= animations)
+        throw UsageError("--animation " + animationText + ": " + (positional.empty() ? "the scene" : positional[0]) +
+                         " has " + (animations == 0 ? "no animations" : std::to_string(animations) + " (0 to " +
+                                                                             std::to_string(animations - 1) + ")"));
+    if (time && animations == 0)
+        std::cerr << "tessera: warning: " << (positional.empty() ? "the scene" : positional[0])
+                  << " has no animations: --time poses nothing\n";
+    else if (time)
+        tessera::poseScene(scene, *time, size_t(animation));
     if (scene.instances.empty())
         std::cerr << "tessera: warning: " << (positional.empty() ? "the scene" : positional[0])
                   << " has no meshes in its default scene: the image is black\n";
@@ -282,6 +308,7 @@ int renderCommand(int argc, const char** argv) {
         j["height"] = height;
         j["threads"] = renderer.threads();
         j["frames"] = times.size();
+        if (time) j["time"] = *time, j["animation"] = animation;
         j["median_ms"] = median;
         j["min_ms"] = fastest;
         j["triangles"] = s.triangles;

@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "median.h"
+#include "support/gltf_builder.h"
 #include "tessera/cpu.h"
 #include "tessera/image.h"
 
@@ -612,4 +613,53 @@ TEST_CASE("report: the float error of the linear radiance beside the 8-bit error
         for (const auto& m : markers)
             CHECK_FALSE(overlap(labels[i], {m[0] - m[2], m[1] - m[2], 2 * m[2], 2 * m[2]}));
     }
+}
+
+TEST_CASE("--time poses an animated scene; bad times and animation numbers exit 2 naming the problem", "[cli]") {
+    using namespace tessera::gltf_builder;
+    // A triangle moved from x = -1 to x = 1 over two seconds, seen by a camera that stays.
+    Doc d;
+    d.mesh({{"attributes", {{"POSITION", d.vec3(kTriangle)}}}});
+    d.scene({d.node({{"mesh", 0}})});
+    const int input = d.times({0, 2}), output = d.vec3({{-1, 0, 0}, {1, 0, 0}});
+    d.channel(0, 0, "translation", input, output);
+    const int cam = d.camera({{"type", "perspective"}, {"perspective", {{"yfov", 0.8}, {"znear", 0.1}}}});
+    d.j["scenes"][0]["nodes"].push_back(d.node({{"camera", cam}, {"translation", {0.5, 0.5, 4}}}));
+    const fs::path dir = scratchDir(), scene = dir / "animated.gltf";
+    std::ofstream(scene) << d.gltf();
+    const std::string base = "render '" + scene.string() + "' --width 64 --height 48 ";
+
+    const auto render = [&](const std::string& options, const std::string& name) {
+        const fs::path out = dir / name;
+        const Run r = runCli(base + options + " -o '" + out.string() + "'");
+        INFO(r.err);
+        REQUIRE(r.exitCode == 0);
+        return tessera::readImage(out.string()).rgba8;
+    };
+    const auto start = render("--time 0", "t0.png"), end = render("--time 2", "t2.png");
+    CHECK(start != end);
+    CHECK(render("--time -5", "before.png") == start);  // clamped to the first key
+    CHECK(render("--time 7 --animation 0", "after.png") == end);
+    CHECK(render("", "rest.png") != end);  // without --time the node keeps its own transform (the origin)
+    const Run stats = runCli(base + "--time 1.5 --stats json -o '" + (dir / "stats.png").string() + "'");
+    REQUIRE(stats.exitCode == 0);
+    CHECK(nlohmann::json::parse(stats.out)["time"] == 1.5);
+
+    for (const auto& [options, message] : std::vector<std::pair<std::string, std::string>>{
+             {"--time nan", "--time: 'nan' is not a finite number"},
+             {"--time inf", "--time: 'inf' is not a finite number"},
+             {"--time 1s", "--time: '1s' is not a finite number"},
+             {"--time 1,2", "--time takes one time in seconds, not '1,2'"},
+             {"--time 1 --animation -1", "--animation must be >= 0, not -1"},
+             {"--time 1 --animation 1", "--animation 1: " + scene.string() + " has 1 (0 to 0)"},
+             {"--time 1 --animation x", "--animation: 'x' is not a whole number"},
+             {"--animation 0", "--animation picks what --time samples: give --time too"}}) {
+        INFO(options);
+        const Run r = runCli(base + options + " -o '" + (dir / "bad.png").string() + "'");
+        CHECK(r.exitCode == 2);
+        CHECK(r.err.find(message) != std::string::npos);
+    }
+    const Run demo = runCli("render --width 32 --height 18 --time 1 -o '" + (dir / "demo.png").string() + "'");
+    CHECK(demo.exitCode == 0);
+    CHECK(demo.err.find("has no animations: --time poses nothing") != std::string::npos);
 }
