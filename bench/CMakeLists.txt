@@ -28,6 +28,11 @@ if(TESSERA_BUILD_CLI)  # the generator target is defined after this directory
   add_dependencies(tessera_frame_bench tessera_large_scenes)
 endif()
 
+# --- Posing benchmarks: poseScene of a skinned and a morphed grid (animated scenes' CPU work per frame) ----
+add_executable(tessera_pose_bench pose_bench.cpp)
+target_link_libraries(tessera_pose_bench PRIVATE tessera benchmark::benchmark)
+target_compile_options(tessera_pose_bench PRIVATE ${TESSERA_BENCH_WARNINGS})
+
 # --- Peer benchmark: Mesa llvmpipe through OSMesa (built when libosmesa6-dev is present) ----------
 find_package(PkgConfig QUIET)
 if(PkgConfig_FOUND)
