@@ -514,9 +514,12 @@ private:
 
     // --- Skins, morph targets and animations ----------------------------------------------------
 
-    // The Khronos validator's rules on JOINTS_0 and WEIGHTS_0: weights >= 0, a joint listed once with a
-    // non-zero weight, and (when they are the only set) a sum of 1 to within 2e-7 per non-zero weight, in float.
-    void checkSkinWeights(const Geometry& g, const std::string& object, bool moreSets) const {
+    // JOINTS_0 and WEIGHTS_0 as the Khronos validator wants them, but for the sum: weights >= 0, not all 0,
+    // and a joint listed once with a non-zero weight. Weights that do not sum to 1 (within the validator's
+    // 2e-7 per non-zero weight, in float) are scaled to, with a warning, as exporters write such files.
+    void checkSkinWeights(Geometry& g, const std::string& object, bool moreSets) {
+        if (moreSets) warn(object, "JOINTS_1/WEIGHTS_1 and further sets are ignored (set 0 is scaled to sum to 1)");
+        size_t scaled = 0;
         for (size_t i = 0; i < g.weights.size(); ++i) {
             float sum = 0;
             double tolerance = 0;
@@ -531,9 +534,11 @@ private:
                 sum += w;
                 tolerance += 2e-7;
             }
-            if (!moreSets && std::abs(double(sum) - 1) > tolerance)
-                fail(object, "WEIGHTS_0 element " + std::to_string(i) + " sums to " + std::to_string(sum) + ", not 1");
+            if (!(sum > 0)) fail(object, "WEIGHTS_0 element " + std::to_string(i) + " has no non-zero weight");
+            if (std::abs(double(sum) - 1) > tolerance) g.weights[i] /= sum, ++scaled;
         }
+        if (scaled)
+            warn(object, "WEIGHTS_0 of " + std::to_string(scaled) + " vertices do not sum to 1; scaled to");
     }
 
     // An instance of a skinned or morphed primitive draws a copy of its own, which every pose rewrites

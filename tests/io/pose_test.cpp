@@ -277,6 +277,18 @@ TEST_CASE("linear blend skinning of a two-bone strip against its analytic pose",
     }
 }
 
+TEST_CASE("skin weights that do not sum to 1 are scaled to, with a warning", "[pose][gltf-corpus]") {
+    // Vertex 3 (1, 4) weighs 0.5 and 0.25: scaled to 2/3 and 1/3 of its images (1, 4) and (0, 3) under a
+    // 90° turn of joint 1 about Z (the case above).
+    Strip st = strip({{1, 0, 0, 0}, {1, 0, 0, 0}, {0.5, 0.5, 0, 0}, {0.5, 0.25, 0, 0}, {0, 1, 0, 0}, {0, 1, 0, 0}});
+    st.d.channel(0, st.joint1, "rotation", st.d.times({0}), st.d.vec4({{0, 0, kS45, kS45}}));
+    Scene s = load(st.d);
+    REQUIRE(s.warnings.size() == 1);
+    CHECK_THAT(s.warnings[0], Catch::Contains("/meshes/0/primitives/0: WEIGHTS_0 of 1 vertices do not sum to 1; scaled to"));
+    poseScene(s, 0.0);
+    checkVec(drawn(s, 0).positions[3], glm::dvec3(1, 4, 0) * (2.0 / 3) + glm::dvec3(0, 3, 0) / 3.0);
+}
+
 TEST_CASE("a posed triangle covers the pixels of its hand-posed static copy", "[pose][render][gltf-corpus]") {
     // The animated file: a triangle whose second corner a morph target moves by (1, 0, 0), with the node's
     // translation animated from (0, 0, 0) to (2, 2, 0) and the weight from 0 to 1 over two seconds.
@@ -453,12 +465,9 @@ TEST_CASE("animations, skins and morph targets that break glTF's rules are refus
          "/nodes/2/skin", "is given, but /meshes/0 has no JOINTS_0 (no primitive is skinned)"},
         {"a skin is on a node with a mesh", [] { return stripWith([](Doc& d) { d.j["nodes"][0]["skin"] = 0; }); },
          "/nodes/0/skin", "is given for a node without a mesh"},
-        {"weights sum to 1",
-         [] { return strip({{1, 0, 0, 0}, {1, 0, 0, 0}, {0.5, 0.25, 0, 0}, {0.5, 0.5, 0, 0}, {0, 1, 0, 0}, {0, 1, 0, 0}}).d; },
-         "/meshes/0/primitives/0", "WEIGHTS_0 element 2 sums to 0.750000, not 1"},
-        {"all-zero weights are refused (they sum to 0)",
+        {"a vertex has a non-zero weight (all-zero weights place it nowhere)",
          [] { return strip({{1, 0, 0, 0}, {0, 0, 0, 0}, {0.5, 0.5, 0, 0}, {0.5, 0.5, 0, 0}, {0, 1, 0, 0}, {0, 1, 0, 0}}).d; },
-         "/meshes/0/primitives/0", "WEIGHTS_0 element 1 sums to 0.000000, not 1"},
+         "/meshes/0/primitives/0", "WEIGHTS_0 element 1 has no non-zero weight"},
         {"weights are not negative",
          [] { return strip({{1.5, -0.5, 0, 0}, {1, 0, 0, 0}, {0.5, 0.5, 0, 0}, {0.5, 0.5, 0, 0}, {0, 1, 0, 0}, {0, 1, 0, 0}}).d; },
          "/meshes/0/primitives/0", "WEIGHTS_0 element 0 has a negative weight"},
