@@ -17,6 +17,7 @@
 
 #include "support/gltf_builder.h"
 #include "support/gltf_corpus.h"
+#include "support/vec_checks.h"
 #include "tessera/gltf.h"
 #include "tessera/scene.h"
 #include "tessera/detail/vertex.h"  // triangleCount
@@ -83,20 +84,7 @@ float srgb(int v) {
     return float(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
 }
 
-void checkVec(const glm::vec3& got, const glm::dvec3& want, double eps = 1e-5) {
-    INFO("got (" << got.x << ", " << got.y << ", " << got.z << "), want (" << want.x << ", " << want.y << ", " << want.z
-                 << ")");
-    CHECK(std::abs(got.x - want.x) <= eps);
-    CHECK(std::abs(got.y - want.y) <= eps);
-    CHECK(std::abs(got.z - want.z) <= eps);
-}
-void checkVec(const glm::dvec3& got, const glm::dvec3& want, double eps = 1e-9) {
-    INFO("got (" << got.x << ", " << got.y << ", " << got.z << "), want (" << want.x << ", " << want.y << ", " << want.z
-                 << ")");
-    CHECK(std::abs(got.x - want.x) <= eps);
-    CHECK(std::abs(got.y - want.y) <= eps);
-    CHECK(std::abs(got.z - want.z) <= eps);
-}
+using tessera::test::checkVec;
 
 glm::dvec3 apply(const glm::mat4& m, glm::vec3 p) { return glm::dvec3(glm::dmat4(m) * glm::dvec4(glm::dvec3(p), 1.0)); }
 

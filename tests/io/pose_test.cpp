@@ -18,6 +18,7 @@
 #include "support/gltf_builder.h"
 #include "support/gltf_corpus.h"
 #include "support/scenes.h"
+#include "support/vec_checks.h"
 #include "tessera/gltf.h"
 #include "tessera/scene.h"
 
@@ -43,13 +44,7 @@ std::string errorOf(const Doc& d) {
     return "<no error>";
 }
 
-void checkVec(const glm::vec3& got, const glm::dvec3& want, double eps = 1e-6) {
-    INFO("got (" << got.x << ", " << got.y << ", " << got.z << "), want (" << want.x << ", " << want.y << ", " << want.z
-                 << ")");
-    CHECK(std::abs(got.x - want.x) <= eps);
-    CHECK(std::abs(got.y - want.y) <= eps);
-    CHECK(std::abs(got.z - want.z) <= eps);
-}
+using tessera::test::checkVec;
 
 glm::vec3 translationOf(const Scene& s, size_t instance) { return glm::vec3(s.instances[instance].worldFromModel[3]); }
 glm::vec3 xAxisOf(const Scene& s, size_t instance) { return glm::vec3(s.instances[instance].worldFromModel[0]); }
