@@ -35,6 +35,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         return 0;
     }
     tessera_fuzz::checkScene(scene);
+    if (!scene.rig.animations.empty()) {  // a pose at a time before, within or after the keys
+        tessera::poseScene(scene, double(size % 7) * 0.37 - 0.5, size % scene.rig.animations.size());
+        tessera_fuzz::checkScene(scene);
+    }
 
     tessera::PhongOptions options;
     switch (size % 4) {

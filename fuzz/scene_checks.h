@@ -63,6 +63,19 @@ inline void checkScene(const tessera::Scene& s) {
     if (s.camera) {
         TESSERA_FUZZ_REQUIRE(s.camera->yfov > 0 && s.camera->yfov < 3.1415927 && s.camera->znear > 0);
     }
+    // What poseScene follows (scene.h's Rig).
+    const tessera::Rig& rig = s.rig;
+    for (const auto& inst : s.instances) TESSERA_FUZZ_REQUIRE(rig.empty() || inst.node < rig.nodes.size());
+    for (const uint32_t n : rig.order) TESSERA_FUZZ_REQUIRE(n < rig.nodes.size());
+    for (const auto& a : rig.animations)
+        for (const auto& c : a.channels) TESSERA_FUZZ_REQUIRE(c.sampler < a.samplers.size() && c.node < rig.nodes.size());
+    for (const auto& d : rig.deformers) {
+        TESSERA_FUZZ_REQUIRE(d.instance < s.instances.size() && d.bind < s.geometries.size());
+        TESSERA_FUZZ_REQUIRE(d.skin < int32_t(rig.skins.size()));
+        if (d.skin >= 0)
+            for (const auto& j : s.geometries[d.bind].joints)
+                for (int c = 0; c < 4; ++c) TESSERA_FUZZ_REQUIRE(j[c] < rig.skins[size_t(d.skin)].joints.size());
+    }
 }
 
 }  // namespace tessera_fuzz
