@@ -211,10 +211,9 @@ inline std::vector<Seed> generated() {
         all("cameras_hierarchy", d, Expect::Loads);
     }
     {
-        Doc d = triangleDoc();  // skipped things: modes, morph targets, skins, extension textures; a light without a direction
+        Doc d = triangleDoc();  // skipped things: modes, extension textures; a light without a direction
         d.j["meshes"][0]["primitives"].push_back({{"attributes", {{"POSITION", 0}}}, {"mode", 1}});
         d.j["meshes"][0]["primitives"].push_back({{"attributes", {{"POSITION", 0}}}, {"mode", 0}});
-        d.j["meshes"][0]["primitives"].push_back({{"attributes", {{"POSITION", 0}}}, {"targets", {{{"POSITION", 0}}}}});
         d.j["textures"] = json::array({{{"extensions", {{"EXT_texture_webp", {{"source", 0}}}}}}});
         d.use("EXT_texture_webp");
         d.material({{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}, {"texCoord", 1}}}}}});
@@ -225,6 +224,33 @@ inline std::vector<Seed> generated() {
         all("skipped_features", d, Expect::Loads);
     }
 
+    {
+        Doc d;  // posed: a morph target, its weight and the node's TRS animated (LINEAR, STEP, CUBICSPLINE)
+        const int pos = d.vec3(kTriangle), delta = d.vec3({{0, 0, 0}, {1, 0, 0}, {0, 0, 0}});
+        d.mesh({{"attributes", {{"POSITION", pos}}}, {"targets", {{{"POSITION", delta}}}}});
+        d.scene({d.node({{"mesh", 0}})});
+        const int times = d.times({0, 1}), moves = d.vec3({{0, 0, 0}, {2, 0, 0}}), weights = d.scalars({0, 1});
+        const int turns = d.vec4({{0, 0, 0, 1}, {0, 0, 0.7071068f, 0.7071068f}});
+        const int cubic = d.vec3({{0, 0, 0}, {1, 1, 1}, {0, 0, 0}, {0, 0, 0}, {2, 2, 2}, {0, 0, 0}});
+        d.channel(0, 0, "translation", times, moves);
+        d.channel(0, 0, "weights", times, weights, "STEP");
+        d.channel(0, 0, "rotation", times, turns);
+        d.channel(1, 0, "scale", times, cubic, "CUBICSPLINE");
+        all("posed", d, Expect::Loads);
+    }
+    {
+        Doc d;  // skinned: a triangle on one joint, whose rotation is animated
+        const int pos = d.vec3(kTriangle), nor = d.vec3({{0, 0, 1}, {0, 0, 1}, {0, 0, 1}});
+        const int joints = d.accessor(d.view(bytesOf(std::vector<uint8_t>(12, 0))), kUByte, 3, "VEC4");
+        const int weights = d.vec4({{1, 0, 0, 0}, {1, 0, 0, 0}, {1, 0, 0, 0}});
+        d.mesh({{"attributes", {{"POSITION", pos}, {"NORMAL", nor}, {"JOINTS_0", joints}, {"WEIGHTS_0", weights}}}});
+        const int joint = d.node({{"translation", {0, 1, 0}}});
+        d.j["skins"] = json::array({{{"joints", {joint}}, {"inverseBindMatrices", d.mat4s({glm::mat4(1.0f)})}}});
+        d.scene({d.node({{"mesh", 0}, {"skin", 0}}), joint});
+        const int times = d.times({0, 1}), turns = d.vec4({{0, 0, 0, 1}, {0, 0.7071068f, 0, 0.7071068f}});
+        d.channel(0, joint, "rotation", times, turns);
+        all("skinned", d, Expect::Loads);
+    }
     {
         Doc d = triangleDoc();  // JPEG textures: data URI and bufferView
         const int view = d.view(jpeg4x4());
