@@ -615,7 +615,7 @@ TEST_CASE("report: the float error of the linear radiance beside the 8-bit error
     }
 }
 
-TEST_CASE("--time poses an animated scene; bad times and animation numbers exit 2 naming the problem", "[cli]") {
+TEST_CASE("render with --time poses an animated scene, and bad times and animation numbers exit 2 naming the problem", "[cli]") {
     using namespace tessera::gltf_builder;
     // A triangle moved from x = -1 to x = 1 over two seconds, seen by a camera that stays.
     Doc d;

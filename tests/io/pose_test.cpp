@@ -125,7 +125,7 @@ TEST_CASE("animation samplers: LINEAR, slerp, STEP and CUBICSPLINE against hand-
     }
 }
 
-TEST_CASE("without a time nodes keep their own TRS; the animation index picks the animation", "[pose][gltf-corpus]") {
+TEST_CASE("without a time nodes keep their own TRS, and the animation index picks the animation", "[pose][gltf-corpus]") {
     Doc d = triangles(1);
     d.j["nodes"][0]["translation"] = {7, 0, 0};
     d.channel(0, 0, "translation", d.times({0, 2}), d.vec3({{0, 0, 0}, {4, 2, 0}}));
