@@ -193,6 +193,8 @@ struct Scene {
 // skinned vertices. Without a time every node keeps its own transform (the pose loadGltf leaves) while
 // skins and morph weights still apply. Allocates nothing once the scene has been posed once; draws made by
 // sceneDraws stay valid. Throws std::invalid_argument for a non-finite time or an animation that does not exist.
+// It rewrites vertices in place, which a Renderer keeping shadow maps does not notice (PhongOptions::keepShadowMaps):
+// render frames of a changing pose with keepShadowMaps = false.
 void poseScene(Scene& scene, std::optional<double> time = std::nullopt, size_t animation = 0);
 
 // Phong shininess for a glTF roughness r (clamped to [0, 1]): 2 / max(a^2, 1e-4) - 2 with a = r^2, in [1, 2048].
