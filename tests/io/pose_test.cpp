@@ -272,6 +272,17 @@ TEST_CASE("linear blend skinning of a two-bone strip against its analytic pose",
     }
 }
 
+TEST_CASE("a primitive of a skinned node without JOINTS_0 is drawn by the node's own transform", "[pose][gltf-corpus]") {
+    Strip st = strip();
+    st.d.j["meshes"][0]["primitives"].push_back({{"attributes", {{"POSITION", 0}}}});
+    const Scene s = load(st.d);
+    REQUIRE(s.instances.size() == 2);
+    CHECK(s.instances[0].worldFromModel == glm::mat4(1.0f));  // skinned: into world space by its joints
+    checkVec(translationOf(s, 1), {10, 0, 0});                 // not: the mesh node's T * R
+    checkVec(xAxisOf(s, 1), {0, 0, -1});
+    CHECK(s.rig.deformers.size() == 1);
+}
+
 TEST_CASE("skin weights that do not sum to 1 are scaled to, with a warning", "[pose][gltf-corpus]") {
     // Vertex 3 (1, 4) weighs 0.5 and 0.25: scaled to 2/3 and 1/3 of its images (1, 4) and (0, 3) under a
     // 90° turn of joint 1 about Z (the case above).
