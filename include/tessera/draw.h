@@ -30,6 +30,8 @@ struct Draw {
     glm::mat4 worldFromModel{1.0f};
     CullMode cull = CullMode::Back;
     uint32_t material = 0;  // handed to the shader untouched
+    // The instance and material AOVs' values (framebuffer.h; sceneDraws: the glTF node and material indices).
+    uint32_t instance = 0, materialId = 0;
 };
 
 }  // namespace tessera

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <new>
+#include <string_view>
 #include <vector>
 
 namespace tessera {
@@ -39,12 +40,37 @@ struct CacheLineAllocator {
 template <class T>
 using CacheLineVector = std::vector<T, CacheLineAllocator<T>>;
 
+// Extra images (AOVs) a frame writes beside its colour, from the visibility it resolved anyway
+// (docs/scene-and-lighting.md, "AOVs"). Bits of AovBuffers::enabled.
+enum Aov : uint32_t {
+    kAovDepth = 1,       // view-space distance along -Z
+    kAovNdcDepth = 2,    // reversed-Z z/w
+    kAovNormal = 4,      // world-space unit shading normal
+    kAovPosition = 8,    // world-space position
+    kAovInstance = 16,   // Draw::instance
+    kAovPrimitive = 32,  // triangle index within the draw
+    kAovMaterial = 64,   // Draw::materialId
+    kAovAll = 127,
+};
+inline constexpr uint32_t kAovNoId = 0xFFFFFFFFu;            // the ids where nothing is visible
+inline constexpr uint32_t kAovDefaultMaterial = 0xFFFFFFFEu;  // glTF's default material's id (sceneDraws)
+
+// Row-major like the colour, width*height values each (normal and position: x, y, z per pixel); the
+// buffers of AOVs not enabled are empty, and a frame without AOVs does no AOV work. Only OPAQUE and MASK
+// surfaces write AOVs. Where nothing is visible: depth +inf, ndcDepth 0, normal and position 0, ids kAovNoId.
+struct AovBuffers {
+    uint32_t enabled = 0;  // Aov bits
+    CacheLineVector<float> depth, ndcDepth, normal, position;
+    CacheLineVector<uint32_t> instance, primitive, material;
+};
+
 struct Framebuffer {
     int width = 0, height = 0;
     ColorFormat format = ColorFormat::RGBA8;
     CacheLineVector<uint8_t> rgba8;  // width*height*4, used when format == RGBA8
     CacheLineVector<float> rgba32f;  // width*height*4, used when format == RGBA32F
     CacheLineVector<float> depth;    // width*height, reversed-Z; empty with DepthOutput::Discard
+    AovBuffers aovs;                 // opt-in (resizeAovs)
 };
 
 // Largest width or height accepted: keeps the fixed-point guard band inside int32 (see setup.h).
@@ -53,6 +79,14 @@ inline constexpr int kMaxFramebufferSize = 8192;
 // Allocates (or reuses) storage for width x height; returns false for sizes outside [1, kMaxFramebufferSize].
 [[nodiscard]] bool resizeFramebuffer(Framebuffer& fb, int width, int height, ColorFormat format,
                        DepthOutput depth = DepthOutput::Keep);
+
+// Enables the AOVs `aovs` (Aov bits; 0 = none) for fb's size and releases the others' storage;
+// resizeFramebuffer keeps the enabled ones sized.
+void resizeAovs(Framebuffer& fb, uint32_t aovs);
+
+// The AOV named `name` (depth, depth.ndc, normal, position, instance, primitive, material), or 0.
+[[nodiscard]] uint32_t aovNamed(std::string_view name);
+[[nodiscard]] const char* aovName(Aov aov);  // aov: one bit
 
 // 8-bit encoding of one linear channel: clamp to [0, 1] (NaN -> 0), round to nearest. In double,
 // the product with 255 is exact, so adding 1/2 and truncating rounds correctly (in float,

@@ -181,6 +181,7 @@ struct Scene {
     std::vector<Geometry> geometries;
     std::vector<Instance> instances;
     std::vector<Material> materials;
+    int defaultMaterial = -1;  // index into materials of glTF's default (primitives without one); -1 = none
     std::vector<Texture> textures;
     std::vector<Light> lights;
     std::optional<Camera> camera;       // the first camera node, when there is one
@@ -219,6 +220,11 @@ struct Bounds {
 
 // The scene's camera, or the contract's default camera looking at the bounding box from +Z.
 [[nodiscard]] Camera sceneCamera(const Scene& scene, double aspect);
+
+// The contract's default camera turned by `angle` radians about the vertical (+Y) axis through the
+// bounding box's centre (a turntable; 0 = the default camera, from +Z; pi/2 from +X), whatever camera
+// the scene has.
+[[nodiscard]] Camera orbitCamera(const Scene& scene, double aspect, double angle);
 
 // Where a frame's light comes from (docs/scene-and-lighting.md, "Light when a scene brings none").
 enum class LightSource : uint8_t {

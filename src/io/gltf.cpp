@@ -251,7 +251,7 @@ private:
             mat.diffuse = mat.ambient = glm::vec3(1.0f);
             mat.specular = glm::vec3(0.0f);
             mat.shininess = 1.0f;  // 2/max(1,1e-4) - 2 = 0, clamped to 1
-            defaultMaterial_ = int(scene_.materials.size());
+            defaultMaterial_ = scene_.defaultMaterial = int(scene_.materials.size());
             scene_.materials.push_back(mat);
         }
         return uint32_t(defaultMaterial_);

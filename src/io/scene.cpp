@@ -1,5 +1,7 @@
 #include "tessera/scene.h"
 
+#include "tessera/framebuffer.h"
+
 #include "tessera/detail/vertex.h"  // safeNormalize
 
 #include <algorithm>
@@ -57,6 +59,10 @@ std::vector<Light> frameLights(const Scene& scene, const Camera& camera, LightSo
 
 Camera sceneCamera(const Scene& scene, double aspect) {
     if (scene.camera) return *scene.camera;
+    return orbitCamera(scene, aspect, 0.0);
+}
+
+Camera orbitCamera(const Scene& scene, double aspect, double angle) {
     if (!(aspect > 0) || !std::isfinite(aspect)) aspect = 1.0;
     const Bounds b = sceneBounds(scene);
     glm::dvec3 c(0.0);
@@ -74,7 +80,7 @@ Camera sceneCamera(const Scene& scene, double aspect) {
     const double yfov = std::numbers::pi / 4;
     const double half = std::min(yfov / 2, std::atan(std::tan(yfov / 2) * aspect));
     const double dist = r / std::sin(half);
-    const glm::dvec3 eye = c + glm::dvec3(0, 0, dist);
+    const glm::dvec3 eye = c + dist * glm::dvec3(std::sin(angle), 0.0, std::cos(angle));
     return lookAt(eye, c, glm::dvec3(0, 1, 0), yfov, (dist - r) / 2, 2 * (dist + r));
 }
 
@@ -99,6 +105,8 @@ std::vector<Draw> sceneDraws(const Scene& scene) {
         }
         d.cull = m && m->doubleSided ? CullMode::None : CullMode::Back;
         d.material = inst.material;
+        d.instance = inst.node;
+        d.materialId = int64_t(inst.material) == scene.defaultMaterial ? kAovDefaultMaterial : inst.material;
         draws.push_back(d);
     }
     return draws;

@@ -16,7 +16,53 @@ bool resizeFramebuffer(Framebuffer& fb, int width, int height, ColorFormat forma
         fb.depth.resize(pixels);
     else
         CacheLineVector<float>().swap(fb.depth);  // released, not only emptied
+    resizeAovs(fb, fb.aovs.enabled);
     return true;
+}
+
+namespace {
+
+constexpr struct {
+    Aov aov;
+    const char* name;
+} kAovNames[] = {{kAovDepth, "depth"},         {kAovNdcDepth, "depth.ndc"},   {kAovNormal, "normal"},
+                 {kAovPosition, "position"},   {kAovInstance, "instance"},    {kAovPrimitive, "primitive"},
+                 {kAovMaterial, "material"}};
+
+// Sized to n values where on, else released.
+template <class T>
+void sizeOrRelease(CacheLineVector<T>& v, bool on, size_t n) {
+    if (on)
+        v.resize(n);
+    else
+        CacheLineVector<T>().swap(v);
+}
+
+}  // namespace
+
+void resizeAovs(Framebuffer& fb, uint32_t aovs) {
+    AovBuffers& a = fb.aovs;
+    a.enabled = aovs & kAovAll;
+    const size_t pixels = size_t(fb.width) * size_t(fb.height);
+    sizeOrRelease(a.depth, a.enabled & kAovDepth, pixels);
+    sizeOrRelease(a.ndcDepth, a.enabled & kAovNdcDepth, pixels);
+    sizeOrRelease(a.normal, a.enabled & kAovNormal, pixels * 3);
+    sizeOrRelease(a.position, a.enabled & kAovPosition, pixels * 3);
+    sizeOrRelease(a.instance, a.enabled & kAovInstance, pixels);
+    sizeOrRelease(a.primitive, a.enabled & kAovPrimitive, pixels);
+    sizeOrRelease(a.material, a.enabled & kAovMaterial, pixels);
+}
+
+uint32_t aovNamed(std::string_view name) {
+    for (const auto& a : kAovNames)
+        if (name == a.name) return a.aov;
+    return 0;
+}
+
+const char* aovName(Aov aov) {
+    for (const auto& a : kAovNames)
+        if (aov == a.aov) return a.name;
+    return "";
 }
 
 uint8_t encodeSrgb8(float value) {

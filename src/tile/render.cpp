@@ -59,13 +59,23 @@ void checkDraws(std::span<const Draw> draws) {
 
 namespace {
 
+// Each enabled AOV's buffer holds `pixels` values (x, y, z for normal and position).
+bool aovsSized(const AovBuffers& a, size_t pixels) {
+    const uint32_t on = a.enabled;
+    auto ok = [&](uint32_t aov, size_t size, size_t per) { return !(on & aov) || size == pixels * per; };
+    return ok(kAovDepth, a.depth.size(), 1) && ok(kAovNdcDepth, a.ndcDepth.size(), 1) &&
+           ok(kAovNormal, a.normal.size(), 3) && ok(kAovPosition, a.position.size(), 3) &&
+           ok(kAovInstance, a.instance.size(), 1) && ok(kAovPrimitive, a.primitive.size(), 1) &&
+           ok(kAovMaterial, a.material.size(), 1);
+}
+
 // render()'s check of the target (render.h): its buffers match its size.
 void checkTarget(const Framebuffer& target) {
     const size_t pixels = size_t(std::max(target.width, 0)) * size_t(std::max(target.height, 0));
     const size_t colour = target.format == ColorFormat::RGBA8 ? target.rgba8.size() : target.rgba32f.size();
     if (target.width < 1 || target.height < 1 || target.width > kMaxFramebufferSize ||
         target.height > kMaxFramebufferSize || colour != pixels * 4 ||
-        (!target.depth.empty() && target.depth.size() != pixels))
+        (!target.depth.empty() && target.depth.size() != pixels) || !aovsSized(target.aovs, pixels))
         fail("the target is " + std::to_string(target.width) + "x" + std::to_string(target.height) +
              " with buffers of another size (size it with resizeFramebuffer)");
 }

@@ -17,6 +17,7 @@
 
 #include "tessera/render.h"
 #include "tessera/shadow.h"
+#include "tessera/detail/aov.h"
 #include "tessera/detail/scheduler.h"
 #include "tessera/detail/resolve.h"
 #include "tessera/detail/shade.h"
@@ -36,6 +37,7 @@ struct TileScratch {
     alignas(64) float cover[kTileSize * kTileSize];  // coverTriangle's output, for those
     ShadeScratch<float> shade;
     ShadeScratch<double> referenceShade;  // for shaders with Scalar = double
+    AovScratch aov;                       // for targets with AOVs
     uint64_t fragments = 0;
     uint64_t rasterTicks = 0, shadeTicks = 0;  // tileTicks(), summed over this frame's tiles
     std::vector<uint32_t> binnedHere;          // per tile: triangles this worker set up and binned there, this frame
@@ -132,8 +134,10 @@ void render(Renderer& handle, const Camera& camera, std::span<const Draw> draws,
             Framebuffer& target) {
     using Clock = std::chrono::steady_clock;
     RendererState& renderer = handle.state();
-    prepareFrame(renderer, camera, draws, Shader::kVaryings, target);
+    const uint32_t aovVaryings = target.aovs.enabled & kAovNormal ? kVaryNormal : 0u;  // (the world-space normals)
+    prepareFrame(renderer, camera, draws, Shader::kVaryings | aovVaryings, target);
     const FrameView frame = frameView(renderer.bins, draws);
+    const glm::dmat4 aovClipFromWorld = clipFromWorld(camera, double(target.width) / target.height);
     // One tile state per worker, each on cache lines of its own: a worker's beginTile writes its state
     // while another worker's shader reads its own.
     struct alignas(64) WorkerState {
@@ -189,6 +193,9 @@ void render(Renderer& handle, const Camera& camera, std::span<const Draw> draws,
                               scratch.visibility, shader, &states[size_t(worker)].state, scratch.colors);
         }
         resolveTile<OpaqueShader<Shader>>(renderer.bins.grid, info, scratch.visibility, scratch.colors, target);
+        if (target.aovs.enabled)
+            resolveAovTile(frame, renderer.bins.grid, info, scratch.triangles, aovClipFromWorld, scratch.visibility,
+                           scratch.aov, target.aovs);
         const uint64_t t2 = tileTicks();
         renderer.schedule.cost[size_t(tile)] = float(ticksBetween(t0, t2));
         scratch.rasterTicks += ticksBetween(t0, t1);
