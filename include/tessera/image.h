@@ -22,7 +22,14 @@ enum class ImageEncoding : uint8_t { Linear, Srgb };
 // place of an old one; a path that is a symbolic link is written through it (its target is replaced in
 // the target's folder, the link stays). Throws ImageError (also for Srgb with an RGBA8 target, whose colour is already
 // quantized).
+// An EXR (Linear) also holds fb's enabled AOVs, as 32-bit channels after R, G, B, A, named as OpenImageIO and
+// OpenEXR name them: Z, depth.ndc, N.X N.Y N.Z, P.X P.Y P.Z, and the unsigned instance, primitive and material;
+// other formats hold the colour only.
 void writeImage(const std::string& path, const Framebuffer& fb, ImageEncoding encoding = ImageEncoding::Linear);
+
+// Writes the AOVs `aovs` (Aov bits) of fb, those it has enabled, alone to an EXR file, with writeImage's
+// channel names and its replacing of the file. Throws ImageError (also when none of them is enabled).
+void writeAovImage(const std::string& path, const Framebuffer& fb, uint32_t aovs);
 
 // Whether writeImage(path, ...) can succeed, checked without writing: a format OpenImageIO writes for
 // its extension, an existing folder, and no existing file its owner made read-only (which writeImage's

@@ -5,6 +5,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <vector>
 #include <memory>
@@ -59,39 +60,53 @@ void checkImageOutput(const std::string& path) {
         throw ImageError(path + ": the file is read-only; it is not replaced");
 }
 
-void writeImage(const std::string& path, const Framebuffer& fb, ImageEncoding encoding) {
+namespace {
+
+// One 32-bit channel of an EXR: its name, type, and where pixel p's value is (values[p * stride]).
+struct Channel {
+    const char* name;
+    OIIO::TypeDesc type;
+    const void* values;
+    size_t stride;
+};
+
+// The channels of fb's AOVs among `aovs`, in Aov bit order, named as OpenImageIO and OpenEXR name them.
+std::vector<Channel> aovChannels(const Framebuffer& fb, uint32_t aovs) {
+    const AovBuffers& a = fb.aovs;
+    aovs &= a.enabled;
+    std::vector<Channel> channels;
+    const OIIO::TypeDesc f = OIIO::TypeDesc::FLOAT, u = OIIO::TypeDesc::UINT32;
+    static constexpr const char* kNormal[] = {"N.X", "N.Y", "N.Z"};
+    static constexpr const char* kPosition[] = {"P.X", "P.Y", "P.Z"};
+    if (aovs & kAovDepth) channels.push_back({"Z", f, a.depth.data(), 1});
+    if (aovs & kAovNdcDepth) channels.push_back({"depth.ndc", f, a.ndcDepth.data(), 1});
+    for (int k = 0; k < 3 && (aovs & kAovNormal); ++k)
+        channels.push_back({kNormal[k], f, a.normal.data() + k, 3});
+    for (int k = 0; k < 3 && (aovs & kAovPosition); ++k)
+        channels.push_back({kPosition[k], f, a.position.data() + k, 3});
+    if (aovs & kAovInstance) channels.push_back({"instance", u, a.instance.data(), 1});
+    if (aovs & kAovPrimitive) channels.push_back({"primitive", u, a.primitive.data(), 1});
+    if (aovs & kAovMaterial) channels.push_back({"material", u, a.material.data(), 1});
+    return channels;
+}
+
+// Writes spec's image from pixels (OIIO's write_image arguments) to a temporary file beside path's target and
+// renames it over the target, so that a failure never leaves a broken file in place of an old one.
+void writeFile(const std::string& path, OIIO::ImageOutput& out, const OIIO::ImageSpec& spec, OIIO::TypeDesc format,
+               const void* pixels, size_t pixelBytes) {
     namespace fs = std::filesystem;
-    const bool srgb = encoding == ImageEncoding::Srgb;
-    if (srgb && fb.format != ColorFormat::RGBA32F)
-        throw ImageError(path + ": sRGB output needs the linear float target (RGBA32F), not an 8-bit one");
-    auto out = OIIO::ImageOutput::create(path);
-    if (!out) throw ImageError(path + ": cannot write this image format (" + OIIO::geterror() + ")");
-    std::vector<uint8_t> encoded;  // Srgb: the 8-bit image
-    if (srgb) {
-        encoded.resize(fb.rgba32f.size());
-        for (size_t i = 0; i < encoded.size(); ++i)
-            encoded[i] = i % 4 == 3 ? encodeUnorm8(fb.rgba32f[i]) : encodeSrgb8(fb.rgba32f[i]);
-    }
-    const bool is8 = fb.format == ColorFormat::RGBA8 || srgb;
-    OIIO::ImageSpec spec(fb.width, fb.height, 4, is8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
-    spec.attribute("oiio:ColorSpace", srgb ? "sRGB" : "linear");  // the contract's default output is linear
-    if (!out->supports("alpha")) spec.nchannels = 3;
     const fs::path target = outputFile(path);
     std::string name = ".";  // appended piece by piece: GCC 12 warns falsely (-Wrestrict) on "literal" + std::string&&
     name.append(target.filename().string()).append(".tmp").append(std::to_string(::getpid()));
     const fs::path temp = target.parent_path() / name;
     const std::string tempName = temp.string();
-    bool ok = out->open(tempName, spec);
+    bool ok = out.open(tempName, spec);
     if (ok) {
-        const void* pixels = srgb  ? static_cast<const void*>(encoded.data())
-                             : is8 ? static_cast<const void*>(fb.rgba8.data())
-                                   : fb.rgba32f.data();
-        const size_t pixelBytes = (is8 ? 1 : 4) * 4;
-        ok = out->write_image(is8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT, pixels, OIIO::stride_t(pixelBytes));
-        ok = out->close() && ok;
+        ok = out.write_image(format, pixels, OIIO::stride_t(pixelBytes));
+        ok = out.close() && ok;
     }
     if (!ok) {
-        const std::string why = out->geterror();
+        const std::string why = out.geterror();
         std::error_code ignored;
         fs::remove(temp, ignored);
         throw ImageError(path + ": " + (why.empty() ? "cannot write" : why));
@@ -102,6 +117,68 @@ void writeImage(const std::string& path, const Framebuffer& fb, ImageEncoding en
         fs::remove(temp, ec);
         throw ImageError(path + ": cannot replace the file: " + ec.message());
     }
+}
+
+// Writes channels (RGBA first when colour) to the EXR file path: each pixel's values interleaved as 32-bit words.
+void writeChannels(const std::string& path, const Framebuffer& fb, bool colour, const std::vector<Channel>& aovs) {
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out) throw ImageError(path + ": cannot write this image format (" + OIIO::geterror() + ")");
+    const size_t pixels = size_t(fb.width) * size_t(fb.height);
+    const size_t n = (colour ? 4 : 0) + aovs.size();
+    std::vector<uint32_t> words(pixels * n);
+    OIIO::ImageSpec spec(fb.width, fb.height, int(n), OIIO::TypeDesc::FLOAT);
+    spec.channelnames.clear();
+    spec.alpha_channel = colour ? 3 : -1;
+    if (colour) {
+        for (const char* c : {"R", "G", "B", "A"}) {
+            spec.channelnames.push_back(c);
+            spec.channelformats.push_back(OIIO::TypeDesc::FLOAT);
+        }
+        for (size_t p = 0; p < pixels * 4; ++p) {
+            const float v = fb.format == ColorFormat::RGBA8 ? float(fb.rgba8[p]) / 255.0f : fb.rgba32f[p];
+            std::memcpy(&words[p / 4 * n + p % 4], &v, 4);
+        }
+    }
+    for (size_t c = 0, first = colour ? 4 : 0; c < aovs.size(); ++c) {
+        spec.channelnames.push_back(aovs[c].name);
+        spec.channelformats.push_back(aovs[c].type);
+        const auto* values = static_cast<const uint32_t*>(aovs[c].values);  // (floats copied as their bits)
+        for (size_t p = 0; p < pixels; ++p) words[p * n + first + c] = values[p * aovs[c].stride];
+    }
+    spec.attribute("oiio:ColorSpace", "linear");
+    writeFile(path, *out, spec, OIIO::TypeDesc::UNKNOWN, words.data(), n * 4);
+}
+
+}  // namespace
+
+void writeImage(const std::string& path, const Framebuffer& fb, ImageEncoding encoding) {
+    const bool srgb = encoding == ImageEncoding::Srgb;
+    if (srgb && fb.format != ColorFormat::RGBA32F)
+        throw ImageError(path + ": sRGB output needs the linear float target (RGBA32F), not an 8-bit one");
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out) throw ImageError(path + ": cannot write this image format (" + OIIO::geterror() + ")");
+    if (fb.aovs.enabled && !srgb && std::string(out->format_name()) == "openexr")
+        return writeChannels(path, fb, true, aovChannels(fb, kAovAll));
+    std::vector<uint8_t> encoded;  // Srgb: the 8-bit image
+    if (srgb) {
+        encoded.resize(fb.rgba32f.size());
+        for (size_t i = 0; i < encoded.size(); ++i)
+            encoded[i] = i % 4 == 3 ? encodeUnorm8(fb.rgba32f[i]) : encodeSrgb8(fb.rgba32f[i]);
+    }
+    const bool is8 = fb.format == ColorFormat::RGBA8 || srgb;
+    OIIO::ImageSpec spec(fb.width, fb.height, 4, is8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
+    spec.attribute("oiio:ColorSpace", srgb ? "sRGB" : "linear");  // the contract's default output is linear
+    if (!out->supports("alpha")) spec.nchannels = 3;
+    const void* pixels = srgb  ? static_cast<const void*>(encoded.data())
+                         : is8 ? static_cast<const void*>(fb.rgba8.data())
+                               : fb.rgba32f.data();
+    writeFile(path, *out, spec, is8 ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT, pixels, (is8 ? 1 : 4) * 4);
+}
+
+void writeAovImage(const std::string& path, const Framebuffer& fb, uint32_t aovs) {
+    const std::vector<Channel> channels = aovChannels(fb, aovs);
+    if (channels.empty()) throw ImageError(path + ": none of the AOVs asked for is enabled in the framebuffer");
+    writeChannels(path, fb, false, channels);
 }
 
 Framebuffer readImage(const std::string& path) {
