@@ -144,7 +144,7 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/tesseraConfig.cmake ${CMAKE_CURRENT_BI
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tessera)
 
 if(TESSERA_BUILD_CLI)
-  add_executable(tessera_cli cli/main.cpp cli/report.cpp)
+  add_executable(tessera_cli cli/main.cpp cli/report.cpp cli/views.cpp)
   # tessera report's default scenes: the installed ones (share/tessera/scenes, found from the executable's
   # folder through this relative path), else those of the source and build trees.
   file(RELATIVE_PATH tessera_installed_scenes ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_DATADIR}/tessera/scenes)

@@ -1,11 +1,13 @@
 // Pieces shared by the tessera subcommands.
 #pragma once
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <OpenImageIO/argparse.h>
 
+#include "tessera/camera.h"
 #include "tessera/phong.h"
 
 namespace tessera::cli {
@@ -43,6 +45,39 @@ bool parseArguments(Options& options, const char* command, int argc, const char*
 void checkImageSize(int width, int height);
 PowMode parsePow(const std::string& name);
 RsqrtMode parseRsqrt(const std::string& name);
+
+// A file the command reads (a views file) that cannot be used: exit code 1.
+struct InputError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+// One camera of --camera or of a --views file, before the scene gives the defaults.
+struct ViewSpec {
+    bool matrix = false;  // worldFromView given; else eye, target and up
+    glm::dvec3 eye{0.0}, target{0.0, 0.0, -1.0}, up{0.0, 1.0, 0.0};
+    glm::dmat4 worldFromView{1.0};
+    std::optional<double> yfovDegrees;  // none: the scene camera's
+};
+
+// What makes v no camera: the member at fault and the problem, or an empty problem.
+struct ViewProblem {
+    std::string member, problem;
+};
+[[nodiscard]] ViewProblem viewProblem(const ViewSpec& v);
+
+// v's camera, with the yfov (unless v has one), znear and zfar of the scene's camera `defaults`.
+[[nodiscard]] Camera viewCamera(const ViewSpec& v, const Camera& defaults);
+
+// The JSON array of views in path; throws InputError naming the file, the JSON pointer and the problem
+// ("views.json: /2/up: is parallel to the view direction").
+[[nodiscard]] std::vector<ViewSpec> loadViews(const std::string& path);
+
+// Where path's extension starts (its size when it has none).
+[[nodiscard]] size_t extensionStart(const std::string& path);
+
+// Frame `index` of a sequence written to output: out.png -> out_0012.png (at least 4 digits). The index
+// runs over the views; a time range would run inside each view (index = view * times + time).
+[[nodiscard]] std::string sequencePath(const std::string& output, size_t index);
 
 int renderCommand(int argc, const char** argv);
 int reportCommand(int argc, const char** argv);

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <iostream>
 #include <optional>
+#include <numbers>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -20,6 +21,7 @@
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
+#include <unistd.h>
 
 #include "tessera/gltf.h"
 #include "tessera/image.h"
@@ -139,23 +141,38 @@ RsqrtMode parseRsqrt(const std::string& s) {
     throw UsageError("--rsqrt must be exact, newton or fast, not '" + s + "'");
 }
 
-// --camera's eye, target, up and yfov (degrees) must make a view: no NaN (parseNumbers), eye != target, an up
-// that is neither zero nor parallel to the view, and 0 < yfov < 180.
-void checkCamera(const std::vector<double>& v) {
-    const glm::dvec3 eye(v[0], v[1], v[2]), target(v[3], v[4], v[5]);
-    const glm::dvec3 up = v.size() >= 9 ? glm::dvec3(v[6], v[7], v[8]) : glm::dvec3(0, 1, 0);
-    const glm::dvec3 view = target - eye;
-    if (!(glm::length(view) > 0)) throw UsageError("--camera: the eye is at the target");
-    if (!(glm::length(up) > 0)) throw UsageError("--camera: the up vector is zero");
-    if (!(glm::length(glm::cross(glm::normalize(view), glm::normalize(up))) > 1e-9))
-        throw UsageError("--camera: the up vector is parallel to the view direction");
-    if (v.size() == 10 && !(v[9] > 0 && v[9] < 180))
-        throw UsageError("--camera: yfov must be in (0, 180) degrees, not " + (std::ostringstream() << v[9]).str());
-}
-
 bool endsWith(std::string s, const std::string& suffix) {
     std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
     return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// --aov's list as Aov bits.
+uint32_t parseAovs(const std::string& list) {
+    if (list.empty()) return 0;
+    if (list.back() == ',') throw UsageError("--aov: a name is missing in '" + list + "'");
+    uint32_t aovs = 0;
+    std::stringstream in(list);
+    for (std::string name; std::getline(in, name, ',');) {
+        const uint32_t aov = aovNamed(name);
+        if (!aov)
+            throw UsageError("--aov: '" + name +
+                             "' is not depth, depth.ndc, normal, position, instance, primitive or material");
+        aovs |= aov;
+    }
+    return aovs;
+}
+
+// The single bits of aovs, in order.
+std::vector<uint32_t> aovBits(uint32_t aovs) {
+    std::vector<uint32_t> bits;
+    for (uint32_t b = 1; b & kAovAll; b <<= 1)
+        if (aovs & b) bits.push_back(b);
+    return bits;
+}
+
+// Where an AOV goes beside a non-EXR image: out.png -> out.<aov>.exr.
+std::string aovPath(const std::string& image, Aov aov) {
+    return image.substr(0, extensionStart(image)) + "." + aovName(aov) + ".exr";
 }
 
 int renderCommand(int argc, const char** argv) {
@@ -166,7 +183,7 @@ int renderCommand(int argc, const char** argv) {
     std::string widthText = "1280", heightText = "720", threadsText = "0", framesText = "0";
     std::string shadowMapText = std::to_string(tessera::kDefaultShadowMapSize);
     bool shadows = false, noShadows = false, srgb = false;
-    std::string epsilonText = "0", timeText, animationText;
+    std::string epsilonText = "0", timeText, animationText, aovText, viewsFile, orbitText, rangeText;
     bool reference = false, generic = false, noCull = false;
 
     Options ap;
@@ -204,6 +221,17 @@ int renderCommand(int argc, const char** argv) {
     ap.arg("--shadow-map %s:N", &shadowMapText)
         .help("texels per side of each shadow map and cube face (default " +
               std::to_string(tessera::kDefaultShadowMapSize) + ")");
+    ap.arg("--aov %s:LIST", &aovText)
+        .help("also write AOVs, comma-separated: depth, depth.ndc, normal, position, instance, primitive, material; "
+              "channels of an EXR output, else OUT.<aov>.exr beside it");
+    ap.arg("--views %s:FILE.json", &viewsFile)
+        .help("render a sequence, one image per view of the JSON array: {\"eye\":[x,y,z], \"target\":[x,y,z], "
+              "\"up\":[x,y,z], \"yfov\":degrees} (up, yfov optional, as --camera) or {\"matrix\":[16 numbers, "
+              "column-major camera-to-world], \"yfov\":degrees}; OUT gets _0000, _0001, ... before its extension");
+    ap.arg("--orbit %s:N", &orbitText)
+        .help("render a sequence of N views on a turntable around the scene's bounds (view 0: the default camera)");
+    ap.arg("--range %s:I:J", &rangeText)
+        .help("render only views [I, J) of the sequence (zero-based), keeping their indices in the file names");
     if (parseArguments(ap, "render", argc, argv)) return 0;
     if (positional.size() > 1) throw UsageError("expected at most one scene file");
     if (output.empty()) throw UsageError("missing -o OUT (the output image)");
@@ -244,18 +272,60 @@ int renderCommand(int argc, const char** argv) {
     const int animation = animationText.empty() ? 0 : parseInteger(animationText, "--animation");
     if (!animationText.empty() && !time) throw UsageError("--animation picks what --time samples: give --time too");
     if (animation < 0) throw UsageError("--animation must be >= 0, not " + animationText);
-    std::vector<double> cameraValues;
+    std::optional<ViewSpec> cameraView;  // --camera
     if (!camera.empty()) {
-        cameraValues = parseNumbers(camera, "--camera");
-        if (cameraValues.size() != 6 && cameraValues.size() != 9 && cameraValues.size() != 10)
+        const std::vector<double> v = parseNumbers(camera, "--camera");
+        if (v.size() != 6 && v.size() != 9 && v.size() != 10)
             throw UsageError("--camera takes 6, 9 or 10 comma-separated numbers");
-        checkCamera(cameraValues);
+        ViewSpec c;
+        c.eye = {v[0], v[1], v[2]};
+        c.target = {v[3], v[4], v[5]};
+        if (v.size() >= 9) c.up = {v[6], v[7], v[8]};
+        if (v.size() == 10) c.yfovDegrees = v[9];
+        if (const ViewProblem p = viewProblem(c); !p.problem.empty())
+            throw UsageError("--camera: " + p.member + " " + p.problem);
+        cameraView = c;
     }
+    // The sequence: --views or --orbit; a single image otherwise.
+    if (!viewsFile.empty() + !orbitText.empty() + cameraView.has_value() > 1)
+        throw UsageError("--camera, --views and --orbit each choose the views: give one of them");
+    const bool sequence = !viewsFile.empty() || !orbitText.empty();
+    if (sequence && frames > 0)
+        throw UsageError("--frames times one view; a sequence (--views, --orbit) prints its own rate");
+    if (!rangeText.empty() && !sequence) throw UsageError("--range selects views of --views or --orbit");
+    std::vector<ViewSpec> views;  // --views
+    size_t viewCount = 1;
+    if (!viewsFile.empty()) {
+        views = loadViews(viewsFile);
+        viewCount = views.size();
+    } else if (!orbitText.empty()) {
+        const int n = parseInteger(orbitText, "--orbit");
+        if (n < 1) throw UsageError("--orbit must be >= 1, not " + orbitText);
+        viewCount = size_t(n);
+    }
+    size_t first = 0, last = viewCount;  // the views rendered: [first, last)
+    if (!rangeText.empty()) {
+        const size_t colon = rangeText.find(':');
+        const std::string range = "--range: '" + rangeText + "' is not I:J with 0 <= I < J <= " +
+                                  std::to_string(viewCount) + " (the sequence's length)";
+        if (colon == std::string::npos) throw UsageError(range);
+        const int i = parseInteger(rangeText.substr(0, colon), "--range"),
+                  j = parseInteger(rangeText.substr(colon + 1), "--range");
+        if (!(i >= 0 && i < j && size_t(j) <= viewCount)) throw UsageError(range);
+        first = size_t(i);
+        last = size_t(j);
+    }
+    auto imagePath = [&](size_t view) { return sequence ? sequencePath(output, view) : output; };
 
-    if (srgb && endsWith(output, ".exr"))
-        throw UsageError("--srgb is for 8-bit formats; " + output + " stores linear float");
-    try {  // before the scene is read: a render whose image cannot be written is not started
-        tessera::checkImageOutput(output);
+    const uint32_t aovs = parseAovs(aovText);
+    const bool exr = endsWith(output, ".exr");
+    if (srgb && exr) throw UsageError("--srgb is for 8-bit formats; " + output + " stores linear float");
+    try {  // before the scene is read: a render whose images cannot be written is not started
+        for (size_t view = first; view < last; ++view) {
+            tessera::checkImageOutput(imagePath(view));
+            if (!exr)
+                for (uint32_t a : aovBits(aovs)) tessera::checkImageOutput(aovPath(imagePath(view), tessera::Aov(a)));
+        }
     } catch (const tessera::ImageError& e) {
         throw UsageError(e.what());
     }
@@ -275,29 +345,58 @@ int renderCommand(int argc, const char** argv) {
     if (scene.instances.empty())
         std::cerr << "tessera: warning: " << (positional.empty() ? "the scene" : positional[0])
                   << " has no meshes in its default scene: the image is black\n";
-    tessera::Camera view = tessera::sceneCamera(scene, double(width) / height);
-    if (!cameraValues.empty()) {
-        const auto& v = cameraValues;
-        const glm::dvec3 up = v.size() >= 9 ? glm::dvec3(v[6], v[7], v[8]) : glm::dvec3(0, 1, 0);
-        const double yfov = v.size() == 10 ? v[9] * 3.14159265358979323846 / 180.0 : view.yfov;
-        view = tessera::lookAt({v[0], v[1], v[2]}, {v[3], v[4], v[5]}, up, yfov, view.znear, view.zfar);
-    }
+    const double aspect = double(width) / height;
+    const tessera::Camera defaultView = tessera::sceneCamera(scene, aspect);
+    auto viewAt = [&](size_t v) {  // view v of the sequence, or the one view
+        if (!views.empty()) return viewCamera(views[v], defaultView);
+        if (!orbitText.empty())
+            return tessera::orbitCamera(scene, aspect, 2 * std::numbers::pi * double(v) / double(viewCount));
+        return cameraView ? viewCamera(*cameraView, defaultView) : defaultView;
+    };
+    tessera::Camera view = viewAt(first);
 
-    const bool exr = endsWith(output, ".exr");
     tessera::Framebuffer fb;
     if (!resizeFramebuffer(fb, width, height, exr || srgb ? tessera::ColorFormat::RGBA32F : tessera::ColorFormat::RGBA8,
                            tessera::DepthOutput::Discard))  // the image files hold colour only
         throw std::logic_error("--width/--height passed their checks but not resizeFramebuffer's");
+    tessera::resizeAovs(fb, aovs);
     tessera::Renderer renderer(threads);
     const std::vector<tessera::Draw> draws = tessera::sceneDraws(scene);
     std::vector<double> times;
-    for (int frame = 0; frame < std::max(1, frames + (frames > 0 ? 1 : 0)); ++frame) {
+    auto write = [&](const std::string& path) {
+        tessera::writeImage(path, fb, srgb ? tessera::ImageEncoding::Srgb : tessera::ImageEncoding::Linear);
+        if (!exr)
+            for (uint32_t a : aovBits(aovs)) tessera::writeAovImage(aovPath(path, tessera::Aov(a)), fb, a);
+    };
+    if (sequence) {
+        // One load and one renderer for every view; the frames' times exclude the writing of the images.
+        const bool progress = ::isatty(2) != 0;
         const auto start = std::chrono::steady_clock::now();
-        tessera::renderPhong(renderer, scene, draws, view, options, fb);
-        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-        if (frames == 0 || frame > 0) times.push_back(ms);  // frame 0 is the warm-up when timing
+        for (size_t v = first; v < last; ++v) {
+            view = viewAt(v);
+            const auto t0 = std::chrono::steady_clock::now();
+            tessera::renderPhong(renderer, scene, draws, view, options, fb);
+            times.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+            write(imagePath(v));
+            if (progress)
+                std::fprintf(stderr, "\rtessera: view %zu of %zu written (%s)", v - first + 1, last - first,
+                             imagePath(v).c_str());
+        }
+        if (progress) std::fprintf(stderr, "\n");
+        const double wall = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        if (stats != "json")
+            std::printf("%zu view%s at %dx%d on %d thread%s: median %.3f ms per view rendering, %.3f ms with writing\n",
+                        last - first, last - first == 1 ? "" : "s", width, height, renderer.threads(),
+                        renderer.threads() == 1 ? "" : "s", tessera::median(times), wall / double(last - first));
+    } else {
+        for (int frame = 0; frame < std::max(1, frames + (frames > 0 ? 1 : 0)); ++frame) {
+            const auto start = std::chrono::steady_clock::now();
+            tessera::renderPhong(renderer, scene, draws, view, options, fb);
+            const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+            if (frames == 0 || frame > 0) times.push_back(ms);  // frame 0 is the warm-up when timing
+        }
+        write(output);
     }
-    tessera::writeImage(output, fb, srgb ? tessera::ImageEncoding::Srgb : tessera::ImageEncoding::Linear);
 
     const double median = tessera::median(times), fastest = *std::min_element(times.begin(), times.end());
     const tessera::RenderStats& s = renderer.stats();
@@ -309,6 +408,7 @@ int renderCommand(int argc, const char** argv) {
         j["threads"] = renderer.threads();
         j["frames"] = times.size();
         if (time) j["time"] = *time, j["animation"] = animation;
+        if (sequence) j["views"] = {first, last};
         j["median_ms"] = median;
         j["min_ms"] = fastest;
         j["triangles"] = s.triangles;
@@ -325,7 +425,7 @@ int renderCommand(int argc, const char** argv) {
                          {"shadow_maps", s.shadowMs}};
         j["shadow_maps"] = {{"rendered", s.shadowMapsRendered}, {"kept", s.shadowMapsKept}};
         std::cout << j.dump(2) << "\n";
-    } else if (frames > 0) {
+    } else if (frames > 0 && !sequence) {
         std::printf("%d frame%s at %dx%d on %d thread%s: median %.3f ms, min %.3f ms per frame\n",
                     int(times.size()), times.size() == 1 ? "" : "s", width, height, renderer.threads(),
                     renderer.threads() == 1 ? "" : "s", median, fastest);
@@ -391,6 +491,9 @@ int main(int argc, const char** argv) {
         std::cerr << "tessera: " << e.what() << "\n";
         return 1;
     } catch (const tessera::ImageError& e) {
+        std::cerr << "tessera: " << e.what() << "\n";
+        return 1;
+    } catch (const InputError& e) {
         std::cerr << "tessera: " << e.what() << "\n";
         return 1;
     } catch (const std::exception& e) {

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
 
 #include "median.h"
@@ -662,4 +663,195 @@ TEST_CASE("render with --time poses an animated scene, and bad times and animati
     const Run demo = runCli("render --width 32 --height 18 --time 1 -o '" + (dir / "demo.png").string() + "'");
     CHECK(demo.exitCode == 0);
     CHECK(demo.err.find("has no animations: --time poses nothing") != std::string::npos);
+}
+
+namespace {
+
+// An EXR's channel names and per-channel formats, and its pixels as 32-bit words (floats as their bits).
+struct ExrChannels {
+    std::vector<std::string> names;
+    std::vector<OIIO::TypeDesc> formats;
+    int width = 0, height = 0;
+    std::vector<uint32_t> words;
+    int index(const std::string& name) const {
+        const auto it = std::find(names.begin(), names.end(), name);
+        return it == names.end() ? -1 : int(it - names.begin());
+    }
+    uint32_t id(const std::string& name, size_t pixel) const { return words[pixel * names.size() + size_t(index(name))]; }
+    float value(const std::string& name, size_t pixel) const {
+        float f;
+        const uint32_t w = id(name, pixel);
+        std::memcpy(&f, &w, 4);
+        return f;
+    }
+};
+
+ExrChannels readExr(const fs::path& path) {
+    auto in = OIIO::ImageInput::open(path.string());
+    REQUIRE(in);
+    const OIIO::ImageSpec& spec = in->spec();
+    ExrChannels e;
+    e.names = spec.channelnames;
+    for (int c = 0; c < spec.nchannels; ++c) e.formats.push_back(spec.channelformat(c));
+    e.width = spec.width;
+    e.height = spec.height;
+    e.words.resize(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels));
+    REQUIRE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UNKNOWN, e.words.data()));
+    return e;
+}
+
+}  // namespace
+
+TEST_CASE("render --aov writes named EXR channels, 32-bit unsigned ids, beside a PNG as OUT.<aov>.exr", "[cli][aov]") {
+    const fs::path dir = scratchDir();
+    const std::string all = "depth,depth.ndc,normal,position,instance,primitive,material";
+    const std::string scene = std::string(TESSERA_SOURCE_DIR) + "/scenes/demo_spot.gltf";
+    const Run r = runCli("render '" + scene + "' -o '" + (dir / "aov.exr").string() + "' --width 64 --height 48 --aov " + all);
+    REQUIRE(r.exitCode == 0);
+    const ExrChannels e = readExr(dir / "aov.exr");
+    for (const char* name : {"R", "G", "B", "A", "Z", "depth.ndc", "N.X", "N.Y", "N.Z", "P.X", "P.Y", "P.Z"}) {
+        INFO(name);
+        REQUIRE(e.index(name) >= 0);
+        CHECK(e.formats[size_t(e.index(name))] == OIIO::TypeDesc::FLOAT);
+    }
+    for (const char* name : {"instance", "primitive", "material"}) {
+        INFO(name);
+        REQUIRE(e.index(name) >= 0);
+        CHECK(e.formats[size_t(e.index(name))] == OIIO::TypeDesc::UINT32);
+    }
+    size_t visible = 0, background = 0;
+    for (size_t p = 0; p < size_t(e.width * e.height); ++p) {
+        const bool seen = e.id("instance", p) != 0xFFFFFFFFu;
+        visible += seen;
+        background += !seen;
+        CHECK((e.id("primitive", p) != 0xFFFFFFFFu) == seen);
+        CHECK((e.id("material", p) != 0xFFFFFFFFu) == seen);
+        CHECK(std::isinf(e.value("Z", p)) == !seen);
+        if (!seen) continue;
+        CHECK(e.value("Z", p) > 0);
+        const double n = std::hypot(e.value("N.X", p), e.value("N.Y", p), e.value("N.Z", p));
+        CHECK(std::abs(n - 1) < 1e-6);
+    }
+    CHECK(visible > 0);
+    CHECK(background > 0);  // the sky above the floor
+
+    // A PNG main output: one EXR per AOV beside it, holding that AOV's channels alone.
+    const Run png = runCli("render '" + scene + "' -o '" + (dir / "aov.png").string() +
+                           "' --width 64 --height 48 --aov depth,normal,instance");
+    REQUIRE(png.exitCode == 0);
+    CHECK(readExr(dir / "aov.depth.exr").names == std::vector<std::string>{"Z"});
+    CHECK(readExr(dir / "aov.normal.exr").names == std::vector<std::string>{"N.X", "N.Y", "N.Z"});
+    const ExrChannels ids = readExr(dir / "aov.instance.exr");
+    REQUIRE(ids.names == std::vector<std::string>{"instance"});
+    for (size_t p = 0; p < size_t(ids.width * ids.height); ++p) CHECK(ids.id("instance", p) == e.id("instance", p));
+    CHECK(!fs::exists(dir / "aov.position.exr"));
+
+    const Run bad = runCli("render -o '" + (dir / "bad.png").string() + "' --aov depth,colour");
+    CHECK(bad.exitCode == 2);
+    CHECK(bad.err.find("'colour' is not depth") != std::string::npos);
+}
+
+namespace {
+
+void writeText(const fs::path& path, const std::string& text) {
+    std::ofstream out(path, std::ios::binary);
+    out << text;
+}
+
+}  // namespace
+
+TEST_CASE("render --views renders each view as a separate --camera render would, bit for bit", "[cli][views]") {
+    const fs::path dir = scratchDir();
+    const std::string size = " --width 64 --height 48";
+    writeText(dir / "views.json", R"([
+        {"eye": [3, 2, 6], "target": [0, 0.5, 0]},
+        {"eye": [-4, 3, 2], "target": [0, 0, 0], "up": [0.2, 1, 0], "yfov": 60},
+        {"matrix": [1, 0, 0, 0,  0, 1, 0, 0,  0, 0, 1, 0,  0, 1, 7, 1], "yfov": 50}
+    ])");
+    const Run r = runCli("render --views '" + (dir / "views.json").string() + "' -o '" + (dir / "v.exr").string() + "'" + size);
+    REQUIRE(r.exitCode == 0);
+    const char* cameras[] = {"3,2,6,0,0.5,0", "-4,3,2,0,0,0,0.2,1,0,60", "0,1,7,0,1,0,0,1,0,50"};
+    for (int i = 0; i < 3; ++i) {
+        INFO("view " << i);
+        const fs::path single = dir / ("single" + std::to_string(i) + ".exr");
+        REQUIRE(runCli(std::string("render --camera ") + cameras[i] + " -o '" + single.string() + "'" + size).exitCode == 0);
+        const ExrChannels a = readExr(dir / ("v_000" + std::to_string(i) + ".exr")), b = readExr(single);
+        CHECK(a.words == b.words);
+    }
+    CHECK(!fs::exists(dir / "v_0003.exr"));
+}
+
+TEST_CASE("render --orbit N --range I:J renders views I..J-1 of the turntable, named by their index", "[cli][views]") {
+    const fs::path dir = scratchDir();
+    // spheres_64 without its camera, so that the default camera is the turntable's view 0.
+    nlohmann::json gltf = nlohmann::json::parse(slurp(fs::path(TESSERA_SOURCE_DIR) / "scenes/spheres_64.gltf"));
+    gltf.erase("cameras");
+    for (auto& node : gltf["nodes"]) node.erase("camera");
+    writeText(dir / "nocamera.gltf", gltf.dump());
+    const std::string size = " '" + (dir / "nocamera.gltf").string() + "' --width 48 --height 32";
+    for (const char* f : {"o_0000.exr", "o_0001.exr", "o_0002.exr", "o_0003.exr", "r_0000.exr", "r_0003.exr"})
+        fs::remove(dir / f);
+    REQUIRE(runCli("render --orbit 4 -o '" + (dir / "o.exr").string() + "'" + size).exitCode == 0);
+    const Run part = runCli("render --orbit 4 --range 1:3 -o '" + (dir / "r.exr").string() + "'" + size);
+    REQUIRE(part.exitCode == 0);
+    CHECK(part.out.find("2 views at 48x32") != std::string::npos);
+    CHECK(!fs::exists(dir / "r_0000.exr"));
+    CHECK(!fs::exists(dir / "r_0003.exr"));
+    for (int i = 1; i < 3; ++i)
+        CHECK(readExr(dir / ("r_000" + std::to_string(i) + ".exr")).words ==
+              readExr(dir / ("o_000" + std::to_string(i) + ".exr")).words);
+    CHECK(readExr(dir / "o_0001.exr").words != readExr(dir / "o_0002.exr").words);
+    // View 0 is the default camera.
+    REQUIRE(runCli("render -o '" + (dir / "default.exr").string() + "'" + size).exitCode == 0);
+    CHECK(readExr(dir / "o_0000.exr").words == readExr(dir / "default.exr").words);
+}
+
+TEST_CASE("a bad views file or range exits non-zero naming the file and the JSON pointer, writing nothing",
+          "[cli][views]") {
+    const fs::path dir = scratchDir();
+    const fs::path old = dir / "keep_0000.png";
+    writeText(old, "not an image, but someone's file");
+    const std::string views = (dir / "views.json").string();
+    const struct {
+        const char* json;
+        const char* message;
+    } cases[] = {
+        {"[{\"eye\": [0, 0, 5], \"target\": [0, 0, 0]", ": is not JSON ("},
+        {"{\"eye\": [0, 0, 5]}", ": /: expected an array of views"},
+        {"[]", ": /: the array of views is empty"},
+        {"[{\"eye\": [0, 0, 5], \"target\": [0, 0, 0]}, 7]", ": /1: expected an object"},
+        {"[{\"eye\": [0, 0, 5]}]", ": /0: has no \"target\""},
+        {"[{\"eye\": [0, 0, \"5\"], \"target\": [0, 0, 0]}]", ": /0/eye/2: is not a number"},
+        {"[{\"eye\": [0, 0], \"target\": [0, 0, 0]}]", ": /0/eye: expected an array of 3 numbers"},
+        {"[{\"eye\": [0, 0, 1e999], \"target\": [0, 0, 0]}]", ": a number is not finite in double precision"},
+        {"[{\"eye\": [1, 2, 3], \"target\": [1, 2, 3]}]", ": /0/target: is the eye"},
+        {"[{\"eye\": [0, 5, 0], \"target\": [0, 0, 0]}]", ": /0/up: is parallel to the view direction"},
+        {"[{\"eye\": [0, 0, 5], \"target\": [0, 0, 0], \"up\": [0, 0, 0]}]", ": /0/up: is zero"},
+        {"[{\"eye\": [0, 0, 5], \"target\": [0, 0, 0], \"yfov\": 180}]", ": /0/yfov: must be in (0, 180) degrees"},
+        {"[{\"eye\": [0, 0, 5], \"target\": [0, 0, 0], \"fov\": 40}]", ": /0/fov: is not a member of a view"},
+        {"[{\"matrix\": [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 5]}]", ": /0/matrix: expected an array of 16 numbers"},
+        {"[{\"matrix\": [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 5, 2]}]", ": /0/matrix: is not a camera-to-world"},
+        {"[{\"matrix\": [1, 0, 0, 0, 1, 0, 0, 0, 0, 0, 1, 0, 0, 0, 5, 1]}]", ": /0/matrix: has no rotation"},
+        {"[{\"matrix\": [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 5, 1], \"eye\": [0, 0, 1]}]",
+         ": /0/eye: a view is given by a matrix or by eye and target, not both"},
+    };
+    for (const auto& c : cases) {
+        INFO(c.json);
+        writeText(views, c.json);
+        const Run r = runCli("render --views '" + views + "' -o '" + (dir / "keep.png").string() + "' --width 8 --height 8");
+        CHECK(r.exitCode == 1);
+        CHECK(r.err.find(views + c.message) != std::string::npos);
+        CHECK(slurp(old) == "not an image, but someone's file");
+    }
+    writeText(views, "[{\"eye\": [0, 0, 5], \"target\": [0, 0, 0]}, {\"eye\": [0, 0, 6], \"target\": [0, 0, 0]}]");
+    for (const char* range : {"2:1", "0:3", "-1:1", "1", "a:b", "1:1"}) {
+        INFO(range);
+        const Run r = runCli("render --views '" + views + "' --range " + range + " -o '" + (dir / "keep.png").string() + "'");
+        CHECK(r.exitCode == 2);
+        CHECK(r.err.find("--range") != std::string::npos);
+    }
+    CHECK(runCli("render --orbit 0 -o '" + (dir / "keep.png").string() + "'").exitCode == 2);
+    CHECK(runCli("render --orbit 2 --camera 0,0,5,0,0,0 -o '" + (dir / "keep.png").string() + "'").exitCode == 2);
+    CHECK(runCli("render --range 0:1 -o '" + (dir / "keep.png").string() + "'").exitCode == 2);
+    CHECK(slurp(old) == "not an image, but someone's file");
 }
