@@ -55,7 +55,7 @@ enum Aov : uint32_t {
 inline constexpr uint32_t kAovNoId = 0xFFFFFFFFu;            // the ids where nothing is visible
 inline constexpr uint32_t kAovDefaultMaterial = 0xFFFFFFFEu;  // glTF's default material's id (sceneDraws)
 
-// Row-major like the colour, width*height values each (normal and position: x, y, z per pixel); the
+// Row-major like the colour, width*height values each (normal and position: three such planes, x, y, z); the
 // buffers of AOVs not enabled are empty, and a frame without AOVs does no AOV work. Only OPAQUE and MASK
 // surfaces write AOVs. Where nothing is visible: depth +inf, ndcDepth 0, normal and position 0, ids kAovNoId.
 struct AovBuffers {

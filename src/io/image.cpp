@@ -62,12 +62,11 @@ void checkImageOutput(const std::string& path) {
 
 namespace {
 
-// One 32-bit channel of an EXR: its name, type, and where pixel p's value is (values[p * stride]).
+// One 32-bit channel of an EXR: its name, type, and its values, row-major.
 struct Channel {
     const char* name;
     OIIO::TypeDesc type;
     const void* values;
-    size_t stride;
 };
 
 // The channels of fb's AOVs among `aovs`, in Aov bit order, named as OpenImageIO and OpenEXR name them.
@@ -78,15 +77,15 @@ std::vector<Channel> aovChannels(const Framebuffer& fb, uint32_t aovs) {
     const OIIO::TypeDesc f = OIIO::TypeDesc::FLOAT, u = OIIO::TypeDesc::UINT32;
     static constexpr const char* kNormal[] = {"N.X", "N.Y", "N.Z"};
     static constexpr const char* kPosition[] = {"P.X", "P.Y", "P.Z"};
-    if (aovs & kAovDepth) channels.push_back({"Z", f, a.depth.data(), 1});
-    if (aovs & kAovNdcDepth) channels.push_back({"depth.ndc", f, a.ndcDepth.data(), 1});
-    for (int k = 0; k < 3 && (aovs & kAovNormal); ++k)
-        channels.push_back({kNormal[k], f, a.normal.data() + k, 3});
-    for (int k = 0; k < 3 && (aovs & kAovPosition); ++k)
-        channels.push_back({kPosition[k], f, a.position.data() + k, 3});
-    if (aovs & kAovInstance) channels.push_back({"instance", u, a.instance.data(), 1});
-    if (aovs & kAovPrimitive) channels.push_back({"primitive", u, a.primitive.data(), 1});
-    if (aovs & kAovMaterial) channels.push_back({"material", u, a.material.data(), 1});
+    if (aovs & kAovDepth) channels.push_back({"Z", f, a.depth.data()});
+    if (aovs & kAovNdcDepth) channels.push_back({"depth.ndc", f, a.ndcDepth.data()});
+    const size_t plane = size_t(fb.width) * size_t(fb.height);
+    for (size_t k = 0; k < 3 && (aovs & kAovNormal); ++k) channels.push_back({kNormal[k], f, a.normal.data() + k * plane});
+    for (size_t k = 0; k < 3 && (aovs & kAovPosition); ++k)
+        channels.push_back({kPosition[k], f, a.position.data() + k * plane});
+    if (aovs & kAovInstance) channels.push_back({"instance", u, a.instance.data()});
+    if (aovs & kAovPrimitive) channels.push_back({"primitive", u, a.primitive.data()});
+    if (aovs & kAovMaterial) channels.push_back({"material", u, a.material.data()});
     return channels;
 }
 
@@ -143,7 +142,7 @@ void writeChannels(const std::string& path, const Framebuffer& fb, bool colour, 
         spec.channelnames.push_back(aovs[c].name);
         spec.channelformats.push_back(aovs[c].type);
         const auto* values = static_cast<const uint32_t*>(aovs[c].values);  // (floats copied as their bits)
-        for (size_t p = 0; p < pixels; ++p) words[p * n + first + c] = values[p * aovs[c].stride];
+        for (size_t p = 0; p < pixels; ++p) words[p * n + first + c] = values[p];
     }
     spec.attribute("oiio:ColorSpace", "linear");
     writeFile(path, *out, spec, OIIO::TypeDesc::UNKNOWN, words.data(), n * 4);

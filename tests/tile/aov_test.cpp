@@ -20,6 +20,7 @@ using namespace tessera::test;
 namespace {
 
 constexpr int kWidth = 96, kHeight = 64;
+constexpr size_t kPlane = size_t(kWidth) * kHeight;  // normal and position: x, y, z planes
 
 // A sphere in front of a floor that is double-sided and seen from below at the left (its back face), a
 // second, single-sided sphere far back, under a point light.
@@ -87,8 +88,8 @@ Counts checkAgainstRayCast(const Scene& scene, const Camera& camera) {
                 CHECK(a.instance[p] == kAovNoId);
                 CHECK(a.primitive[p] == kAovNoId);
                 CHECK(a.material[p] == kAovNoId);
-                for (int k = 0; k < 3; ++k) CHECK(a.normal[p * 3 + k] == 0.0f);
-                for (int k = 0; k < 3; ++k) CHECK(a.position[p * 3 + k] == 0.0f);
+                for (size_t k = 0; k < 3; ++k) CHECK(a.normal[k * kPlane + p] == 0.0f);
+                for (size_t k = 0; k < 3; ++k) CHECK(a.position[k * kPlane + p] == 0.0f);
                 continue;
             }
             if (!hit) continue;
@@ -106,8 +107,8 @@ Counts checkAgainstRayCast(const Scene& scene, const Camera& camera) {
             const glm::dvec3 normal = unit == glm::dvec3(0.0) ? hit->face : unit;
             const double scale = std::max(1.0, glm::length(hit->P));
             for (int k = 0; k < 3; ++k) {
-                CHECK(std::abs(a.normal[p * 3 + k] - normal[k]) <= 1e-5);
-                CHECK(std::abs(a.position[p * 3 + k] - hit->P[k]) <= 1e-5 * scale);
+                CHECK(std::abs(a.normal[size_t(k) * kPlane + p] - normal[k]) <= 1e-5);
+                CHECK(std::abs(a.position[size_t(k) * kPlane + p] - hit->P[k]) <= 1e-5 * scale);
             }
         }
     }
@@ -131,6 +132,16 @@ TEST_CASE("AOVs at each pixel centre are the double-precision ray cast's surface
         CHECK(n.compared > kWidth * kHeight / 8);
         CHECK(n.background > 50);
     }
+}
+
+TEST_CASE("AOVs of a floor seen at a grazing angle out to depth 400 keep their precision", "[aov][framebuffer]") {
+    Scene scene;
+    addGeometry(scene, planeGeometry({0, -1, -200}, {200, 0, 0}, {0, 0, -200}),
+                addMaterial(scene, phongMaterial({0.2f, 0.2f, 0.2f}, {0.5f, 0.5f, 0.5f}, {0, 0, 0}, 1)));
+    const Camera camera = lookAt({0.3, 0.0, 0.0}, {0.3, -0.05, -10}, {0, 1, 0}, 0.7, 0.05, kInfinity);
+    const Counts n = checkAgainstRayCast(scene, camera);
+    CHECK(n.compared > kWidth * kHeight / 3);
+    CHECK(n.background > kWidth * 10);  // the sky
 }
 
 TEST_CASE("AOVs leave the colour and the depth buffer as they are without them", "[aov][framebuffer]") {
