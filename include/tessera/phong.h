@@ -35,7 +35,8 @@ struct PhongOptions {
     Shadows shadows = Shadows::PerLight;
     int shadowMapSize = kDefaultShadowMapSize;  // texels per side of each map and cube face (shadow.h)
     // Reuse a light's map while the light, the draws (spans, transforms, materials' alpha modes, and a MASK
-    // material's cutoff, alpha factor and texture) and the camera are those of the frame that rendered it.
+    // material's cutoff, alpha factor and texture) and the camera are those of the frame that rendered it;
+    // a spot light's perspective map, which covers its cone whatever the camera sees, also for another camera.
     // Vertex data or texels changed in place are not noticed.
     bool keepShadowMaps = true;
 };

@@ -231,8 +231,15 @@ const char* phongIsaName() { return isaName(selectedIsa()); }
 
 namespace {
 
-// What a light's shadow map is rendered from: the light, the map's size, the view, and per draw its spans,
-// transform and material (its alpha mode; a MASK one's cutoff, alpha factor and base colour texture).
+// A spot light's perspective map (shadow.h) covers its cone whatever the camera sees: the camera only
+// decides whether the map is needed. Such a map, once rendered, serves every view (a --views sequence).
+bool cameraFreeMap(const Light& light) {
+    return light.type == LightType::Spot && light.outerConeAngle <= kMaxPerspectiveCone;
+}
+
+// What a light's shadow map is rendered from: the light, the map's size, the view (unless cameraFreeMap),
+// and per draw its spans, transform and material (its alpha mode; a MASK one's cutoff, alpha factor and
+// base colour texture).
 std::vector<uint64_t> shadowKey(const Scene& scene, std::span<const Draw> draws, const Light& light, int size,
                                 const Camera& camera, double aspect) {
     std::vector<uint64_t> key;
@@ -245,9 +252,11 @@ std::vector<uint64_t> shadowKey(const Scene& scene, std::span<const Draw> draws,
     for (int c = 0; c < 3; ++c) add(light.position[c]), add(light.direction[c]);
     add(light.range), add(light.innerConeAngle), add(light.outerConeAngle);
     key.push_back(uint64_t(size));
-    for (int c = 0; c < 4; ++c)
-        for (int r = 0; r < 4; ++r) add(camera.worldFromView[c][r]);
-    add(camera.yfov), add(camera.znear), add(camera.zfar), add(aspect);
+    if (!cameraFreeMap(light)) {
+        for (int c = 0; c < 4; ++c)
+            for (int r = 0; r < 4; ++r) add(camera.worldFromView[c][r]);
+        add(camera.yfov), add(camera.znear), add(camera.zfar), add(aspect);
+    }
     for (const Draw& d : draws) {
         addSpan(d.mesh.positions), addSpan(d.mesh.indices), addSpan(d.mesh.uvs), addSpan(d.mesh.uvs1);
         addSpan(d.mesh.colors);
@@ -291,7 +300,8 @@ void prepareShadows(Renderer& renderer, const Scene& scene, std::span<const Draw
             if (!casts(light)) continue;
             ShadowMap& map = r.shadowMaps[p.source];
             std::vector<uint64_t> key = shadowKey(scene, draws, light, options.shadowMapSize, camera, aspect);
-            if (options.keepShadowMaps && key == r.shadowKeys[p.source]) {
+            // (A camera-free map that a view found not needed is looked at again for the next view.)
+            if (options.keepShadowMaps && key == r.shadowKeys[p.source] && (map.rendered || !cameraFreeMap(light))) {
                 stats.shadowMapsKept += map.rendered != 0;
             } else {
                 r.shadowKeys[p.source].clear();  // (until the map is whole)

@@ -1039,7 +1039,8 @@ TEST_CASE(
 
 TEST_CASE(
     "A shadow map is kept while the light, the draws and the camera are unchanged and rendered anew when "
-    "one changes or when keepShadowMaps is off; a kept map gives the image a new one does",
+    "one changes or when keepShadowMaps is off (a spot light's perspective map whatever the camera); a kept map "
+    "gives the image a new one does",
     "[shadow]") {
     Scene scene = boxOverFloor({castingSpot(), castingPoint()});
     Renderer renderer(2);
@@ -1081,8 +1082,12 @@ TEST_CASE(
     CHECK(stats() == Counts{2, 0});
     Camera camera = boxCamera();
     camera.worldFromView[3].y += 0.2;
-    frame(keep, camera);
-    CHECK(stats() == Counts{2, 0});
+    const Framebuffer otherView = frame(keep, camera);
+    CHECK(stats() == Counts{1, 1});  // the point light's cube map anew; the spot's cone map serves any view
+    {
+        Renderer fresh(2);
+        CHECK(sameBits(otherView.rgba32f, renderFrame(fresh, scene, camera, kWidth, kHeight, keep).rgba32f));
+    }
     PhongOptions bigger = keep;
     bigger.shadowMapSize = 256;
     frame(bigger, camera);
