@@ -33,6 +33,13 @@ add_executable(tessera_pose_bench pose_bench.cpp)
 target_link_libraries(tessera_pose_bench PRIVATE tessera benchmark::benchmark)
 target_compile_options(tessera_pose_bench PRIVATE ${TESSERA_BENCH_WARNINGS})
 
+# --- AOVs and many views, each beside its baseline ------------------------------------------------
+add_executable(tessera_aov_views_bench aov_views_bench.cpp)
+target_link_libraries(tessera_aov_views_bench PRIVATE tessera benchmark::benchmark)
+target_include_directories(tessera_aov_views_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)  # median.h
+target_compile_definitions(tessera_aov_views_bench PRIVATE TESSERA_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+target_compile_options(tessera_aov_views_bench PRIVATE ${TESSERA_BENCH_WARNINGS})
+
 # --- Peer benchmark: Mesa llvmpipe through OSMesa (built when libosmesa6-dev is present) ----------
 find_package(PkgConfig QUIET)
 if(PkgConfig_FOUND)
