@@ -68,7 +68,7 @@ inline void prepareAovTriangle(const FrameView& frame, const TileGrid& grid, con
     const bool plane = det != 0 && std::isfinite(det);
     const double scale = plane ? 1.0 / std::abs(det) : 0.0;
     a.sign = plane ? (det > 0 ? 1.0f : -1.0f) : 0.0f;
-    a.centroidW = float(w);
+    a.centroidW = float(std::max(w, 0.0));  // (a clipped triangle's corners may lie behind the eye)
     // nx = sx (x + 1/2) - 1, ny = 1 - sy (y + 1/2).
     const double sx = 2.0 / grid.width, sy = 2.0 / grid.height;
     for (int k = 0; k < 3; ++k) {
