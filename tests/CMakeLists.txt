@@ -3,23 +3,27 @@ include(Catch)
 
 # One test binary; each */*_test.cpp is the specification of one stage or module, in a folder named as
 # the source folder it tests (pipeline/, tile/, shading/, io/, simd/, threads/; cli/ for the command).
-# The files below need an optional part (or the command); the rest test tessera::core alone, which is
-# what a build with TESSERA_GLTF=OFF TESSERA_IMAGE=OFF runs (the aarch64 check, tools/check-aarch64.sh).
+# A file that includes a part's header (or uses the command) needs that part; the rest test tessera::core
+# alone, which is what a build with TESSERA_GLTF=OFF TESSERA_IMAGE=OFF runs (tools/check-aarch64.sh).
 file(GLOB_RECURSE TESSERA_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-set(tests_needing_gltf io/gltf_test.cpp io/scene_test.cpp io/fuzz_regression_test.cpp shading/materials_test.cpp)
-set(tests_needing_image io/image_test.cpp shading/materials_test.cpp)
-set(tests_needing_cli cli/cli_test.cpp)
-foreach(part gltf image cli)
-  string(TOUPPER ${part} PART)
-  set(built ${TESSERA_${PART}})
-  if(part STREQUAL "cli")
-    set(built ${TESSERA_BUILD_CLI})
+set(needs_gltf "tessera/gltf\\.h|support/gltf_|tinygltf|nlohmann/")
+set(needs_image "tessera/image\\.h|OpenImageIO/")
+set(needs_cli "TESSERA_CLI")
+foreach(source IN LISTS TESSERA_TEST_SOURCES)
+  file(READ ${source} text)
+  if(NOT (TESSERA_GLTF AND TESSERA_IMAGE AND TESSERA_BUILD_CLI))
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${source})  # what it includes may change
   endif()
-  if(NOT built)
-    foreach(file IN LISTS tests_needing_${part})
-      list(REMOVE_ITEM TESSERA_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/${file})
-    endforeach()
-  endif()
+  foreach(part gltf image cli)
+    string(TOUPPER ${part} PART)
+    set(built ${TESSERA_${PART}})
+    if(part STREQUAL "cli")
+      set(built ${TESSERA_BUILD_CLI})
+    endif()
+    if(NOT built AND text MATCHES "${needs_${part}}")
+      list(REMOVE_ITEM TESSERA_TEST_SOURCES ${source})
+    endif()
+  endforeach()
 endforeach()
 add_executable(tessera_tests main.cpp ${TESSERA_TEST_SOURCES} support/simd_errors.cpp)
 target_link_libraries(tessera_tests PRIVATE tessera Catch2::Catch2)
