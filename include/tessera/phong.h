@@ -37,7 +37,7 @@ struct PhongOptions {
     // Reuse a light's map while the light, the draws (spans, transforms, materials' alpha modes, and a MASK
     // material's cutoff, alpha factor and texture) and the camera are those of the frame that rendered it;
     // a spot light's perspective map, which covers its cone whatever the camera sees, also for another camera.
-    // Vertex data or texels changed in place are not noticed.
+    // Vertex data or texels changed in place are not noticed, except by poseScene (scene.h), which counts its poses.
     bool keepShadowMaps = true;
 };
 

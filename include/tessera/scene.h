@@ -167,6 +167,7 @@ struct Rig {
     std::vector<Deformer> deformers;
     std::vector<uint32_t> lightNodes;  // Scene::lights[i] is carried by nodes[lightNodes[i]]
     int32_t cameraNode = -1;           // the node of Scene::camera
+    uint64_t poses = 0;                // poseScene calls so far: a kept shadow map is rendered again after one
 
     // Scratch for poseScene, kept so that posing again allocates nothing.
     std::vector<Node> posed;
@@ -193,9 +194,9 @@ struct Scene {
 // last key): the nodes' transforms, then the instances, lights and camera they carry, then the morphed and
 // skinned vertices. Without a time every node keeps its own transform (the pose loadGltf leaves) while
 // skins and morph weights still apply. Allocates nothing once the scene has been posed once; draws made by
-// sceneDraws stay valid. Throws std::invalid_argument for a non-finite time or an animation that does not exist.
-// It rewrites vertices in place, which a Renderer keeping shadow maps does not notice (PhongOptions::keepShadowMaps):
-// render frames of a changing pose with keepShadowMaps = false.
+// sceneDraws keep pointing at the right vertices, but hold copies of the instances' transforms: make them again
+// after a pose that moves nodes. Throws std::invalid_argument for a non-finite time or an animation that does not
+// exist. A Renderer's kept shadow maps (PhongOptions::keepShadowMaps) are rendered again after every pose.
 void poseScene(Scene& scene, std::optional<double> time = std::nullopt, size_t animation = 0);
 
 // Phong shininess for a glTF roughness r (clamped to [0, 1]): 2 / max(a^2, 1e-4) - 2 with a = r^2, in [1, 2048].

@@ -209,6 +209,7 @@ void poseScene(Scene& scene, std::optional<double> time, size_t animation) {
         throw std::invalid_argument("poseScene: animation " + std::to_string(animation) + " does not exist (" +
                                     scene.name + " has " + std::to_string(rig.animations.size()) + ")");
     if (rig.empty()) return;
+    ++rig.poses;
     rig.posed = rig.nodes;  // element-wise: the weights' capacity is reused
     if (time) setNodes(rig, *time, rig.animations[animation]);
     rig.world.resize(rig.nodes.size());

@@ -252,6 +252,7 @@ std::vector<uint64_t> shadowKey(const Scene& scene, std::span<const Draw> draws,
     for (int c = 0; c < 3; ++c) add(light.position[c]), add(light.direction[c]);
     add(light.range), add(light.innerConeAngle), add(light.outerConeAngle);
     key.push_back(uint64_t(size));
+    key.push_back(scene.rig.poses);  // a pose rewrites vertices under the same spans
     if (!cameraFreeMap(light)) {
         for (int c = 0; c < 4; ++c)
             for (int r = 0; r < 4; ++r) add(camera.worldFromView[c][r]);

@@ -20,6 +20,7 @@
 #include "support/scenes.h"
 #include "support/vec_checks.h"
 #include "tessera/gltf.h"
+#include "tessera/phong.h"
 #include "tessera/scene.h"
 
 using namespace tessera;
@@ -337,6 +338,43 @@ TEST_CASE("a posed triangle covers the pixels of its hand-posed static copy", "[
     const Framebuffer got = render(a);
     CHECK(coverage(got) == wantMask);
     CHECK(got.rgba32f == want.rgba32f);
+}
+
+// A Renderer keeps a light's shadow map while what it shows is unchanged; a pose rewrites the casters' vertices in
+// place, under the same spans, so the map must be rendered again, as a fresh Renderer would.
+TEST_CASE("a kept shadow map is rendered again after a pose moves its casters", "[pose][render][shadow][gltf-corpus]") {
+    Doc d;
+    const std::vector<glm::vec3> floor = {{-3, -3, 0}, {3, -3, 0}, {3, 3, 0}, {-3, -3, 0}, {3, 3, 0}, {-3, 3, 0}};
+    d.mesh({{"attributes", {{"POSITION", d.vec3(floor)}}}});
+    // The caster, 2 above the floor; its morph target moves it 2 to the left.
+    const std::vector<glm::vec3> caster = {{0, 0, 2}, {1, 0, 2}, {0, 1, 2}}, moved(3, glm::vec3(-2, 0, 0));
+    d.j["meshes"].push_back({{"primitives", {{{"attributes", {{"POSITION", d.vec3(caster)}}},
+                                              {"targets", {{{"POSITION", d.vec3(moved)}}}}}}}});
+    const int spot = d.light({{"type", "spot"},
+                              {"intensity", 4},
+                              {"spot", {{"outerConeAngle", 1.0}}},
+                              {"extras", {{"phong", {{"shadows", true}}}}}});
+    const int cam = d.camera({{"type", "perspective"}, {"perspective", {{"yfov", 0.9}, {"znear", 0.1}}}});
+    d.scene({d.node({{"mesh", 0}}), d.node({{"mesh", 1}}),
+             d.node({{"extensions", {{"KHR_lights_punctual", {{"light", spot}}}}}, {"translation", {0.3, 0.3, 5}}}),
+             d.node({{"camera", cam}, {"translation", {0, 0, 8}}})});
+    d.channel(0, 1, "weights", d.times({0, 2}), d.scalars({0, 1}));
+    Scene s = load(d);
+    REQUIRE(s.camera);
+    const auto render = [&](Renderer& renderer) {
+        Framebuffer fb;
+        REQUIRE(resizeFramebuffer(fb, 64, 64, ColorFormat::RGBA32F));
+        renderPhong(renderer, s, sceneDraws(s), *s.camera, PhongOptions{}, fb);
+        return fb.rgba32f;
+    };
+    Renderer kept(1);
+    const auto atRest = render(kept);
+    poseScene(s, 2.0);
+    const auto afterPose = render(kept);
+    Renderer fresh(1);
+    const auto wanted = render(fresh);
+    CHECK(wanted != atRest);  // the shadow moved: the comparison below can fail
+    CHECK(afterPose == wanted);
 }
 
 namespace {
