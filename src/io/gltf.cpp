@@ -685,7 +685,7 @@ private:
         for (size_t k = 0; k < out.times.size(); ++k) {  // values only: tangents need not be unit
             float* q = &out.values[k * stride + (cubic ? 4 : 0)];
             const double len = std::sqrt(double(q[0]) * q[0] + double(q[1]) * q[1] + double(q[2]) * q[2] + double(q[3]) * q[3]);
-            if (std::abs(len - 1) > 0.00769)  // the validator's tolerance
+            if (std::abs(len - 1) > kUnitQuaternionTolerance)
                 fail(object + "/output", "rotation " + std::to_string(k) + " is not a unit quaternion (length " +
                                              std::to_string(len) + ")");
             for (int c = 0; c < 4; ++c) q[c] = float(q[c] / len);

@@ -18,6 +18,8 @@ namespace tessera::gltf {
 inline constexpr uint64_t kMaxAccessorElements = uint64_t(1) << 26;  // 67M vertices/indices per accessor
 inline constexpr uint64_t kMaxUnbackedElements = uint64_t(1) << 20;  // accessors without a bufferView (zeros)
 inline constexpr size_t kMaxLights = 65536;  // in KHR_lights_punctual and as the nodes carry them
+// How far from 1 a rotation quaternion's length may be (the Khronos validator's tolerance).
+inline constexpr double kUnitQuaternionTolerance = 0.00769;
 
 // --- Messages (gltf_document.cpp) ---
 std::string clip(std::string_view s, size_t max = 120);  // at most max characters, control characters blanked

@@ -835,7 +835,7 @@ private:
             double norm = 0;
             for (const Json& c : *r) norm += numberOf(c) * numberOf(c);
             // The validator's tolerance on the length (not its square), so that the two agree.
-            if (std::fabs(std::sqrt(norm) - 1) > 0.00769)
+            if (std::fabs(std::sqrt(norm) - 1) > kUnitQuaternionTolerance)
                 error(p + "/rotation", "is not a unit quaternion (length " + clip(Json(std::sqrt(norm)).dump(), 24) + ")");
         }
         const Json* ext = object(o, p, "extensions");
