@@ -332,18 +332,19 @@ int renderCommand(int argc, const char** argv) {
 
     tessera::Scene scene = positional.empty() ? tessera::demoScene() : tessera::loadGltf(positional[0]);
     for (const std::string& w : scene.warnings) std::cerr << "tessera: warning: " << w << "\n";
+    const std::string sceneLabel = positional.empty() ? "the scene" : positional[0];  // for messages
     const size_t animations = scene.rig.animations.size();
     if (time && !animationText.empty() && size_t(animation) >= animations)
-        throw UsageError("--animation " + animationText + ": " + (positional.empty() ? "the scene" : positional[0]) +
+        throw UsageError("--animation " + animationText + ": " + sceneLabel +
                          " has " + (animations == 0 ? "no animations" : std::to_string(animations) + " (0 to " +
                                                                              std::to_string(animations - 1) + ")"));
     if (time && animations == 0)
-        std::cerr << "tessera: warning: " << (positional.empty() ? "the scene" : positional[0])
+        std::cerr << "tessera: warning: " << sceneLabel
                   << " has no animations: --time poses nothing\n";
     else if (time)
         tessera::poseScene(scene, *time, size_t(animation));
     if (scene.instances.empty())
-        std::cerr << "tessera: warning: " << (positional.empty() ? "the scene" : positional[0])
+        std::cerr << "tessera: warning: " << sceneLabel
                   << " has no meshes in its default scene: the image is black\n";
     const double aspect = double(width) / height;
     const tessera::Camera defaultView = tessera::sceneCamera(scene, aspect);

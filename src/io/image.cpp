@@ -118,10 +118,17 @@ void writeFile(const std::string& path, OIIO::ImageOutput& out, const OIIO::Imag
     }
 }
 
-// Writes channels (RGBA first when colour) to the EXR file path: each pixel's values interleaved as 32-bit words.
-void writeChannels(const std::string& path, const Framebuffer& fb, bool colour, const std::vector<Channel>& aovs) {
+// The writer of path's format.
+std::unique_ptr<OIIO::ImageOutput> createOutput(const std::string& path) {
     auto out = OIIO::ImageOutput::create(path);
     if (!out) throw ImageError(path + ": cannot write this image format (" + OIIO::geterror() + ")");
+    return out;
+}
+
+// Writes channels (RGBA first when colour) with out to the EXR file path: each pixel's values interleaved as
+// 32-bit words.
+void writeChannels(const std::string& path, OIIO::ImageOutput& out, const Framebuffer& fb, bool colour,
+                   const std::vector<Channel>& aovs) {
     const size_t pixels = size_t(fb.width) * size_t(fb.height);
     const size_t n = (colour ? 4 : 0) + aovs.size();
     std::vector<uint32_t> words(pixels * n);
@@ -145,7 +152,7 @@ void writeChannels(const std::string& path, const Framebuffer& fb, bool colour, 
         for (size_t p = 0; p < pixels; ++p) words[p * n + first + c] = values[p];
     }
     spec.attribute("oiio:ColorSpace", "linear");
-    writeFile(path, *out, spec, OIIO::TypeDesc::UNKNOWN, words.data(), n * 4);
+    writeFile(path, out, spec, OIIO::TypeDesc::UNKNOWN, words.data(), n * 4);
 }
 
 }  // namespace
@@ -154,10 +161,9 @@ void writeImage(const std::string& path, const Framebuffer& fb, ImageEncoding en
     const bool srgb = encoding == ImageEncoding::Srgb;
     if (srgb && fb.format != ColorFormat::RGBA32F)
         throw ImageError(path + ": sRGB output needs the linear float target (RGBA32F), not an 8-bit one");
-    auto out = OIIO::ImageOutput::create(path);
-    if (!out) throw ImageError(path + ": cannot write this image format (" + OIIO::geterror() + ")");
+    const auto out = createOutput(path);
     if (fb.aovs.enabled && !srgb && std::string(out->format_name()) == "openexr")
-        return writeChannels(path, fb, true, aovChannels(fb, kAovAll));
+        return writeChannels(path, *out, fb, true, aovChannels(fb, kAovAll));
     std::vector<uint8_t> encoded;  // Srgb: the 8-bit image
     if (srgb) {
         encoded.resize(fb.rgba32f.size());
@@ -177,7 +183,7 @@ void writeImage(const std::string& path, const Framebuffer& fb, ImageEncoding en
 void writeAovImage(const std::string& path, const Framebuffer& fb, uint32_t aovs) {
     const std::vector<Channel> channels = aovChannels(fb, aovs);
     if (channels.empty()) throw ImageError(path + ": none of the AOVs asked for is enabled in the framebuffer");
-    writeChannels(path, fb, false, channels);
+    writeChannels(path, *createOutput(path), fb, false, channels);
 }
 
 Framebuffer readImage(const std::string& path) {

@@ -4,6 +4,19 @@
 
 namespace tessera {
 
+namespace {
+
+// Sized to n values where on, else released (not only emptied).
+template <class T>
+void sizeOrRelease(CacheLineVector<T>& v, bool on, size_t n) {
+    if (on)
+        v.resize(n);
+    else
+        CacheLineVector<T>().swap(v);
+}
+
+}  // namespace
+
 bool resizeFramebuffer(Framebuffer& fb, int width, int height, ColorFormat format, DepthOutput depth) {
     if (width < 1 || height < 1 || width > kMaxFramebufferSize || height > kMaxFramebufferSize) return false;
     const size_t pixels = size_t(width) * size_t(height);
@@ -12,10 +25,7 @@ bool resizeFramebuffer(Framebuffer& fb, int width, int height, ColorFormat forma
     fb.format = format;
     fb.rgba8.resize(format == ColorFormat::RGBA8 ? pixels * 4 : 0);
     fb.rgba32f.resize(format == ColorFormat::RGBA32F ? pixels * 4 : 0);
-    if (depth == DepthOutput::Keep)
-        fb.depth.resize(pixels);
-    else
-        CacheLineVector<float>().swap(fb.depth);  // released, not only emptied
+    sizeOrRelease(fb.depth, depth == DepthOutput::Keep, pixels);
     resizeAovs(fb, fb.aovs.enabled);
     return true;
 }
@@ -28,15 +38,6 @@ constexpr struct {
 } kAovNames[] = {{kAovDepth, "depth"},         {kAovNdcDepth, "depth.ndc"},   {kAovNormal, "normal"},
                  {kAovPosition, "position"},   {kAovInstance, "instance"},    {kAovPrimitive, "primitive"},
                  {kAovMaterial, "material"}};
-
-// Sized to n values where on, else released.
-template <class T>
-void sizeOrRelease(CacheLineVector<T>& v, bool on, size_t n) {
-    if (on)
-        v.resize(n);
-    else
-        CacheLineVector<T>().swap(v);
-}
 
 }  // namespace
 
