@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "median.h"
+#include "support/forced_isa.h"
 #include "support/gltf_builder.h"
 #include "tessera/cpu.h"
 #include "tessera/image.h"
@@ -255,47 +256,6 @@ TEST_CASE("an output that cannot be written is a usage error found before the sc
     }
     CHECK(slurp(readOnly) == "previous image");
     fs::permissions(readOnly, fs::perms::owner_write, fs::perm_options::add);  // (so that the folder can go)
-}
-
-// With exact reciprocals (--rsqrt exact) the AVX-512 and AVX2 kernels run the same IEEE operations in the same
-// order, FMA included (both have it, and the compiler fuses the same expressions), so their float images are the same
-// bits. (The default's estimates differ between the two, and SSE4 and the baseline have no FMA.)
-TEST_CASE("render --rsqrt exact: the AVX-512 and AVX2 kernels give bit-identical float images of every shipped scene",
-          "[cli][isa]") {
-    if (!tessera::cpuHas(tessera::Isa::Avx512)) {
-        WARN("this CPU has no AVX-512: nothing to compare");
-        return;
-    }
-    const auto floats = [](const fs::path& file) {
-        OIIO::ImageBuf image(file.string());
-        std::vector<float> pixels(size_t(image.spec().width) * image.spec().height * 4);
-        REQUIRE(image.get_pixels(OIIO::ROI(0, image.spec().width, 0, image.spec().height, 0, 1, 0, 4),
-                                 OIIO::TypeDesc::FLOAT, pixels.data()));
-        return pixels;
-    };
-    const char* saved = std::getenv("TESSERA_ISA");
-    const std::string restore = saved ? saved : "";
-    int scenes = 0;
-    for (const auto& entry : fs::directory_iterator(fs::path(TESSERA_SOURCE_DIR) / "scenes")) {
-        if (entry.path().extension() != ".gltf") continue;
-        std::vector<float> images[2];
-        for (int i = 0; i < 2; ++i) {
-            setenv("TESSERA_ISA", i == 0 ? "avx512" : "avx2", 1);
-            const fs::path out = scratchDir() / (entry.path().stem().string() + (i == 0 ? ".avx512.exr" : ".avx2.exr"));
-            REQUIRE(runCli("render '" + entry.path().string() + "' -o '" + out.string() +
-                           "' --width 192 --height 108 --rsqrt exact").exitCode == 0);
-            images[i] = floats(out);
-        }
-        INFO(entry.path().filename().string());
-        REQUIRE(images[0].size() == images[1].size());
-        CHECK(std::memcmp(images[0].data(), images[1].data(), images[0].size() * sizeof(float)) == 0);
-        ++scenes;
-    }
-    if (saved)
-        setenv("TESSERA_ISA", restore.c_str(), 1);
-    else
-        unsetenv("TESSERA_ISA");
-    CHECK(scenes >= 11);
 }
 
 TEST_CASE("version and help succeed", "[cli]") {
@@ -854,4 +814,31 @@ TEST_CASE("a bad views file or range exits non-zero naming the file and the JSON
     CHECK(runCli("render --orbit 2 --camera 0,0,5,0,0,0 -o '" + (dir / "keep.png").string() + "'").exitCode == 2);
     CHECK(runCli("render --range 0:1 -o '" + (dir / "keep.png").string() + "'").exitCode == 2);
     CHECK(slurp(old) == "not an image, but someone's file");
+}
+
+// With exact reciprocals (--rsqrt exact) the AVX-512 and AVX2 kernels run the same IEEE operations in the same
+// order, FMA included (both have it, and the compiler fuses the same expressions), so their float images are the same
+// bits. (The default's estimates differ between the two, and SSE4 and the baseline have no FMA.)
+TEST_CASE("render --rsqrt exact: the AVX-512 and AVX2 kernels give bit-identical float images of every shipped scene",
+          "[cli][isa]") {
+    if (!tessera::cpuHas(tessera::Isa::Avx512)) {
+        WARN("this CPU has no AVX-512: nothing to compare");
+        return;
+    }
+    int scenes = 0;
+    for (const auto& entry : fs::directory_iterator(fs::path(TESSERA_SOURCE_DIR) / "scenes")) {
+        if (entry.path().extension() != ".gltf") continue;
+        std::vector<uint32_t> images[2];  // the files' channels, as 32-bit words
+        for (int i = 0; i < 2; ++i) {
+            const tessera::test::ForcedIsa forced(i == 0 ? "avx512" : "avx2");
+            const fs::path out = scratchDir() / (entry.path().stem().string() + (i == 0 ? ".avx512.exr" : ".avx2.exr"));
+            REQUIRE(runCli("render '" + entry.path().string() + "' -o '" + out.string() +
+                           "' --width 192 --height 108 --rsqrt exact").exitCode == 0);
+            images[i] = readExr(out).words;
+        }
+        INFO(entry.path().filename().string());
+        CHECK(images[0] == images[1]);
+        ++scenes;
+    }
+    CHECK(scenes >= 11);
 }

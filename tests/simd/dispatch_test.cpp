@@ -1,37 +1,15 @@
 // Which kernels run (tessera/cpu.h): the widest level the CPU has, or the one TESSERA_ISA names.
 #include <catch2/catch.hpp>
 
-#include <cstdlib>
-#include <optional>
 #include <stdexcept>
-#include <string>
 
+#include "support/forced_isa.h"
 #include "tessera/cpu.h"
 
 using namespace tessera;
+using tessera::test::ForcedIsa;
 
 namespace {
-
-// TESSERA_ISA set (or unset) for one scope, restored at its end.
-class ForcedIsa {
-public:
-    explicit ForcedIsa(const char* value) {
-        if (const char* old = std::getenv("TESSERA_ISA")) saved_ = old;
-        if (value)
-            setenv("TESSERA_ISA", value, 1);
-        else
-            unsetenv("TESSERA_ISA");
-    }
-    ~ForcedIsa() {
-        if (saved_)
-            setenv("TESSERA_ISA", saved_->c_str(), 1);
-        else
-            unsetenv("TESSERA_ISA");
-    }
-
-private:
-    std::optional<std::string> saved_;
-};
 
 Isa widestOfThisCpu() {
     for (Isa isa : {Isa::Avx512, Isa::Avx2, Isa::Sse4, Isa::Neon})
